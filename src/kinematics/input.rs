@@ -1,0 +1,98 @@
+//! What drives a segment, and the command it yields at each step.
+//!
+//! A segment input is evaluated once per step from the time within the segment and the current
+//! pose (zero-order hold over the step, as the lecture's MATLAB loop does). Today every input is
+//! constant; tracking controllers and motion profiles are further variants of the same enum.
+
+use super::robot::{Robot, rpm_to_wheel_rad_s};
+use super::Twist;
+
+/// The input of one segment, in the units of the scenario file but already resolved to SI.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SegmentInput {
+    /// Wheel angular speeds in rad/s, in the robot's wheel order.
+    WheelSpeeds(Vec<f64>),
+    /// Motor speeds in rpm; wheel speed = motor speed / gear ratio.
+    MotorRpm(Vec<f64>),
+    /// Body twist (u, v, r) directly.
+    BodyTwist(Twist),
+    /// Unicycle inputs: forward speed v (m/s) and yaw rate omega (rad/s).
+    Unicycle { v: f64, omega: f64 },
+}
+
+/// What is applied over one step: the body twist and the wheel speeds that produce it (empty
+/// for wheel-less robots).
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Command {
+    pub twist: Twist,
+    pub wheel_speeds: Vec<f64>,
+}
+
+impl SegmentInput {
+    /// The command this input gives `robot`. Wheel speeds map through W; twists map back to
+    /// wheel speeds through A (the scenario check has made sure the twist is feasible).
+    pub fn command(&self, robot: &Robot) -> Command {
+        let model = robot.wheels.as_ref();
+        match self {
+            Self::WheelSpeeds(w) => Command {
+                twist: model.map_or_else(Twist::default, |m| m.twist_from_wheels(w)),
+                wheel_speeds: w.clone(),
+            },
+            Self::MotorRpm(rpm) => {
+                let w: Vec<f64> = rpm
+                    .iter()
+                    .map(|&n| rpm_to_wheel_rad_s(n, robot.gear_ratio))
+                    .collect();
+                Self::WheelSpeeds(w).command(robot)
+            }
+            Self::BodyTwist(t) => Self::twist_command(robot, *t),
+            Self::Unicycle { v, omega } => Self::twist_command(robot, Twist::new(*v, 0.0, *omega)),
+        }
+    }
+
+    fn twist_command(robot: &Robot, twist: Twist) -> Command {
+        Command {
+            twist,
+            wheel_speeds: robot
+                .wheels
+                .as_ref()
+                .map_or_else(Vec::new, |m| m.wheels_from_twist(twist)),
+        }
+    }
+
+    /// The name of the scenario key this input came from.
+    pub fn key(&self) -> &'static str {
+        match self {
+            Self::WheelSpeeds(_) => "wheel_speeds",
+            Self::MotorRpm(_) => "motor_rpm",
+            Self::BodyTwist(_) => "body_velocity",
+            Self::Unicycle { .. } => "unicycle",
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unicycle_input_on_a_differential_robot_gives_wheel_speeds() {
+        // v = 0.3, omega = 0.6 with a = 0.1, d = 0.25: left = (v - d omega)/a = 1.5,
+        // right = (v + d omega)/a = 4.5.
+        let robot = Robot::differential(0.1, 0.25).unwrap();
+        let c = SegmentInput::Unicycle { v: 0.3, omega: 0.6 }.command(&robot);
+        assert!((c.wheel_speeds[0] - 1.5).abs() < 1e-12);
+        assert!((c.wheel_speeds[1] - 4.5).abs() < 1e-12);
+        assert_eq!(c.twist, Twist::new(0.3, 0.0, 0.6));
+    }
+
+    #[test]
+    fn motor_rpm_goes_through_the_gear() {
+        let robot = Robot::differential(0.05, 0.1345).unwrap().with_gear_ratio(15.0);
+        let c = SegmentInput::MotorRpm(vec![300.0, 300.0]).command(&robot);
+        // 300 rpm / 15 = 20 rpm at the wheel = 2.0944 rad/s; u = a * that = 0.10472 m/s.
+        assert!((c.wheel_speeds[0] - 2.0943951023931953).abs() < 1e-12);
+        assert!((c.twist.u - 0.10471975511965977).abs() < 1e-12);
+        assert_eq!(c.twist.r, 0.0);
+    }
+}

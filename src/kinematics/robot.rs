@@ -1,0 +1,266 @@
+//! Robot presets, all built on the generalized wheel model, plus the two wheel-less kinds
+//! (`unicycle`, `body`) whose inputs are velocities directly.
+
+use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+
+use super::wheel::{Wheel, WheelModel, WheelModelError};
+use super::Twist;
+
+/// The robot kinds a scenario may name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RobotKind {
+    Differential,
+    Mecanum,
+    Omni3,
+    Omni4,
+    Custom,
+    Unicycle,
+    Body,
+}
+
+impl RobotKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Differential => "differential",
+            Self::Mecanum => "mecanum",
+            Self::Omni3 => "omni3",
+            Self::Omni4 => "omni4",
+            Self::Custom => "custom",
+            Self::Unicycle => "unicycle",
+            Self::Body => "body",
+        }
+    }
+
+    pub fn has_wheels(self) -> bool {
+        !matches!(self, Self::Unicycle | Self::Body)
+    }
+}
+
+/// A validated robot: its kind, its wheel model (none for `unicycle` and `body`), and the
+/// gear ratio between motor and wheel (motor speed / gear ratio = wheel speed).
+#[derive(Clone, Debug)]
+pub struct Robot {
+    pub kind: RobotKind,
+    pub wheels: Option<WheelModel>,
+    pub gear_ratio: f64,
+}
+
+impl Robot {
+    fn with_wheels(kind: RobotKind, wheels: Vec<Wheel>) -> Result<Self, WheelModelError> {
+        Ok(Self {
+            kind,
+            wheels: Some(WheelModel::new(wheels)?),
+            gear_ratio: 1.0,
+        })
+    }
+
+    /// Two fixed wheels on the body's y axis: wheel 1 left at y = +half_track, wheel 2 right at
+    /// y = -half_track (the lecture's numbering).
+    pub fn differential(wheel_radius: f64, half_track: f64) -> Result<Self, WheelModelError> {
+        let w = |name: &str, y: f64| Wheel {
+            name: name.into(),
+            radius: wheel_radius,
+            mount_angle: 0.0,
+            x: 0.0,
+            y,
+            roller_angle: 0.0,
+        };
+        Self::with_wheels(
+            RobotKind::Differential,
+            vec![w("left", half_track), w("right", -half_track)],
+        )
+    }
+
+    /// Four mecanum wheels at (+-half_wheelbase, +-half_track), in the order front-left,
+    /// front-right, rear-left, rear-right, rollers at -45, +45, +45, -45 degrees (the "X"
+    /// arrangement seen from above, which lets the robot strafe).
+    pub fn mecanum(
+        wheel_radius: f64,
+        half_wheelbase: f64,
+        half_track: f64,
+    ) -> Result<Self, WheelModelError> {
+        let w = |name: &str, x: f64, y: f64, roller: f64| Wheel {
+            name: name.into(),
+            radius: wheel_radius,
+            mount_angle: 0.0,
+            x,
+            y,
+            roller_angle: roller,
+        };
+        let (lx, ly) = (half_wheelbase, half_track);
+        Self::with_wheels(
+            RobotKind::Mecanum,
+            vec![
+                w("front-left", lx, ly, -FRAC_PI_4),
+                w("front-right", lx, -ly, FRAC_PI_4),
+                w("rear-left", -lx, ly, FRAC_PI_4),
+                w("rear-right", -lx, -ly, -FRAC_PI_4),
+            ],
+        )
+    }
+
+    /// `count` omni wheels evenly spaced on a circle of radius `center_distance`, wheel 1 at
+    /// `first_angle` from the body's x axis and the rest counter-clockwise; each rolls
+    /// tangentially (counter-clockwise positive) with its free rollers across it (phi = 0).
+    pub fn omni(
+        count: usize,
+        wheel_radius: f64,
+        center_distance: f64,
+        first_angle: f64,
+    ) -> Result<Self, WheelModelError> {
+        let kind = if count == 3 {
+            RobotKind::Omni3
+        } else {
+            RobotKind::Omni4
+        };
+        let wheels = (0..count)
+            .map(|i| {
+                let alpha = first_angle + (i as f64) * 2.0 * PI / (count as f64);
+                Wheel {
+                    name: format!("w{}", i + 1),
+                    radius: wheel_radius,
+                    mount_angle: alpha + FRAC_PI_2,
+                    x: center_distance * alpha.cos(),
+                    y: center_distance * alpha.sin(),
+                    roller_angle: 0.0,
+                }
+            })
+            .collect();
+        Self::with_wheels(kind, wheels)
+    }
+
+    pub fn custom(wheels: Vec<Wheel>) -> Result<Self, WheelModelError> {
+        Self::with_wheels(RobotKind::Custom, wheels)
+    }
+
+    pub fn unicycle() -> Self {
+        Self {
+            kind: RobotKind::Unicycle,
+            wheels: None,
+            gear_ratio: 1.0,
+        }
+    }
+
+    pub fn body() -> Self {
+        Self {
+            kind: RobotKind::Body,
+            wheels: None,
+            gear_ratio: 1.0,
+        }
+    }
+
+    pub fn with_gear_ratio(mut self, gear_ratio: f64) -> Self {
+        self.gear_ratio = gear_ratio;
+        self
+    }
+
+    pub fn wheel_count(&self) -> usize {
+        self.wheels.as_ref().map_or(0, WheelModel::len)
+    }
+
+    /// Names of the wheels in column order (empty for wheel-less kinds).
+    pub fn wheel_names(&self) -> Vec<String> {
+        self.wheels.as_ref().map_or_else(Vec::new, |m| {
+            m.wheels.iter().map(|w| w.name.clone()).collect()
+        })
+    }
+
+    /// The part of `twist` this robot cannot produce; zero when it can.
+    pub fn infeasible_part(&self, twist: Twist) -> Twist {
+        match (&self.wheels, self.kind) {
+            (Some(m), _) => m.infeasible_part(twist),
+            (None, RobotKind::Unicycle) => Twist::new(0.0, twist.v, 0.0),
+            (None, _) => Twist::default(),
+        }
+    }
+
+    /// Rank of the map from inputs to body twist: rank A for wheeled robots, 2 for a unicycle
+    /// (no sideways motion), 3 for a body driven by its twist directly.
+    pub fn rank(&self) -> usize {
+        match (&self.wheels, self.kind) {
+            (Some(m), _) => m.rank,
+            (None, RobotKind::Unicycle) => 2,
+            (None, _) => 3,
+        }
+    }
+
+    pub fn omnidirectional(&self) -> bool {
+        self.rank() == 3
+    }
+}
+
+/// Motor speed in rpm to wheel speed in rad/s through a gear ratio (motor / ratio = wheel).
+pub fn rpm_to_wheel_rad_s(motor_rpm: f64, gear_ratio: f64) -> f64 {
+    motor_rpm * 2.0 * PI / 60.0 / gear_ratio
+}
+
+/// Wheel speed in rad/s back to motor rpm.
+pub fn wheel_rad_s_to_rpm(wheel_rad_s: f64, gear_ratio: f64) -> f64 {
+    wheel_rad_s * gear_ratio * 60.0 / (2.0 * PI)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rpm_and_gear_ratio() {
+        // 500 rpm = 52.36 rad/s at the motor; through 15:1 the wheel turns 3.4907 rad/s.
+        assert!((rpm_to_wheel_rad_s(500.0, 1.0) - 52.35987755982988).abs() < 1e-12);
+        assert!((rpm_to_wheel_rad_s(500.0, 15.0) - 3.490658503988659).abs() < 1e-12);
+        assert!((wheel_rad_s_to_rpm(rpm_to_wheel_rad_s(123.0, 7.0), 7.0) - 123.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn paper_robot_speeds_from_motor_rpm() {
+        // Firda: R_w = 0.05 m, l = 0.269 m, eta = 15, right 500 rpm, left 200 rpm:
+        // omega = R_w / (l eta) (w_r - w_l) and v = R_w / (2 eta) (w_l + w_r). The paper prints
+        // 0.377 rad/s and 0.147 m/s, but its own numbers give 0.05 / 4.035 * 31.397 = 0.389 rad/s
+        // and 0.05 / 30 * 73.263 = 0.1221 m/s: we check against the formulas, by hand below.
+        let robot = Robot::differential(0.05, 0.269 / 2.0).unwrap().with_gear_ratio(15.0);
+        let m = robot.wheels.as_ref().unwrap();
+        let wl = rpm_to_wheel_rad_s(200.0, 15.0);
+        let wr = rpm_to_wheel_rad_s(500.0, 15.0);
+        let tw = m.twist_from_wheels(&[wl, wr]);
+        let motor = |rpm: f64| rpm * 2.0 * PI / 60.0;
+        let omega = 0.05 / (0.269 * 15.0) * (motor(500.0) - motor(200.0));
+        let v = 0.05 / (2.0 * 15.0) * (motor(200.0) + motor(500.0));
+        assert!((tw.r - omega).abs() < 1e-12);
+        assert!((tw.u - v).abs() < 1e-12);
+        assert!((tw.r - 0.3892).abs() < 1e-4, "{}", tw.r);
+        assert!((tw.u - 0.1222).abs() < 1e-4, "{}", tw.u);
+        assert_eq!(tw.v, 0.0);
+    }
+
+    #[test]
+    fn omni4_is_square_and_omnidirectional() {
+        let r = Robot::omni(4, 0.05, 0.2, 0.0).unwrap();
+        let m = r.wheels.as_ref().unwrap();
+        assert_eq!(m.len(), 4);
+        assert!(r.omnidirectional());
+        // Wheel 1 on +x rolls along +y: pure forward motion leaves it still, strafing left spins it.
+        let w = m.wheels_from_twist(Twist::new(1.0, 0.0, 0.0));
+        assert!(w[0].abs() < 1e-12 && (w[1] + 20.0).abs() < 1e-12, "{w:?}");
+        // Closed form for the "+" layout: W = (a/2) [[0,-1,0,1],[1,0,-1,0],[1,1,1,1]/(2L)].
+        let a = 0.05;
+        let expect = [
+            [0.0, -a / 2.0, 0.0, a / 2.0],
+            [a / 2.0, 0.0, -a / 2.0, 0.0],
+            [a / 0.8, a / 0.8, a / 0.8, a / 0.8],
+        ];
+        for i in 0..3 {
+            for j in 0..4 {
+                assert!((m.w[(i, j)] - expect[i][j]).abs() < 1e-14, "{}", m.w);
+            }
+        }
+    }
+
+    #[test]
+    fn unicycle_cannot_strafe() {
+        let u = Robot::unicycle();
+        assert_eq!(u.infeasible_part(Twist::new(1.0, 0.5, 0.1)), Twist::new(0.0, 0.5, 0.0));
+        assert_eq!(u.rank(), 2);
+        assert!(Robot::body().omnidirectional());
+    }
+}

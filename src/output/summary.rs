@@ -1,0 +1,157 @@
+//! `summary.json`: what the run was and what it did, in SI units named in every key.
+
+use serde::Serialize;
+
+use crate::kinematics::robot::wheel_rad_s_to_rpm;
+use crate::kinematics::{Pose, Robot, Run, Simulation, Twist, WheelModel};
+
+#[derive(Serialize)]
+pub struct PoseJson {
+    pub x_m: f64,
+    pub y_m: f64,
+    pub psi_rad: f64,
+    pub psi_deg: f64,
+}
+
+impl From<Pose> for PoseJson {
+    fn from(p: Pose) -> Self {
+        Self {
+            x_m: p.x,
+            y_m: p.y,
+            psi_rad: p.psi,
+            psi_deg: p.psi.to_degrees(),
+        }
+    }
+}
+
+#[derive(Serialize)]
+pub struct TwistJson {
+    pub u_m_s: f64,
+    pub v_m_s: f64,
+    pub r_rad_s: f64,
+}
+
+impl From<Twist> for TwistJson {
+    fn from(t: Twist) -> Self {
+        Self {
+            u_m_s: t.u,
+            v_m_s: t.v,
+            r_rad_s: t.r,
+        }
+    }
+}
+
+#[derive(Serialize)]
+pub struct RobotJson {
+    pub kind: &'static str,
+    pub wheel_count: usize,
+    pub wheel_names: Vec<String>,
+    pub gear_ratio: f64,
+}
+
+#[derive(Serialize)]
+pub struct SimJson {
+    pub dt_s: f64,
+    pub integrator: &'static str,
+    pub steps: usize,
+    pub duration_s: f64,
+}
+
+#[derive(Serialize)]
+pub struct SegmentJson {
+    pub index: usize,
+    pub label: Option<String>,
+    pub input: &'static str,
+    pub start_time_s: f64,
+    pub duration_s: f64,
+    pub steps: usize,
+    pub body_twist: TwistJson,
+    /// Signed radius of the centre's circle: + counter-clockwise, null when not turning.
+    pub turn_radius_m: Option<f64>,
+    /// Instantaneous centre of rotation in the body frame, null when not turning.
+    pub icr_body_m: Option<[f64; 2]>,
+    pub wheel_speeds_rad_s: Vec<f64>,
+    pub motor_rpm: Vec<f64>,
+    pub start_pose: PoseJson,
+    pub end_pose: PoseJson,
+}
+
+#[derive(Serialize)]
+pub struct Summary {
+    pub scenario: String,
+    pub source: String,
+    pub wmr_version: &'static str,
+    pub robot: RobotJson,
+    #[serde(rename = "A")]
+    pub a: Vec<Vec<f64>>,
+    #[serde(rename = "W")]
+    pub w: Vec<Vec<f64>>,
+    pub rank: usize,
+    pub omnidirectional: bool,
+    pub sim: SimJson,
+    pub initial_pose: PoseJson,
+    pub final_pose: PoseJson,
+    pub path_length_m: f64,
+    pub segments: Vec<SegmentJson>,
+}
+
+/// A and W as nested rows (empty for robots without wheels).
+pub fn matrices(robot: &Robot) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
+    robot.wheels.as_ref().map_or((vec![], vec![]), |m| {
+        (WheelModel::rows(&m.a), WheelModel::rows(&m.w))
+    })
+}
+
+pub fn build(sim: &Simulation, source: &str, run: &Run) -> Summary {
+    let (a, w) = matrices(&sim.robot);
+    let traj = &run.trajectory;
+    Summary {
+        scenario: sim.name.clone(),
+        source: source.to_string(),
+        wmr_version: env!("CARGO_PKG_VERSION"),
+        robot: RobotJson {
+            kind: sim.robot.kind.name(),
+            wheel_count: sim.robot.wheel_count(),
+            wheel_names: sim.robot.wheel_names(),
+            gear_ratio: sim.robot.gear_ratio,
+        },
+        a,
+        w,
+        rank: sim.robot.rank(),
+        omnidirectional: sim.robot.omnidirectional(),
+        sim: SimJson {
+            dt_s: sim.dt,
+            integrator: sim.integrator.name(),
+            steps: sim.total_steps(),
+            duration_s: sim.duration(),
+        },
+        initial_pose: sim.initial_pose.into(),
+        final_pose: (*traj.pose.last().expect("a run has at least its initial row")).into(),
+        path_length_m: traj.path_length(),
+        segments: run
+            .segments
+            .iter()
+            .enumerate()
+            .map(|(i, s)| SegmentJson {
+                index: i + 1,
+                label: s.label.clone(),
+                input: s.input_key,
+                start_time_s: s.start_time,
+                duration_s: s.duration,
+                steps: s.steps,
+                body_twist: s.command.twist.into(),
+                turn_radius_m: s.command.twist.turn_radius(),
+                icr_body_m: s.command.twist.icr_body().map(|(x, y)| [x, y]),
+                wheel_speeds_rad_s: s.command.wheel_speeds.clone(),
+                motor_rpm: s
+                    .command
+                    .wheel_speeds
+                    .iter()
+                    .map(|&w| wheel_rad_s_to_rpm(w, sim.robot.gear_ratio))
+                    .collect(),
+                start_pose: s.start_pose.into(),
+                end_pose: s.end_pose.into(),
+            })
+            .collect(),
+    }
+}

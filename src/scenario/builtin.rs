@@ -1,0 +1,34 @@
+//! Scenarios compiled into the binary, so `wmr run NAME` works from any folder.
+
+/// One embedded scenario file.
+pub struct Builtin {
+    pub name: &'static str,
+    pub source: &'static str,
+}
+
+macro_rules! builtin {
+    ($name:literal) => {
+        Builtin {
+            name: $name,
+            source: include_str!(concat!("../../scenarios/", $name, ".toml")),
+        }
+    };
+}
+
+/// The scenario `wmr run` uses when given none: the lecture's main animation.
+pub const DEFAULT: &str = "lecture10-spiral";
+
+pub const ALL: &[Builtin] = &[
+    builtin!("lecture10-spiral"),
+    builtin!("lecture10-straight"),
+    builtin!("lecture10-one-wheel"),
+    builtin!("lecture10-spin"),
+    builtin!("lecture10-body-twist"),
+    builtin!("firda-two-trajectories"),
+    builtin!("mecanum-square"),
+    builtin!("omni3-drift"),
+];
+
+pub fn find(name: &str) -> Option<&'static Builtin> {
+    ALL.iter().find(|b| b.name == name)
+}

@@ -1,0 +1,153 @@
+//! Scenario errors that point at a file, a line and a key.
+
+use std::fmt;
+use std::ops::Range;
+
+/// An invalid scenario. Displays as `FILE:LINE:COL: key `KEY`: MESSAGE` followed by the
+/// offending source line, so a user can find and fix it without reading code.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScenarioError {
+    pub file: String,
+    /// 1-based line and column, when the error has a place in the file.
+    pub line: Option<usize>,
+    pub column: Option<usize>,
+    /// Dotted key path such as `robot.wheel_radius` or `segment[2].duration`.
+    pub key: Option<String>,
+    pub message: String,
+    /// The source line the error points at, for display.
+    pub source_line: Option<String>,
+}
+
+impl std::error::Error for ScenarioError {}
+
+impl fmt::Display for ScenarioError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.file)?;
+        if let (Some(l), Some(c)) = (self.line, self.column) {
+            write!(f, ":{l}:{c}")?;
+        }
+        write!(f, ": ")?;
+        if let Some(k) = &self.key {
+            write!(f, "key `{k}`: ")?;
+        }
+        write!(f, "{}", self.message)?;
+        if let (Some(l), Some(src)) = (self.line, &self.source_line) {
+            write!(f, "\n{l:>5} | {src}")?;
+        }
+        Ok(())
+    }
+}
+
+/// Builds errors against one source text.
+pub struct Located<'a> {
+    pub file: &'a str,
+    pub src: &'a str,
+}
+
+impl Located<'_> {
+    pub fn error(&self, span: Option<Range<usize>>, key: Option<String>, message: impl Into<String>) -> ScenarioError {
+        let (line, column, source_line) = match span {
+            Some(r) if r.start <= self.src.len() => {
+                let before = &self.src[..r.start];
+                let line = before.matches('\n').count() + 1;
+                let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+                let column = self.src[line_start..r.start].chars().count() + 1;
+                let text = self.src[line_start..].lines().next().unwrap_or("").trim_end();
+                (Some(line), Some(column), Some(text.to_string()))
+            }
+            _ => (None, None, None),
+        };
+        ScenarioError {
+            file: self.file.to_string(),
+            line,
+            column,
+            key,
+            message: message.into(),
+            source_line,
+        }
+    }
+
+    pub fn at(&self, span: Range<usize>, key: impl Into<String>, message: impl Into<String>) -> ScenarioError {
+        self.error(Some(span), Some(key.into()), message)
+    }
+
+    /// Turns a TOML or serde error into a located one, naming the closest valid key or value
+    /// when the file used an unknown one.
+    pub fn from_toml(&self, e: &toml::de::Error) -> ScenarioError {
+        let msg = e.message().trim().to_string();
+        let span = e.span();
+        let mut key = None;
+        let mut message = msg.clone();
+        if let Some((what, got, expected)) = parse_unknown(&msg) {
+            key = (what == "field").then(|| got.clone());
+            message = match closest(&got, &expected) {
+                Some(best) => format!("unknown {what} `{got}`; did you mean `{best}`? (valid: {})", expected.join(", ")),
+                None => format!("unknown {what} `{got}` (valid: {})", expected.join(", ")),
+            };
+        } else if let Some(field) = msg.strip_prefix("missing field `").and_then(|r| r.split('`').next()) {
+            key = Some(field.to_string());
+            message = format!("missing required key `{field}`");
+        } else if let Some(r) = &span {
+            key = key_on_line(self.src, r.start);
+        }
+        // A missing key at top level is reported against the whole document: no useful line.
+        let span = span.filter(|r| !(r.start == 0 && r.end >= self.src.trim_end().len()));
+        self.error(span, key, message)
+    }
+}
+
+/// `unknown field `x`, expected one of `a`, `b`` -> ("field", "x", ["a", "b"]).
+fn parse_unknown(msg: &str) -> Option<(String, String, Vec<String>)> {
+    let rest = msg.strip_prefix("unknown ")?;
+    let (what, rest) = rest.split_once(" `")?;
+    let (got, rest) = rest.split_once('`')?;
+    let expected = rest
+        .split('`')
+        .skip(1)
+        .step_by(2)
+        .map(str::to_string)
+        .collect();
+    Some((what.to_string(), got.to_string(), expected))
+}
+
+/// The valid name most like `got`, if any is close enough to be a likely typo.
+pub fn closest(got: &str, valid: &[String]) -> Option<String> {
+    valid
+        .iter()
+        .map(|v| (strsim::jaro_winkler(got, v), v))
+        .filter(|(score, _)| *score >= 0.8)
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, v)| v.clone())
+}
+
+/// The `key` of a `key = value` line containing byte `offset`.
+fn key_on_line(src: &str, offset: usize) -> Option<String> {
+    let start = src[..offset.min(src.len())].rfind('\n').map_or(0, |i| i + 1);
+    let line = src[start..].lines().next()?;
+    let (k, _) = line.split_once('=')?;
+    let k = k.trim().trim_matches('"');
+    (!k.is_empty() && !k.starts_with('[')).then(|| k.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unknown_field_message_is_parsed() {
+        let (what, got, exp) = parse_unknown("unknown field `wheel_radus`, expected one of `kind`, `wheel_radius`").unwrap();
+        assert_eq!((what.as_str(), got.as_str()), ("field", "wheel_radus"));
+        assert_eq!(exp, vec!["kind", "wheel_radius"]);
+        assert_eq!(closest("wheel_radus", &exp).as_deref(), Some("wheel_radius"));
+        assert_eq!(closest("zzz", &exp), None);
+    }
+
+    #[test]
+    fn lines_and_columns_are_one_based() {
+        let src = "a = 1\nbb = 2\n";
+        let l = Located { file: "f.toml", src };
+        let e = l.at(11..12, "bb", "bad");
+        assert_eq!((e.line, e.column), (Some(2), Some(6)));
+        assert_eq!(e.to_string(), "f.toml:2:6: key `bb`: bad\n    2 | bb = 2");
+    }
+}

@@ -1,0 +1,80 @@
+//! The scenario file as written: serde structs that mirror the TOML keys one to one.
+//!
+//! Nothing here is checked beyond TOML types and key names (`deny_unknown_fields`); values
+//! that must be checked keep their source span so an error can point at the line.
+
+use serde::Deserialize;
+use toml::Spanned;
+
+use crate::kinematics::{Integrator, RobotKind};
+
+pub type S<T> = Spanned<T>;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    pub name: Option<S<String>>,
+    pub description: Option<String>,
+    pub robot: S<RobotFile>,
+    pub sim: S<SimFile>,
+    pub segment: Option<S<Vec<S<SegmentFile>>>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotFile {
+    pub kind: S<RobotKind>,
+    pub wheel_radius: Option<S<f64>>,
+    pub half_track: Option<S<f64>>,
+    pub track_width: Option<S<f64>>,
+    pub half_wheelbase: Option<S<f64>>,
+    pub wheelbase: Option<S<f64>>,
+    pub center_distance: Option<S<f64>>,
+    pub first_wheel_angle_deg: Option<S<f64>>,
+    pub gear_ratio: Option<S<f64>>,
+    pub wheel: Option<S<Vec<S<WheelFile>>>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WheelFile {
+    pub name: Option<String>,
+    pub radius: S<f64>,
+    pub x: S<f64>,
+    pub y: S<f64>,
+    #[serde(default)]
+    pub mount_angle_deg: Option<S<f64>>,
+    #[serde(default)]
+    pub roller_angle_deg: Option<S<f64>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimFile {
+    pub dt: S<f64>,
+    #[serde(default)]
+    pub integrator: Integrator,
+    pub initial_pose: Option<S<PoseFile>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PoseFile {
+    #[serde(default)]
+    pub x: f64,
+    #[serde(default)]
+    pub y: f64,
+    #[serde(default)]
+    pub psi_deg: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SegmentFile {
+    pub label: Option<String>,
+    pub duration: S<f64>,
+    pub wheel_speeds: Option<S<Vec<f64>>>,
+    pub motor_rpm: Option<S<Vec<f64>>>,
+    pub body_velocity: Option<S<[f64; 3]>>,
+    pub unicycle: Option<S<[f64; 2]>>,
+}

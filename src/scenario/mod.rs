@@ -1,0 +1,365 @@
+//! Scenario files: TOML in, a validated [`Simulation`] out.
+//!
+//! Parsing happens once, here; everything downstream works on the checked model and never sees
+//! TOML. Every refusal is a [`ScenarioError`] naming the file, line, column and key. This module
+//! does no simulation and writes no files.
+
+pub mod builtin;
+pub mod error;
+pub mod file;
+
+use std::path::Path;
+
+pub use error::ScenarioError;
+
+use crate::kinematics::{
+    Pose, Robot, RobotKind, SegmentInput, SegmentPlan, Simulation, Twist, Wheel,
+};
+use error::Located;
+use file::{RobotFile, S, ScenarioFile, SegmentFile};
+
+/// Most steps a scenario may ask for, over all segments. At the default four wheels a step
+/// costs about 90 bytes in memory and 150 in the CSV, so the limit keeps a typo in `dt` or
+/// `duration` from filling memory or disk.
+pub const MAX_STEPS: usize = 5_000_000;
+
+/// A scenario ready to run: the simulation and where it came from.
+#[derive(Clone, Debug)]
+pub struct Scenario {
+    /// The file path or `builtin:NAME`, as shown in messages.
+    pub source: String,
+    pub description: Option<String>,
+    pub simulation: Simulation,
+}
+
+impl Scenario {
+    /// Reads a scenario from a file.
+    pub fn from_path(path: &Path) -> Result<Self, ScenarioError> {
+        let label = path.display().to_string();
+        let src = std::fs::read_to_string(path).map_err(|e| ScenarioError {
+            file: label.clone(),
+            line: None,
+            column: None,
+            key: None,
+            message: format!("cannot read the scenario file: {e}"),
+            source_line: None,
+        })?;
+        let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("scenario");
+        Self::parse(&src, &label, stem)
+    }
+
+    /// A scenario given by file path, or else by the name of a built-in one.
+    pub fn from_path_or_builtin(arg: &str) -> Result<Self, ScenarioError> {
+        let path = Path::new(arg);
+        if path.exists() {
+            return Self::from_path(path);
+        }
+        if let Some(b) = builtin::find(arg) {
+            return Self::parse(b.source, &format!("builtin:{}", b.name), b.name);
+        }
+        let mut message = "no such file, and no built-in scenario of that name".to_string();
+        let names: Vec<String> = builtin::ALL.iter().map(|b| b.name.to_string()).collect();
+        if let Some(best) = error::closest(arg, &names) {
+            message.push_str(&format!("; did you mean `{best}`?"));
+        }
+        message.push_str(" (`wmr list` names the built-in scenarios)");
+        Err(ScenarioError {
+            file: arg.to_string(),
+            line: None,
+            column: None,
+            key: None,
+            message,
+            source_line: None,
+        })
+    }
+
+    /// Parses and checks scenario text. `file` names it in errors; `default_name` is used when
+    /// the file has no `name` key.
+    pub fn parse(src: &str, file: &str, default_name: &str) -> Result<Self, ScenarioError> {
+        let loc = Located { file, src };
+        let raw: ScenarioFile = toml::from_str(src).map_err(|e| loc.from_toml(&e))?;
+        resolve(&loc, raw, default_name)
+    }
+}
+
+fn resolve(loc: &Located, raw: ScenarioFile, default_name: &str) -> Result<Scenario, ScenarioError> {
+    let name = match &raw.name {
+        Some(n) => {
+            let v = n.get_ref();
+            if v.is_empty() || v.contains(['/', '\\']) || v == "." || v == ".." || v.starts_with('.') {
+                return Err(loc.at(n.span(), "name", format!(
+                    "`{v}` cannot name the output folder: use letters, digits, '-' and '_' (no '/', no leading '.')"
+                )));
+            }
+            v.clone()
+        }
+        None => default_name.to_string(),
+    };
+    let robot = resolve_robot(loc, &raw.robot)?;
+
+    let sim = raw.sim.get_ref();
+    let dt = positive(loc, &sim.dt, "sim.dt", "s")?;
+    let initial_pose = sim.initial_pose.as_ref().map_or(Pose::default(), |p| {
+        let p = p.get_ref();
+        Pose::new(p.x, p.y, p.psi_deg.to_radians())
+    });
+    if !initial_pose.is_finite() {
+        let span = sim.initial_pose.as_ref().map(|p| p.span());
+        return Err(loc.error(span, Some("sim.initial_pose".into()), "the initial pose must be finite"));
+    }
+
+    let segs = match &raw.segment {
+        Some(s) if !s.get_ref().is_empty() => s,
+        Some(s) => return Err(loc.at(s.span(), "segment", "the scenario has no segments: add a [[segment]] table with a duration and an input")),
+        None => return Err(loc.error(None, Some("segment".into()), "missing segments: add at least one [[segment]] table with a `duration` and one input (wheel_speeds, motor_rpm, body_velocity or unicycle)")),
+    };
+    let mut segments = Vec::with_capacity(segs.get_ref().len());
+    let mut total = 0usize;
+    for (i, seg) in segs.get_ref().iter().enumerate() {
+        let plan = resolve_segment(loc, &robot, dt, i + 1, seg)?;
+        total = total.saturating_add(plan.steps);
+        if total > MAX_STEPS {
+            return Err(loc.at(seg.get_ref().duration.span(), format!("segment[{}].duration", i + 1), format!(
+                "the scenario asks for more than {MAX_STEPS} steps in all (dt = {dt} s); raise dt or shorten the segments"
+            )));
+        }
+        segments.push(plan);
+    }
+    Ok(Scenario {
+        source: loc.file.to_string(),
+        description: raw.description,
+        simulation: Simulation {
+            name,
+            robot,
+            dt,
+            integrator: sim.integrator,
+            initial_pose,
+            segments,
+        },
+    })
+}
+
+fn positive(loc: &Located, v: &S<f64>, key: &str, unit: &str) -> Result<f64, ScenarioError> {
+    let x = *v.get_ref();
+    if x.is_finite() && x > 0.0 {
+        Ok(x)
+    } else {
+        Err(loc.at(v.span(), key, format!("must be a positive, finite number of {unit} (got {x})")))
+    }
+}
+
+fn finite(loc: &Located, v: &S<f64>, key: &str) -> Result<f64, ScenarioError> {
+    let x = *v.get_ref();
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(loc.at(v.span(), key, format!("must be finite (got {x})")))
+    }
+}
+
+/// The keys each robot kind takes, besides `kind`.
+fn keys_for(kind: RobotKind) -> &'static [&'static str] {
+    match kind {
+        RobotKind::Differential => &["wheel_radius", "half_track", "track_width", "gear_ratio"],
+        RobotKind::Mecanum => &["wheel_radius", "half_track", "track_width", "half_wheelbase", "wheelbase", "gear_ratio"],
+        RobotKind::Omni3 | RobotKind::Omni4 => &["wheel_radius", "center_distance", "first_wheel_angle_deg", "gear_ratio"],
+        RobotKind::Custom => &["wheel", "gear_ratio"],
+        RobotKind::Unicycle | RobotKind::Body => &[],
+    }
+}
+
+fn resolve_robot(loc: &Located, spanned: &S<RobotFile>) -> Result<Robot, ScenarioError> {
+    let r = spanned.get_ref();
+    let kind = *r.kind.get_ref();
+    let allowed = keys_for(kind);
+    let present: [(&str, Option<std::ops::Range<usize>>); 9] = [
+        ("wheel_radius", r.wheel_radius.as_ref().map(S::span)),
+        ("half_track", r.half_track.as_ref().map(S::span)),
+        ("track_width", r.track_width.as_ref().map(S::span)),
+        ("half_wheelbase", r.half_wheelbase.as_ref().map(S::span)),
+        ("wheelbase", r.wheelbase.as_ref().map(S::span)),
+        ("center_distance", r.center_distance.as_ref().map(S::span)),
+        ("first_wheel_angle_deg", r.first_wheel_angle_deg.as_ref().map(S::span)),
+        ("gear_ratio", r.gear_ratio.as_ref().map(S::span)),
+        ("wheel", r.wheel.as_ref().map(S::span)),
+    ];
+    for (key, span) in &present {
+        if let Some(span) = span {
+            if !allowed.contains(key) {
+                let takes = if allowed.is_empty() { "no other keys".to_string() } else { allowed.join(", ") };
+                return Err(loc.at(span.clone(), format!("robot.{key}"), format!(
+                    "does not apply to a `{}` robot (it takes: {takes})", kind.name()
+                )));
+            }
+        }
+    }
+    let robot_span = spanned.span();
+    let need = |v: &Option<S<f64>>, key: &str, unit: &str| -> Result<f64, ScenarioError> {
+        match v {
+            Some(v) => positive(loc, v, &format!("robot.{key}"), unit),
+            None => Err(loc.at(robot_span.clone(), format!("robot.{key}"), format!("a `{}` robot needs `{key}` ({unit})", kind.name()))),
+        }
+    };
+    // Exactly one of a half length and its full length.
+    let half_or_full = |half: &Option<S<f64>>, full: &Option<S<f64>>, hk: &str, fk: &str| -> Result<f64, ScenarioError> {
+        match (half, full) {
+            (Some(h), None) => positive(loc, h, &format!("robot.{hk}"), "m"),
+            (None, Some(f)) => Ok(positive(loc, f, &format!("robot.{fk}"), "m")? / 2.0),
+            (Some(_), Some(f)) => Err(loc.at(f.span(), format!("robot.{fk}"), format!("give either `{hk}` or `{fk}`, not both"))),
+            (None, None) => Err(loc.at(robot_span.clone(), format!("robot.{hk}"), format!("a `{}` robot needs `{hk}` (m) or `{fk}` (m, twice as long)", kind.name()))),
+        }
+    };
+    let wheel_err = |e: crate::kinematics::wheel::WheelModelError| loc.at(robot_span.clone(), "robot", e.to_string());
+    let robot = match kind {
+        RobotKind::Differential => {
+            let a = need(&r.wheel_radius, "wheel_radius", "m")?;
+            let d = half_or_full(&r.half_track, &r.track_width, "half_track", "track_width")?;
+            Robot::differential(a, d).map_err(wheel_err)?
+        }
+        RobotKind::Mecanum => {
+            let a = need(&r.wheel_radius, "wheel_radius", "m")?;
+            let ly = half_or_full(&r.half_track, &r.track_width, "half_track", "track_width")?;
+            let lx = half_or_full(&r.half_wheelbase, &r.wheelbase, "half_wheelbase", "wheelbase")?;
+            Robot::mecanum(a, lx, ly).map_err(wheel_err)?
+        }
+        RobotKind::Omni3 | RobotKind::Omni4 => {
+            let a = need(&r.wheel_radius, "wheel_radius", "m")?;
+            let l = need(&r.center_distance, "center_distance", "m")?;
+            let first = match &r.first_wheel_angle_deg {
+                Some(v) => finite(loc, v, "robot.first_wheel_angle_deg")?.to_radians(),
+                None => 0.0,
+            };
+            let count = if kind == RobotKind::Omni3 { 3 } else { 4 };
+            Robot::omni(count, a, l, first).map_err(wheel_err)?
+        }
+        RobotKind::Custom => {
+            let list = match &r.wheel {
+                Some(w) if !w.get_ref().is_empty() => w.get_ref(),
+                Some(w) => return Err(loc.at(w.span(), "robot.wheel", "the wheel table is empty, so A has rank 0: list at least one [[robot.wheel]]")),
+                None => return Err(loc.at(robot_span.clone(), "robot.wheel", "a `custom` robot lists its wheels as [[robot.wheel]] tables (radius, x, y, mount_angle_deg, roller_angle_deg); with none, A has rank 0")),
+            };
+            let mut wheels = Vec::with_capacity(list.len());
+            for (i, w) in list.iter().enumerate() {
+                let k = |f: &str| format!("robot.wheel[{}].{f}", i + 1);
+                let w = w.get_ref();
+                let deg = |v: &Option<S<f64>>, f: &str| -> Result<f64, ScenarioError> {
+                    v.as_ref().map_or(Ok(0.0), |v| Ok(finite(loc, v, &k(f))?.to_radians()))
+                };
+                let roller = deg(&w.roller_angle_deg, "roller_angle_deg")?;
+                if let Some(v) = &w.roller_angle_deg {
+                    if roller.cos().abs() < 1e-9 {
+                        return Err(loc.at(v.span(), k("roller_angle_deg"), "a roller at +-90 degrees to the wheel's rolling direction makes tan(phi) infinite: such a wheel constrains nothing"));
+                    }
+                }
+                wheels.push(Wheel {
+                    name: w.name.clone().unwrap_or_else(|| format!("w{}", i + 1)),
+                    radius: positive(loc, &w.radius, &k("radius"), "m")?,
+                    x: finite(loc, &w.x, &k("x"))?,
+                    y: finite(loc, &w.y, &k("y"))?,
+                    mount_angle: deg(&w.mount_angle_deg, "mount_angle_deg")?,
+                    roller_angle: roller,
+                });
+            }
+            Robot::custom(wheels).map_err(wheel_err)?
+        }
+        RobotKind::Unicycle => Robot::unicycle(),
+        RobotKind::Body => Robot::body(),
+    };
+    let gear = match &r.gear_ratio {
+        Some(g) => positive(loc, g, "robot.gear_ratio", "motor turns per wheel turn")?,
+        None => 1.0,
+    };
+    Ok(robot.with_gear_ratio(gear))
+}
+
+fn resolve_segment(loc: &Located, robot: &Robot, dt: f64, index: usize, spanned: &S<SegmentFile>) -> Result<SegmentPlan, ScenarioError> {
+    let s = spanned.get_ref();
+    let key = |f: &str| format!("segment[{index}].{f}");
+    let duration = positive(loc, &s.duration, &key("duration"), "s")?;
+    let exact = duration / dt;
+    let steps = exact.round();
+    if steps < 1.0 || (steps * dt - duration).abs() > 1e-9 * duration.max(1.0) {
+        let lo = (exact.floor().max(1.0)) * dt;
+        let hi = (exact.floor() + 1.0) * dt;
+        let nearest = if steps < 1.0 { format!("{dt}") } else if (lo - duration).abs() <= (hi - duration).abs() { format!("{}", round_sig(lo)) } else { format!("{}", round_sig(hi)) };
+        return Err(loc.at(s.duration.span(), key("duration"), format!(
+            "{duration} s is not a whole number of steps of dt = {dt} s; the nearest valid duration is {nearest} s"
+        )));
+    }
+    let steps = steps as usize;
+
+    let inputs: Vec<(&str, std::ops::Range<usize>)> = [
+        ("wheel_speeds", s.wheel_speeds.as_ref().map(S::span)),
+        ("motor_rpm", s.motor_rpm.as_ref().map(S::span)),
+        ("body_velocity", s.body_velocity.as_ref().map(S::span)),
+        ("unicycle", s.unicycle.as_ref().map(S::span)),
+    ]
+    .into_iter()
+    .filter_map(|(k, sp)| sp.map(|sp| (k, sp)))
+    .collect();
+    let seg_span = spanned.span();
+    match inputs.len() {
+        0 => return Err(loc.at(seg_span, format!("segment[{index}]"), "needs one input: wheel_speeds, motor_rpm, body_velocity or unicycle")),
+        1 => {}
+        _ => return Err(loc.at(inputs[1].1.clone(), key(inputs[1].0), format!(
+            "a segment takes one input, but it has both `{}` and `{}`", inputs[0].0, inputs[1].0
+        ))),
+    }
+    let check_finite = |vals: &[f64], span: std::ops::Range<usize>, k: &str| -> Result<(), ScenarioError> {
+        match vals.iter().find(|v| !v.is_finite()) {
+            Some(v) => Err(loc.at(span, key(k), format!("values must be finite (got {v})"))),
+            None => Ok(()),
+        }
+    };
+    let wheel_list = |v: &S<Vec<f64>>, k: &str, unit: &str| -> Result<Vec<f64>, ScenarioError> {
+        let n = robot.wheel_count();
+        if n == 0 {
+            return Err(loc.at(v.span(), key(k), format!(
+                "a `{}` robot has no wheels; drive it with {}", robot.kind.name(),
+                if robot.kind == RobotKind::Unicycle { "`unicycle = [v, omega]`" } else { "`body_velocity = [u, v, r]`" }
+            )));
+        }
+        if v.get_ref().len() != n {
+            return Err(loc.at(v.span(), key(k), format!(
+                "a `{}` robot has {n} wheels ({}), but {} {unit} values were given",
+                robot.kind.name(), robot.wheel_names().join(", "), v.get_ref().len()
+            )));
+        }
+        check_finite(v.get_ref(), v.span(), k)?;
+        Ok(v.get_ref().clone())
+    };
+    let (k, span) = inputs[0].clone();
+    let (input, twist) = match k {
+        "wheel_speeds" => (SegmentInput::WheelSpeeds(wheel_list(s.wheel_speeds.as_ref().unwrap(), k, "rad/s")?), None),
+        "motor_rpm" => (SegmentInput::MotorRpm(wheel_list(s.motor_rpm.as_ref().unwrap(), k, "rpm")?), None),
+        "body_velocity" => {
+            let [u, v, r] = *s.body_velocity.as_ref().unwrap().get_ref();
+            check_finite(&[u, v, r], span.clone(), k)?;
+            let t = Twist::new(u, v, r);
+            (SegmentInput::BodyTwist(t), Some(t))
+        }
+        _ => {
+            let [v, omega] = *s.unicycle.as_ref().unwrap().get_ref();
+            check_finite(&[v, omega], span.clone(), k)?;
+            (SegmentInput::Unicycle { v, omega }, Some(Twist::new(v, 0.0, omega)))
+        }
+    };
+    if let Some(twist) = twist {
+        let miss = robot.infeasible_part(twist);
+        let scale = twist.to_vec().abs().max_element().max(1.0);
+        if miss.to_vec().abs().max_element() > 1e-9 * scale {
+            return Err(loc.at(span, key(k), format!(
+                "a `{}` robot cannot produce this twist (its A has rank {}): the part (u, v, r) = ({:.6}, {:.6}, {:.6}) is out of its reach{}",
+                robot.kind.name(), robot.rank(), miss.u, miss.v, miss.r,
+                if matches!(robot.kind, RobotKind::Differential | RobotKind::Unicycle) { "; it cannot move sideways, so v must be 0" } else { "" }
+            )));
+        }
+    }
+    Ok(SegmentPlan { label: s.label.clone(), steps, input })
+}
+
+/// Trims the round-off of `k * dt` for display (0.30000000000000004 -> 0.3).
+fn round_sig(x: f64) -> f64 {
+    let p = 10f64.powi(12 - x.abs().log10().ceil() as i32);
+    (x * p).round() / p
+}
