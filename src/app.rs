@@ -6,10 +6,10 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
+use crate::Error;
 use crate::kinematics::{Integrator, Run};
 use crate::output::{self, summary};
 use crate::scenario::{Scenario, builtin};
-use crate::Error;
 
 /// What `wmr run` was asked to do.
 #[derive(Clone, Debug, Default)]
@@ -31,7 +31,9 @@ pub struct RunOutcome {
 }
 
 pub fn load(arg: Option<&str>) -> Result<Scenario, Error> {
-    Ok(Scenario::from_path_or_builtin(arg.unwrap_or(builtin::DEFAULT))?)
+    Ok(Scenario::from_path_or_builtin(
+        arg.unwrap_or(builtin::DEFAULT),
+    )?)
 }
 
 /// Loads, checks and simulates a scenario, then writes `trajectory.csv` and `summary.json`.
@@ -43,7 +45,10 @@ pub fn run(opts: &RunOptions) -> Result<RunOutcome, Error> {
     }
     let sim = &scenario.simulation;
     let run = sim.run()?;
-    let out_dir = opts.out.clone().unwrap_or_else(|| Path::new("out").join(&sim.name));
+    let out_dir = opts
+        .out
+        .clone()
+        .unwrap_or_else(|| Path::new("out").join(&sim.name));
     std::fs::create_dir_all(&out_dir).map_err(|e| Error::write(&out_dir, e))?;
 
     let csv_path = out_dir.join("trajectory.csv");
@@ -141,7 +146,11 @@ pub fn model_json(scenario: &Scenario) -> ModelJson {
 }
 
 fn matrix_text(name: &str, rows: &[Vec<f64>]) -> String {
-    let mut s = format!("{name} ({} x {}):\n", rows.len(), rows.first().map_or(0, Vec::len));
+    let mut s = format!(
+        "{name} ({} x {}):\n",
+        rows.len(),
+        rows.first().map_or(0, Vec::len)
+    );
     for r in rows {
         s.push_str("  [");
         for (j, v) in r.iter().enumerate() {
@@ -161,10 +170,17 @@ pub fn model_text(scenario: &Scenario) -> String {
         let _ = writeln!(
             s,
             "no wheels: the inputs are {} directly",
-            if m.kind == "unicycle" { "v and omega" } else { "the body twist (u, v, r)" }
+            if m.kind == "unicycle" {
+                "v and omega"
+            } else {
+                "the body twist (u, v, r)"
+            }
         );
     } else {
-        let _ = writeln!(s, "  #  name          radius_m       x_m       y_m  mount_deg  roller_deg");
+        let _ = writeln!(
+            s,
+            "  #  name          radius_m       x_m       y_m  mount_deg  roller_deg"
+        );
         for (i, w) in m.wheels.iter().enumerate() {
             let _ = writeln!(
                 s,
@@ -204,7 +220,11 @@ pub fn list_text() -> String {
             .ok()
             .and_then(|sc| sc.description)
             .unwrap_or_default();
-        let mark = if b.name == builtin::DEFAULT { " (default)" } else { "" };
+        let mark = if b.name == builtin::DEFAULT {
+            " (default)"
+        } else {
+            ""
+        };
         let _ = writeln!(s, "{:<24} {desc}{mark}", b.name);
     }
     s

@@ -5,6 +5,9 @@
 //! files; [`app`] strings them together for the command line. Later layers (rendering, plots,
 //! controllers) consume a [`kinematics::Run`] as data.
 #![forbid(unsafe_code)]
+// Errors carry their file, line, key and source line for the user; they are built once, on the
+// way out of a failed command, so their size costs nothing worth boxing for.
+#![allow(clippy::result_large_err)]
 
 pub mod app;
 pub mod error;

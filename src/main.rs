@@ -10,7 +10,11 @@ use wmr::app;
 use wmr::kinematics::Integrator;
 
 #[derive(Parser)]
-#[command(name = "wmr", version, about = "Headless simulator for wheeled mobile robots")]
+#[command(
+    name = "wmr",
+    version,
+    about = "Headless simulator for wheeled mobile robots"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -57,7 +61,9 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
-            let code = e.downcast_ref::<wmr::Error>().map_or(1, wmr::Error::exit_code);
+            let code = e
+                .downcast_ref::<wmr::Error>()
+                .map_or(1, wmr::Error::exit_code);
             ExitCode::from(code as u8)
         }
     }

@@ -4,8 +4,8 @@
 //! pose (zero-order hold over the step, as the lecture's MATLAB loop does). Today every input is
 //! constant; tracking controllers and motion profiles are further variants of the same enum.
 
-use super::robot::{Robot, rpm_to_wheel_rad_s};
 use super::Twist;
+use super::robot::{Robot, rpm_to_wheel_rad_s};
 
 /// The input of one segment, in the units of the scenario file but already resolved to SI.
 #[derive(Clone, Debug, PartialEq)]
@@ -88,7 +88,9 @@ mod tests {
 
     #[test]
     fn motor_rpm_goes_through_the_gear() {
-        let robot = Robot::differential(0.05, 0.1345).unwrap().with_gear_ratio(15.0);
+        let robot = Robot::differential(0.05, 0.1345)
+            .unwrap()
+            .with_gear_ratio(15.0);
         let c = SegmentInput::MotorRpm(vec![300.0, 300.0]).command(&robot);
         // 300 rpm / 15 = 20 rpm at the wheel = 2.0944 rad/s; u = a * that = 0.10472 m/s.
         assert!((c.wheel_speeds[0] - 2.0943951023931953).abs() < 1e-12);

@@ -90,7 +90,10 @@ mod tests {
         // After a quarter turn (t = pi/2 / 0.2) the robot is at (1.5, 1.5) heading +y.
         let t = std::f64::consts::FRAC_PI_2 / 0.2;
         let p = exact_arc(Pose::default(), Twist::new(0.3, 0.0, 0.2), t);
-        assert!((p.x - 1.5).abs() < 1e-12 && (p.y - 1.5).abs() < 1e-12, "{p:?}");
+        assert!(
+            (p.x - 1.5).abs() < 1e-12 && (p.y - 1.5).abs() < 1e-12,
+            "{p:?}"
+        );
         assert!((p.psi - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
         // The same arc in many small steps lands on the same point.
         let q = run(Integrator::Exact, Twist::new(0.3, 0.0, 0.2), t / 1000.0, t);
@@ -113,7 +116,11 @@ mod tests {
     fn euler_is_first_order_and_rk4_fourth_order() {
         let twist = Twist::new(0.3, 0.1, 0.2);
         let total = 12.8; // a whole number of every step below
-        let reference = exact_arc(Pose::new(0.5, 0.5, std::f64::consts::FRAC_PI_4), twist, total);
+        let reference = exact_arc(
+            Pose::new(0.5, 0.5, std::f64::consts::FRAC_PI_4),
+            twist,
+            total,
+        );
         // Halving dt halves Euler's error and divides RK4's by 16. RK4 gets larger steps so its
         // error (about 1e-9 at dt = 0.1) stays far above round-off.
         let order = |integ: Integrator, dts: [f64; 4]| -> Vec<f64> {

@@ -3,8 +3,8 @@
 
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
-use super::wheel::{Wheel, WheelModel, WheelModelError};
 use super::Twist;
+use super::wheel::{Wheel, WheelModel, WheelModelError};
 
 /// The robot kinds a scenario may name.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
@@ -218,7 +218,9 @@ mod tests {
         // omega = R_w / (l eta) (w_r - w_l) and v = R_w / (2 eta) (w_l + w_r). The paper prints
         // 0.377 rad/s and 0.147 m/s, but its own numbers give 0.05 / 4.035 * 31.397 = 0.389 rad/s
         // and 0.05 / 30 * 73.263 = 0.1221 m/s: we check against the formulas, by hand below.
-        let robot = Robot::differential(0.05, 0.269 / 2.0).unwrap().with_gear_ratio(15.0);
+        let robot = Robot::differential(0.05, 0.269 / 2.0)
+            .unwrap()
+            .with_gear_ratio(15.0);
         let m = robot.wheels.as_ref().unwrap();
         let wl = rpm_to_wheel_rad_s(200.0, 15.0);
         let wr = rpm_to_wheel_rad_s(500.0, 15.0);
@@ -249,9 +251,9 @@ mod tests {
             [a / 2.0, 0.0, -a / 2.0, 0.0],
             [a / 0.8, a / 0.8, a / 0.8, a / 0.8],
         ];
-        for i in 0..3 {
-            for j in 0..4 {
-                assert!((m.w[(i, j)] - expect[i][j]).abs() < 1e-14, "{}", m.w);
+        for (i, row) in expect.iter().enumerate() {
+            for (j, e) in row.iter().enumerate() {
+                assert!((m.w[(i, j)] - e).abs() < 1e-14, "{}", m.w);
             }
         }
     }
@@ -259,7 +261,10 @@ mod tests {
     #[test]
     fn unicycle_cannot_strafe() {
         let u = Robot::unicycle();
-        assert_eq!(u.infeasible_part(Twist::new(1.0, 0.5, 0.1)), Twist::new(0.0, 0.5, 0.0));
+        assert_eq!(
+            u.infeasible_part(Twist::new(1.0, 0.5, 0.1)),
+            Twist::new(0.0, 0.5, 0.0)
+        );
         assert_eq!(u.rank(), 2);
         assert!(Robot::body().omnidirectional());
     }

@@ -221,7 +221,11 @@ mod tests {
                 SegmentPlan {
                     label: None,
                     steps: 2,
-                    input: SegmentInput::BodyTwist(Twist::new(0.0, 0.0, std::f64::consts::FRAC_PI_2)),
+                    input: SegmentInput::BodyTwist(Twist::new(
+                        0.0,
+                        0.0,
+                        std::f64::consts::FRAC_PI_2,
+                    )),
                 },
                 SegmentPlan {
                     label: None,
@@ -233,7 +237,10 @@ mod tests {
         let run = sim.run().unwrap();
         // 2 m along +x, a quarter turn in place, then 1 m along +y.
         let end = *run.trajectory.pose.last().unwrap();
-        assert!((end.x - 2.0).abs() < 1e-12 && (end.y - 1.0).abs() < 1e-12, "{end:?}");
+        assert!(
+            (end.x - 2.0).abs() < 1e-12 && (end.y - 1.0).abs() < 1e-12,
+            "{end:?}"
+        );
         assert_eq!(run.segments[1].start_pose, run.segments[0].end_pose);
         assert_eq!(run.segments[2].first_row, 6);
         assert!((run.segments[2].start_time - 3.0).abs() < 1e-15);

@@ -78,17 +78,22 @@ fn clean(m: &mut DMatrix<f64>) {
 /// the normal equations, A^T (A A^T)^-1 or (A^T A)^-1 A^T, whose small symmetric inverses keep
 /// the symmetry of a symmetric robot exactly (equal wheel speeds on a differential drive give
 /// r = 0, not 1e-17, so a straight line stays straight); a rank-deficient A goes through the SVD.
-fn pseudo_inverse(a: &DMatrix<f64>, svd: nalgebra::SVD<f64, nalgebra::Dyn, nalgebra::Dyn>, rank: usize, tol: f64) -> Option<DMatrix<f64>> {
+fn pseudo_inverse(
+    a: &DMatrix<f64>,
+    svd: nalgebra::SVD<f64, nalgebra::Dyn, nalgebra::Dyn>,
+    rank: usize,
+    tol: f64,
+) -> Option<DMatrix<f64>> {
     let at = a.transpose();
-    if rank == a.nrows() {
-        if let Some(inv) = (a * &at).try_inverse() {
-            return Some(&at * inv);
-        }
+    if rank == a.nrows()
+        && let Some(inv) = (a * &at).try_inverse()
+    {
+        return Some(&at * inv);
     }
-    if rank == 3 {
-        if let Some(inv) = (&at * a).try_inverse() {
-            return Some(inv * &at);
-        }
+    if rank == 3
+        && let Some(inv) = (&at * a).try_inverse()
+    {
+        return Some(inv * &at);
     }
     svd.pseudo_inverse(tol).ok()
 }
@@ -216,9 +221,16 @@ mod tests {
     fn lecture_differential_drive_w() {
         // Lecture 10: wheel 1 left at d_y = +d, wheel 2 right at d_y = -d, no rollers, parallel frames.
         let (a, d) = (0.05, 0.1);
-        let m = WheelModel::new(vec![wheel(a, 0.0, 0.0, d, 0.0), wheel(a, 0.0, 0.0, -d, 0.0)])
-            .unwrap();
-        assert_matrix(&m.a, &[&[1.0 / a, 0.0, -d / a], &[1.0 / a, 0.0, d / a]], 1e-12);
+        let m = WheelModel::new(vec![
+            wheel(a, 0.0, 0.0, d, 0.0),
+            wheel(a, 0.0, 0.0, -d, 0.0),
+        ])
+        .unwrap();
+        assert_matrix(
+            &m.a,
+            &[&[1.0 / a, 0.0, -d / a], &[1.0 / a, 0.0, d / a]],
+            1e-12,
+        );
         assert_matrix(
             &m.w,
             &[
@@ -236,8 +248,11 @@ mod tests {
         assert_eq!(m.w[(2, 0)], -m.w[(2, 1)]);
         assert_eq!(m.twist_from_wheels(&[0.37, 0.37]).r, 0.0);
         // The spiral's a = 0.2, d = 0.5 (where a plain SVD is a few ulps off and asymmetric).
-        let m = WheelModel::new(vec![wheel(0.2, 0.0, 0.0, 0.5, 0.0), wheel(0.2, 0.0, 0.0, -0.5, 0.0)])
-            .unwrap();
+        let m = WheelModel::new(vec![
+            wheel(0.2, 0.0, 0.0, 0.5, 0.0),
+            wheel(0.2, 0.0, 0.0, -0.5, 0.0),
+        ])
+        .unwrap();
         assert_eq!(m.w.as_slice(), &[0.1, 0.0, -0.2, 0.1, 0.0, 0.2]);
         assert_eq!(m.rank, 2);
         assert!(!m.omnidirectional());
@@ -338,8 +353,8 @@ mod tests {
         assert_eq!(m.rank, 1);
         // pinv of a single row is row^T / |row|^2.
         let n2: f64 = expect.iter().map(|x| x * x).sum();
-        for k in 0..3 {
-            assert!((m.w[(k, 0)] - expect[k] / n2).abs() < 1e-14);
+        for (k, e) in expect.iter().enumerate() {
+            assert!((m.w[(k, 0)] - e / n2).abs() < 1e-14);
         }
     }
 

@@ -20,7 +20,11 @@ pub fn write(out: &mut dyn Write, traj: &Trajectory) -> io::Result<()> {
     for k in 0..traj.len() {
         let p = traj.pose[k];
         let z = traj.twist[k];
-        write!(out, "{:?},{:?},{:?},{:?},{:?},{:?},{:?}", traj.t[k], p.x, p.y, p.psi, z.u, z.v, z.r)?;
+        write!(
+            out,
+            "{:?},{:?},{:?},{:?},{:?},{:?},{:?}",
+            traj.t[k], p.x, p.y, p.psi, z.u, z.v, z.r
+        )?;
         for w in traj.wheel_speeds_at(k) {
             write!(out, ",{w:?}")?;
         }

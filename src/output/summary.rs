@@ -126,7 +126,11 @@ pub fn build(sim: &Simulation, source: &str, run: &Run) -> Summary {
             duration_s: sim.duration(),
         },
         initial_pose: sim.initial_pose.into(),
-        final_pose: (*traj.pose.last().expect("a run has at least its initial row")).into(),
+        final_pose: (*traj
+            .pose
+            .last()
+            .expect("a run has at least its initial row"))
+        .into(),
         path_length_m: traj.path_length(),
         segments: run
             .segments

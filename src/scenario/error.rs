@@ -45,14 +45,23 @@ pub struct Located<'a> {
 }
 
 impl Located<'_> {
-    pub fn error(&self, span: Option<Range<usize>>, key: Option<String>, message: impl Into<String>) -> ScenarioError {
+    pub fn error(
+        &self,
+        span: Option<Range<usize>>,
+        key: Option<String>,
+        message: impl Into<String>,
+    ) -> ScenarioError {
         let (line, column, source_line) = match span {
             Some(r) if r.start <= self.src.len() => {
                 let before = &self.src[..r.start];
                 let line = before.matches('\n').count() + 1;
                 let line_start = before.rfind('\n').map_or(0, |i| i + 1);
                 let column = self.src[line_start..r.start].chars().count() + 1;
-                let text = self.src[line_start..].lines().next().unwrap_or("").trim_end();
+                let text = self.src[line_start..]
+                    .lines()
+                    .next()
+                    .unwrap_or("")
+                    .trim_end();
                 (Some(line), Some(column), Some(text.to_string()))
             }
             _ => (None, None, None),
@@ -67,7 +76,12 @@ impl Located<'_> {
         }
     }
 
-    pub fn at(&self, span: Range<usize>, key: impl Into<String>, message: impl Into<String>) -> ScenarioError {
+    pub fn at(
+        &self,
+        span: Range<usize>,
+        key: impl Into<String>,
+        message: impl Into<String>,
+    ) -> ScenarioError {
         self.error(Some(span), Some(key.into()), message)
     }
 
@@ -81,17 +95,24 @@ impl Located<'_> {
         if let Some((what, got, expected)) = parse_unknown(&msg) {
             key = (what == "field").then(|| got.clone());
             message = match closest(&got, &expected) {
-                Some(best) => format!("unknown {what} `{got}`; did you mean `{best}`? (valid: {})", expected.join(", ")),
+                Some(best) => format!(
+                    "unknown {what} `{got}`; did you mean `{best}`? (valid: {})",
+                    expected.join(", ")
+                ),
                 None => format!("unknown {what} `{got}` (valid: {})", expected.join(", ")),
             };
-        } else if let Some(field) = msg.strip_prefix("missing field `").and_then(|r| r.split('`').next()) {
+        } else if let Some(field) = msg
+            .strip_prefix("missing field `")
+            .and_then(|r| r.split('`').next())
+        {
             key = Some(field.to_string());
             message = format!("missing required key `{field}`");
         } else if let Some(r) = &span {
             key = key_on_line(self.src, r.start);
         }
         // A missing key at top level is reported against the whole document: no useful line.
-        let span = span.filter(|r| !(r.start == 0 && r.end >= self.src.trim_end().len()));
+        let span =
+            span.filter(|r| !(key.is_some() && message.starts_with("missing") && r.start == 0));
         self.error(span, key, message)
     }
 }
@@ -122,7 +143,9 @@ pub fn closest(got: &str, valid: &[String]) -> Option<String> {
 
 /// The `key` of a `key = value` line containing byte `offset`.
 fn key_on_line(src: &str, offset: usize) -> Option<String> {
-    let start = src[..offset.min(src.len())].rfind('\n').map_or(0, |i| i + 1);
+    let start = src[..offset.min(src.len())]
+        .rfind('\n')
+        .map_or(0, |i| i + 1);
     let line = src[start..].lines().next()?;
     let (k, _) = line.split_once('=')?;
     let k = k.trim().trim_matches('"');
@@ -135,17 +158,25 @@ mod tests {
 
     #[test]
     fn unknown_field_message_is_parsed() {
-        let (what, got, exp) = parse_unknown("unknown field `wheel_radus`, expected one of `kind`, `wheel_radius`").unwrap();
+        let (what, got, exp) =
+            parse_unknown("unknown field `wheel_radus`, expected one of `kind`, `wheel_radius`")
+                .unwrap();
         assert_eq!((what.as_str(), got.as_str()), ("field", "wheel_radus"));
         assert_eq!(exp, vec!["kind", "wheel_radius"]);
-        assert_eq!(closest("wheel_radus", &exp).as_deref(), Some("wheel_radius"));
+        assert_eq!(
+            closest("wheel_radus", &exp).as_deref(),
+            Some("wheel_radius")
+        );
         assert_eq!(closest("zzz", &exp), None);
     }
 
     #[test]
     fn lines_and_columns_are_one_based() {
         let src = "a = 1\nbb = 2\n";
-        let l = Located { file: "f.toml", src };
+        let l = Located {
+            file: "f.toml",
+            src,
+        };
         let e = l.at(11..12, "bb", "bad");
         assert_eq!((e.line, e.column), (Some(2), Some(6)));
         assert_eq!(e.to_string(), "f.toml:2:6: key `bb`: bad\n    2 | bb = 2");

@@ -44,7 +44,10 @@ impl Scenario {
             message: format!("cannot read the scenario file: {e}"),
             source_line: None,
         })?;
-        let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("scenario");
+        let stem = path
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .unwrap_or("scenario");
         Self::parse(&src, &label, stem)
     }
 
@@ -82,11 +85,20 @@ impl Scenario {
     }
 }
 
-fn resolve(loc: &Located, raw: ScenarioFile, default_name: &str) -> Result<Scenario, ScenarioError> {
+fn resolve(
+    loc: &Located,
+    raw: ScenarioFile,
+    default_name: &str,
+) -> Result<Scenario, ScenarioError> {
     let name = match &raw.name {
         Some(n) => {
             let v = n.get_ref();
-            if v.is_empty() || v.contains(['/', '\\']) || v == "." || v == ".." || v.starts_with('.') {
+            if v.is_empty()
+                || v.contains(['/', '\\'])
+                || v == "."
+                || v == ".."
+                || v.starts_with('.')
+            {
                 return Err(loc.at(n.span(), "name", format!(
                     "`{v}` cannot name the output folder: use letters, digits, '-' and '_' (no '/', no leading '.')"
                 )));
@@ -105,7 +117,11 @@ fn resolve(loc: &Located, raw: ScenarioFile, default_name: &str) -> Result<Scena
     });
     if !initial_pose.is_finite() {
         let span = sim.initial_pose.as_ref().map(|p| p.span());
-        return Err(loc.error(span, Some("sim.initial_pose".into()), "the initial pose must be finite"));
+        return Err(loc.error(
+            span,
+            Some("sim.initial_pose".into()),
+            "the initial pose must be finite",
+        ));
     }
 
     let segs = match &raw.segment {
@@ -119,8 +135,13 @@ fn resolve(loc: &Located, raw: ScenarioFile, default_name: &str) -> Result<Scena
         let plan = resolve_segment(loc, &robot, dt, i + 1, seg)?;
         total = total.saturating_add(plan.steps);
         if total > MAX_STEPS {
+            let asked: f64 = segs
+                .get_ref()
+                .iter()
+                .map(|s| *s.get_ref().duration.get_ref() / dt)
+                .sum();
             return Err(loc.at(seg.get_ref().duration.span(), format!("segment[{}].duration", i + 1), format!(
-                "the scenario asks for more than {MAX_STEPS} steps in all (dt = {dt} s); raise dt or shorten the segments"
+                "the scenario asks for about {asked:.3e} steps in all (dt = {dt:?} s), over the limit of {MAX_STEPS}; raise dt or shorten the segments"
             )));
         }
         segments.push(plan);
@@ -144,7 +165,11 @@ fn positive(loc: &Located, v: &S<f64>, key: &str, unit: &str) -> Result<f64, Sce
     if x.is_finite() && x > 0.0 {
         Ok(x)
     } else {
-        Err(loc.at(v.span(), key, format!("must be a positive, finite number of {unit} (got {x})")))
+        Err(loc.at(
+            v.span(),
+            key,
+            format!("must be a positive, finite number of {unit} (got {x})"),
+        ))
     }
 }
 
@@ -161,8 +186,20 @@ fn finite(loc: &Located, v: &S<f64>, key: &str) -> Result<f64, ScenarioError> {
 fn keys_for(kind: RobotKind) -> &'static [&'static str] {
     match kind {
         RobotKind::Differential => &["wheel_radius", "half_track", "track_width", "gear_ratio"],
-        RobotKind::Mecanum => &["wheel_radius", "half_track", "track_width", "half_wheelbase", "wheelbase", "gear_ratio"],
-        RobotKind::Omni3 | RobotKind::Omni4 => &["wheel_radius", "center_distance", "first_wheel_angle_deg", "gear_ratio"],
+        RobotKind::Mecanum => &[
+            "wheel_radius",
+            "half_track",
+            "track_width",
+            "half_wheelbase",
+            "wheelbase",
+            "gear_ratio",
+        ],
+        RobotKind::Omni3 | RobotKind::Omni4 => &[
+            "wheel_radius",
+            "center_distance",
+            "first_wheel_angle_deg",
+            "gear_ratio",
+        ],
         RobotKind::Custom => &["wheel", "gear_ratio"],
         RobotKind::Unicycle | RobotKind::Body => &[],
     }
@@ -179,37 +216,69 @@ fn resolve_robot(loc: &Located, spanned: &S<RobotFile>) -> Result<Robot, Scenari
         ("half_wheelbase", r.half_wheelbase.as_ref().map(S::span)),
         ("wheelbase", r.wheelbase.as_ref().map(S::span)),
         ("center_distance", r.center_distance.as_ref().map(S::span)),
-        ("first_wheel_angle_deg", r.first_wheel_angle_deg.as_ref().map(S::span)),
+        (
+            "first_wheel_angle_deg",
+            r.first_wheel_angle_deg.as_ref().map(S::span),
+        ),
         ("gear_ratio", r.gear_ratio.as_ref().map(S::span)),
         ("wheel", r.wheel.as_ref().map(S::span)),
     ];
     for (key, span) in &present {
-        if let Some(span) = span {
-            if !allowed.contains(key) {
-                let takes = if allowed.is_empty() { "no other keys".to_string() } else { allowed.join(", ") };
-                return Err(loc.at(span.clone(), format!("robot.{key}"), format!(
-                    "does not apply to a `{}` robot (it takes: {takes})", kind.name()
-                )));
+        if let Some(span) = span
+            && !allowed.contains(key) {
+                let takes = if allowed.is_empty() {
+                    "no other keys".to_string()
+                } else {
+                    allowed.join(", ")
+                };
+                return Err(loc.at(
+                    span.clone(),
+                    format!("robot.{key}"),
+                    format!(
+                        "does not apply to robot kind `{}` (it takes: {takes})",
+                        kind.name()
+                    ),
+                ));
             }
-        }
     }
     let robot_span = spanned.span();
     let need = |v: &Option<S<f64>>, key: &str, unit: &str| -> Result<f64, ScenarioError> {
         match v {
             Some(v) => positive(loc, v, &format!("robot.{key}"), unit),
-            None => Err(loc.at(robot_span.clone(), format!("robot.{key}"), format!("a `{}` robot needs `{key}` ({unit})", kind.name()))),
+            None => Err(loc.at(
+                robot_span.clone(),
+                format!("robot.{key}"),
+                format!("robot kind `{}` needs `{key}` ({unit})", kind.name()),
+            )),
         }
     };
     // Exactly one of a half length and its full length.
-    let half_or_full = |half: &Option<S<f64>>, full: &Option<S<f64>>, hk: &str, fk: &str| -> Result<f64, ScenarioError> {
+    let half_or_full = |half: &Option<S<f64>>,
+                        full: &Option<S<f64>>,
+                        hk: &str,
+                        fk: &str|
+     -> Result<f64, ScenarioError> {
         match (half, full) {
             (Some(h), None) => positive(loc, h, &format!("robot.{hk}"), "m"),
             (None, Some(f)) => Ok(positive(loc, f, &format!("robot.{fk}"), "m")? / 2.0),
-            (Some(_), Some(f)) => Err(loc.at(f.span(), format!("robot.{fk}"), format!("give either `{hk}` or `{fk}`, not both"))),
-            (None, None) => Err(loc.at(robot_span.clone(), format!("robot.{hk}"), format!("a `{}` robot needs `{hk}` (m) or `{fk}` (m, twice as long)", kind.name()))),
+            (Some(_), Some(f)) => Err(loc.at(
+                f.span(),
+                format!("robot.{fk}"),
+                format!("give either `{hk}` or `{fk}`, not both"),
+            )),
+            (None, None) => Err(loc.at(
+                robot_span.clone(),
+                format!("robot.{hk}"),
+                format!(
+                    "robot kind `{}` needs `{hk}` (m) or `{fk}` (m, twice as long)",
+                    kind.name()
+                ),
+            )),
         }
     };
-    let wheel_err = |e: crate::kinematics::wheel::WheelModelError| loc.at(robot_span.clone(), "robot", e.to_string());
+    let wheel_err = |e: crate::kinematics::wheel::WheelModelError| {
+        loc.at(robot_span.clone(), "robot", e.to_string())
+    };
     let robot = match kind {
         RobotKind::Differential => {
             let a = need(&r.wheel_radius, "wheel_radius", "m")?;
@@ -219,7 +288,12 @@ fn resolve_robot(loc: &Located, spanned: &S<RobotFile>) -> Result<Robot, Scenari
         RobotKind::Mecanum => {
             let a = need(&r.wheel_radius, "wheel_radius", "m")?;
             let ly = half_or_full(&r.half_track, &r.track_width, "half_track", "track_width")?;
-            let lx = half_or_full(&r.half_wheelbase, &r.wheelbase, "half_wheelbase", "wheelbase")?;
+            let lx = half_or_full(
+                &r.half_wheelbase,
+                &r.wheelbase,
+                "half_wheelbase",
+                "wheelbase",
+            )?;
             Robot::mecanum(a, lx, ly).map_err(wheel_err)?
         }
         RobotKind::Omni3 | RobotKind::Omni4 => {
@@ -243,14 +317,14 @@ fn resolve_robot(loc: &Located, spanned: &S<RobotFile>) -> Result<Robot, Scenari
                 let k = |f: &str| format!("robot.wheel[{}].{f}", i + 1);
                 let w = w.get_ref();
                 let deg = |v: &Option<S<f64>>, f: &str| -> Result<f64, ScenarioError> {
-                    v.as_ref().map_or(Ok(0.0), |v| Ok(finite(loc, v, &k(f))?.to_radians()))
+                    v.as_ref()
+                        .map_or(Ok(0.0), |v| Ok(finite(loc, v, &k(f))?.to_radians()))
                 };
                 let roller = deg(&w.roller_angle_deg, "roller_angle_deg")?;
-                if let Some(v) = &w.roller_angle_deg {
-                    if roller.cos().abs() < 1e-9 {
+                if let Some(v) = &w.roller_angle_deg
+                    && roller.cos().abs() < 1e-9 {
                         return Err(loc.at(v.span(), k("roller_angle_deg"), "a roller at +-90 degrees to the wheel's rolling direction makes tan(phi) infinite: such a wheel constrains nothing"));
                     }
-                }
                 wheels.push(Wheel {
                     name: w.name.clone().unwrap_or_else(|| format!("w{}", i + 1)),
                     radius: positive(loc, &w.radius, &k("radius"), "m")?,
@@ -272,16 +346,20 @@ fn resolve_robot(loc: &Located, spanned: &S<RobotFile>) -> Result<Robot, Scenari
     Ok(robot.with_gear_ratio(gear))
 }
 
-fn resolve_segment(loc: &Located, robot: &Robot, dt: f64, index: usize, spanned: &S<SegmentFile>) -> Result<SegmentPlan, ScenarioError> {
+fn resolve_segment(
+    loc: &Located,
+    robot: &Robot,
+    dt: f64,
+    index: usize,
+    spanned: &S<SegmentFile>,
+) -> Result<SegmentPlan, ScenarioError> {
     let s = spanned.get_ref();
     let key = |f: &str| format!("segment[{index}].{f}");
     let duration = positive(loc, &s.duration, &key("duration"), "s")?;
     let exact = duration / dt;
     let steps = exact.round();
     if steps < 1.0 || (steps * dt - duration).abs() > 1e-9 * duration.max(1.0) {
-        let lo = (exact.floor().max(1.0)) * dt;
-        let hi = (exact.floor() + 1.0) * dt;
-        let nearest = if steps < 1.0 { format!("{dt}") } else if (lo - duration).abs() <= (hi - duration).abs() { format!("{}", round_sig(lo)) } else { format!("{}", round_sig(hi)) };
+        let nearest = round_sig(steps.max(1.0) * dt);
         return Err(loc.at(s.duration.span(), key("duration"), format!(
             "{duration} s is not a whole number of steps of dt = {dt} s; the nearest valid duration is {nearest} s"
         )));
@@ -299,39 +377,74 @@ fn resolve_segment(loc: &Located, robot: &Robot, dt: f64, index: usize, spanned:
     .collect();
     let seg_span = spanned.span();
     match inputs.len() {
-        0 => return Err(loc.at(seg_span, format!("segment[{index}]"), "needs one input: wheel_speeds, motor_rpm, body_velocity or unicycle")),
-        1 => {}
-        _ => return Err(loc.at(inputs[1].1.clone(), key(inputs[1].0), format!(
-            "a segment takes one input, but it has both `{}` and `{}`", inputs[0].0, inputs[1].0
-        ))),
-    }
-    let check_finite = |vals: &[f64], span: std::ops::Range<usize>, k: &str| -> Result<(), ScenarioError> {
-        match vals.iter().find(|v| !v.is_finite()) {
-            Some(v) => Err(loc.at(span, key(k), format!("values must be finite (got {v})"))),
-            None => Ok(()),
+        0 => {
+            return Err(loc.at(
+                seg_span,
+                format!("segment[{index}]"),
+                "needs one input: wheel_speeds, motor_rpm, body_velocity or unicycle",
+            ));
         }
-    };
+        1 => {}
+        _ => {
+            return Err(loc.at(
+                inputs[1].1.clone(),
+                key(inputs[1].0),
+                format!(
+                    "a segment takes one input, but it has both `{}` and `{}`",
+                    inputs[0].0, inputs[1].0
+                ),
+            ));
+        }
+    }
+    let check_finite =
+        |vals: &[f64], span: std::ops::Range<usize>, k: &str| -> Result<(), ScenarioError> {
+            match vals.iter().find(|v| !v.is_finite()) {
+                Some(v) => Err(loc.at(span, key(k), format!("values must be finite (got {v})"))),
+                None => Ok(()),
+            }
+        };
     let wheel_list = |v: &S<Vec<f64>>, k: &str, unit: &str| -> Result<Vec<f64>, ScenarioError> {
         let n = robot.wheel_count();
         if n == 0 {
-            return Err(loc.at(v.span(), key(k), format!(
-                "a `{}` robot has no wheels; drive it with {}", robot.kind.name(),
-                if robot.kind == RobotKind::Unicycle { "`unicycle = [v, omega]`" } else { "`body_velocity = [u, v, r]`" }
-            )));
+            return Err(loc.at(
+                v.span(),
+                key(k),
+                format!(
+                    "robot kind `{}` has no wheels; drive it with {}",
+                    robot.kind.name(),
+                    if robot.kind == RobotKind::Unicycle {
+                        "`unicycle = [v, omega]`"
+                    } else {
+                        "`body_velocity = [u, v, r]`"
+                    }
+                ),
+            ));
         }
         if v.get_ref().len() != n {
-            return Err(loc.at(v.span(), key(k), format!(
-                "a `{}` robot has {n} wheels ({}), but {} {unit} values were given",
-                robot.kind.name(), robot.wheel_names().join(", "), v.get_ref().len()
-            )));
+            return Err(loc.at(
+                v.span(),
+                key(k),
+                format!(
+                    "robot kind `{}` has {n} wheels ({}), but {} {unit} values were given",
+                    robot.kind.name(),
+                    robot.wheel_names().join(", "),
+                    v.get_ref().len()
+                ),
+            ));
         }
         check_finite(v.get_ref(), v.span(), k)?;
         Ok(v.get_ref().clone())
     };
     let (k, span) = inputs[0].clone();
     let (input, twist) = match k {
-        "wheel_speeds" => (SegmentInput::WheelSpeeds(wheel_list(s.wheel_speeds.as_ref().unwrap(), k, "rad/s")?), None),
-        "motor_rpm" => (SegmentInput::MotorRpm(wheel_list(s.motor_rpm.as_ref().unwrap(), k, "rpm")?), None),
+        "wheel_speeds" => (
+            SegmentInput::WheelSpeeds(wheel_list(s.wheel_speeds.as_ref().unwrap(), k, "rad/s")?),
+            None,
+        ),
+        "motor_rpm" => (
+            SegmentInput::MotorRpm(wheel_list(s.motor_rpm.as_ref().unwrap(), k, "rpm")?),
+            None,
+        ),
         "body_velocity" => {
             let [u, v, r] = *s.body_velocity.as_ref().unwrap().get_ref();
             check_finite(&[u, v, r], span.clone(), k)?;
@@ -341,7 +454,10 @@ fn resolve_segment(loc: &Located, robot: &Robot, dt: f64, index: usize, spanned:
         _ => {
             let [v, omega] = *s.unicycle.as_ref().unwrap().get_ref();
             check_finite(&[v, omega], span.clone(), k)?;
-            (SegmentInput::Unicycle { v, omega }, Some(Twist::new(v, 0.0, omega)))
+            (
+                SegmentInput::Unicycle { v, omega },
+                Some(Twist::new(v, 0.0, omega)),
+            )
         }
     };
     if let Some(twist) = twist {
@@ -349,13 +465,17 @@ fn resolve_segment(loc: &Located, robot: &Robot, dt: f64, index: usize, spanned:
         let scale = twist.to_vec().abs().max_element().max(1.0);
         if miss.to_vec().abs().max_element() > 1e-9 * scale {
             return Err(loc.at(span, key(k), format!(
-                "a `{}` robot cannot produce this twist (its A has rank {}): the part (u, v, r) = ({:.6}, {:.6}, {:.6}) is out of its reach{}",
-                robot.kind.name(), robot.rank(), miss.u, miss.v, miss.r,
+                "robot kind `{}` cannot produce this twist (rank {}): the part (u, v, r) = ({:.6}, {:.6}, {:.6}) is out of its reach{}",
+                robot.kind.name(), robot.rank(), miss.u + 0.0, miss.v + 0.0, miss.r + 0.0,
                 if matches!(robot.kind, RobotKind::Differential | RobotKind::Unicycle) { "; it cannot move sideways, so v must be 0" } else { "" }
             )));
         }
     }
-    Ok(SegmentPlan { label: s.label.clone(), steps, input })
+    Ok(SegmentPlan {
+        label: s.label.clone(),
+        steps,
+        input,
+    })
 }
 
 /// Trims the round-off of `k * dt` for display (0.30000000000000004 -> 0.3).

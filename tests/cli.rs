@@ -1,0 +1,257 @@
+//! The built binary, run in temporary folders: outputs, exit codes, and nothing written on error.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn wmr(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_wmr"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("the wmr binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn run_without_arguments_runs_the_lecture_example_into_out_name() {
+    let tmp = tempfile::tempdir().unwrap();
+    let o = wmr(tmp.path(), &["run"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let dir = tmp.path().join("out/lecture10-spiral");
+    let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("t,x,y,psi,u,v,r,w1,w2"));
+    // t = 0 .. 100 s in steps of 0.1 s: 1001 rows.
+    assert_eq!(csv.lines().count(), 1 + 1001);
+    let first: Vec<f64> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert_eq!(&first[..4], &[0.0, 0.5, 0.5, std::f64::consts::FRAC_PI_4]);
+    // u = a/2 (w1 + w2) = 0.07 m/s, r = a/(2d) (w2 - w1) = -0.06 rad/s.
+    assert!((first[4] - 0.07).abs() < 1e-15 && first[5] == 0.0 && (first[6] + 0.06).abs() < 1e-15);
+    assert_eq!(&first[7..], &[0.5, 0.2]);
+    let last: Vec<f64> = csv
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert!((last[0] - 100.0).abs() < 1e-9);
+    // Euler keeps psi exact: psi0 + 1000 * dt * r.
+    assert!((last[3] - (std::f64::consts::FRAC_PI_4 - 6.0)).abs() < 1e-12);
+
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(json["scenario"], "lecture10-spiral");
+    assert_eq!(json["robot"]["kind"], "differential");
+    assert_eq!(json["W"][1], serde_json::json!([0.0, 0.0]));
+    assert!((json["W"][0][0].as_f64().unwrap() - 0.1).abs() < 1e-15);
+    assert!((json["A"][0][2].as_f64().unwrap() + 2.5).abs() < 1e-12);
+    let seg = &json["segments"][0];
+    assert_eq!(seg["start_time_s"], 0.0);
+    assert_eq!(seg["duration_s"], 100.0);
+    // Turning clockwise on R = u / r = 0.07 / -0.06 m.
+    assert!((seg["turn_radius_m"].as_f64().unwrap() + 7.0 / 6.0).abs() < 1e-12);
+    assert!((json["path_length_m"].as_f64().unwrap() - 7.0).abs() < 1e-9);
+    assert!((json["final_pose"]["x_m"].as_f64().unwrap() - last[1]).abs() < 1e-15);
+    // No temporary files left behind.
+    let names: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(names.len(), 2, "{names:?}");
+}
+
+#[test]
+fn straight_run_reports_no_turn_radius() {
+    let tmp = tempfile::tempdir().unwrap();
+    let o = wmr(
+        tmp.path(),
+        &["run", "lecture10-straight", "--out", "s", "--quiet"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(o.stdout.is_empty());
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(tmp.path().join("s/summary.json")).unwrap())
+            .unwrap();
+    assert!(json["segments"][0]["turn_radius_m"].is_null());
+    assert_eq!(json["segments"][0]["body_twist"]["r_rad_s"], 0.0);
+    // 0.005 m/s for 100 s along 45 degrees.
+    let (x, y) = (
+        json["final_pose"]["x_m"].as_f64().unwrap(),
+        json["final_pose"]["y_m"].as_f64().unwrap(),
+    );
+    let d = 0.5 / 2f64.sqrt();
+    assert!(
+        (x - (0.5 + d)).abs() < 1e-12 && (y - (0.5 + d)).abs() < 1e-12,
+        "{x} {y}"
+    );
+}
+
+#[test]
+fn model_json_prints_the_lecture_matrices() {
+    let tmp = tempfile::tempdir().unwrap();
+    let o = wmr(tmp.path(), &["model", "lecture10-straight", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let w = j["W"].as_array().unwrap();
+    // a = 0.05, d = 0.1: W = [0.025 0.025; 0 0; -0.25 0.25].
+    let expect = [[0.025, 0.025], [0.0, 0.0], [-0.25, 0.25]];
+    for i in 0..3 {
+        for k in 0..2 {
+            assert!(
+                (w[i][k].as_f64().unwrap() - expect[i][k]).abs() < 1e-15,
+                "{w:?}"
+            );
+        }
+    }
+    assert_eq!(j["rank"], 2);
+    assert_eq!(j["omnidirectional"], false);
+    let o = wmr(tmp.path(), &["model", "mecanum-square"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("rank 3: omnidirectional"), "{text}");
+    assert!(text.contains("front-left"), "{text}");
+}
+
+#[test]
+fn list_names_every_builtin_and_version_prints() {
+    let tmp = tempfile::tempdir().unwrap();
+    let o = wmr(tmp.path(), &["list"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    for name in [
+        "lecture10-spiral",
+        "lecture10-straight",
+        "lecture10-one-wheel",
+        "lecture10-spin",
+        "firda-two-trajectories",
+        "mecanum-square",
+        "omni3-drift",
+    ] {
+        assert!(text.contains(name), "{name} missing from:\n{text}");
+    }
+    let o = wmr(tmp.path(), &["--version"]);
+    assert!(String::from_utf8_lossy(&o.stdout).contains(env!("CARGO_PKG_VERSION")));
+}
+
+#[test]
+fn a_scenario_file_runs_from_its_path() {
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(
+        tmp.path().join("mine.toml"),
+        "[robot]\nkind = \"unicycle\"\n[sim]\ndt = 0.5\n[[segment]]\nduration = 2.0\nunicycle = [1.0, 0.0]\n",
+    )
+    .unwrap();
+    let o = wmr(tmp.path(), &["run", "mine.toml"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // No name key: the folder is named after the file.
+    let csv = std::fs::read_to_string(tmp.path().join("out/mine/trajectory.csv")).unwrap();
+    assert_eq!(csv.lines().next(), Some("t,x,y,psi,u,v,r"));
+    assert_eq!(csv.lines().last(), Some("2.0,2.0,0.0,0.0,1.0,0.0,0.0"));
+}
+
+#[test]
+fn invalid_scenario_exits_2_and_writes_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(
+        tmp.path().join("bad.toml"),
+        "[robot]\nkind = \"differential\"\nwheel_radius = 0.2\nhalf_track = 0.5\n[sim]\ndt = 0.1\n[[segment]]\nduration = 1.05\nwheel_speeds = [1.0, 1.0]\n",
+    )
+    .unwrap();
+    let o = wmr(tmp.path(), &["run", "bad.toml", "--out", "o"]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(
+        e.starts_with("error: bad.toml:8:12: key `segment[1].duration`"),
+        "{e}"
+    );
+    assert!(!e.contains("panicked") && !e.contains("backtrace"), "{e}");
+    assert!(!tmp.path().join("o").exists());
+    // An unknown scenario name exits 2 with a hint.
+    let o = wmr(tmp.path(), &["run", "lecture10-spirl"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("did you mean `lecture10-spiral`"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!tmp.path().join("out").exists());
+}
+
+#[test]
+fn usage_errors_exit_2() {
+    let tmp = tempfile::tempdir().unwrap();
+    assert_eq!(wmr(tmp.path(), &["fly"]).status.code(), Some(2));
+    assert_eq!(
+        wmr(tmp.path(), &["run", "--integrator", "verlet"])
+            .status
+            .code(),
+        Some(2)
+    );
+    assert_eq!(wmr(tmp.path(), &["model"]).status.code(), Some(2));
+}
+
+#[test]
+fn unwritable_output_folder_exits_1() {
+    let tmp = tempfile::tempdir().unwrap();
+    // A file where the output folder should be: cannot be created, whoever runs the test.
+    std::fs::write(tmp.path().join("blocked"), "x").unwrap();
+    let o = wmr(tmp.path(), &["run", "--out", "blocked/sub"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("cannot write blocked/sub"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn integrator_flag_overrides_the_scenario() {
+    let tmp = tempfile::tempdir().unwrap();
+    let read_end = |dir: &str| -> (f64, f64) {
+        let j: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(tmp.path().join(dir).join("summary.json")).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(
+            j["sim"]["integrator"],
+            if dir == "e" { "euler" } else { "exact" }
+        );
+        (
+            j["final_pose"]["x_m"].as_f64().unwrap(),
+            j["final_pose"]["y_m"].as_f64().unwrap(),
+        )
+    };
+    assert!(
+        wmr(tmp.path(), &["run", "--out", "e", "-q"])
+            .status
+            .success()
+    );
+    assert!(
+        wmr(
+            tmp.path(),
+            &["run", "--out", "x", "-q", "--integrator", "exact"]
+        )
+        .status
+        .success()
+    );
+    let (ex, ey) = read_end("e");
+    let (xx, xy) = read_end("x");
+    // Exact: a circle of radius 7/6 m, 6 rad of arc from psi0 = 45 deg.
+    let (r, psi0, psi1) = (
+        7.0 / 6.0,
+        std::f64::consts::FRAC_PI_4,
+        std::f64::consts::FRAC_PI_4 - 6.0,
+    );
+    let (cx, cy) = (0.5 + r * psi0.sin(), 0.5 - r * psi0.cos());
+    assert!((xx - (cx - r * psi1.sin())).abs() < 1e-9 && (xy - (cy + r * psi1.cos())).abs() < 1e-9);
+    // Euler drifts outward from the true circle by a visible amount at dt = 0.1.
+    let drift = ((ex - cx).hypot(ey - cy) - r).abs();
+    assert!(drift > 1e-4, "{drift}");
+}
