@@ -225,21 +225,22 @@ fn resolve_robot(loc: &Located, spanned: &S<RobotFile>) -> Result<Robot, Scenari
     ];
     for (key, span) in &present {
         if let Some(span) = span
-            && !allowed.contains(key) {
-                let takes = if allowed.is_empty() {
-                    "no other keys".to_string()
-                } else {
-                    allowed.join(", ")
-                };
-                return Err(loc.at(
-                    span.clone(),
-                    format!("robot.{key}"),
-                    format!(
-                        "does not apply to robot kind `{}` (it takes: {takes})",
-                        kind.name()
-                    ),
-                ));
-            }
+            && !allowed.contains(key)
+        {
+            let takes = if allowed.is_empty() {
+                "no other keys".to_string()
+            } else {
+                allowed.join(", ")
+            };
+            return Err(loc.at(
+                span.clone(),
+                format!("robot.{key}"),
+                format!(
+                    "does not apply to robot kind `{}` (it takes: {takes})",
+                    kind.name()
+                ),
+            ));
+        }
     }
     let robot_span = spanned.span();
     let need = |v: &Option<S<f64>>, key: &str, unit: &str| -> Result<f64, ScenarioError> {
@@ -322,9 +323,10 @@ fn resolve_robot(loc: &Located, spanned: &S<RobotFile>) -> Result<Robot, Scenari
                 };
                 let roller = deg(&w.roller_angle_deg, "roller_angle_deg")?;
                 if let Some(v) = &w.roller_angle_deg
-                    && roller.cos().abs() < 1e-9 {
-                        return Err(loc.at(v.span(), k("roller_angle_deg"), "a roller at +-90 degrees to the wheel's rolling direction makes tan(phi) infinite: such a wheel constrains nothing"));
-                    }
+                    && roller.cos().abs() < 1e-9
+                {
+                    return Err(loc.at(v.span(), k("roller_angle_deg"), "a roller at +-90 degrees to the wheel's rolling direction makes tan(phi) infinite: such a wheel constrains nothing"));
+                }
                 wheels.push(Wheel {
                     name: w.name.clone().unwrap_or_else(|| format!("w{}", i + 1)),
                     radius: positive(loc, &w.radius, &k("radius"), "m")?,
