@@ -2,17 +2,22 @@
 //! tests can call them and `main.rs` stays a thin front end.
 
 use std::fmt::Write as _;
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use serde::Serialize;
 
 use crate::Error;
+use crate::animation::FramePlan;
 use crate::kinematics::{Integrator, Run};
 use crate::output::{self, summary};
+use crate::render::GpuContext;
+use crate::render::animation::{FrameError, render_frames};
 use crate::scenario::{Scenario, builtin};
 
 /// What `wmr run` was asked to do.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct RunOptions {
     /// File path or built-in name; `None` runs the default scenario.
     pub scenario: Option<String>,
@@ -20,6 +25,39 @@ pub struct RunOptions {
     pub out: Option<PathBuf>,
     /// Overrides the scenario's integrator.
     pub integrator: Option<Integrator>,
+    /// Draw the animation frames (off for `--no-render`).
+    pub render: bool,
+    /// Also write `animation.gif`.
+    pub gif: bool,
+    /// Show a progress bar on stderr (only when it is a terminal).
+    pub progress: bool,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        Self {
+            scenario: None,
+            out: None,
+            integrator: None,
+            render: true,
+            gif: false,
+            progress: false,
+        }
+    }
+}
+
+/// What rendering produced, for the terminal and `summary.json`.
+#[derive(Clone, Debug, Serialize)]
+pub struct RenderReport {
+    pub adapter: String,
+    pub frames: usize,
+    pub size_px: [u32; 2],
+    pub stride: usize,
+    pub frame_dir: String,
+    pub gif: Option<String>,
+    /// Animation time per GIF frame (stride * dt), as stored in the GIF (centiseconds).
+    pub gif_frame_delay_s: Option<f64>,
+    pub render_seconds: f64,
 }
 
 /// What `wmr run` produced.
@@ -28,6 +66,7 @@ pub struct RunOutcome {
     pub run: Run,
     pub out_dir: PathBuf,
     pub files: Vec<PathBuf>,
+    pub render: Option<RenderReport>,
 }
 
 pub fn load(arg: Option<&str>) -> Result<Scenario, Error> {
@@ -36,8 +75,9 @@ pub fn load(arg: Option<&str>) -> Result<Scenario, Error> {
     )?)
 }
 
-/// Loads, checks and simulates a scenario, then writes `trajectory.csv` and `summary.json`.
-/// Nothing is written unless the scenario is valid and the simulation succeeded.
+/// Loads, checks and simulates a scenario, renders its frames, then writes `trajectory.csv`
+/// and `summary.json`. Nothing is written unless the scenario is valid, the simulation
+/// succeeded and (when rendering) a GPU adapter was found.
 pub fn run(opts: &RunOptions) -> Result<RunOutcome, Error> {
     let mut scenario = load(opts.scenario.as_deref())?;
     if let Some(i) = opts.integrator {
@@ -45,25 +85,171 @@ pub fn run(opts: &RunOptions) -> Result<RunOutcome, Error> {
     }
     let sim = &scenario.simulation;
     let run = sim.run()?;
+    let gpu = if opts.render {
+        Some(GpuContext::new()?)
+    } else {
+        None
+    };
     let out_dir = opts
         .out
         .clone()
         .unwrap_or_else(|| Path::new("out").join(&sim.name));
     std::fs::create_dir_all(&out_dir).map_err(|e| Error::write(&out_dir, e))?;
 
+    let mut files = Vec::new();
+    let render = match &gpu {
+        Some(ctx) => Some(render_animation(
+            ctx, &scenario, &run, &out_dir, opts, &mut files,
+        )?),
+        None => None,
+    };
     let csv_path = out_dir.join("trajectory.csv");
     output::write_atomically(&csv_path, |w| output::csv::write(w, &run.trajectory))?;
     let json_path = out_dir.join("summary.json");
     let summary = summary::build(sim, &scenario.source, &run);
+    let doc = SummaryDoc {
+        summary: &summary,
+        render: render.as_ref(),
+    };
     output::write_atomically(&json_path, |w| {
-        serde_json::to_writer_pretty(&mut *w, &summary)?;
+        serde_json::to_writer_pretty(&mut *w, &doc)?;
         writeln!(w)
     })?;
+    files.splice(0..0, [csv_path, json_path]);
     Ok(RunOutcome {
         scenario,
         run,
         out_dir,
-        files: vec![csv_path, json_path],
+        files,
+        render,
+    })
+}
+
+#[derive(Serialize)]
+struct SummaryDoc<'a> {
+    #[serde(flatten)]
+    summary: &'a summary::Summary,
+    render: Option<&'a RenderReport>,
+}
+
+/// File name of frame `i` of `n` (at least four digits, more when needed).
+pub fn frame_name(i: usize, n: usize) -> String {
+    let digits = n.saturating_sub(1).to_string().len().max(4);
+    format!("frame_{i:0digits$}.png")
+}
+
+/// Draws every frame into `DIR/frames/` (and `DIR/animation.gif`), removing frames a
+/// previous run left there.
+fn render_animation(
+    ctx: &GpuContext,
+    scenario: &Scenario,
+    run: &Run,
+    out_dir: &Path,
+    opts: &RunOptions,
+    files: &mut Vec<PathBuf>,
+) -> Result<RenderReport, Error> {
+    let start = std::time::Instant::now();
+    let sim = &scenario.simulation;
+    let cfg = &scenario.render;
+    let plan = FramePlan::new(sim, run, cfg);
+    let n = plan.rows.len();
+    let frame_dir = out_dir.join("frames");
+    std::fs::create_dir_all(&frame_dir).map_err(|e| Error::write(&frame_dir, e))?;
+    if let Ok(entries) = std::fs::read_dir(&frame_dir) {
+        for e in entries.flatten() {
+            let name = e.file_name();
+            let name = name.to_string_lossy();
+            if name.starts_with("frame_") && name.ends_with(".png") {
+                let _ = std::fs::remove_file(e.path());
+            }
+        }
+    }
+    let bar = if opts.progress && std::io::stderr().is_terminal() {
+        let b = indicatif::ProgressBar::new(n as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} frames ({eta})")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b.set_message(sim.name.clone());
+        Some(b)
+    } else {
+        None
+    };
+    let workers = std::thread::available_parallelism()
+        .map_or(2, |n| n.get())
+        .clamp(1, 4);
+    let pool = output::png::PngPool::new(workers, 4);
+    let frame_seconds = sim.dt * cfg.stride as f64;
+    let gif_path = out_dir.join("animation.gif");
+    let (gif_tx, gif_thread) = if opts.gif {
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Arc<image::RgbaImage>>(4);
+        let path = gif_path.clone();
+        let delay = output::gif::delay_cs(frame_seconds);
+        let handle = std::thread::spawn(move || -> Result<(), Error> {
+            let Ok(first) = rx.recv() else { return Ok(()) };
+            let gif_err = |e: ::gif::EncodingError| Error::write(&path, std::io::Error::other(e));
+            let mut file = output::AtomicFile::create(&path)?;
+            {
+                let mut stream =
+                    output::gif::GifStream::new(&mut file, &first, delay).map_err(gif_err)?;
+                stream.push(&first).map_err(gif_err)?;
+                for img in rx {
+                    stream.push(&img).map_err(gif_err)?;
+                }
+            } // dropping the stream writes the GIF trailer
+            file.commit()
+        });
+        (Some(tx), Some(handle))
+    } else {
+        (None, None)
+    };
+    let result = render_frames(ctx, &plan, &run.trajectory, |i, img| {
+        let img = Arc::new(img);
+        if let Some(tx) = &gif_tx {
+            let _ = tx.send(img.clone());
+        }
+        if let Some(b) = &bar {
+            b.inc(1);
+        }
+        if pool.submit(frame_dir.join(frame_name(i, n)), img) {
+            Ok(())
+        } else {
+            Err(())
+        }
+    });
+    drop(gif_tx);
+    let written = pool.finish()?;
+    if let Some(h) = gif_thread {
+        h.join()
+            .map_err(|_| Error::Usage("the GIF writer panicked".into()))??;
+        files.push(gif_path);
+    }
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    match result {
+        Ok(()) => {}
+        Err(FrameError::Render(e)) => return Err(e.into()),
+        // The PNG workers stopped; `finish` above returned their error unless it was lost.
+        Err(FrameError::Sink(())) => {
+            return Err(Error::write(
+                &frame_dir,
+                std::io::Error::other("PNG workers stopped"),
+            ));
+        }
+    }
+    files.push(frame_dir.clone());
+    Ok(RenderReport {
+        adapter: ctx.adapter_description(),
+        frames: written,
+        size_px: [plan.width, plan.height],
+        stride: cfg.stride,
+        frame_dir: "frames".into(),
+        gif: opts.gif.then(|| "animation.gif".into()),
+        gif_frame_delay_s: opts
+            .gif
+            .then(|| f64::from(output::gif::delay_cs(frame_seconds)) / 100.0),
+        render_seconds: start.elapsed().as_secs_f64(),
     })
 }
 
@@ -91,6 +277,13 @@ pub fn describe_run(o: &RunOutcome) -> String {
         end.psi.to_degrees(),
         o.run.trajectory.path_length()
     );
+    if let Some(r) = &o.render {
+        let _ = writeln!(
+            s,
+            "rendered {} frames of {} x {} px in {:.2} s",
+            r.frames, r.size_px[0], r.size_px[1], r.render_seconds
+        );
+    }
     for f in &o.files {
         let _ = writeln!(s, "wrote {}", f.display());
     }

@@ -21,13 +21,15 @@ pub enum Error {
     },
     #[error(transparent)]
     Simulation(#[from] NonFinitePose),
+    #[error(transparent)]
+    Render(#[from] crate::render::RenderError),
 }
 
 impl Error {
     pub fn exit_code(&self) -> i32 {
         match self {
             Self::Scenario(_) | Self::Usage(_) => 2,
-            Self::Write { .. } | Self::Simulation(_) => 1,
+            Self::Write { .. } | Self::Simulation(_) | Self::Render(_) => 1,
         }
     }
 

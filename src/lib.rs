@@ -9,10 +9,14 @@
 // way out of a failed command, so their size costs nothing worth boxing for.
 #![allow(clippy::result_large_err)]
 
+pub mod animation;
 pub mod app;
+pub mod draw;
 pub mod error;
 pub mod kinematics;
 pub mod output;
+pub mod plot;
+pub mod render;
 pub mod scenario;
 
 pub use error::Error;

@@ -39,9 +39,18 @@ enum Command {
         /// Override the scenario's integrator.
         #[arg(long, value_enum)]
         integrator: Option<IntegratorArg>,
-        /// Print nothing on success.
+        /// Print nothing on success (and no progress bar).
         #[arg(long, short)]
         quiet: bool,
+        /// Numbers only: write trajectory.csv and summary.json, draw no frames.
+        #[arg(long)]
+        no_render: bool,
+        /// Also write animation.gif (frame delay = stride * dt, real time).
+        #[arg(long)]
+        gif: bool,
+        /// Print the GPU adapter used.
+        #[arg(long, short)]
+        verbose: bool,
     },
     /// Print a robot's wheel table, A, W, rank of A and whether it is omnidirectional.
     Model {
@@ -76,6 +85,9 @@ fn dispatch(command: Command) -> anyhow::Result<()> {
             out,
             integrator,
             quiet,
+            no_render,
+            gif,
+            verbose,
         } => {
             let opts = app::RunOptions {
                 scenario,
@@ -85,8 +97,14 @@ fn dispatch(command: Command) -> anyhow::Result<()> {
                     IntegratorArg::Rk4 => Integrator::Rk4,
                     IntegratorArg::Exact => Integrator::Exact,
                 }),
+                render: !no_render,
+                gif,
+                progress: !quiet,
             };
             let outcome = app::run(&opts)?;
+            if verbose && let Some(r) = &outcome.render {
+                eprintln!("adapter: {}", r.adapter);
+            }
             if !quiet {
                 print!("{}", app::describe_run(&outcome));
             }

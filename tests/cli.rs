@@ -1,5 +1,7 @@
 //! The built binary, run in temporary folders: outputs, exit codes, and nothing written on error.
 
+mod common;
+
 use std::path::Path;
 use std::process::{Command, Output};
 
@@ -17,6 +19,9 @@ fn stderr(o: &Output) -> String {
 
 #[test]
 fn run_without_arguments_runs_the_lecture_example_into_out_name() {
+    if common::gpu().is_none() {
+        return;
+    }
     let tmp = tempfile::tempdir().unwrap();
     let o = wmr(tmp.path(), &["run"]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -61,12 +66,70 @@ fn run_without_arguments_runs_the_lecture_example_into_out_name() {
     assert!((seg["turn_radius_m"].as_f64().unwrap() + 7.0 / 6.0).abs() < 1e-12);
     assert!((json["path_length_m"].as_f64().unwrap() - 7.0).abs() < 1e-9);
     assert!((json["final_pose"]["x_m"].as_f64().unwrap() - last[1]).abs() < 1e-15);
-    // No temporary files left behind.
-    let names: Vec<_> = std::fs::read_dir(&dir)
+    // No temporary files left behind: the two files and the frames.
+    let mut names: Vec<_> = std::fs::read_dir(&dir)
         .unwrap()
-        .map(|e| e.unwrap().file_name())
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
         .collect();
-    assert_eq!(names.len(), 2, "{names:?}");
+    names.sort();
+    assert_eq!(names, ["frames", "summary.json", "trajectory.csv"]);
+    // The lecture's every-5th-step animation: 201 frames, named in order.
+    let frames = std::fs::read_dir(dir.join("frames")).unwrap().count();
+    assert_eq!(frames, 201);
+    assert!(
+        dir.join("frames/frame_0000.png").exists() && dir.join("frames/frame_0200.png").exists()
+    );
+    assert_eq!(json["render"]["frames"], 201);
+    assert_eq!(json["render"]["size_px"], serde_json::json!([800, 800]));
+    assert!(!json["render"]["adapter"].as_str().unwrap().is_empty());
+}
+
+#[test]
+fn gif_has_every_frame_at_real_time() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    // The lecture's spin: 314 steps of 0.1 s, every 5th drawn: 63 frames, 0.5 s apart.
+    let o = wmr(
+        tmp.path(),
+        &["run", "lecture10-spin", "--gif", "--out", "g", "-q"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut opts = gif::DecodeOptions::new();
+    opts.set_color_output(gif::ColorOutput::RGBA);
+    let mut dec = opts
+        .read_info(std::fs::File::open(tmp.path().join("g/animation.gif")).unwrap())
+        .unwrap();
+    assert_eq!((dec.width(), dec.height()), (800, 800));
+    let mut n = 0;
+    while let Some(f) = dec.read_next_frame().unwrap() {
+        assert_eq!(f.delay, 50, "frame {n}");
+        n += 1;
+    }
+    assert_eq!(n, 63);
+    assert_eq!(
+        std::fs::read_dir(tmp.path().join("g/frames"))
+            .unwrap()
+            .count(),
+        63
+    );
+    let size = std::fs::metadata(tmp.path().join("g/animation.gif"))
+        .unwrap()
+        .len();
+    assert!(size < 1_000_000, "GIF of 63 frames is {size} bytes");
+}
+
+#[test]
+fn no_render_writes_numbers_only() {
+    let tmp = tempfile::tempdir().unwrap();
+    let o = wmr(tmp.path(), &["run", "--no-render", "--out", "n", "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!tmp.path().join("n/frames").exists());
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(tmp.path().join("n/summary.json")).unwrap())
+            .unwrap();
+    assert!(json["render"].is_null());
 }
 
 #[test]
@@ -74,7 +137,14 @@ fn straight_run_reports_no_turn_radius() {
     let tmp = tempfile::tempdir().unwrap();
     let o = wmr(
         tmp.path(),
-        &["run", "lecture10-straight", "--out", "s", "--quiet"],
+        &[
+            "run",
+            "lecture10-straight",
+            "--out",
+            "s",
+            "--quiet",
+            "--no-render",
+        ],
     );
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(o.stdout.is_empty());
@@ -148,7 +218,7 @@ fn a_scenario_file_runs_from_its_path() {
         "[robot]\nkind = \"unicycle\"\n[sim]\ndt = 0.5\n[[segment]]\nduration = 2.0\nunicycle = [1.0, 0.0]\n",
     )
     .unwrap();
-    let o = wmr(tmp.path(), &["run", "mine.toml"]);
+    let o = wmr(tmp.path(), &["run", "mine.toml", "--no-render"]);
     assert!(o.status.success(), "{}", stderr(&o));
     // No name key: the folder is named after the file.
     let csv = std::fs::read_to_string(tmp.path().join("out/mine/trajectory.csv")).unwrap();
@@ -202,7 +272,7 @@ fn unwritable_output_folder_exits_1() {
     let tmp = tempfile::tempdir().unwrap();
     // A file where the output folder should be: cannot be created, whoever runs the test.
     std::fs::write(tmp.path().join("blocked"), "x").unwrap();
-    let o = wmr(tmp.path(), &["run", "--out", "blocked/sub"]);
+    let o = wmr(tmp.path(), &["run", "--out", "blocked/sub", "--no-render"]);
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     assert!(
         stderr(&o).contains("cannot write blocked/sub"),
@@ -229,14 +299,22 @@ fn integrator_flag_overrides_the_scenario() {
         )
     };
     assert!(
-        wmr(tmp.path(), &["run", "--out", "e", "-q"])
+        wmr(tmp.path(), &["run", "--out", "e", "-q", "--no-render"])
             .status
             .success()
     );
     assert!(
         wmr(
             tmp.path(),
-            &["run", "--out", "x", "-q", "--integrator", "exact"]
+            &[
+                "run",
+                "--out",
+                "x",
+                "-q",
+                "--integrator",
+                "exact",
+                "--no-render"
+            ]
         )
         .status
         .success()

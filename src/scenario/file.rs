@@ -18,6 +18,31 @@ pub struct ScenarioFile {
     pub robot: S<RobotFile>,
     pub sim: S<SimFile>,
     pub segment: Option<S<Vec<S<SegmentFile>>>>,
+    pub render: Option<S<RenderFile>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RenderFile {
+    /// [width, height] in pixels.
+    pub size: Option<S<[u32; 2]>>,
+    /// [xmin, xmax, ymin, ymax] in metres.
+    pub axis: Option<S<[f64; 4]>>,
+    /// Draw every n-th step.
+    pub stride: Option<S<i64>>,
+    pub body: Option<S<BodyFile>>,
+    /// Title; `{t}` is replaced by the frame's time.
+    pub title: Option<S<String>>,
+    /// MATLAB colour letters or names.
+    pub body_color: Option<S<String>>,
+    pub path_color: Option<S<String>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodyFile {
+    pub length: S<f64>,
+    pub width: S<f64>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -12,9 +12,11 @@ use std::path::Path;
 
 pub use error::ScenarioError;
 
+use crate::animation::{FrameConfig, MAX_SIDE};
 use crate::kinematics::{
     Pose, Robot, RobotKind, SegmentInput, SegmentPlan, Simulation, Twist, Wheel,
 };
+use crate::plot::color::matlab_color;
 use error::Located;
 use file::{RobotFile, S, ScenarioFile, SegmentFile};
 
@@ -30,6 +32,8 @@ pub struct Scenario {
     pub source: String,
     pub description: Option<String>,
     pub simulation: Simulation,
+    /// How frames are drawn (`[render]`; defaults when absent).
+    pub render: FrameConfig,
 }
 
 impl Scenario {
@@ -146,9 +150,14 @@ fn resolve(
         }
         segments.push(plan);
     }
+    let render = match &raw.render {
+        Some(r) => resolve_render(loc, r.get_ref())?,
+        None => FrameConfig::default(),
+    };
     Ok(Scenario {
         source: loc.file.to_string(),
         description: raw.description,
+        render,
         simulation: Simulation {
             name,
             robot,
@@ -158,6 +167,61 @@ fn resolve(
             segments,
         },
     })
+}
+
+fn resolve_render(loc: &Located, r: &file::RenderFile) -> Result<FrameConfig, ScenarioError> {
+    let mut cfg = FrameConfig::default();
+    if let Some(size) = &r.size {
+        let [w, h] = *size.get_ref();
+        if !(16..=MAX_SIDE).contains(&w) || !(16..=MAX_SIDE).contains(&h) {
+            return Err(loc.at(
+                size.span(),
+                "render.size",
+                format!("{w} x {h} px is out of range: each side must be 16 to {MAX_SIDE} px"),
+            ));
+        }
+        (cfg.width, cfg.height) = (w, h);
+    }
+    if let Some(a) = &r.axis {
+        let [x0, x1, y0, y1] = *a.get_ref();
+        if ![x0, x1, y0, y1].iter().all(|v| v.is_finite()) || x1 <= x0 || y1 <= y0 {
+            return Err(loc.at(a.span(), "render.axis", format!(
+                "[xmin, xmax, ymin, ymax] must be finite with xmin < xmax and ymin < ymax (got [{x0}, {x1}, {y0}, {y1}])"
+            )));
+        }
+        cfg.axis = Some([x0, x1, y0, y1]);
+    }
+    if let Some(st) = &r.stride {
+        let v = *st.get_ref();
+        if v < 1 {
+            return Err(loc.at(
+                st.span(),
+                "render.stride",
+                format!("must be a whole number of steps, at least 1 (got {v})"),
+            ));
+        }
+        cfg.stride = v as usize;
+    }
+    if let Some(b) = &r.body {
+        let b = b.get_ref();
+        cfg.body_length = positive(loc, &b.length, "render.body.length", "m")?;
+        cfg.body_width = positive(loc, &b.width, "render.body.width", "m")?;
+    }
+    if let Some(t) = &r.title {
+        cfg.title = Some(t.get_ref().clone());
+    }
+    let color = |c: &Option<S<String>>, key: &str, default| -> Result<_, ScenarioError> {
+        match c {
+            None => Ok(default),
+            Some(c) => matlab_color(c.get_ref()).ok_or_else(|| loc.at(c.span(), key, format!(
+                "`{}` is not a MATLAB colour: use r, g, b, c, m, y, k, w or red, green, blue, cyan, magenta, yellow, black, white",
+                c.get_ref()
+            ))),
+        }
+    };
+    cfg.body_color = color(&r.body_color, "render.body_color", cfg.body_color)?;
+    cfg.path_color = color(&r.path_color, "render.path_color", cfg.path_color)?;
+    Ok(cfg)
 }
 
 fn positive(loc: &Located, v: &S<f64>, key: &str, unit: &str) -> Result<f64, ScenarioError> {

@@ -1,0 +1,115 @@
+//! The baselines' scene (lecture 10 differential drive, a = 0.2 m, d = 0.5 m, 201 frames of
+//! 800 x 800, axis [-1 3 -1 3]) rendered by wmr, and in the same run the matplotlib baseline
+//! from `../shared/baselines/lecture_frames.py` when numpy and matplotlib are installed.
+//! Prints frames per second for each and their ratio, split into render + read-back and PNG
+//! encoding. Run with `cargo bench --bench lecture_frames`.
+
+use std::path::Path;
+use std::process::Command;
+use std::sync::Arc;
+use std::time::Instant;
+
+use wmr::animation::FramePlan;
+use wmr::output::png::PngPool;
+use wmr::render::GpuContext;
+use wmr::render::animation::render_frames;
+use wmr::scenario::Scenario;
+
+fn main() {
+    let scenario = Scenario::from_path_or_builtin("lecture10-spiral").expect("built-in scenario");
+    let run = scenario.simulation.run().expect("simulation");
+    let plan = FramePlan::new(&scenario.simulation, &run, &scenario.render);
+    let n = plan.rows.len();
+    let ctx = GpuContext::new().expect("a GPU adapter (apt-get install mesa-vulkan-drivers)");
+    println!("adapter: {}", ctx.adapter_description());
+    println!("scene: {} frames of {} x {} px", n, plan.width, plan.height);
+
+    // Warm-up: pipelines, driver shader compilation.
+    render_frames::<()>(&ctx, &plan, &run.trajectory, |_, _| Ok(()))
+        .unwrap_or_else(|_| panic!("render"));
+
+    // 1. Render + read-back only.
+    let t = Instant::now();
+    let mut frames = Vec::with_capacity(n);
+    render_frames::<()>(&ctx, &plan, &run.trajectory, |_, img| {
+        frames.push(Arc::new(img));
+        Ok(())
+    })
+    .unwrap_or_else(|_| panic!("render"));
+    let render_s = t.elapsed().as_secs_f64();
+
+    // 2. PNG encoding alone, on the worker pool the CLI uses.
+    let dir = tempfile::tempdir().expect("temp dir");
+    let workers = std::thread::available_parallelism()
+        .map_or(2, |n| n.get())
+        .clamp(1, 4);
+    let t = Instant::now();
+    let pool = PngPool::new(workers, 4);
+    for (i, f) in frames.iter().enumerate() {
+        assert!(pool.submit(dir.path().join(format!("f{i:04}.png")), f.clone()));
+    }
+    pool.finish().expect("png");
+    let png_s = t.elapsed().as_secs_f64();
+    drop(frames);
+
+    // 3. End to end, as `wmr run` does it (render while workers encode).
+    let dir2 = tempfile::tempdir().expect("temp dir");
+    let t = Instant::now();
+    let pool = PngPool::new(workers, 4);
+    render_frames::<()>(&ctx, &plan, &run.trajectory, |i, img| {
+        if pool.submit(dir2.path().join(format!("f{i:04}.png")), Arc::new(img)) {
+            Ok(())
+        } else {
+            Err(())
+        }
+    })
+    .unwrap_or_else(|_| panic!("render"));
+    pool.finish().expect("png");
+    let total_s = t.elapsed().as_secs_f64();
+
+    let fps = |s: f64| n as f64 / s;
+    println!(
+        "wmr render + read-back: {render_s:.3} s ({:.1} frames/s, {:.2} ms/frame)",
+        fps(render_s),
+        1e3 * render_s / n as f64
+    );
+    println!(
+        "wmr PNG encoding ({workers} workers): {png_s:.3} s ({:.1} frames/s)",
+        fps(png_s)
+    );
+    println!(
+        "wmr end to end: {total_s:.3} s ({:.1} frames/s)",
+        fps(total_s)
+    );
+
+    // The matplotlib baseline, same machine, same run.
+    let script =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/baselines/lecture_frames.py");
+    let out = tempfile::tempdir().expect("temp dir");
+    let t = Instant::now();
+    let status = Command::new("python3")
+        .arg(&script)
+        .arg(out.path())
+        .arg("5")
+        .status();
+    let mpl_s = t.elapsed().as_secs_f64();
+    match status {
+        Ok(s) if s.success() => {
+            let m = std::fs::read_dir(out.path())
+                .map(|d| d.count())
+                .unwrap_or(0);
+            println!(
+                "matplotlib: {m} frames in {mpl_s:.3} s ({:.1} frames/s)",
+                m as f64 / mpl_s
+            );
+            println!(
+                "ratio (wmr end to end / matplotlib frames per second): {:.1}x",
+                fps(total_s) / (m as f64 / mpl_s)
+            );
+        }
+        _ => println!(
+            "matplotlib baseline not run: `pip install numpy matplotlib` to include it ({})",
+            script.display()
+        ),
+    }
+}

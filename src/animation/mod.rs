@@ -1,0 +1,267 @@
+//! The lecture's animation as data: which steps become frames, the fixed axes of the whole run,
+//! the static layers under and over the data, and the robot's shape in its own frame. Pure
+//! layout: the renderer places the shape at each frame's pose (on the GPU) and draws the layers;
+//! the CPU versions here are the reference the GPU output is tested against.
+
+pub mod robot_shape;
+
+use crate::draw::{Primitive, Vertex};
+use crate::kinematics::{Run, Simulation, Trajectory};
+use crate::plot::color::{Rgba, matlab_color};
+use crate::plot::legend::{Legend, LegendEntry, Swatch};
+use crate::plot::{AxesLayout, AxesSpec, Rect, Style};
+
+pub use robot_shape::{Affine2, RobotShape, place};
+
+/// The largest frame side accepted, in pixels (within every adapter's texture limit).
+pub const MAX_SIDE: u32 = 8192;
+
+/// How frames are drawn: the scenario's `[render]` table, checked.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrameConfig {
+    pub width: u32,
+    pub height: u32,
+    /// Fixed limits [xmin, xmax, ymin, ymax]; `None` fits the whole run with a margin.
+    pub axis: Option<[f64; 4]>,
+    /// Every `stride`-th step is drawn (the lecture uses 5).
+    pub stride: usize,
+    pub body_length: f64,
+    pub body_width: f64,
+    /// Title template; `{t}` becomes the frame's time, e.g. `t = 12.5 s`.
+    pub title: Option<String>,
+    pub body_color: Rgba,
+    pub path_color: Rgba,
+}
+
+impl Default for FrameConfig {
+    fn default() -> Self {
+        Self {
+            width: 800,
+            height: 800,
+            axis: None,
+            stride: 1,
+            body_length: 0.4,
+            body_width: 0.2,
+            title: None,
+            body_color: matlab_color("g").expect("g is a MATLAB colour"),
+            path_color: matlab_color("b").expect("b is a MATLAB colour"),
+        }
+    }
+}
+
+/// Rows of the trajectory that become frames: 0, stride, 2 stride, ... up to the last row
+/// (MATLAB's `for i = 1:stride:length(t)`).
+pub fn frame_rows(rows: usize, stride: usize) -> Vec<usize> {
+    (0..rows).step_by(stride.max(1)).collect()
+}
+
+/// Everything a renderer needs for a run's frames.
+#[derive(Clone, Debug)]
+pub struct FramePlan {
+    pub width: u32,
+    pub height: u32,
+    pub axes: AxesLayout,
+    /// Figure and axes background, grid: drawn first.
+    pub under: Vec<Primitive>,
+    /// Box, ticks, labels, legend: drawn over the data.
+    pub over: Vec<Primitive>,
+    pub robot: RobotShape,
+    /// The robot's triangles in its own frame (metres).
+    pub robot_local: Vec<Vertex>,
+    pub path_color: Rgba,
+    pub path_width_px: f32,
+    /// Trajectory rows drawn as frames.
+    pub rows: Vec<usize>,
+    /// Pose of each frame relative to `origin` (x, y in metres, psi in radians), as f32.
+    pub frame_poses: Vec<[f32; 3]>,
+    /// The path, decimated in pixel space, relative to `origin`.
+    pub path: Vec<[f32; 2]>,
+    /// How many points of `path` frame i draws.
+    pub path_count: Vec<u32>,
+    /// Data origin subtracted before going to f32, and the map from there to pixels.
+    pub origin: (f64, f64),
+    pub map: Affine2,
+    pub title: Option<String>,
+    /// Decimals that tell the frames' times apart in a title.
+    pub time_decimals: usize,
+}
+
+/// Points of `px` (pixel positions of every row) that a path drawing needs: a point is kept when
+/// it is at least `tol` px from the last kept one, and every row in `must_keep` (sorted) is
+/// kept, so each frame's path ends exactly at its robot. Returns kept row indices and, for each
+/// `must_keep` row, how many kept points lie at or before it.
+pub fn decimate_path(px: &[[f32; 2]], must_keep: &[usize], tol: f32) -> (Vec<usize>, Vec<u32>) {
+    let mut kept = Vec::new();
+    let mut counts = Vec::with_capacity(must_keep.len());
+    let mut next_forced = must_keep.iter().peekable();
+    let mut last: Option<[f32; 2]> = None;
+    for (i, p) in px.iter().enumerate() {
+        let forced = next_forced.peek().is_some_and(|&&r| r == i);
+        let far = last.is_none_or(|q| (p[0] - q[0]).hypot(p[1] - q[1]) >= tol);
+        if forced || far {
+            kept.push(i);
+            last = Some(*p);
+        }
+        if forced {
+            counts.push(kept.len() as u32);
+            next_forced.next();
+        }
+    }
+    (kept, counts)
+}
+
+/// Time of a frame for a title: enough decimals for the frame spacing.
+pub fn title_for(template: &str, t: f64, decimals: usize) -> String {
+    template.replace("{t}", &format!("{t:.decimals$}"))
+}
+
+impl FramePlan {
+    pub fn new(sim: &Simulation, run: &Run, cfg: &FrameConfig) -> Self {
+        let traj = &run.trajectory;
+        let robot = RobotShape::new(&sim.robot, cfg.body_length, cfg.body_width, cfg.body_color);
+        let style = Style::for_size(cfg.width, cfg.height);
+        let reach = robot.reach();
+        let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+        for p in &traj.pose {
+            x0 = x0.min(p.x - reach);
+            x1 = x1.max(p.x + reach);
+            y0 = y0.min(p.y - reach);
+            y1 = y1.max(p.y + reach);
+        }
+        let rows = frame_rows(traj.len(), cfg.stride);
+        let frame_dt = sim.dt * cfg.stride as f64;
+        let time_decimals = crate::plot::ticks::decimals_for((frame_dt * 1e9).round() / 1e9).min(6);
+        let title_sample = cfg
+            .title
+            .as_ref()
+            .map(|t| title_for(t, traj.t.last().copied().unwrap_or(0.0), time_decimals));
+        let spec = AxesSpec {
+            data: Some([x0, x1, y0, y1]),
+            limits: cfg.axis,
+            margin: 0.05,
+            equal: true,
+            xlabel: "x, [m]".into(),
+            ylabel: "y, [m]".into(),
+            title: title_sample,
+            grid: true,
+        };
+        let axes = AxesLayout::new(
+            Rect::new(0.0, 0.0, cfg.width as f32, cfg.height as f32),
+            &spec,
+            style,
+        );
+        let path_width_px = style.data_line_px;
+        let origin = (
+            0.5 * (axes.xlim.0 + axes.xlim.1),
+            0.5 * (axes.ylim.0 + axes.ylim.1),
+        );
+        let (sx, sy) = axes.px_per_unit();
+        let c = axes.to_px(origin.0, origin.1);
+        let map = Affine2 {
+            m0: [sx as f32, 0.0],
+            m1: [0.0, -(sy as f32)],
+            t: c,
+        };
+        let rel = |x: f64, y: f64| [(x - origin.0) as f32, (y - origin.1) as f32];
+        let frame_poses = rows
+            .iter()
+            .map(|&r| {
+                let p = traj.pose[r];
+                let q = rel(p.x, p.y);
+                [q[0], q[1], p.psi as f32]
+            })
+            .collect();
+        let all_px: Vec<[f32; 2]> = traj.pose.iter().map(|p| axes.to_px(p.x, p.y)).collect();
+        let (kept, path_count) = decimate_path(&all_px, &rows, 0.25);
+        let path = kept
+            .iter()
+            .map(|&i| rel(traj.pose[i].x, traj.pose[i].y))
+            .collect();
+        let robot_local = robot.triangles(sx);
+
+        // The renderer clears to white, the figure's colour: no full-frame rectangle to fill.
+        let under = axes.background();
+        let mut over: Vec<Primitive> = axes
+            .foreground()
+            .into_iter()
+            // The title changes per frame; it is drawn with the dynamic layer.
+            .filter(|p| !matches!(p, Primitive::Text { size_px, .. } if *size_px == style.title_px && cfg.title.is_some()))
+            .collect();
+        let legend = Legend::new(
+            vec![
+                LegendEntry {
+                    label: "MR".into(),
+                    swatch: Swatch::Patch {
+                        fill: cfg.body_color,
+                    },
+                },
+                LegendEntry {
+                    label: "Path".into(),
+                    swatch: Swatch::Line {
+                        color: cfg.path_color,
+                        width_px: path_width_px,
+                        dash: None,
+                    },
+                },
+            ],
+            &axes,
+        );
+        // Place the legend where the whole run covers least: the path and the robot's extent.
+        let mut samples = Vec::with_capacity(traj.len() * 5);
+        for p in &traj.pose {
+            samples.push(axes.to_px(p.x, p.y));
+            for (dx, dy) in [(reach, 0.0), (-reach, 0.0), (0.0, reach), (0.0, -reach)] {
+                samples.push(axes.to_px(p.x + dx * 0.7, p.y + dy * 0.7));
+            }
+        }
+        let legend_place = legend.best_place(&axes, &samples);
+        over.extend(legend.primitives(legend.rect_at(&axes, legend_place), &axes));
+        Self {
+            width: cfg.width,
+            height: cfg.height,
+            axes,
+            under,
+            over,
+            robot,
+            robot_local,
+            path_color: cfg.path_color,
+            path_width_px,
+            rows,
+            frame_poses,
+            path,
+            path_count,
+            origin,
+            map,
+            title: cfg.title.clone(),
+            time_decimals,
+        }
+    }
+
+    /// The frame's title, if any, as a primitive.
+    pub fn title_primitive(&self, traj: &Trajectory, frame: usize) -> Option<Primitive> {
+        let t = traj.t[self.rows[frame]];
+        self.title.as_ref().map(|tpl| {
+            self.axes
+                .title_primitive(&title_for(tpl, t, self.time_decimals))
+        })
+    }
+
+    /// CPU reference of a frame's dynamic layer: the path up to the frame (pixels) and the
+    /// robot's triangles at the frame's pose. The GPU computes the same geometry.
+    pub fn dynamic_cpu(&self, frame: usize) -> (Vec<[f32; 2]>, Vec<Vertex>) {
+        let n = self.path_count[frame] as usize;
+        let path = self.path[..n].iter().map(|&p| self.map.apply(p)).collect();
+        let [x, y, psi] = self.frame_poses[frame];
+        (
+            path,
+            place(
+                &self.robot_local,
+                x,
+                y,
+                psi,
+                &self.map,
+                self.axes.plot.clip(),
+            ),
+        )
+    }
+}

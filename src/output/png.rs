@@ -1,0 +1,101 @@
+//! PNG frames written by worker threads: the renderer hands frames to a bounded queue and keeps
+//! going while the workers encode, so at most `capacity + workers` frames are in memory however
+//! long the run.
+
+use std::path::{Path, PathBuf};
+use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+
+use image::ImageEncoder;
+
+use crate::Error;
+
+/// Encodes an RGBA image as PNG (fast deflate, adaptive filters). The same pixels always give
+/// the same bytes.
+pub fn encode(img: &image::RgbaImage, out: &mut dyn std::io::Write) -> std::io::Result<()> {
+    let enc = image::codecs::png::PngEncoder::new_with_quality(
+        out,
+        image::codecs::png::CompressionType::Fast,
+        image::codecs::png::FilterType::Adaptive,
+    );
+    enc.write_image(
+        img.as_raw(),
+        img.width(),
+        img.height(),
+        image::ExtendedColorType::Rgba8,
+    )
+    .map_err(std::io::Error::other)
+}
+
+/// Writes one PNG atomically.
+pub fn write(path: &Path, img: &image::RgbaImage) -> Result<(), Error> {
+    super::write_atomically(path, |w| encode(img, w))
+}
+
+type Job = (PathBuf, Arc<image::RgbaImage>);
+
+pub struct PngPool {
+    tx: Option<SyncSender<Job>>,
+    workers: Vec<JoinHandle<Result<usize, Error>>>,
+}
+
+impl PngPool {
+    pub fn new(workers: usize, capacity: usize) -> Self {
+        let (tx, rx) = sync_channel::<Job>(capacity);
+        let rx: Arc<Mutex<Receiver<Job>>> = Arc::new(Mutex::new(rx));
+        let workers = (0..workers.max(1))
+            .map(|i| {
+                let rx = rx.clone();
+                std::thread::Builder::new()
+                    .name(format!("png-{i}"))
+                    .spawn(move || {
+                        let mut written = 0;
+                        loop {
+                            let job = rx
+                                .lock()
+                                .map_err(|_| Error::Usage("png queue poisoned".into()))?
+                                .recv();
+                            let Ok((path, img)) = job else {
+                                return Ok(written);
+                            };
+                            write(&path, &img)?;
+                            written += 1;
+                        }
+                    })
+                    .expect("spawning a PNG worker thread")
+            })
+            .collect();
+        Self {
+            tx: Some(tx),
+            workers,
+        }
+    }
+
+    /// Queues a frame; blocks while the queue is full. Returns false once the workers have
+    /// stopped on an error, which [`PngPool::finish`] then reports.
+    pub fn submit(&self, path: PathBuf, img: Arc<image::RgbaImage>) -> bool {
+        self.tx
+            .as_ref()
+            .expect("pool is open")
+            .send((path, img))
+            .is_ok()
+    }
+
+    /// Closes the queue, waits for the workers and returns how many frames they wrote.
+    pub fn finish(mut self) -> Result<usize, Error> {
+        drop(self.tx.take());
+        let mut total = 0;
+        let mut first_err = None;
+        for w in self.workers.drain(..) {
+            match w.join() {
+                Ok(Ok(n)) => total += n,
+                Ok(Err(e)) => first_err = first_err.or(Some(e)),
+                Err(_) => {
+                    first_err = first_err.or(Some(Error::Usage("a PNG worker panicked".into())))
+                }
+            }
+        }
+        first_err.map_or(Ok(total), Err)
+    }
+}

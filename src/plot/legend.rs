@@ -1,0 +1,262 @@
+//! Legends: entries with swatches, placed in the corner or edge where they cover the least data.
+
+use crate::draw::text::{measure_text, text_extent};
+use crate::draw::{Anchor, HAnchor, Primitive, VAnchor};
+
+use super::axes::{AxesLayout, Rect};
+use super::color::{BLACK, Rgba, WHITE, darker};
+
+/// How an entry's sample is drawn.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Swatch {
+    /// A short line in the series' colour, width and dash.
+    Line {
+        color: Rgba,
+        width_px: f32,
+        dash: Option<Vec<f32>>,
+    },
+    /// A filled patch with a darker edge (for filled polygons such as the robot body).
+    Patch { fill: Rgba },
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct LegendEntry {
+    pub label: String,
+    pub swatch: Swatch,
+}
+
+/// Where a legend may go, in MATLAB's compass names, in order of preference on ties.
+pub const PLACES: [&str; 8] = [
+    "northeast",
+    "northwest",
+    "southeast",
+    "southwest",
+    "north",
+    "south",
+    "east",
+    "west",
+];
+
+/// A legend's size, and its primitives once placed.
+pub struct Legend {
+    pub entries: Vec<LegendEntry>,
+    pub size: (f32, f32),
+    font_px: f32,
+    row_h: f32,
+    swatch_w: f32,
+    pad: f32,
+}
+
+impl Legend {
+    pub fn new(entries: Vec<LegendEntry>, axes: &AxesLayout) -> Self {
+        let s = &axes.style;
+        let font_px = s.font_px;
+        let ext = text_extent("Ag", font_px);
+        let row_h = 1.35 * (ext.ascent - ext.descent);
+        let swatch_w = 2.2 * font_px;
+        let pad = 0.6 * font_px;
+        let text_w = entries
+            .iter()
+            .map(|e| measure_text(&e.label, font_px))
+            .fold(0.0, f32::max);
+        let size = (
+            pad + swatch_w + pad + text_w + pad,
+            pad * 0.6 + row_h * entries.len() as f32 + pad * 0.6,
+        );
+        Self {
+            entries,
+            size,
+            font_px,
+            row_h,
+            swatch_w,
+            pad,
+        }
+    }
+
+    /// The legend's box at a named place inside the plot area.
+    pub fn rect_at(&self, axes: &AxesLayout, place: &str) -> Rect {
+        let p = axes.plot;
+        let inset = 0.6 * self.font_px;
+        let (w, h) = self.size;
+        let (cx, cy) = (0.5 * (p.x0 + p.x1), 0.5 * (p.y0 + p.y1));
+        let x = match place {
+            "northwest" | "southwest" | "west" => p.x0 + inset,
+            "north" | "south" => cx - 0.5 * w,
+            _ => p.x1 - inset - w,
+        };
+        let y = match place {
+            "southeast" | "southwest" | "south" => p.y1 - inset - h,
+            "east" | "west" => cy - 0.5 * h,
+            _ => p.y0 + inset,
+        };
+        Rect::new(x, y, x + w, y + h)
+    }
+
+    /// The place whose box covers the fewest of `data_px` (points in pixels, densely sampled
+    /// along the data), preferring the earlier place in [`PLACES`] on ties.
+    pub fn best_place(&self, axes: &AxesLayout, data_px: &[[f32; 2]]) -> &'static str {
+        PLACES
+            .iter()
+            .map(|&place| {
+                let r = self.rect_at(axes, place);
+                let covered = data_px.iter().filter(|&&q| r.contains(q)).count();
+                (covered, place)
+            })
+            .min_by_key(|(covered, _)| *covered)
+            .map_or("northeast", |(_, p)| p)
+    }
+
+    pub fn primitives(&self, rect: Rect, axes: &AxesLayout) -> Vec<Primitive> {
+        let s = &axes.style;
+        let mut out = vec![
+            Primitive::rect(rect.x0, rect.y0, rect.x1, rect.y1, WHITE),
+            Primitive::Polyline {
+                points: vec![
+                    [rect.x0, rect.y0],
+                    [rect.x1, rect.y0],
+                    [rect.x1, rect.y1],
+                    [rect.x0, rect.y1],
+                ],
+                width_px: (0.75 * s.unit).max(1.0),
+                color: [0.15, 0.15, 0.15, 1.0],
+                dash: None,
+                closed: true,
+                clip: None,
+            },
+        ];
+        for (i, e) in self.entries.iter().enumerate() {
+            let cy = rect.y0 + 0.6 * self.pad + self.row_h * (i as f32 + 0.5);
+            let sx0 = rect.x0 + self.pad;
+            let sx1 = sx0 + self.swatch_w;
+            match &e.swatch {
+                Swatch::Line {
+                    color,
+                    width_px,
+                    dash,
+                } => out.push(Primitive::Polyline {
+                    points: vec![[sx0, cy], [sx1, cy]],
+                    width_px: *width_px,
+                    color: *color,
+                    dash: dash.clone(),
+                    closed: false,
+                    clip: None,
+                }),
+                Swatch::Patch { fill } => {
+                    let hh = 0.32 * self.row_h;
+                    out.push(Primitive::rect(sx0, cy - hh, sx1, cy + hh, *fill));
+                    out.push(Primitive::Polyline {
+                        points: vec![
+                            [sx0, cy - hh],
+                            [sx1, cy - hh],
+                            [sx1, cy + hh],
+                            [sx0, cy + hh],
+                        ],
+                        width_px: (0.75 * s.unit).max(1.0),
+                        color: darker(*fill, 0.55),
+                        dash: None,
+                        closed: true,
+                        clip: None,
+                    });
+                }
+            }
+            out.push(Primitive::text(
+                [sx1 + self.pad, cy],
+                self.font_px,
+                &e.label,
+                BLACK,
+                Anchor::new(HAnchor::Left, VAnchor::Middle),
+            ));
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plot::{AxesSpec, Style};
+
+    fn axes() -> AxesLayout {
+        AxesLayout::new(
+            Rect::new(0.0, 0.0, 800.0, 800.0),
+            &AxesSpec {
+                limits: Some([0.0, 10.0, 0.0, 10.0]),
+                equal: true,
+                grid: true,
+                ..Default::default()
+            },
+            Style::for_size(800, 800),
+        )
+    }
+
+    fn entries() -> Vec<LegendEntry> {
+        vec![
+            LegendEntry {
+                label: "MR".into(),
+                swatch: Swatch::Patch {
+                    fill: [0.0, 1.0, 0.0, 1.0],
+                },
+            },
+            LegendEntry {
+                label: "Path".into(),
+                swatch: Swatch::Line {
+                    color: [0.0, 0.0, 1.0, 1.0],
+                    width_px: 2.0,
+                    dash: None,
+                },
+            },
+        ]
+    }
+
+    #[test]
+    fn empty_plot_gets_the_matlab_default_corner() {
+        let a = axes();
+        let l = Legend::new(entries(), &a);
+        assert_eq!(l.best_place(&a, &[]), "northeast");
+        let r = l.rect_at(&a, "northeast");
+        assert!(r.x1 < a.plot.x1 && r.y0 > a.plot.y0 && r.x0 > 0.5 * (a.plot.x0 + a.plot.x1));
+    }
+
+    #[test]
+    fn legend_moves_away_from_data() {
+        let a = axes();
+        let l = Legend::new(entries(), &a);
+        // Data filling the upper right quarter and the lower left: the free corner is NW or SE.
+        let mut pts = Vec::new();
+        for i in 0..50 {
+            for j in 0..50 {
+                let (x, y) = (5.0 + 0.1 * i as f64, 5.0 + 0.1 * j as f64);
+                pts.push(a.to_px(x, y));
+                pts.push(a.to_px(x - 5.0, y - 5.0));
+            }
+        }
+        let place = l.best_place(&a, &pts);
+        assert_eq!(place, "northwest");
+        let r = l.rect_at(&a, place);
+        assert_eq!(pts.iter().filter(|&&q| r.contains(q)).count(), 0);
+    }
+
+    #[test]
+    fn legend_box_fits_its_labels() {
+        let a = axes();
+        let l = Legend::new(entries(), &a);
+        let r = l.rect_at(&a, "northeast");
+        let prims = l.primitives(r, &a);
+        for p in &prims {
+            if let Primitive::Text {
+                pos, text, size_px, ..
+            } = p
+            {
+                assert!(pos[0] + measure_text(text, *size_px) <= r.x1, "{text}");
+                assert!(pos[1] > r.y0 && pos[1] < r.y1);
+            }
+        }
+        assert_eq!(
+            prims
+                .iter()
+                .filter(|p| matches!(p, Primitive::Text { .. }))
+                .count(),
+            2
+        );
+    }
+}

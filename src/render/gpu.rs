@@ -1,0 +1,114 @@
+//! Headless instance, adapter and device creation.
+
+use super::RenderError;
+
+/// A device and queue with a description of the adapter they run on.
+pub struct GpuContext {
+    pub instance: wgpu::Instance,
+    pub adapter: wgpu::Adapter,
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+    pub info: wgpu::AdapterInfo,
+}
+
+/// Order of preference: real GPUs, then virtual, then CPU rasterizers (lavapipe, llvmpipe);
+/// Vulkan/Metal/DX12 before GL.
+fn adapter_rank(info: &wgpu::AdapterInfo) -> (u8, u8) {
+    let ty = match info.device_type {
+        wgpu::DeviceType::DiscreteGpu => 0,
+        wgpu::DeviceType::IntegratedGpu => 1,
+        wgpu::DeviceType::VirtualGpu => 2,
+        wgpu::DeviceType::Other => 3,
+        wgpu::DeviceType::Cpu => 4,
+    };
+    let be = match info.backend {
+        wgpu::Backend::Vulkan | wgpu::Backend::Metal | wgpu::Backend::Dx12 => 0,
+        wgpu::Backend::Gl => 1,
+        _ => 2,
+    };
+    (ty, be)
+}
+
+/// "name (backend, device type, driver ...)".
+pub fn describe_adapter(info: &wgpu::AdapterInfo) -> String {
+    format!(
+        "{} ({:?}, {:?}, driver: {} {})",
+        info.name, info.backend, info.device_type, info.driver, info.driver_info
+    )
+    .trim_end()
+    .to_string()
+}
+
+impl GpuContext {
+    /// Opens a headless device. `WGPU_BACKEND` (e.g. `vulkan`, `gl`) restricts the backends;
+    /// `WGPU_ADAPTER_NAME` picks the adapter whose name contains it (case-insensitive);
+    /// otherwise a hardware adapter is preferred over a software one.
+    pub fn new() -> Result<Self, RenderError> {
+        pollster::block_on(Self::new_async())
+    }
+
+    async fn new_async() -> Result<Self, RenderError> {
+        let desc = wgpu::InstanceDescriptor::new_without_display_handle().with_env();
+        let backends = desc.backends;
+        let instance = wgpu::Instance::new(desc);
+        let mut adapters = instance.enumerate_adapters(backends).await;
+        if adapters.is_empty() {
+            return Err(RenderError::NoAdapter(format!(
+                "backends {backends:?} offer none"
+            )));
+        }
+        adapters.sort_by_key(|a| adapter_rank(&a.get_info()));
+        let adapter = match std::env::var("WGPU_ADAPTER_NAME") {
+            Ok(wanted) if !wanted.is_empty() => {
+                let w = wanted.to_lowercase();
+                match adapters
+                    .iter()
+                    .position(|a| a.get_info().name.to_lowercase().contains(&w))
+                {
+                    Some(i) => adapters.swap_remove(i),
+                    None => {
+                        return Err(RenderError::AdapterNameNotFound {
+                            wanted,
+                            available: adapters
+                                .iter()
+                                .map(|a| describe_adapter(&a.get_info()))
+                                .collect(),
+                        });
+                    }
+                }
+            }
+            _ => adapters.swap_remove(0),
+        };
+        let info = adapter.get_info();
+        let (device, queue) = adapter
+            .request_device(&wgpu::DeviceDescriptor {
+                label: Some("wmr device"),
+                required_features: wgpu::Features::empty(),
+                // Downlevel defaults keep the GL path (llvmpipe) working; the texture size
+                // limit is raised to what the adapter offers.
+                required_limits: wgpu::Limits::downlevel_defaults()
+                    .using_resolution(adapter.limits()),
+                experimental_features: wgpu::ExperimentalFeatures::disabled(),
+                memory_hints: wgpu::MemoryHints::MemoryUsage,
+                trace: wgpu::Trace::Off,
+            })
+            .await
+            .map_err(|e| RenderError::RequestDevice(e.to_string()))?;
+        Ok(Self {
+            instance,
+            adapter,
+            device,
+            queue,
+            info,
+        })
+    }
+
+    pub fn adapter_description(&self) -> String {
+        describe_adapter(&self.info)
+    }
+
+    /// Largest texture side this device accepts.
+    pub fn max_side(&self) -> u32 {
+        self.device.limits().max_texture_dimension_2d
+    }
+}

@@ -1,0 +1,58 @@
+//! Off-screen rendering with wgpu: the only module that imports it.
+//!
+//! [`gpu::GpuContext`] picks an adapter (hardware first, Mesa's lavapipe otherwise).
+//! [`pipeline::Renderer`] draws [`crate::draw::Primitive`]s with 4x MSAA into an off-screen
+//! texture and reads the pixels back; [`animation`] adds the compute passes that place the robot
+//! and build the path for every frame of a run. All GPU work borrows a `GpuContext`, so tests
+//! hand in their own. WGSL sources live in `shaders/` and are embedded at build time.
+
+pub mod animation;
+pub mod compute;
+pub mod gpu;
+pub mod pipeline;
+
+pub use gpu::GpuContext;
+pub use pipeline::Renderer;
+
+/// The WGSL sources, by file name, for validation and pipeline creation.
+pub const SHADERS: &[(&str, &str)] = &[
+    ("scene.wgsl", include_str!("../../shaders/scene.wgsl")),
+    (
+        "pose_body.wgsl",
+        include_str!("../../shaders/pose_body.wgsl"),
+    ),
+    (
+        "pose_path.wgsl",
+        include_str!("../../shaders/pose_path.wgsl"),
+    ),
+];
+
+pub(crate) fn shader(name: &str) -> &'static str {
+    SHADERS
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, s)| *s)
+        .expect("shader is listed in SHADERS")
+}
+
+/// Why rendering failed.
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    #[error(
+        "no GPU adapter found ({0}); on Debian/Ubuntu install Mesa's software Vulkan driver with `apt-get install mesa-vulkan-drivers`, or run with --no-render"
+    )]
+    NoAdapter(String),
+    #[error("WGPU_ADAPTER_NAME={wanted:?} matches no adapter; available: {}", available.join("; "))]
+    AdapterNameNotFound {
+        wanted: String,
+        available: Vec<String>,
+    },
+    #[error("could not open the GPU device: {0}")]
+    RequestDevice(String),
+    #[error("GPU validation error: {0}")]
+    Validation(String),
+    #[error("reading pixels back from the GPU failed: {0}")]
+    Readback(String),
+    #[error("image size {width} x {height} exceeds this adapter's limit of {limit} px")]
+    TooLarge { width: u32, height: u32, limit: u32 },
+}

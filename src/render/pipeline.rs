@@ -1,0 +1,509 @@
+//! The scene pipeline: triangles and glyph quads in pixel space, drawn in order with 4x MSAA
+//! into an `Rgba8Unorm` texture, resolved, copied into a buffer with 256-byte row alignment and
+//! read back without the padding.
+//!
+//! The target is `Rgba8Unorm`, not an sRGB format: colours written by the shader are stored as
+//! given, so MATLAB's pure green [0 1 0] reads back as (0, 255, 0) and 0.5 grey as 128, and
+//! blending happens on the stored values as in MATLAB and matplotlib.
+
+use std::ops::Range;
+use std::sync::{Arc, Mutex, mpsc};
+
+use wgpu::util::DeviceExt;
+
+use super::{GpuContext, RenderError, shader};
+use crate::draw::scene::{tessellate_polygon, tessellate_polyline};
+use crate::draw::text::{GlyphAtlas, layout_text};
+use crate::draw::{Primitive, Scene, Vertex};
+
+pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+pub const SAMPLE_COUNT: u32 = 4;
+
+/// Bytes per row of a readback buffer: width * 4 rounded up to 256.
+pub fn padded_bytes_per_row(width: u32) -> u32 {
+    (width * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT
+}
+
+/// Copies the rows out of a padded buffer.
+pub fn strip_padding(data: &[u8], width: u32, height: u32, padded_bpr: u32) -> Vec<u8> {
+    let row = (width * 4) as usize;
+    let mut out = Vec::with_capacity(row * height as usize);
+    for y in 0..height as usize {
+        let start = y * padded_bpr as usize;
+        out.extend_from_slice(&data[start..start + row]);
+    }
+    out
+}
+
+fn vertex_layout() -> wgpu::VertexBufferLayout<'static> {
+    const ATTRS: [wgpu::VertexAttribute; 4] = wgpu::vertex_attr_array![
+        0 => Float32x2, 1 => Float32x2, 2 => Float32x4, 3 => Float32x4
+    ];
+    wgpu::VertexBufferLayout {
+        array_stride: std::mem::size_of::<Vertex>() as wgpu::BufferAddress,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &ATTRS,
+    }
+}
+
+/// A range of vertices in a buffer, drawn in order.
+pub struct Draw<'a> {
+    pub buffer: &'a wgpu::Buffer,
+    pub vertices: Range<u32>,
+}
+
+type BufferPool = Arc<Mutex<Vec<wgpu::Buffer>>>;
+
+/// A frame on its way back from the GPU.
+pub struct PendingFrame {
+    buffer: wgpu::Buffer,
+    pool: BufferPool,
+    width: u32,
+    height: u32,
+    padded_bpr: u32,
+    submission: wgpu::SubmissionIndex,
+    mapped: mpsc::Receiver<Result<(), wgpu::BufferAsyncError>>,
+}
+
+impl PendingFrame {
+    /// Waits for the GPU, then returns the pixels (RGBA, rows top to bottom, no padding).
+    pub fn wait(self, device: &wgpu::Device) -> Result<image::RgbaImage, RenderError> {
+        device
+            .poll(wgpu::PollType::Wait {
+                submission_index: Some(self.submission.clone()),
+                timeout: None,
+            })
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        self.mapped
+            .recv()
+            .map_err(|e| RenderError::Readback(e.to_string()))?
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        let pixels = {
+            let view = self
+                .buffer
+                .get_mapped_range(..)
+                .map_err(|e| RenderError::Readback(format!("{e:?}")))?;
+            strip_padding(&view, self.width, self.height, self.padded_bpr)
+        };
+        self.buffer.unmap();
+        self.pool
+            .lock()
+            .map_err(|_| RenderError::Readback("buffer pool poisoned".into()))?
+            .push(self.buffer);
+        image::RgbaImage::from_raw(self.width, self.height, pixels)
+            .ok_or_else(|| RenderError::Readback("read-back size mismatch".into()))
+    }
+}
+
+/// Draws primitives into an off-screen target of one size.
+pub struct Renderer {
+    pipeline: wgpu::RenderPipeline,
+    bind_group: wgpu::BindGroup,
+    atlas_tex: wgpu::Texture,
+    pub atlas: GlyphAtlas,
+    pub width: u32,
+    pub height: u32,
+    msaa_view: wgpu::TextureView,
+    resolve: wgpu::Texture,
+    resolve_view: wgpu::TextureView,
+    padded_bpr: u32,
+    pool: BufferPool,
+}
+
+impl Renderer {
+    /// A renderer for `width` x `height` images whose largest text is `max_font_px` (it sizes
+    /// the glyph atlas).
+    pub fn new(
+        ctx: &GpuContext,
+        width: u32,
+        height: u32,
+        max_font_px: f32,
+    ) -> Result<Self, RenderError> {
+        let limit = ctx.max_side();
+        if width == 0 || height == 0 || width > limit || height > limit {
+            return Err(RenderError::TooLarge {
+                width,
+                height,
+                limit,
+            });
+        }
+        let device = &ctx.device;
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("scene.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(shader("scene.wgsl").into()),
+        });
+        let bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("scene"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::VERTEX,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 2,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
+            ],
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("scene"),
+            bind_group_layouts: &[Some(&bgl)],
+            immediate_size: 0,
+        });
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("scene"),
+            layout: Some(&layout),
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[Some(vertex_layout())],
+            },
+            primitive: wgpu::PrimitiveState {
+                topology: wgpu::PrimitiveTopology::TriangleList,
+                cull_mode: None, // tessellation emits both windings
+                ..Default::default()
+            },
+            depth_stencil: None,
+            multisample: wgpu::MultisampleState {
+                count: SAMPLE_COUNT,
+                mask: !0,
+                alpha_to_coverage_enabled: false,
+            },
+            fragment: Some(wgpu::FragmentState {
+                module: &module,
+                entry_point: Some("fs_main"),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: COLOR_FORMAT,
+                    blend: Some(wgpu::BlendState::PREMULTIPLIED_ALPHA_BLENDING),
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let globals = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("globals"),
+            contents: bytemuck::cast_slice(&[width as f32, height as f32, 0.0, 0.0]),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        // Room for a few hundred glyphs at the largest size in use.
+        let atlas_side = ((16.0 * max_font_px.max(8.0)).ceil() as u32)
+            .next_power_of_two()
+            .clamp(512, limit.min(8192));
+        let atlas_tex = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("glyph atlas"),
+            size: wgpu::Extent3d {
+                width: atlas_side,
+                height: atlas_side,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::R8Unorm,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        let atlas_view = atlas_tex.create_view(&Default::default());
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("atlas"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("scene"),
+            layout: &bgl,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: globals.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&atlas_view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::Sampler(&sampler),
+                },
+            ],
+        });
+        let size = wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        };
+        let target = |label, samples, usage| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size,
+                mip_level_count: 1,
+                sample_count: samples,
+                dimension: wgpu::TextureDimension::D2,
+                format: COLOR_FORMAT,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let msaa = target("msaa", SAMPLE_COUNT, wgpu::TextureUsages::RENDER_ATTACHMENT);
+        let resolve = target(
+            "resolved",
+            1,
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        );
+        Ok(Self {
+            pipeline,
+            bind_group,
+            atlas_tex,
+            atlas: GlyphAtlas::new(atlas_side, atlas_side),
+            width,
+            height,
+            msaa_view: msaa.create_view(&Default::default()),
+            resolve_view: resolve.create_view(&Default::default()),
+            resolve,
+            padded_bpr: padded_bytes_per_row(width),
+            pool: Arc::new(Mutex::new(Vec::new())),
+        })
+    }
+
+    /// Appends the triangles of `items` to `out`, rasterizing glyphs into the atlas as needed.
+    /// Each vertex carries its primitive's clip rectangle (exact per-pixel clipping).
+    pub fn tessellate(
+        &mut self,
+        items: &[Primitive],
+        out: &mut Vec<Vertex>,
+    ) -> Result<(), RenderError> {
+        for item in items {
+            let start = out.len();
+            match item {
+                Primitive::FillPolygon { points, color, .. } => {
+                    tessellate_polygon(points, *color, out)
+                }
+                Primitive::Polyline {
+                    points,
+                    width_px,
+                    color,
+                    dash,
+                    closed,
+                    ..
+                } => tessellate_polyline(points, *width_px, *color, dash.as_deref(), *closed, out),
+                Primitive::Text {
+                    pos,
+                    size_px,
+                    text,
+                    color,
+                    anchor,
+                    rotate_90,
+                    ..
+                } => layout_text(
+                    &mut self.atlas,
+                    *pos,
+                    *size_px,
+                    text,
+                    *color,
+                    *anchor,
+                    *rotate_90,
+                    out,
+                ),
+            }
+            if let Some(c) = item.clip() {
+                for v in &mut out[start..] {
+                    v.clip = c.as_array();
+                }
+            }
+        }
+        if self.atlas.overflowed {
+            return Err(RenderError::Validation(format!(
+                "the {} px glyph atlas is full ({} glyphs)",
+                self.atlas.width,
+                self.atlas.glyph_count()
+            )));
+        }
+        Ok(())
+    }
+
+    /// Uploads the glyph atlas if glyphs were added since the last upload.
+    pub fn upload_atlas(&mut self, queue: &wgpu::Queue) {
+        if !self.atlas.dirty {
+            return;
+        }
+        let side = self.atlas.width;
+        queue.write_texture(
+            wgpu::TexelCopyTextureInfo {
+                texture: &self.atlas_tex,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            &self.atlas.pixels,
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(side),
+                rows_per_image: Some(side),
+            },
+            wgpu::Extent3d {
+                width: side,
+                height: side,
+                depth_or_array_layers: 1,
+            },
+        );
+        self.atlas.dirty = false;
+    }
+
+    /// A vertex buffer holding `verts` (at least one vertex's worth, so it is never empty).
+    pub fn vertex_buffer(
+        device: &wgpu::Device,
+        label: &str,
+        verts: &[Vertex],
+        extra: wgpu::BufferUsages,
+    ) -> wgpu::Buffer {
+        let zero = [Vertex::solid([0.0, 0.0], [0.0; 4])];
+        let data: &[Vertex] = if verts.is_empty() { &zero } else { verts };
+        device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some(label),
+            contents: bytemuck::cast_slice(data),
+            usage: wgpu::BufferUsages::VERTEX | extra,
+        })
+    }
+
+    /// Encodes one render pass that clears to `background` and draws `draws` in order, then
+    /// the copy of the resolved image into a readback buffer; submits and starts mapping.
+    pub fn submit(
+        &self,
+        ctx: &GpuContext,
+        mut enc: wgpu::CommandEncoder,
+        background: [f32; 4],
+        draws: &[Draw<'_>],
+    ) -> Result<PendingFrame, RenderError> {
+        let device = &ctx.device;
+        let readback = self
+            .pool
+            .lock()
+            .map_err(|_| RenderError::Readback("buffer pool poisoned".into()))?
+            .pop()
+            .unwrap_or_else(|| {
+                device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("readback"),
+                    size: u64::from(self.padded_bpr) * u64::from(self.height),
+                    usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                })
+            });
+        {
+            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("scene"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &self.msaa_view,
+                    depth_slice: None,
+                    resolve_target: Some(&self.resolve_view),
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color {
+                            r: background[0] as f64,
+                            g: background[1] as f64,
+                            b: background[2] as f64,
+                            a: background[3] as f64,
+                        }),
+                        // Only the resolved image is needed afterwards.
+                        store: wgpu::StoreOp::Discard,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, &self.bind_group, &[]);
+            for d in draws {
+                if d.vertices.is_empty() {
+                    continue;
+                }
+                pass.set_vertex_buffer(0, d.buffer.slice(..));
+                pass.draw(d.vertices.clone(), 0..1);
+            }
+        }
+        enc.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture: &self.resolve,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &readback,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(self.padded_bpr),
+                    rows_per_image: Some(self.height),
+                },
+            },
+            wgpu::Extent3d {
+                width: self.width,
+                height: self.height,
+                depth_or_array_layers: 1,
+            },
+        );
+        let submission = ctx.queue.submit([enc.finish()]);
+        let (tx, rx) = mpsc::channel();
+        readback.map_async(wgpu::MapMode::Read, .., move |r| {
+            let _ = tx.send(r);
+        });
+        Ok(PendingFrame {
+            buffer: readback,
+            pool: self.pool.clone(),
+            width: self.width,
+            height: self.height,
+            padded_bpr: self.padded_bpr,
+            submission,
+            mapped: rx,
+        })
+    }
+
+    /// Renders a whole scene at once (plots, tests).
+    pub fn render(
+        &mut self,
+        ctx: &GpuContext,
+        scene: &Scene,
+    ) -> Result<image::RgbaImage, RenderError> {
+        let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let mut verts = Vec::new();
+        self.tessellate(&scene.items, &mut verts)?;
+        self.upload_atlas(&ctx.queue);
+        let vbuf = Self::vertex_buffer(&ctx.device, "scene", &verts, wgpu::BufferUsages::empty());
+        let enc = ctx.device.create_command_encoder(&Default::default());
+        let pending = self.submit(
+            ctx,
+            enc,
+            scene.background,
+            &[Draw {
+                buffer: &vbuf,
+                vertices: 0..verts.len() as u32,
+            }],
+        )?;
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(RenderError::Validation(e.to_string()));
+        }
+        pending.wait(&ctx.device)
+    }
+}

@@ -1,0 +1,261 @@
+//! Rendered frames read back pixel by pixel (lavapipe in CI, any adapter elsewhere).
+
+mod common;
+
+use wmr::animation::{FrameConfig, FramePlan};
+use wmr::kinematics::{Integrator, Pose, Robot, Run, SegmentInput, SegmentPlan, Simulation, Twist};
+use wmr::render::animation::render_frames;
+use wmr::render::compute::{RunGeometry, path_vertices_cpu, read_buffer};
+use wmr::render::{GpuContext, RenderError};
+use wmr::scenario::Scenario;
+
+const GREEN: [u8; 4] = [0, 255, 0, 255];
+const BLUE: [u8; 4] = [0, 0, 255, 255];
+const WHITE: [u8; 4] = [255, 255, 255, 255];
+
+fn frames(ctx: &GpuContext, plan: &FramePlan, run: &Run) -> Vec<image::RgbaImage> {
+    let mut out = Vec::new();
+    render_frames::<()>(ctx, plan, &run.trajectory, |i, img| {
+        assert_eq!(i, out.len(), "frames arrive in order");
+        out.push(img);
+        Ok(())
+    })
+    .unwrap_or_else(|e| {
+        panic!(
+            "render failed: {:?}",
+            match e {
+                wmr::render::animation::FrameError::Render(r) => r.to_string(),
+                _ => String::new(),
+            }
+        )
+    });
+    out
+}
+
+/// A body robot driving along +x at y = 0.5 for 2 s, then turning: known geometry.
+fn straight_run(cfg: &FrameConfig) -> (Simulation, Run, FramePlan) {
+    let sim = Simulation {
+        name: "straight".into(),
+        robot: Robot::body(),
+        dt: 0.1,
+        integrator: Integrator::Exact,
+        initial_pose: Pose::new(0.0, 0.5, 0.0),
+        segments: vec![SegmentPlan {
+            label: None,
+            steps: 20,
+            input: SegmentInput::BodyTwist(Twist::new(1.0, 0.0, 0.0)),
+        }],
+    };
+    let run = sim.run().unwrap();
+    let plan = FramePlan::new(&sim, &run, cfg);
+    (sim, run, plan)
+}
+
+fn px(img: &image::RgbaImage, p: [f32; 2]) -> [u8; 4] {
+    img.get_pixel(p[0].floor() as u32, p[1].floor() as u32).0
+}
+
+fn near_has(img: &image::RgbaImage, p: [f32; 2], color: [u8; 4]) -> bool {
+    let (cx, cy) = (p[0].floor() as i64, p[1].floor() as i64);
+    (-1..=1)
+        .any(|dx| (-1..=1).any(|dy| img.get_pixel((cx + dx) as u32, (cy + dy) as u32).0 == color))
+}
+
+fn cfg() -> FrameConfig {
+    FrameConfig {
+        axis: Some([-0.5, 3.5, -1.5, 2.5]),
+        stride: 5,
+        ..FrameConfig::default()
+    }
+}
+
+#[test]
+fn body_colour_path_colour_and_background() {
+    let Some(ctx) = common::gpu() else { return };
+    let (_, run, plan) = straight_run(&cfg());
+    let imgs = frames(&ctx, &plan, &run);
+    assert_eq!(imgs.len(), 5, "rows 0, 5, 10, 15, 20");
+    let last = imgs.last().unwrap();
+    assert_eq!(last.dimensions(), (800, 800));
+    // The body's fill at the robot's centre (x = 2, y = 0.5): MATLAB 'g', exactly.
+    assert_eq!(px(last, plan.axes.to_px(2.0, 0.5)), GREEN);
+    // The path behind the robot, along y = 0.5 from x = 0.05 to x = 1.7: MATLAB 'b'.
+    for i in 0..30 {
+        let x = 0.05 + 1.65 * i as f64 / 29.0;
+        assert!(
+            near_has(last, plan.axes.to_px(x, 0.5), BLUE),
+            "no path pixel near x = {x}"
+        );
+    }
+    // Nothing drawn: inside the axes away from data and grid lines, and in the figure margin.
+    let (xt, yt) = (&plan.axes.xticks.values, &plan.axes.yticks.values);
+    let between = |t: &[f64]| 0.5 * (t[0] + t[1]);
+    assert_eq!(
+        px(
+            last,
+            plan.axes.to_px(between(xt), between(&yt[yt.len() - 2..]))
+        ),
+        WHITE
+    );
+    assert_eq!(px(last, [3.0, 3.0]), WHITE);
+    // The first frame has no path yet: where the path will be, there is no blue.
+    assert!(!near_has(&imgs[0], plan.axes.to_px(1.0, 0.5), BLUE));
+    assert!(near_has(&imgs[2], plan.axes.to_px(0.5, 0.5), BLUE));
+}
+
+fn small() -> FrameConfig {
+    FrameConfig {
+        width: 200,
+        height: 160,
+        ..cfg()
+    }
+}
+
+#[test]
+fn frame_count_follows_the_stride() {
+    let Some(ctx) = common::gpu() else { return };
+    // 21 rows (t = 0 .. 2 s): MATLAB's 1:stride:length(t).
+    for (stride, expect) in [(1usize, 21usize), (3, 7), (7, 3), (50, 1)] {
+        let (_, run, plan) = straight_run(&FrameConfig { stride, ..small() });
+        assert_eq!(plan.rows.len(), expect, "stride {stride}");
+        assert_eq!(frames(&ctx, &plan, &run).len(), expect);
+    }
+}
+
+#[test]
+fn odd_sizes_read_back_without_padding_artifacts() {
+    let Some(ctx) = common::gpu() else { return };
+    for (w, h) in [(801u32, 600u32), (333, 257)] {
+        let (_, run, plan) = straight_run(&FrameConfig {
+            width: w,
+            height: h,
+            ..cfg()
+        });
+        let imgs = frames(&ctx, &plan, &run);
+        let last = imgs.last().unwrap();
+        assert_eq!(last.dimensions(), (w, h));
+        assert_eq!(px(last, plan.axes.to_px(2.0, 0.5)), GREEN, "{w} x {h}");
+        // The right-most column and the bottom row are figure background, not padding garbage.
+        for y in 0..h {
+            assert_eq!(
+                last.get_pixel(w - 1, y).0,
+                WHITE,
+                "{w} x {h} column {}, row {y}",
+                w - 1
+            );
+        }
+        for x in 0..w {
+            assert_eq!(last.get_pixel(x, h - 1).0, WHITE);
+        }
+        // The box's left edge is black near its middle, on every row of the plot.
+        let xl = plan.axes.plot.x0.round() as u32;
+        let mid = ((plan.axes.plot.y0 + plan.axes.plot.y1) / 2.0) as u32;
+        let dark = (xl.saturating_sub(1)..=xl + 1).any(|x| last.get_pixel(x, mid).0[0] < 80);
+        assert!(dark, "{w} x {h}: no box edge at x = {xl}");
+    }
+}
+
+#[test]
+fn the_robot_is_clipped_to_the_axes() {
+    let Some(ctx) = common::gpu() else { return };
+    // Axis ending at y = 0.55: the body (0.2 m wide, centred at y = 0.5) pokes out above.
+    let (_, run, plan) = straight_run(&FrameConfig {
+        axis: Some([-0.5, 3.5, -2.0, 0.55]),
+        ..cfg()
+    });
+    let last = frames(&ctx, &plan, &run).pop().unwrap();
+    let inside = plan.axes.to_px(2.0, 0.5);
+    assert_eq!(px(&last, inside), GREEN);
+    let top = plan.axes.plot.y0;
+    for dy in 2..12 {
+        let p = [inside[0], top - dy as f32];
+        assert_ne!(
+            px(&last, p),
+            GREEN,
+            "robot drawn outside the axes {dy} px above the box"
+        );
+    }
+}
+
+#[test]
+fn same_scenario_same_adapter_gives_identical_pixels() {
+    let Some(ctx) = common::gpu() else { return };
+    let s = Scenario::from_path_or_builtin("mecanum-square").unwrap();
+    let run = s.simulation.run().unwrap();
+    let cfg = FrameConfig {
+        width: 320,
+        height: 240,
+        stride: 20,
+        ..s.render.clone()
+    };
+    let plan = FramePlan::new(&s.simulation, &run, &cfg);
+    let a = frames(&ctx, &plan, &run);
+    let b = frames(&ctx, &plan, &run);
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(&b) {
+        assert!(x.as_raw() == y.as_raw(), "re-render differs");
+    }
+    // And a PNG of the same pixels is the same bytes.
+    let enc = |img: &image::RgbaImage| {
+        let mut v = Vec::new();
+        wmr::output::png::encode(img, &mut v).unwrap();
+        v
+    };
+    assert_eq!(enc(&a[3]), enc(&b[3]));
+}
+
+#[test]
+fn compute_pass_matches_the_cpu_geometry() {
+    let Some(ctx) = common::gpu() else { return };
+    let s = Scenario::from_path_or_builtin("lecture10-spiral").unwrap();
+    let run = s.simulation.run().unwrap();
+    let plan = FramePlan::new(&s.simulation, &run, &s.render);
+    let mut enc = ctx.device.create_command_encoder(&Default::default());
+    let geom = RunGeometry::new(&ctx, &plan, &mut enc);
+    ctx.queue.submit([enc.finish()]);
+    let vsize = std::mem::size_of::<wmr::draw::Vertex>() as u64;
+    // The whole path, against the CPU twin of the shader.
+    let last = plan.rows.len() - 1;
+    let (path_px, _) = plan.dynamic_cpu(last);
+    let cpu_path = path_vertices_cpu(
+        &path_px,
+        plan.path_width_px,
+        plan.path_color,
+        plan.axes.plot.clip().as_array(),
+    );
+    let n = RunGeometry::path_vertices(&plan, last) as usize;
+    assert_eq!(cpu_path.len(), n);
+    let gpu_path: Vec<wmr::draw::Vertex> =
+        bytemuck::pod_collect_to_vec(&read_buffer(&ctx, &geom.path, n as u64 * vsize).unwrap());
+    for (g, c) in gpu_path.iter().zip(&cpu_path) {
+        assert!(
+            (g.pos[0] - c.pos[0]).abs() < 1e-3 && (g.pos[1] - c.pos[1]).abs() < 1e-3,
+            "{g:?} vs {c:?}"
+        );
+    }
+    // The robot at a few frames.
+    for frame in [0, 57, last] {
+        let mut enc = ctx.device.create_command_encoder(&Default::default());
+        geom.encode_robot(&ctx.queue, &mut enc, frame);
+        ctx.queue.submit([enc.finish()]);
+        let gpu: Vec<wmr::draw::Vertex> = bytemuck::pod_collect_to_vec(
+            &read_buffer(&ctx, &geom.robot, u64::from(geom.robot_vertices) * vsize).unwrap(),
+        );
+        let (_, cpu) = plan.dynamic_cpu(frame);
+        assert_eq!(gpu.len(), cpu.len());
+        for (g, c) in gpu.iter().zip(&cpu) {
+            assert!(
+                (g.pos[0] - c.pos[0]).abs() < 1e-3 && (g.pos[1] - c.pos[1]).abs() < 1e-3,
+                "frame {frame}: {g:?} vs {c:?}"
+            );
+            assert_eq!(g.color, c.color);
+        }
+    }
+}
+
+#[test]
+fn missing_adapter_message_names_the_fix() {
+    let msg = RenderError::NoAdapter("backends VULKAN offer none".into()).to_string();
+    assert!(msg.contains("apt-get install mesa-vulkan-drivers"), "{msg}");
+    assert!(msg.contains("--no-render"), "{msg}");
+}
