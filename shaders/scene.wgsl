@@ -5,7 +5,9 @@
 struct Globals {
     // render target size in pixels
     viewport: vec2<f32>,
-    _pad: vec2<f32>,
+    // where the target's top-left corner lies in the full image (a sub-rectangle is rendered
+    // when only part of a frame changed)
+    origin: vec2<f32>,
 };
 
 @group(0) @binding(0) var<uniform> globals: Globals;
@@ -31,8 +33,9 @@ struct VsOut {
 fn vs_main(in: VsIn) -> VsOut {
     var out: VsOut;
     // pixel coordinates (y down) -> NDC (y up)
-    let ndc = vec2<f32>(in.pos_px.x / globals.viewport.x * 2.0 - 1.0,
-                        1.0 - in.pos_px.y / globals.viewport.y * 2.0);
+    let p = in.pos_px - globals.origin;
+    let ndc = vec2<f32>(p.x / globals.viewport.x * 2.0 - 1.0,
+                        1.0 - p.y / globals.viewport.y * 2.0);
     out.clip = vec4<f32>(ndc, 0.0, 1.0);
     out.uv = in.uv;
     out.color = in.color;
@@ -42,8 +45,9 @@ fn vs_main(in: VsIn) -> VsOut {
 
 @fragment
 fn fs_main(in: VsOut) -> @location(0) vec4<f32> {
-    // in.clip.xy is the pixel centre in framebuffer coordinates (x + 0.5, y + 0.5)
-    let p = in.clip.xy;
+    // in.clip.xy is the pixel centre in the target (x + 0.5, y + 0.5); clip rectangles are in
+    // full-image pixels
+    let p = in.clip.xy + globals.origin;
     if (p.x < in.clip_rect.x || p.y < in.clip_rect.y || p.x >= in.clip_rect.z || p.y >= in.clip_rect.w) {
         discard;
     }

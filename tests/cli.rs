@@ -121,6 +121,44 @@ fn gif_has_every_frame_at_real_time() {
 }
 
 #[test]
+fn an_unknown_adapter_exits_1_and_writes_nothing_and_verbose_names_the_adapter() {
+    let tmp = tempfile::tempdir().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_wmr"))
+        .args(["run", "--out", "a"])
+        .env("WGPU_ADAPTER_NAME", "no-such-gpu-anywhere")
+        .current_dir(tmp.path())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("no-such-gpu-anywhere"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!tmp.path().join("a").exists());
+    if common::gpu().is_none() {
+        return;
+    }
+    let o = wmr(
+        tmp.path(),
+        &["run", "lecture10-body-twist", "--out", "v", "--verbose"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    let line = err
+        .lines()
+        .find(|l| l.starts_with("adapter: "))
+        .unwrap_or_else(|| panic!("{err}"));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(tmp.path().join("v/summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(
+        line.trim_start_matches("adapter: "),
+        json["render"]["adapter"].as_str().unwrap()
+    );
+}
+
+#[test]
 fn no_render_writes_numbers_only() {
     let tmp = tempfile::tempdir().unwrap();
     let o = wmr(tmp.path(), &["run", "--no-render", "--out", "n", "-q"]);

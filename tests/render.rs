@@ -4,7 +4,7 @@ mod common;
 
 use wmr::animation::{FrameConfig, FramePlan};
 use wmr::kinematics::{Integrator, Pose, Robot, Run, SegmentInput, SegmentPlan, Simulation, Twist};
-use wmr::render::animation::render_frames;
+use wmr::render::animation::{Redraw, render_frames, render_frames_as};
 use wmr::render::compute::{RunGeometry, path_vertices_cpu, read_buffer};
 use wmr::render::{GpuContext, RenderError};
 use wmr::scenario::Scenario;
@@ -251,6 +251,81 @@ fn compute_pass_matches_the_cpu_geometry() {
             assert_eq!(g.color, c.color);
         }
     }
+}
+
+#[test]
+fn redrawing_only_what_changed_gives_the_whole_frame() {
+    let Some(ctx) = common::gpu() else { return };
+    // A spiral with a title (changes every frame) and a turning robot (its rectangle moves).
+    let s = Scenario::from_path_or_builtin("lecture10-spiral").unwrap();
+    let run = s.simulation.run().unwrap();
+    let cfg = FrameConfig {
+        width: 400,
+        height: 400,
+        stride: 25,
+        ..s.render.clone()
+    };
+    let plan = FramePlan::new(&s.simulation, &run, &cfg);
+    let collect = |redraw| {
+        let mut out = Vec::new();
+        render_frames_as::<()>(&ctx, &plan, &run.trajectory, redraw, |_, img| {
+            out.push(img);
+            Ok(())
+        })
+        .unwrap_or_else(|_| panic!("render"));
+        out
+    };
+    let changed = collect(Redraw::Changed);
+    let whole = collect(Redraw::Whole);
+    assert_eq!(changed.len(), 41);
+    for (i, (a, b)) in changed.iter().zip(&whole).enumerate() {
+        // Sub-rectangles rasterize the same triangles at an integer offset: on lavapipe the
+        // pixels are identical, bit for bit.
+        let max = a
+            .as_raw()
+            .iter()
+            .zip(b.as_raw())
+            .map(|(x, y)| x.abs_diff(*y))
+            .max()
+            .unwrap();
+        let differing = a.pixels().zip(b.pixels()).filter(|(p, q)| p != q).count();
+        assert!(
+            max == 0 && differing == 0,
+            "frame {i}: {differing} pixels differ, by up to {max}"
+        );
+    }
+}
+
+#[test]
+fn a_reference_path_is_drawn_dashed_under_the_path() {
+    let Some(ctx) = common::gpu() else { return };
+    let (sim, mut run, _) = straight_run(&cfg());
+    // Desired: the line y = 1.0 (the robot drives y = 0.5).
+    run.reference = Some(
+        (0..=20)
+            .map(|i| Pose::new(0.15 * i as f64, 1.0, 0.0))
+            .collect(),
+    );
+    let plan = FramePlan::new(&sim, &run, &cfg());
+    let last = frames(&ctx, &plan, &run).pop().unwrap();
+    let red = [255, 0, 0, 255];
+    let (mut on, mut off) = (0, 0);
+    for i in 0..200 {
+        let p = plan.axes.to_px(0.2 + 2.6 * i as f64 / 199.0, 1.0);
+        if near_has(&last, p, red) {
+            on += 1
+        } else {
+            off += 1
+        }
+    }
+    // Dashes of 6 and gaps of 4 line widths: roughly 60 % on, and both present.
+    assert!(on > 80 && off > 40, "{on} on, {off} off");
+    // The legend names it.
+    assert!(
+        plan.over
+            .iter()
+            .any(|p| matches!(p, wmr::draw::Primitive::Text { text, .. } if text == "Reference"))
+    );
 }
 
 #[test]

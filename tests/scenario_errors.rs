@@ -259,3 +259,44 @@ fn wrong_types_name_the_key() {
     );
     expect(&src, Some(3), "wheel_radius", "invalid type");
 }
+
+#[test]
+fn render_table_is_checked() {
+    let with = |render: &str| format!("{GOOD_ROBOT}{GOOD_SIM}{GOOD_SEG}[render]\n{render}\n");
+    expect(
+        &with("size = [8, 800]"),
+        Some(11),
+        "render.size",
+        "16 to 8192 px",
+    );
+    expect(&with("stride = 0"), Some(11), "render.stride", "at least 1");
+    expect(
+        &with("axis = [3.0, -1.0, -1.0, 3.0]"),
+        Some(11),
+        "render.axis",
+        "xmin < xmax",
+    );
+    expect(
+        &with("body_color = \"chartreuse\""),
+        Some(11),
+        "render.body_color",
+        "not a MATLAB colour",
+    );
+    expect(
+        &with("body = { length = 0.0, width = 0.2 }"),
+        Some(11),
+        "render.body.length",
+        "positive",
+    );
+    let e = err(&with("strid = 5"));
+    assert!(e.message.contains("did you mean `stride`"), "{e}");
+    let s = parse(&with(
+        "size = [801, 600]\nstride = 5\nbody_color = \"m\"\ntitle = \"t = {t} s\"",
+    ))
+    .unwrap();
+    assert_eq!(
+        (s.render.width, s.render.height, s.render.stride),
+        (801, 600, 5)
+    );
+    assert_eq!(s.render.body_color, [1.0, 0.0, 1.0, 1.0]);
+}

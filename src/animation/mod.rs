@@ -7,7 +7,7 @@ pub mod robot_shape;
 
 use crate::draw::{Primitive, Vertex};
 use crate::kinematics::{Run, Simulation, Trajectory};
-use crate::plot::color::{Rgba, matlab_color};
+use crate::plot::color::{LineStyle, Rgba, matlab_color};
 use crate::plot::legend::{Legend, LegendEntry, Swatch};
 use crate::plot::{AxesLayout, AxesSpec, Rect, Style};
 
@@ -31,6 +31,8 @@ pub struct FrameConfig {
     pub title: Option<String>,
     pub body_color: Rgba,
     pub path_color: Rgba,
+    /// Colour of a desired path, drawn dashed (MATLAB 'r--').
+    pub reference_color: Rgba,
 }
 
 impl Default for FrameConfig {
@@ -45,6 +47,7 @@ impl Default for FrameConfig {
             title: None,
             body_color: matlab_color("g").expect("g is a MATLAB colour"),
             path_color: matlab_color("b").expect("b is a MATLAB colour"),
+            reference_color: matlab_color("r").expect("r is a MATLAB colour"),
         }
     }
 }
@@ -187,25 +190,44 @@ impl FramePlan {
             // The title changes per frame; it is drawn with the dynamic layer.
             .filter(|p| !matches!(p, Primitive::Text { size_px, .. } if *size_px == style.title_px && cfg.title.is_some()))
             .collect();
-        let legend = Legend::new(
-            vec![
-                LegendEntry {
-                    label: "MR".into(),
-                    swatch: Swatch::Patch {
-                        fill: cfg.body_color,
-                    },
+        let mut entries = vec![
+            LegendEntry {
+                label: "MR".into(),
+                swatch: Swatch::Patch {
+                    fill: cfg.body_color,
                 },
-                LegendEntry {
-                    label: "Path".into(),
-                    swatch: Swatch::Line {
-                        color: cfg.path_color,
-                        width_px: path_width_px,
-                        dash: None,
-                    },
+            },
+            LegendEntry {
+                label: "Path".into(),
+                swatch: Swatch::Line {
+                    color: cfg.path_color,
+                    width_px: path_width_px,
+                    dash: None,
                 },
-            ],
-            &axes,
-        );
+            },
+        ];
+        // A desired path, where the run has one: dashed, under the path.
+        let mut under = under;
+        if let Some(reference) = &run.reference {
+            let dash = LineStyle::Dashed.dash_pattern(path_width_px);
+            under.push(Primitive::Polyline {
+                points: reference.iter().map(|p| axes.to_px(p.x, p.y)).collect(),
+                width_px: path_width_px,
+                color: cfg.reference_color,
+                dash: dash.clone(),
+                closed: false,
+                clip: Some(axes.plot.clip()),
+            });
+            entries.push(LegendEntry {
+                label: "Reference".into(),
+                swatch: Swatch::Line {
+                    color: cfg.reference_color,
+                    width_px: path_width_px,
+                    dash,
+                },
+            });
+        }
+        let legend = Legend::new(entries, &axes);
         // Place the legend where the whole run covers least: the path and the robot's extent.
         let mut samples = Vec::with_capacity(traj.len() * 5);
         for p in &traj.pose {
@@ -213,6 +235,9 @@ impl FramePlan {
             for (dx, dy) in [(reach, 0.0), (-reach, 0.0), (0.0, reach), (0.0, -reach)] {
                 samples.push(axes.to_px(p.x + dx * 0.7, p.y + dy * 0.7));
             }
+        }
+        if let Some(reference) = &run.reference {
+            samples.extend(reference.iter().map(|p| axes.to_px(p.x, p.y)));
         }
         let legend_place = legend.best_place(&axes, &samples);
         over.extend(legend.primitives(legend.rect_at(&axes, legend_place), &axes));

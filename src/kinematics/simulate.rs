@@ -89,6 +89,8 @@ pub struct SegmentReport {
 pub struct Run {
     pub trajectory: Trajectory,
     pub segments: Vec<SegmentReport>,
+    /// The desired pose at each row, for runs that track a reference (drawn dashed).
+    pub reference: Option<Vec<Pose>>,
 }
 
 /// A run that went numerically wrong (a pose stopped being finite).
@@ -155,6 +157,7 @@ impl Simulation {
         Ok(Run {
             trajectory: traj,
             segments: reports,
+            reference: None,
         })
     }
 }

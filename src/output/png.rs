@@ -17,7 +17,7 @@ pub fn encode(img: &image::RgbaImage, out: &mut dyn std::io::Write) -> std::io::
     let enc = image::codecs::png::PngEncoder::new_with_quality(
         out,
         image::codecs::png::CompressionType::Fast,
-        image::codecs::png::FilterType::Adaptive,
+        image::codecs::png::FilterType::Paeth,
     );
     enc.write_image(
         img.as_raw(),

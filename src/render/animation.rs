@@ -1,11 +1,17 @@
 //! Renders every frame of a [`FramePlan`]: static layers tessellated once, the path built once
 //! by a compute pass, the robot placed per frame by another, and frames kept in flight so the
 //! GPU renders frame k+1 while frame k is read back and handed to the sink (PNG workers).
+//!
+//! Only what changed is rasterized: frame 0 is drawn whole, and each later frame redraws, in
+//! full (every layer, clipped to the rectangle), the rectangle covering the robot's previous
+//! and current place and the path's new segments, plus the band above the axes where the
+//! title shows the time. Everything outside those rectangles is the same in both frames, so it
+//! is kept from the previous frame. On a software rasterizer this is most of the speed.
 
-use std::collections::VecDeque;
+use std::collections::{HashMap, VecDeque};
 
 use super::compute::RunGeometry;
-use super::pipeline::{Draw, PendingFrame, Renderer};
+use super::pipeline::{Draw, PendingFrame, Renderer, Target};
 use super::{GpuContext, RenderError};
 use crate::animation::FramePlan;
 use crate::draw::Vertex;
@@ -33,6 +39,26 @@ pub fn render_frames<E>(
     ctx: &GpuContext,
     plan: &FramePlan,
     traj: &Trajectory,
+    sink: impl FnMut(usize, image::RgbaImage) -> Result<(), E>,
+) -> Result<(), FrameError<E>> {
+    render_frames_as(ctx, plan, traj, Redraw::Changed, sink)
+}
+
+/// How much of each frame is rasterized.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Redraw {
+    /// Only the rectangles that changed since the previous frame (the default).
+    Changed,
+    /// Every frame whole (the reference the default is tested against).
+    Whole,
+}
+
+/// [`render_frames`] with a choice of [`Redraw`].
+pub fn render_frames_as<E>(
+    ctx: &GpuContext,
+    plan: &FramePlan,
+    traj: &Trajectory,
+    redraw: Redraw,
     mut sink: impl FnMut(usize, image::RgbaImage) -> Result<(), E>,
 ) -> Result<(), FrameError<E>> {
     let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
@@ -45,10 +71,9 @@ pub fn render_frames<E>(
     )?;
 
     // Static layers, and the glyphs every title will need, once.
-    let mut under = Vec::new();
-    renderer.tessellate(&plan.under, &mut under)?;
-    let mut over = Vec::new();
-    renderer.tessellate(&plan.over, &mut over)?;
+    let (under, under_index) = tessellate_indexed(&mut renderer, &plan.under)?;
+    let (over, over_index) = tessellate_indexed(&mut renderer, &plan.over)?;
+    let path_index = path_index(plan);
     let mut title_capacity = 0;
     if let Some(tpl) = &plan.title {
         let mut probe = Vec::new();
@@ -80,8 +105,23 @@ pub fn render_frames<E>(
         return Err(RenderError::Validation(e.to_string()).into());
     }
 
-    let mut in_flight: VecDeque<(usize, PendingFrame)> = VecDeque::with_capacity(IN_FLIGHT + 1);
+    let (w, h) = (plan.width, plan.height);
+    let mut canvas = image::RgbaImage::from_pixel(w, h, image::Rgba([255, 255, 255, 255]));
+    let mut targets: HashMap<(u8, u32, u32), Target> = HashMap::new();
+    let mut in_flight: VecDeque<(usize, Vec<PendingFrame>)> =
+        VecDeque::with_capacity(IN_FLIGHT + 1);
     let mut title = Vec::new();
+    let mut finish = |frame: usize,
+                      parts: Vec<PendingFrame>,
+                      canvas: &mut image::RgbaImage|
+     -> Result<(), FrameError<E>> {
+        for part in parts {
+            let (ox, oy) = part.origin;
+            let img = part.wait(&ctx.device)?;
+            image::imageops::replace(canvas, &img, i64::from(ox), i64::from(oy));
+        }
+        sink(frame, canvas.clone()).map_err(FrameError::Sink)
+    };
     for frame in 0..plan.rows.len() {
         let mut enc = ctx.device.create_command_encoder(&Default::default());
         geometry.encode_robot(&ctx.queue, &mut enc, frame);
@@ -94,36 +134,224 @@ pub fn render_frames<E>(
         }
         // New glyphs (a character the probe did not cover) go up before this frame's pass.
         renderer.upload_atlas(&ctx.queue);
-        let draws = [
-            Draw {
+        let rects = if frame == 0 || redraw == Redraw::Whole {
+            vec![(0u8, [0.0, 0.0, w as f32, h as f32])]
+        } else {
+            changed_rects(plan, frame)
+        };
+        let mut parts = Vec::with_capacity(rects.len());
+        let segments = (plan.path_count[frame] as usize).saturating_sub(1);
+        for (slot, r) in rects {
+            let (origin, size) = snap(r, w, h);
+            let area = [
+                origin.0 as f32,
+                origin.1 as f32,
+                (origin.0 + size.0) as f32,
+                (origin.1 + size.1) as f32,
+            ];
+            // Only geometry that reaches the rectangle: the software rasterizer pays for every
+            // vertex it is given, drawn or not.
+            let mut draws = Vec::new();
+            draws.extend(under_index.select(area, usize::MAX).map(|v| Draw {
                 buffer: &under_buf,
-                vertices: 0..under.len() as u32,
-            },
-            Draw {
+                vertices: v,
+            }));
+            draws.extend(path_index.select(area, segments).map(|v| Draw {
                 buffer: &geometry.path,
-                vertices: 0..RunGeometry::path_vertices(plan, frame),
-            },
-            Draw {
+                vertices: v,
+            }));
+            draws.push(Draw {
                 buffer: &geometry.robot,
                 vertices: 0..geometry.robot_vertices,
-            },
-            Draw {
+            });
+            draws.extend(over_index.select(area, usize::MAX).map(|v| Draw {
                 buffer: &over_buf,
-                vertices: 0..over.len() as u32,
-            },
-            Draw {
+                vertices: v,
+            }));
+            draws.push(Draw {
                 buffer: &title_buf,
                 vertices: 0..title.len() as u32,
-            },
-        ];
-        in_flight.push_back((frame, renderer.submit(ctx, enc, WHITE, &draws)?));
+            });
+            let t = targets
+                .entry((slot, size.0, size.1))
+                .or_insert_with(|| renderer.target(ctx, size.0, size.1));
+            parts.push(renderer.encode(ctx, &mut enc, t, origin, WHITE, &draws)?);
+        }
+        let submission = ctx.queue.submit([enc.finish()]);
+        for p in &mut parts {
+            p.start(submission.clone());
+        }
+        in_flight.push_back((frame, parts));
         if in_flight.len() > IN_FLIGHT {
-            let (i, pending) = in_flight.pop_front().expect("queue is not empty");
-            sink(i, pending.wait(&ctx.device)?).map_err(FrameError::Sink)?;
+            let (i, parts) = in_flight.pop_front().expect("queue is not empty");
+            finish(i, parts, &mut canvas)?;
         }
     }
-    while let Some((i, pending)) = in_flight.pop_front() {
-        sink(i, pending.wait(&ctx.device)?).map_err(FrameError::Sink)?;
+    while let Some((i, parts)) = in_flight.pop_front() {
+        finish(i, parts, &mut canvas)?;
     }
     Ok(())
+}
+
+/// Vertex ranges of a buffer with the pixel bounding box of each, in drawing order.
+struct RangeIndex {
+    items: Vec<(std::ops::Range<u32>, [f32; 4])>,
+}
+
+impl RangeIndex {
+    /// Ranges among the first `limit` items whose boxes meet `area`, adjacent ones merged.
+    fn select(
+        &self,
+        area: [f32; 4],
+        limit: usize,
+    ) -> impl Iterator<Item = std::ops::Range<u32>> + '_ {
+        let mut runs: Vec<std::ops::Range<u32>> = Vec::new();
+        for (r, b) in self.items.iter().take(limit) {
+            if b[0] > area[2] || b[2] < area[0] || b[1] > area[3] || b[3] < area[1] {
+                continue;
+            }
+            match runs.last_mut() {
+                Some(last) if last.end == r.start => last.end = r.end,
+                _ => runs.push(r.clone()),
+            }
+        }
+        runs.into_iter()
+    }
+}
+
+fn bbox(verts: &[Vertex]) -> [f32; 4] {
+    verts
+        .iter()
+        .fold([f32::MAX, f32::MAX, f32::MIN, f32::MIN], |b, v| {
+            [
+                b[0].min(v.pos[0]),
+                b[1].min(v.pos[1]),
+                b[2].max(v.pos[0]),
+                b[3].max(v.pos[1]),
+            ]
+        })
+}
+
+/// Tessellates primitives one by one, remembering where each one's vertices are.
+fn tessellate_indexed(
+    renderer: &mut Renderer,
+    items: &[crate::draw::Primitive],
+) -> Result<(Vec<Vertex>, RangeIndex), RenderError> {
+    let mut verts = Vec::new();
+    let mut index = RangeIndex {
+        items: Vec::with_capacity(items.len()),
+    };
+    for item in items {
+        let start = verts.len();
+        renderer.tessellate(std::slice::from_ref(item), &mut verts)?;
+        if verts.len() > start {
+            index
+                .items
+                .push((start as u32..verts.len() as u32, bbox(&verts[start..])));
+        }
+    }
+    Ok((verts, index))
+}
+
+/// The path's segments as ranges of the compute pass's output, with their boxes.
+fn path_index(plan: &FramePlan) -> RangeIndex {
+    let pad = 0.5 * plan.path_width_px / (std::f32::consts::PI / 6.0).cos() + 1.0;
+    let per = super::compute::PATH_VERTS_PER_SEGMENT;
+    let items = plan
+        .path
+        .windows(2)
+        .enumerate()
+        .map(|(i, w)| {
+            let (a, b) = (plan.map.apply(w[0]), plan.map.apply(w[1]));
+            let i = i as u32;
+            (
+                i * per..(i + 1) * per,
+                [
+                    a[0].min(b[0]) - pad,
+                    a[1].min(b[1]) - pad,
+                    a[0].max(b[0]) + pad,
+                    a[1].max(b[1]) + pad,
+                ],
+            )
+        })
+        .collect();
+    RangeIndex { items }
+}
+
+/// Pixel rectangle [x0, y0, x1, y1] holding the robot at `frame`, with room for its outline
+/// and anti-aliasing.
+fn robot_rect(plan: &FramePlan, frame: usize) -> [f32; 4] {
+    let [x, y, _] = plan.frame_poses[frame];
+    let c = plan.map.apply([x, y]);
+    let r = (plan.robot.reach() * f64::from(plan.map.m0[0])) as f32 + 4.0;
+    [c[0] - r, c[1] - r, c[0] + r, c[1] + r]
+}
+
+fn union(a: [f32; 4], b: [f32; 4]) -> [f32; 4] {
+    [
+        a[0].min(b[0]),
+        a[1].min(b[1]),
+        a[2].max(b[2]),
+        a[3].max(b[3]),
+    ]
+}
+
+/// What differs between frame `frame - 1` and `frame`, as (slot, rectangle): the robot's old
+/// and new places with the path drawn in between, and the title band above the axes.
+fn changed_rects(plan: &FramePlan, frame: usize) -> Vec<(u8, [f32; 4])> {
+    let mut r = union(robot_rect(plan, frame - 1), robot_rect(plan, frame));
+    let from = plan.path_count[frame - 1].saturating_sub(1) as usize;
+    let to = plan.path_count[frame] as usize;
+    // A segment's join hexagon reaches hw / cos 30 deg beyond its points.
+    let pad = 0.5 * plan.path_width_px / (std::f32::consts::PI / 6.0).cos() + 3.0;
+    for p in &plan.path[from..to] {
+        let q = plan.map.apply(*p);
+        r = union(r, [q[0] - pad, q[1] - pad, q[0] + pad, q[1] + pad]);
+    }
+    let mut out = vec![(0u8, r)];
+    if plan.title.is_some() {
+        out.push((
+            1u8,
+            [0.0, 0.0, plan.width as f32, plan.axes.plot.y0.floor()],
+        ));
+    }
+    out
+}
+
+/// Whole pixels covering `r` inside the image, grown to a multiple of 64 px so a few target
+/// sizes serve a whole run: (origin, size).
+fn snap(r: [f32; 4], w: u32, h: u32) -> ((u32, u32), (u32, u32)) {
+    let x0 = r[0].floor().clamp(0.0, w as f32) as u32;
+    let y0 = r[1].floor().clamp(0.0, h as f32) as u32;
+    let x1 = (r[2].ceil().clamp(0.0, w as f32) as u32).max(x0 + 1);
+    let y1 = (r[3].ceil().clamp(0.0, h as f32) as u32).max(y0 + 1);
+    let tw = (x1 - x0).div_ceil(64).saturating_mul(64).min(w);
+    let th = (y1 - y0).div_ceil(64).saturating_mul(64).min(h);
+    ((x0.min(w - tw), y0.min(h - th)), (tw, th))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::snap;
+
+    #[test]
+    fn snapped_rectangles_cover_and_stay_inside() {
+        for (r, w, h) in [
+            ([10.3, 20.7, 50.1, 90.0], 800, 600),
+            ([780.0, 590.0, 830.0, 640.0], 800, 600),
+            ([-5.0, -5.0, 3.0, 3.0], 801, 601),
+            ([0.0, 0.0, 801.0, 601.0], 801, 601),
+        ] {
+            let ((x0, y0), (tw, th)) = snap(r, w, h);
+            assert!(x0 + tw <= w && y0 + th <= h, "{r:?}");
+            assert!(
+                x0 as f32 <= r[0].max(0.0) && y0 as f32 <= r[1].max(0.0),
+                "{r:?}"
+            );
+            assert!(
+                (x0 + tw) as f32 >= r[2].min(w as f32) && (y0 + th) as f32 >= r[3].min(h as f32),
+                "{r:?}"
+            );
+        }
+    }
 }

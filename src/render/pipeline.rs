@@ -54,23 +54,35 @@ pub struct Draw<'a> {
 
 type BufferPool = Arc<Mutex<Vec<wgpu::Buffer>>>;
 
-/// A frame on its way back from the GPU.
+/// A frame (or a rectangle of one) on its way back from the GPU.
 pub struct PendingFrame {
     buffer: wgpu::Buffer,
     pool: BufferPool,
-    width: u32,
-    height: u32,
+    /// Where the pixels go in the full image.
+    pub origin: (u32, u32),
+    pub width: u32,
+    pub height: u32,
     padded_bpr: u32,
-    submission: wgpu::SubmissionIndex,
+    submission: Option<wgpu::SubmissionIndex>,
     mapped: mpsc::Receiver<Result<(), wgpu::BufferAsyncError>>,
 }
 
 impl PendingFrame {
+    /// Starts mapping the readback buffer once the commands that fill it are submitted.
+    pub fn start(&mut self, submission: wgpu::SubmissionIndex) {
+        let (tx, rx) = mpsc::channel();
+        self.buffer.map_async(wgpu::MapMode::Read, .., move |r| {
+            let _ = tx.send(r);
+        });
+        self.mapped = rx;
+        self.submission = Some(submission);
+    }
+
     /// Waits for the GPU, then returns the pixels (RGBA, rows top to bottom, no padding).
     pub fn wait(self, device: &wgpu::Device) -> Result<image::RgbaImage, RenderError> {
         device
             .poll(wgpu::PollType::Wait {
-                submission_index: Some(self.submission.clone()),
+                submission_index: self.submission.clone(),
                 timeout: None,
             })
             .map_err(|e| RenderError::Readback(e.to_string()))?;
@@ -95,19 +107,33 @@ impl PendingFrame {
     }
 }
 
-/// Draws primitives into an off-screen target of one size.
-pub struct Renderer {
-    pipeline: wgpu::RenderPipeline,
-    bind_group: wgpu::BindGroup,
-    atlas_tex: wgpu::Texture,
-    pub atlas: GlyphAtlas,
+/// An off-screen target: a 4x MSAA colour texture resolved into a copyable one, the uniform
+/// that places it in the full image, and a pool of readback buffers.
+pub struct Target {
     pub width: u32,
     pub height: u32,
+    globals: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
     msaa_view: wgpu::TextureView,
     resolve: wgpu::Texture,
     resolve_view: wgpu::TextureView,
     padded_bpr: u32,
     pool: BufferPool,
+}
+
+/// The scene pipeline and its glyph atlas; draws into [`Target`]s.
+pub struct Renderer {
+    pipeline: wgpu::RenderPipeline,
+    bind_layout: wgpu::BindGroupLayout,
+    atlas_tex: wgpu::Texture,
+    atlas_view: wgpu::TextureView,
+    sampler: wgpu::Sampler,
+    pub atlas: GlyphAtlas,
+    /// Size of the full image.
+    pub width: u32,
+    pub height: u32,
+    limit: u32,
+    full: Option<Target>,
 }
 
 impl Renderer {
@@ -132,12 +158,12 @@ impl Renderer {
             label: Some("scene.wgsl"),
             source: wgpu::ShaderSource::Wgsl(shader("scene.wgsl").into()),
         });
-        let bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        let bind_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("scene"),
             entries: &[
                 wgpu::BindGroupLayoutEntry {
                     binding: 0,
-                    visibility: wgpu::ShaderStages::VERTEX,
+                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
                     ty: wgpu::BindingType::Buffer {
                         ty: wgpu::BufferBindingType::Uniform,
                         has_dynamic_offset: false,
@@ -165,7 +191,7 @@ impl Renderer {
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("scene"),
-            bind_group_layouts: &[Some(&bgl)],
+            bind_group_layouts: &[Some(&bind_layout)],
             immediate_size: 0,
         });
         let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
@@ -201,11 +227,6 @@ impl Renderer {
             multiview_mask: None,
             cache: None,
         });
-        let globals = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("globals"),
-            contents: bytemuck::cast_slice(&[width as f32, height as f32, 0.0, 0.0]),
-            usage: wgpu::BufferUsages::UNIFORM,
-        });
         // Room for a few hundred glyphs at the largest size in use.
         let atlas_side = ((16.0 * max_font_px.max(8.0)).ceil() as u32)
             .next_power_of_two()
@@ -231,9 +252,33 @@ impl Renderer {
             min_filter: wgpu::FilterMode::Linear,
             ..Default::default()
         });
+        Ok(Self {
+            pipeline,
+            bind_layout,
+            atlas_tex,
+            atlas_view,
+            sampler,
+            atlas: GlyphAtlas::new(atlas_side, atlas_side),
+            width,
+            height,
+            limit,
+            full: None,
+        })
+    }
+
+    /// A target of `width` x `height` pixels (a whole image or a rectangle of one).
+    pub fn target(&self, ctx: &GpuContext, width: u32, height: u32) -> Target {
+        let device = &ctx.device;
+        let (width, height) = (width.clamp(1, self.limit), height.clamp(1, self.limit));
+        let globals = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("globals"),
+            size: 16,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("scene"),
-            layout: &bgl,
+            layout: &self.bind_layout,
             entries: &[
                 wgpu::BindGroupEntry {
                     binding: 0,
@@ -241,11 +286,11 @@ impl Renderer {
                 },
                 wgpu::BindGroupEntry {
                     binding: 1,
-                    resource: wgpu::BindingResource::TextureView(&atlas_view),
+                    resource: wgpu::BindingResource::TextureView(&self.atlas_view),
                 },
                 wgpu::BindGroupEntry {
                     binding: 2,
-                    resource: wgpu::BindingResource::Sampler(&sampler),
+                    resource: wgpu::BindingResource::Sampler(&self.sampler),
                 },
             ],
         });
@@ -254,7 +299,7 @@ impl Renderer {
             height,
             depth_or_array_layers: 1,
         };
-        let target = |label, samples, usage| {
+        let texture = |label, samples, usage| {
             device.create_texture(&wgpu::TextureDescriptor {
                 label: Some(label),
                 size,
@@ -266,25 +311,23 @@ impl Renderer {
                 view_formats: &[],
             })
         };
-        let msaa = target("msaa", SAMPLE_COUNT, wgpu::TextureUsages::RENDER_ATTACHMENT);
-        let resolve = target(
+        let msaa = texture("msaa", SAMPLE_COUNT, wgpu::TextureUsages::RENDER_ATTACHMENT);
+        let resolve = texture(
             "resolved",
             1,
             wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
         );
-        Ok(Self {
-            pipeline,
-            bind_group,
-            atlas_tex,
-            atlas: GlyphAtlas::new(atlas_side, atlas_side),
+        Target {
             width,
             height,
+            globals,
+            bind_group,
             msaa_view: msaa.create_view(&Default::default()),
             resolve_view: resolve.create_view(&Default::default()),
             resolve,
             padded_bpr: padded_bytes_per_row(width),
             pool: Arc::new(Mutex::new(Vec::new())),
-        })
+        }
     }
 
     /// Appends the triangles of `items` to `out`, rasterizing glyphs into the atlas as needed.
@@ -387,17 +430,48 @@ impl Renderer {
         })
     }
 
-    /// Encodes one render pass that clears to `background` and draws `draws` in order, then
-    /// the copy of the resolved image into a readback buffer; submits and starts mapping.
+    /// Encodes one render pass into `target`, placed at `origin` in the full image, that clears
+    /// to `background` and draws `draws` in order; then the copy of the resolved pixels into a
+    /// readback buffer. Submits `enc` and starts mapping.
     pub fn submit(
         &self,
         ctx: &GpuContext,
         mut enc: wgpu::CommandEncoder,
+        target: &Target,
+        origin: (u32, u32),
+        background: [f32; 4],
+        draws: &[Draw<'_>],
+    ) -> Result<PendingFrame, RenderError> {
+        let mut pending = self.encode(ctx, &mut enc, target, origin, background, draws)?;
+        let submission = ctx.queue.submit([enc.finish()]);
+        pending.start(submission);
+        Ok(pending)
+    }
+
+    /// Encodes what [`Renderer::submit`] does without submitting, so several targets can go in
+    /// one submission; call [`PendingFrame::start`] after submitting.
+    pub fn encode(
+        &self,
+        ctx: &GpuContext,
+        enc: &mut wgpu::CommandEncoder,
+        target: &Target,
+        origin: (u32, u32),
         background: [f32; 4],
         draws: &[Draw<'_>],
     ) -> Result<PendingFrame, RenderError> {
         let device = &ctx.device;
-        let readback = self
+        let t = target;
+        ctx.queue.write_buffer(
+            &t.globals,
+            0,
+            bytemuck::cast_slice(&[
+                t.width as f32,
+                t.height as f32,
+                origin.0 as f32,
+                origin.1 as f32,
+            ]),
+        );
+        let readback = t
             .pool
             .lock()
             .map_err(|_| RenderError::Readback("buffer pool poisoned".into()))?
@@ -405,7 +479,7 @@ impl Renderer {
             .unwrap_or_else(|| {
                 device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some("readback"),
-                    size: u64::from(self.padded_bpr) * u64::from(self.height),
+                    size: u64::from(t.padded_bpr) * u64::from(t.height),
                     usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
                     mapped_at_creation: false,
                 })
@@ -414,9 +488,9 @@ impl Renderer {
             let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("scene"),
                 color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &self.msaa_view,
+                    view: &t.msaa_view,
                     depth_slice: None,
-                    resolve_target: Some(&self.resolve_view),
+                    resolve_target: Some(&t.resolve_view),
                     ops: wgpu::Operations {
                         load: wgpu::LoadOp::Clear(wgpu::Color {
                             r: background[0] as f64,
@@ -434,7 +508,7 @@ impl Renderer {
                 multiview_mask: None,
             });
             pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, &self.bind_group, &[]);
+            pass.set_bind_group(0, &t.bind_group, &[]);
             for d in draws {
                 if d.vertices.is_empty() {
                     continue;
@@ -445,7 +519,7 @@ impl Renderer {
         }
         enc.copy_texture_to_buffer(
             wgpu::TexelCopyTextureInfo {
-                texture: &self.resolve,
+                texture: &t.resolve,
                 mip_level: 0,
                 origin: wgpu::Origin3d::ZERO,
                 aspect: wgpu::TextureAspect::All,
@@ -454,28 +528,25 @@ impl Renderer {
                 buffer: &readback,
                 layout: wgpu::TexelCopyBufferLayout {
                     offset: 0,
-                    bytes_per_row: Some(self.padded_bpr),
-                    rows_per_image: Some(self.height),
+                    bytes_per_row: Some(t.padded_bpr),
+                    rows_per_image: Some(t.height),
                 },
             },
             wgpu::Extent3d {
-                width: self.width,
-                height: self.height,
+                width: t.width,
+                height: t.height,
                 depth_or_array_layers: 1,
             },
         );
-        let submission = ctx.queue.submit([enc.finish()]);
-        let (tx, rx) = mpsc::channel();
-        readback.map_async(wgpu::MapMode::Read, .., move |r| {
-            let _ = tx.send(r);
-        });
+        let (_tx, rx) = mpsc::channel();
         Ok(PendingFrame {
             buffer: readback,
-            pool: self.pool.clone(),
-            width: self.width,
-            height: self.height,
-            padded_bpr: self.padded_bpr,
-            submission,
+            pool: t.pool.clone(),
+            origin,
+            width: t.width,
+            height: t.height,
+            padded_bpr: t.padded_bpr,
+            submission: None,
             mapped: rx,
         })
     }
@@ -491,10 +562,16 @@ impl Renderer {
         self.tessellate(&scene.items, &mut verts)?;
         self.upload_atlas(&ctx.queue);
         let vbuf = Self::vertex_buffer(&ctx.device, "scene", &verts, wgpu::BufferUsages::empty());
+        if self.full.is_none() {
+            self.full = Some(self.target(ctx, self.width, self.height));
+        }
+        let target = self.full.as_ref().expect("created above");
         let enc = ctx.device.create_command_encoder(&Default::default());
         let pending = self.submit(
             ctx,
             enc,
+            target,
+            (0, 0),
             scene.background,
             &[Draw {
                 buffer: &vbuf,

@@ -36,6 +36,7 @@ pub struct RenderFile {
     /// MATLAB colour letters or names.
     pub body_color: Option<S<String>>,
     pub path_color: Option<S<String>>,
+    pub reference_color: Option<S<String>>,
 }
 
 #[derive(Debug, Deserialize)]

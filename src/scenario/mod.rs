@@ -221,6 +221,11 @@ fn resolve_render(loc: &Located, r: &file::RenderFile) -> Result<FrameConfig, Sc
     };
     cfg.body_color = color(&r.body_color, "render.body_color", cfg.body_color)?;
     cfg.path_color = color(&r.path_color, "render.path_color", cfg.path_color)?;
+    cfg.reference_color = color(
+        &r.reference_color,
+        "render.reference_color",
+        cfg.reference_color,
+    )?;
     Ok(cfg)
 }
 
