@@ -12,8 +12,9 @@ use crate::Error;
 use crate::animation::FramePlan;
 use crate::kinematics::{Integrator, Run};
 use crate::output::{self, summary};
-use crate::render::GpuContext;
+use crate::plots::summary_plots;
 use crate::render::animation::{FrameError, render_frames};
+use crate::render::{GpuContext, Renderer};
 use crate::scenario::{Scenario, builtin};
 
 /// What `wmr run` was asked to do.
@@ -25,8 +26,10 @@ pub struct RunOptions {
     pub out: Option<PathBuf>,
     /// Overrides the scenario's integrator.
     pub integrator: Option<Integrator>,
-    /// Draw the animation frames (off for `--no-render`).
-    pub render: bool,
+    /// Draw the animation frames (off for `--no-render` and `--plots-only`).
+    pub frames: bool,
+    /// Draw the summary plots (off for `--no-render`).
+    pub plots: bool,
     /// Also write `animation.gif`.
     pub gif: bool,
     /// Show a progress bar on stderr (only when it is a terminal).
@@ -39,7 +42,8 @@ impl Default for RunOptions {
             scenario: None,
             out: None,
             integrator: None,
-            render: true,
+            frames: true,
+            plots: true,
             gif: false,
             progress: false,
         }
@@ -85,7 +89,7 @@ pub fn run(opts: &RunOptions) -> Result<RunOutcome, Error> {
     }
     let sim = &scenario.simulation;
     let run = sim.run()?;
-    let gpu = if opts.render {
+    let gpu = if opts.frames || opts.plots {
         Some(GpuContext::new()?)
     } else {
         None
@@ -98,10 +102,14 @@ pub fn run(opts: &RunOptions) -> Result<RunOutcome, Error> {
 
     let mut files = Vec::new();
     let render = match &gpu {
-        Some(ctx) => Some(render_animation(
+        Some(ctx) if opts.frames => Some(render_animation(
             ctx, &scenario, &run, &out_dir, opts, &mut files,
         )?),
-        None => None,
+        _ => None,
+    };
+    let plots = match &gpu {
+        Some(ctx) if opts.plots => render_plots(ctx, &scenario, &run, &out_dir, &mut files)?,
+        _ => Vec::new(),
     };
     let csv_path = out_dir.join("trajectory.csv");
     output::write_atomically(&csv_path, |w| output::csv::write(w, &run.trajectory))?;
@@ -110,6 +118,8 @@ pub fn run(opts: &RunOptions) -> Result<RunOutcome, Error> {
     let doc = SummaryDoc {
         summary: &summary,
         render: render.as_ref(),
+        adapter: gpu.as_ref().map(GpuContext::adapter_description),
+        plots: &plots,
     };
     output::write_atomically(&json_path, |w| {
         serde_json::to_writer_pretty(&mut *w, &doc)?;
@@ -130,6 +140,41 @@ struct SummaryDoc<'a> {
     #[serde(flatten)]
     summary: &'a summary::Summary,
     render: Option<&'a RenderReport>,
+    /// The GPU adapter that drew the frames and plots.
+    adapter: Option<String>,
+    /// Summary plots, relative to the output folder.
+    plots: &'a [String],
+}
+
+/// Draws the summary plots into `DIR/plots/`; returns their paths relative to `DIR`.
+fn render_plots(
+    ctx: &GpuContext,
+    scenario: &Scenario,
+    run: &Run,
+    out_dir: &Path,
+    files: &mut Vec<PathBuf>,
+) -> Result<Vec<String>, Error> {
+    let cfg = &scenario.render;
+    let figures = summary_plots(
+        &scenario.simulation,
+        run,
+        cfg,
+        cfg.plot_width,
+        cfg.plot_height,
+    );
+    let dir = out_dir.join("plots");
+    std::fs::create_dir_all(&dir).map_err(|e| Error::write(&dir, e))?;
+    let style = crate::plot::Style::for_size(cfg.plot_width, cfg.plot_height);
+    let mut renderer = Renderer::new(ctx, cfg.plot_width, cfg.plot_height, style.title_px)?;
+    let mut names = Vec::new();
+    for p in figures {
+        let img = renderer.render(ctx, &p.figure.scene())?;
+        let path = dir.join(format!("{}.png", p.name));
+        output::png::write(&path, &img)?;
+        names.push(format!("plots/{}.png", p.name));
+        files.push(path);
+    }
+    Ok(names)
 }
 
 /// File name of frame `i` of `n` (at least four digits, more when needed).

@@ -16,6 +16,7 @@ pub mod error;
 pub mod kinematics;
 pub mod output;
 pub mod plot;
+pub mod plots;
 pub mod render;
 pub mod scenario;
 

@@ -42,9 +42,12 @@ enum Command {
         /// Print nothing on success (and no progress bar).
         #[arg(long, short)]
         quiet: bool,
-        /// Numbers only: write trajectory.csv and summary.json, draw no frames.
-        #[arg(long)]
+        /// Numbers only: write trajectory.csv and summary.json, draw nothing.
+        #[arg(long, conflicts_with = "plots_only")]
         no_render: bool,
+        /// Draw the summary plots but no animation frames.
+        #[arg(long)]
+        plots_only: bool,
         /// Also write animation.gif (frame delay = stride * dt, real time).
         #[arg(long)]
         gif: bool,
@@ -86,6 +89,7 @@ fn dispatch(command: Command) -> anyhow::Result<()> {
             integrator,
             quiet,
             no_render,
+            plots_only,
             gif,
             verbose,
         } => {
@@ -97,7 +101,8 @@ fn dispatch(command: Command) -> anyhow::Result<()> {
                     IntegratorArg::Rk4 => Integrator::Rk4,
                     IntegratorArg::Exact => Integrator::Exact,
                 }),
-                render: !no_render,
+                frames: !no_render && !plots_only,
+                plots: !no_render,
                 gif,
                 progress: !quiet,
             };

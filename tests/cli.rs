@@ -72,7 +72,14 @@ fn run_without_arguments_runs_the_lecture_example_into_out_name() {
         .map(|e| e.unwrap().file_name().into_string().unwrap())
         .collect();
     names.sort();
-    assert_eq!(names, ["frames", "summary.json", "trajectory.csv"]);
+    assert_eq!(names, ["frames", "plots", "summary.json", "trajectory.csv"]);
+    let mut plots: Vec<_> = std::fs::read_dir(dir.join("plots"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    plots.sort();
+    assert_eq!(plots, ["path.png", "states.png", "twist.png", "wheels.png"]);
+    assert_eq!(json["plots"][0], "plots/states.png");
     // The lecture's every-5th-step animation: 201 frames, named in order.
     let frames = std::fs::read_dir(dir.join("frames")).unwrap().count();
     assert_eq!(frames, 201);
@@ -159,11 +166,41 @@ fn an_unknown_adapter_exits_1_and_writes_nothing_and_verbose_names_the_adapter()
 }
 
 #[test]
+fn plots_only_draws_plots_but_no_frames() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let o = wmr(
+        tmp.path(),
+        &[
+            "run",
+            "lecture10-body-twist",
+            "--plots-only",
+            "--out",
+            "p",
+            "-q",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!tmp.path().join("p/frames").exists());
+    // A body-twist robot has no wheels: three plots.
+    let n = std::fs::read_dir(tmp.path().join("p/plots"))
+        .unwrap()
+        .count();
+    assert_eq!(n, 3);
+    let img = image::open(tmp.path().join("p/plots/states.png")).unwrap();
+    assert_eq!((img.width(), img.height()), (800, 600));
+    let o = wmr(tmp.path(), &["run", "--plots-only", "--no-render"]);
+    assert_eq!(o.status.code(), Some(2), "the two flags conflict");
+}
+
+#[test]
 fn no_render_writes_numbers_only() {
     let tmp = tempfile::tempdir().unwrap();
     let o = wmr(tmp.path(), &["run", "--no-render", "--out", "n", "-q"]);
     assert!(o.status.success(), "{}", stderr(&o));
-    assert!(!tmp.path().join("n/frames").exists());
+    assert!(!tmp.path().join("n/frames").exists() && !tmp.path().join("n/plots").exists());
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(tmp.path().join("n/summary.json")).unwrap())
             .unwrap();

@@ -33,6 +33,9 @@ pub struct FrameConfig {
     pub path_color: Rgba,
     /// Colour of a desired path, drawn dashed (MATLAB 'r--').
     pub reference_color: Rgba,
+    /// Size of the summary plots in `plots/`.
+    pub plot_width: u32,
+    pub plot_height: u32,
 }
 
 impl Default for FrameConfig {
@@ -48,6 +51,8 @@ impl Default for FrameConfig {
             body_color: matlab_color("g").expect("g is a MATLAB colour"),
             path_color: matlab_color("b").expect("b is a MATLAB colour"),
             reference_color: matlab_color("r").expect("r is a MATLAB colour"),
+            plot_width: 800,
+            plot_height: 600,
         }
     }
 }

@@ -26,7 +26,8 @@ pub struct Style {
 
 impl Style {
     pub fn for_size(width: u32, height: u32) -> Self {
-        let unit = (width.min(height) as f32 / 800.0).max(0.25);
+        // The geometric mean of the sides: 1 at 800 x 800, 0.87 at 800 x 600, 1.73 at 1600 x 1200.
+        let unit = ((width as f32 * height as f32).sqrt() / 800.0).max(0.25);
         Self {
             unit,
             font_px: (17.0 * unit).max(9.0),
@@ -532,10 +533,8 @@ mod tests {
                 );
             }
             // Fonts scale with the image.
-            assert!(
-                (style.font_px / (h.min(w) as f32) - 17.0 / 800.0).abs() < 1e-3
-                    || style.font_px == 9.0
-            );
+            let unit = (w as f32 * h as f32).sqrt() / 800.0;
+            assert!((style.font_px - 17.0 * unit).abs() < 1e-3 || style.font_px == 9.0);
         }
     }
 }

@@ -17,6 +17,14 @@ pub enum Swatch {
     },
     /// A filled patch with a darker edge (for filled polygons such as the robot body).
     Patch { fill: Rgba },
+    /// A line (or none, when `line` is None) with a marker in its middle.
+    Marker {
+        marker: super::color::Marker,
+        color: Rgba,
+        width_px: f32,
+        fill: Option<Rgba>,
+        line: Option<Option<Vec<f32>>>,
+    },
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -141,6 +149,32 @@ impl Legend {
                     closed: false,
                     clip: None,
                 }),
+                Swatch::Marker {
+                    marker,
+                    color,
+                    width_px,
+                    fill,
+                    line,
+                } => {
+                    if let Some(dash) = line {
+                        out.push(Primitive::Polyline {
+                            points: vec![[sx0, cy], [sx1, cy]],
+                            width_px: *width_px,
+                            color: *color,
+                            dash: dash.clone(),
+                            closed: false,
+                            clip: None,
+                        });
+                    }
+                    out.extend(super::marker::primitives(
+                        *marker,
+                        [0.5 * (sx0 + sx1), cy],
+                        0.55 * self.row_h,
+                        (0.5 * width_px).max(1.0),
+                        *color,
+                        *fill,
+                    ));
+                }
                 Swatch::Patch { fill } => {
                     let hh = 0.32 * self.row_h;
                     out.push(Primitive::rect(sx0, cy - hh, sx1, cy + hh, *fill));

@@ -4,8 +4,12 @@
 
 pub mod axes;
 pub mod color;
+pub mod decimate;
+pub mod figure;
 pub mod legend;
+pub mod marker;
 pub mod ticks;
 
 pub use axes::{AxesLayout, AxesSpec, Rect, Style};
-pub use color::{LineSpec, LineStyle, Rgba};
+pub use color::{LineSpec, LineStyle, Marker, Rgba};
+pub use figure::{Axes, Figure, Patch, Series};

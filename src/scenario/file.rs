@@ -26,6 +26,8 @@ pub struct ScenarioFile {
 pub struct RenderFile {
     /// [width, height] in pixels.
     pub size: Option<S<[u32; 2]>>,
+    /// [width, height] of the summary plots in pixels.
+    pub plot_size: Option<S<[u32; 2]>>,
     /// [xmin, xmax, ymin, ymax] in metres.
     pub axis: Option<S<[f64; 4]>>,
     /// Draw every n-th step.

@@ -171,16 +171,23 @@ fn resolve(
 
 fn resolve_render(loc: &Located, r: &file::RenderFile) -> Result<FrameConfig, ScenarioError> {
     let mut cfg = FrameConfig::default();
-    if let Some(size) = &r.size {
+    let size = |v: &Option<S<[u32; 2]>>, key: &str| -> Result<Option<(u32, u32)>, ScenarioError> {
+        let Some(size) = v else { return Ok(None) };
         let [w, h] = *size.get_ref();
         if !(16..=MAX_SIDE).contains(&w) || !(16..=MAX_SIDE).contains(&h) {
             return Err(loc.at(
                 size.span(),
-                "render.size",
+                key,
                 format!("{w} x {h} px is out of range: each side must be 16 to {MAX_SIDE} px"),
             ));
         }
-        (cfg.width, cfg.height) = (w, h);
+        Ok(Some((w, h)))
+    };
+    if let Some(s) = size(&r.size, "render.size")? {
+        (cfg.width, cfg.height) = s;
+    }
+    if let Some(s) = size(&r.plot_size, "render.plot_size")? {
+        (cfg.plot_width, cfg.plot_height) = s;
     }
     if let Some(a) = &r.axis {
         let [x0, x1, y0, y1] = *a.get_ref();
