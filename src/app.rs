@@ -10,6 +10,7 @@ use serde::Serialize;
 
 use crate::Error;
 use crate::animation::FramePlan;
+use crate::compare::{Coverage, Report, Tolerances, compare_paths};
 use crate::kinematics::{Integrator, Run};
 use crate::output::{self, summary};
 use crate::plots::summary_plots;
@@ -83,7 +84,11 @@ pub fn load(arg: Option<&str>) -> Result<Scenario, Error> {
 /// and `summary.json`. Nothing is written unless the scenario is valid, the simulation
 /// succeeded and (when rendering) a GPU adapter was found.
 pub fn run(opts: &RunOptions) -> Result<RunOutcome, Error> {
-    let mut scenario = load(opts.scenario.as_deref())?;
+    run_scenario(load(opts.scenario.as_deref())?, opts)
+}
+
+/// [`run`] for a scenario already loaded (and perhaps adjusted, as the golden tests do).
+pub fn run_scenario(mut scenario: Scenario, opts: &RunOptions) -> Result<RunOutcome, Error> {
     if let Some(i) = opts.integrator {
         scenario.simulation.integrator = i;
     }
@@ -296,6 +301,25 @@ fn render_animation(
             .then(|| f64::from(output::gif::delay_cs(frame_seconds)) / 100.0),
         render_seconds: start.elapsed().as_secs_f64(),
     })
+}
+
+/// Where a comparison's outputs go.
+#[derive(Clone, Debug, Default)]
+pub struct CompareOutputs {
+    pub diff_dir: Option<PathBuf>,
+    pub report_md: Option<PathBuf>,
+}
+
+/// Compares `expected` with `actual` (files or folders) and writes the requested diff images
+/// and markdown report. The report says whether they matched; errors mean they could not be
+/// compared.
+pub fn compare(expected: &Path, actual: &Path, tol: &Tolerances, coverage: Coverage, out: &CompareOutputs) -> Result<Report, Error> {
+    let report = compare_paths(expected, actual, tol, coverage, out.diff_dir.as_deref())?;
+    if let Some(md) = &out.report_md {
+        let text = crate::compare::report::markdown(&report, md, out.diff_dir.as_deref());
+        output::write_atomically(md, |w| w.write_all(text.as_bytes()))?;
+    }
+    Ok(report)
 }
 
 /// A few lines for the terminal about a finished run.

@@ -23,12 +23,16 @@ pub enum Error {
     Simulation(#[from] NonFinitePose),
     #[error(transparent)]
     Render(#[from] crate::render::RenderError),
+    #[error(transparent)]
+    Compare(#[from] crate::compare::CompareError),
 }
 
 impl Error {
     pub fn exit_code(&self) -> i32 {
         match self {
             Self::Scenario(_) | Self::Usage(_) => 2,
+            Self::Compare(crate::compare::CompareError::Write { .. }) => 1,
+            Self::Compare(_) => 2,
             Self::Write { .. } | Self::Simulation(_) | Self::Render(_) => 1,
         }
     }

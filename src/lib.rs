@@ -11,6 +11,7 @@
 
 pub mod animation;
 pub mod app;
+pub mod compare;
 pub mod draw;
 pub mod error;
 pub mod kinematics;

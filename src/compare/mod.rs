@@ -1,0 +1,384 @@
+//! Image regression: compare rendered PNGs (two files or two folders) by the metrics people
+//! trust: the largest channel difference, pixels over a YIQ colour threshold with anti-aliased
+//! edge pixels told apart (pixelmatch), and the mean and percentiles of NVIDIA's FLIP error map.
+//! Writes difference images, a JSON report and a markdown summary. Knows nothing of robots.
+
+pub mod pixelmatch;
+pub mod report;
+
+use std::path::{Path, PathBuf};
+
+use image::{ImageDecoder, RgbaImage};
+use serde::Serialize;
+
+/// Largest image accepted, in pixels (a 16384 x 16384 image is 1 GiB as RGBA).
+pub const MAX_PIXELS: u64 = 100_000_000;
+
+/// Tolerances. The defaults pass a re-render on the same adapter and faint anti-aliasing
+/// noise, and fail a moved robot, a changed colour or a missing legend.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Tolerances {
+    /// YIQ colour-difference threshold, 0 to 1 (pixelmatch's default 0.1).
+    pub threshold: f64,
+    /// Count anti-aliased pixels as differences (pixelmatch's includeAA).
+    pub include_aa: bool,
+    /// Pixels over the threshold that are still a pass.
+    pub max_diff_pixels: u64,
+    /// The same as a fraction of all pixels; the larger allowance of the two applies.
+    pub max_diff_ratio: f64,
+    /// Largest mean of the FLIP error map (0 to 1).
+    pub flip_mean: f64,
+    /// (percentile 0..1, largest FLIP value at it).
+    pub flip_percentiles: Vec<(f64, f64)>,
+    /// Every pixel identical; the other limits are ignored.
+    pub exact: bool,
+}
+
+impl Default for Tolerances {
+    fn default() -> Self {
+        Self {
+            threshold: 0.1,
+            include_aa: false,
+            max_diff_pixels: 0,
+            max_diff_ratio: 0.0,
+            flip_mean: 0.01,
+            flip_percentiles: Vec::new(),
+            exact: false,
+        }
+    }
+}
+
+/// Why two images (or folders) could not be compared at all: exit code 2.
+#[derive(Debug, thiserror::Error)]
+pub enum CompareError {
+    #[error("{}: {why}", path.display())]
+    BadInput { path: PathBuf, why: String },
+    #[error("{} is {}x{} but {} is {}x{}: images of different sizes cannot be compared", expected.display(), ew, eh, actual.display(), aw, ah)]
+    SizeMismatch {
+        expected: PathBuf,
+        actual: PathBuf,
+        ew: u32,
+        eh: u32,
+        aw: u32,
+        ah: u32,
+    },
+    #[error("cannot write {}: {source}", path.display())]
+    Write {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+/// What one comparison measured.
+#[derive(Clone, Debug, Serialize)]
+pub struct ImageReport {
+    /// Path relative to the compared folders (or the expected file's name).
+    pub name: String,
+    pub passed: bool,
+    /// Why it failed, in words; empty when it passed.
+    pub failures: Vec<String>,
+    pub width: u32,
+    pub height: u32,
+    pub max_channel_diff: u8,
+    pub diff_pixels: u64,
+    pub diff_ratio: f64,
+    /// Pixels that differ but were judged anti-aliasing (not counted unless include_aa).
+    pub aa_pixels: u64,
+    pub flip_mean: f64,
+    pub flip_percentiles: Vec<(f64, f64)>,
+    /// How the inputs were converted (16-bit or grey PNGs are compared as 8-bit RGBA).
+    pub notes: Vec<String>,
+    /// Difference image and expected | actual | difference strip, when written.
+    pub diff_image: Option<String>,
+    pub strip_image: Option<String>,
+}
+
+/// A decoded PNG as 8-bit RGBA, with a note when it had to be converted.
+pub fn load_png(path: &Path) -> Result<(RgbaImage, Option<String>), CompareError> {
+    let bad = |why: String| CompareError::BadInput { path: path.to_path_buf(), why };
+    let bytes = std::fs::read(path).map_err(|e| bad(format!("cannot read: {e}")))?;
+    const PNG: &[u8] = b"\x89PNG\r\n\x1a\n";
+    if !bytes.starts_with(PNG) {
+        let what = if bytes.starts_with(&[0xFF, 0xD8, 0xFF]) {
+            "a JPEG file".to_string()
+        } else if bytes.starts_with(b"GIF8") {
+            "a GIF file".to_string()
+        } else if bytes.is_empty() {
+            "an empty file".to_string()
+        } else {
+            "not a PNG (no PNG signature)".to_string()
+        };
+        return Err(bad(format!("{what}; wmr compare reads PNG files only")));
+    }
+    let decoder = image::codecs::png::PngDecoder::new(std::io::Cursor::new(&bytes)).map_err(|e| bad(format!("not a valid PNG: {e}")))?;
+    let (w, h) = decoder.dimensions();
+    if u64::from(w) * u64::from(h) > MAX_PIXELS {
+        return Err(bad(format!("{w}x{h} is larger than the {MAX_PIXELS}-pixel limit")));
+    }
+    let color = decoder.color_type();
+    let img = image::DynamicImage::from_decoder(decoder).map_err(|e| bad(format!("cannot decode (truncated or corrupt PNG?): {e}")))?;
+    let note = (color != image::ColorType::Rgba8).then(|| format!("{} converted from {color:?} to 8-bit RGBA", path.display()));
+    Ok((img.into_rgba8(), note))
+}
+
+fn flip_rgb(img: &RgbaImage) -> nv_flip::FlipImageRgb8 {
+    // FLIP has no alpha: composite over white, as the images are seen.
+    let data: Vec<u8> = img
+        .pixels()
+        .flat_map(|p| {
+            let a = u16::from(p.0[3]);
+            let c = |v: u8| ((u16::from(v) * a + 255 * (255 - a) + 127) / 255) as u8;
+            [c(p.0[0]), c(p.0[1]), c(p.0[2])]
+        })
+        .collect();
+    nv_flip::FlipImageRgb8::with_data(img.width(), img.height(), &data)
+}
+
+/// Per-pixel classification for the difference image (0: same or within the threshold).
+const MARK_AA: u8 = 1;
+const MARK_DIFF: u8 = 2;
+
+/// Compares two decoded images of the same size; `name` labels the report.
+pub fn compare_images(name: &str, expected: &RgbaImage, actual: &RgbaImage, tol: &Tolerances) -> (ImageReport, Vec<u8>) {
+    let (w, h) = expected.dimensions();
+    let total = u64::from(w) * u64::from(h);
+    let max_delta = pixelmatch::max_delta(tol.threshold);
+    let mut marks = vec![0u8; (w * h) as usize];
+    let (mut diff, mut aa, mut max_channel) = (0u64, 0u64, 0u8);
+    for y in 0..h {
+        for x in 0..w {
+            let (p, q) = (expected.get_pixel(x, y).0, actual.get_pixel(x, y).0);
+            if p == q {
+                continue;
+            }
+            for c in 0..4 {
+                max_channel = max_channel.max(p[c].abs_diff(q[c]));
+            }
+            let delta = pixelmatch::color_delta(expected, actual, x, y, x, y, false);
+            if delta.abs() > max_delta {
+                let is_aa = !tol.include_aa
+                    && (pixelmatch::antialiased(expected, actual, x, y) || pixelmatch::antialiased(actual, expected, x, y));
+                if is_aa {
+                    aa += 1;
+                    marks[(y * w + x) as usize] = MARK_AA;
+                } else {
+                    diff += 1;
+                    marks[(y * w + x) as usize] = MARK_DIFF;
+                }
+            }
+        }
+    }
+    let (flip_mean, flip_percentiles) = if max_channel == 0 {
+        (0.0, tol.flip_percentiles.iter().map(|(p, _)| (*p, 0.0)).collect())
+    } else {
+        let map = nv_flip::flip(flip_rgb(expected), flip_rgb(actual), nv_flip::DEFAULT_PIXELS_PER_DEGREE);
+        let mut pool = nv_flip::FlipPool::from_image(&map);
+        let mean = f64::from(pool.mean());
+        let ps: Vec<(f64, f64)> = tol.flip_percentiles.iter().map(|(p, _)| (*p, f64::from(pool.get_percentile(*p as f32, true)))).collect();
+        (mean, ps)
+    };
+    let ratio = diff as f64 / total.max(1) as f64;
+    let mut failures = Vec::new();
+    if tol.exact {
+        if max_channel > 0 {
+            failures.push(format!("not identical: channels differ by up to {max_channel}"));
+        }
+    } else {
+        let allowed = tol.max_diff_pixels.max((tol.max_diff_ratio * total as f64).floor() as u64);
+        if diff > allowed {
+            failures.push(format!(
+                "{diff} pixels ({:.4} %) differ beyond threshold {} (allowed: {allowed})",
+                100.0 * ratio,
+                tol.threshold
+            ));
+        }
+        if flip_mean > tol.flip_mean {
+            failures.push(format!("FLIP mean {flip_mean:.5} > {}", tol.flip_mean));
+        }
+        for ((p, v), (_, limit)) in flip_percentiles.iter().zip(&tol.flip_percentiles) {
+            if v > limit {
+                failures.push(format!("FLIP {:.0}th percentile {v:.5} > {limit}", 100.0 * p));
+            }
+        }
+    }
+    let report = ImageReport {
+        name: name.to_string(),
+        passed: failures.is_empty(),
+        failures,
+        width: w,
+        height: h,
+        max_channel_diff: max_channel,
+        diff_pixels: diff,
+        diff_ratio: ratio,
+        aa_pixels: aa,
+        flip_mean,
+        flip_percentiles,
+        notes: Vec::new(),
+        diff_image: None,
+        strip_image: None,
+    };
+    (report, marks)
+}
+
+/// The difference image: a faded copy of the expected one with changed pixels in red and
+/// anti-aliasing differences in yellow.
+pub fn diff_image(expected: &RgbaImage, marks: &[u8]) -> RgbaImage {
+    let w = expected.width();
+    RgbaImage::from_fn(w, expected.height(), |x, y| match marks[(y * w + x) as usize] {
+        MARK_DIFF => image::Rgba([255, 0, 0, 255]),
+        MARK_AA => image::Rgba([255, 200, 0, 255]),
+        _ => {
+            let p = expected.get_pixel(x, y).0;
+            let grey = (0.299 * f64::from(p[0]) + 0.587 * f64::from(p[1]) + 0.114 * f64::from(p[2])) * f64::from(p[3]) / 255.0;
+            let v = (255.0 - 0.15 * (255.0 - grey)).round() as u8;
+            image::Rgba([v, v, v, 255])
+        }
+    })
+}
+
+/// expected | actual | difference, side by side.
+pub fn strip(expected: &RgbaImage, actual: &RgbaImage, diff: &RgbaImage) -> RgbaImage {
+    let (w, h) = expected.dimensions();
+    let gap = 4;
+    let mut out = RgbaImage::from_pixel(3 * w + 2 * gap, h, image::Rgba([128, 128, 128, 255]));
+    image::imageops::replace(&mut out, expected, 0, 0);
+    image::imageops::replace(&mut out, actual, i64::from(w + gap), 0);
+    image::imageops::replace(&mut out, diff, i64::from(2 * (w + gap)), 0);
+    out
+}
+
+/// The outcome of comparing files or folders.
+#[derive(Clone, Debug, Serialize)]
+pub struct Report {
+    pub expected: String,
+    pub actual: String,
+    pub tolerances: Tolerances,
+    pub passed: bool,
+    pub images: Vec<ImageReport>,
+    /// Relative paths present in the expected folder only, and in the actual folder only.
+    pub missing_in_actual: Vec<String>,
+    pub missing_in_expected: Vec<String>,
+}
+
+/// Which files a folder comparison requires.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Coverage {
+    /// Both folders hold the same files (`wmr compare`).
+    Same,
+    /// Every expected file is in the actual folder; extra actual files are fine (`--check`).
+    ExpectedOnly,
+}
+
+fn pngs_under(root: &Path) -> Result<Vec<String>, CompareError> {
+    let mut out = Vec::new();
+    let mut stack = vec![root.to_path_buf()];
+    while let Some(dir) = stack.pop() {
+        let entries = std::fs::read_dir(&dir).map_err(|e| CompareError::BadInput { path: dir.clone(), why: format!("cannot read folder: {e}") })?;
+        for e in entries.flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x.eq_ignore_ascii_case("png")) {
+                let rel = p.strip_prefix(root).unwrap_or(&p).to_string_lossy().replace('\\', "/");
+                out.push(rel);
+            }
+        }
+    }
+    out.sort();
+    Ok(out)
+}
+
+fn write_png(path: &Path, img: &RgbaImage) -> Result<(), CompareError> {
+    let w = |source| CompareError::Write { path: path.to_path_buf(), source };
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(w)?;
+    }
+    crate::output::png::write(path, img).map_err(|e| match e {
+        crate::Error::Write { source, .. } => w(source),
+        other => w(std::io::Error::other(other.to_string())),
+    })
+}
+
+/// Compares one pair of files; writes diff images into `diff_dir` when they differ.
+fn compare_pair(name: &str, expected: &Path, actual: &Path, tol: &Tolerances, diff_dir: Option<&Path>) -> Result<ImageReport, CompareError> {
+    let (e, en) = load_png(expected)?;
+    let (a, an) = load_png(actual)?;
+    if e.dimensions() != a.dimensions() {
+        return Err(CompareError::SizeMismatch {
+            expected: expected.to_path_buf(),
+            actual: actual.to_path_buf(),
+            ew: e.width(),
+            eh: e.height(),
+            aw: a.width(),
+            ah: a.height(),
+        });
+    }
+    let (mut report, marks) = compare_images(name, &e, &a, tol);
+    report.notes.extend(en.into_iter().chain(an));
+    if let (Some(dir), false) = (diff_dir, report.passed) {
+        let d = diff_image(&e, &marks);
+        let stem = name.trim_end_matches(".png").trim_end_matches(".PNG");
+        let diff_rel = format!("{stem}.diff.png");
+        let strip_rel = format!("{stem}.strip.png");
+        write_png(&dir.join(&diff_rel), &d)?;
+        write_png(&dir.join(&strip_rel), &strip(&e, &a, &d))?;
+        report.diff_image = Some(diff_rel);
+        report.strip_image = Some(strip_rel);
+    }
+    Ok(report)
+}
+
+/// Compares two PNG files, or two folders of them file by file.
+pub fn compare_paths(expected: &Path, actual: &Path, tol: &Tolerances, coverage: Coverage, diff_dir: Option<&Path>) -> Result<Report, CompareError> {
+    let missing = |p: &Path| CompareError::BadInput { path: p.to_path_buf(), why: "no such file or folder".into() };
+    if !expected.exists() {
+        return Err(missing(expected));
+    }
+    if !actual.exists() {
+        return Err(missing(actual));
+    }
+    let mut report = Report {
+        expected: expected.display().to_string(),
+        actual: actual.display().to_string(),
+        tolerances: tol.clone(),
+        passed: true,
+        images: Vec::new(),
+        missing_in_actual: Vec::new(),
+        missing_in_expected: Vec::new(),
+    };
+    match (expected.is_dir(), actual.is_dir()) {
+        (false, false) => {
+            let name = expected.file_name().map_or_else(|| "image.png".into(), |n| n.to_string_lossy().into_owned());
+            report.images.push(compare_pair(&name, expected, actual, tol, diff_dir)?);
+        }
+        (true, true) => {
+            let (exp, act) = (pngs_under(expected)?, pngs_under(actual)?);
+            if exp.is_empty() {
+                return Err(CompareError::BadInput { path: expected.to_path_buf(), why: "holds no PNG files".into() });
+            }
+            if act.is_empty() && coverage == Coverage::Same {
+                return Err(CompareError::BadInput { path: actual.to_path_buf(), why: "holds no PNG files".into() });
+            }
+            for name in &exp {
+                if act.binary_search(name).is_ok() {
+                    report.images.push(compare_pair(name, &expected.join(name), &actual.join(name), tol, diff_dir)?);
+                } else {
+                    report.missing_in_actual.push(name.clone());
+                }
+            }
+            if coverage == Coverage::Same {
+                report.missing_in_expected = act.into_iter().filter(|n| exp.binary_search(n).is_err()).collect();
+            }
+        }
+        (true, false) | (false, true) => {
+            let (dir, file) = if expected.is_dir() { (expected, actual) } else { (actual, expected) };
+            return Err(CompareError::BadInput {
+                path: file.to_path_buf(),
+                why: format!("is a file but {} is a folder: compare two files or two folders", dir.display()),
+            });
+        }
+    }
+    report.passed = report.images.iter().all(|i| i.passed) && report.missing_in_actual.is_empty() && report.missing_in_expected.is_empty();
+    Ok(report)
+}
