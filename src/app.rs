@@ -313,7 +313,13 @@ pub struct CompareOutputs {
 /// Compares `expected` with `actual` (files or folders) and writes the requested diff images
 /// and markdown report. The report says whether they matched; errors mean they could not be
 /// compared.
-pub fn compare(expected: &Path, actual: &Path, tol: &Tolerances, coverage: Coverage, out: &CompareOutputs) -> Result<Report, Error> {
+pub fn compare(
+    expected: &Path,
+    actual: &Path,
+    tol: &Tolerances,
+    coverage: Coverage,
+    out: &CompareOutputs,
+) -> Result<Report, Error> {
     let report = compare_paths(expected, actual, tol, coverage, out.diff_dir.as_deref())?;
     if let Some(md) = &out.report_md {
         let text = crate::compare::report::markdown(&report, md, out.diff_dir.as_deref());

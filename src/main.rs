@@ -57,12 +57,21 @@ struct CompareArgs {
 
 fn unit_interval(s: &str) -> Result<f64, String> {
     let v: f64 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
-    if (0.0..=1.0).contains(&v) { Ok(v) } else { Err(format!("{v} is not between 0 and 1")) }
+    if (0.0..=1.0).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!("{v} is not between 0 and 1"))
+    }
 }
 
 fn percentile_limit(s: &str) -> Result<(f64, f64), String> {
-    let (p, l) = s.split_once(':').ok_or_else(|| format!("`{s}` is not P:LIMIT"))?;
-    let mut p: f64 = p.trim().parse().map_err(|_| format!("percentile `{p}` is not a number"))?;
+    let (p, l) = s
+        .split_once(':')
+        .ok_or_else(|| format!("`{s}` is not P:LIMIT"))?;
+    let mut p: f64 = p
+        .trim()
+        .parse()
+        .map_err(|_| format!("percentile `{p}` is not a number"))?;
     if p > 1.0 {
         p /= 100.0;
     }
@@ -86,8 +95,16 @@ impl CompareArgs {
     }
 
     /// Runs the comparison, prints the report, and says whether it passed.
-    fn run(&self, expected: &std::path::Path, actual: &std::path::Path, coverage: wmr::compare::Coverage) -> anyhow::Result<bool> {
-        let outs = app::CompareOutputs { diff_dir: self.diff_dir.clone(), report_md: self.report.clone() };
+    fn run(
+        &self,
+        expected: &std::path::Path,
+        actual: &std::path::Path,
+        coverage: wmr::compare::Coverage,
+    ) -> anyhow::Result<bool> {
+        let outs = app::CompareOutputs {
+            diff_dir: self.diff_dir.clone(),
+            report_md: self.report.clone(),
+        };
         let report = app::compare(expected, actual, &self.tolerances(), coverage, &outs)?;
         if self.json {
             println!("{}", serde_json::to_string_pretty(&report)?);
@@ -211,7 +228,11 @@ fn dispatch(command: Command) -> anyhow::Result<bool> {
                 print!("{}", app::describe_run(&outcome));
             }
             if let Some(golden) = check {
-                return compare.run(&golden, &outcome.out_dir, wmr::compare::Coverage::ExpectedOnly);
+                return compare.run(
+                    &golden,
+                    &outcome.out_dir,
+                    wmr::compare::Coverage::ExpectedOnly,
+                );
             }
         }
         Command::Model { scenario, json } => {
@@ -223,7 +244,11 @@ fn dispatch(command: Command) -> anyhow::Result<bool> {
             }
         }
         Command::List => print!("{}", app::list_text()),
-        Command::Compare { expected, actual, compare } => {
+        Command::Compare {
+            expected,
+            actual,
+            compare,
+        } => {
             return compare.run(&expected, &actual, wmr::compare::Coverage::Same);
         }
     }

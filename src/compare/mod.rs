@@ -96,7 +96,10 @@ pub struct ImageReport {
 
 /// A decoded PNG as 8-bit RGBA, with a note when it had to be converted.
 pub fn load_png(path: &Path) -> Result<(RgbaImage, Option<String>), CompareError> {
-    let bad = |why: String| CompareError::BadInput { path: path.to_path_buf(), why };
+    let bad = |why: String| CompareError::BadInput {
+        path: path.to_path_buf(),
+        why,
+    };
     let bytes = std::fs::read(path).map_err(|e| bad(format!("cannot read: {e}")))?;
     const PNG: &[u8] = b"\x89PNG\r\n\x1a\n";
     if !bytes.starts_with(PNG) {
@@ -111,14 +114,19 @@ pub fn load_png(path: &Path) -> Result<(RgbaImage, Option<String>), CompareError
         };
         return Err(bad(format!("{what}; wmr compare reads PNG files only")));
     }
-    let decoder = image::codecs::png::PngDecoder::new(std::io::Cursor::new(&bytes)).map_err(|e| bad(format!("not a valid PNG: {e}")))?;
+    let decoder = image::codecs::png::PngDecoder::new(std::io::Cursor::new(&bytes))
+        .map_err(|e| bad(format!("not a valid PNG: {e}")))?;
     let (w, h) = decoder.dimensions();
     if u64::from(w) * u64::from(h) > MAX_PIXELS {
-        return Err(bad(format!("{w}x{h} is larger than the {MAX_PIXELS}-pixel limit")));
+        return Err(bad(format!(
+            "{w}x{h} is larger than the {MAX_PIXELS}-pixel limit"
+        )));
     }
     let color = decoder.color_type();
-    let img = image::DynamicImage::from_decoder(decoder).map_err(|e| bad(format!("cannot decode (truncated or corrupt PNG?): {e}")))?;
-    let note = (color != image::ColorType::Rgba8).then(|| format!("{} converted from {color:?} to 8-bit RGBA", path.display()));
+    let img = image::DynamicImage::from_decoder(decoder)
+        .map_err(|e| bad(format!("cannot decode (truncated or corrupt PNG?): {e}")))?;
+    let note = (color != image::ColorType::Rgba8)
+        .then(|| format!("{} converted from {color:?} to 8-bit RGBA", path.display()));
     Ok((img.into_rgba8(), note))
 }
 
@@ -140,7 +148,12 @@ const MARK_AA: u8 = 1;
 const MARK_DIFF: u8 = 2;
 
 /// Compares two decoded images of the same size; `name` labels the report.
-pub fn compare_images(name: &str, expected: &RgbaImage, actual: &RgbaImage, tol: &Tolerances) -> (ImageReport, Vec<u8>) {
+pub fn compare_images(
+    name: &str,
+    expected: &RgbaImage,
+    actual: &RgbaImage,
+    tol: &Tolerances,
+) -> (ImageReport, Vec<u8>) {
     let (w, h) = expected.dimensions();
     let total = u64::from(w) * u64::from(h);
     let max_delta = pixelmatch::max_delta(tol.threshold);
@@ -158,7 +171,8 @@ pub fn compare_images(name: &str, expected: &RgbaImage, actual: &RgbaImage, tol:
             let delta = pixelmatch::color_delta(expected, actual, x, y, x, y, false);
             if delta.abs() > max_delta {
                 let is_aa = !tol.include_aa
-                    && (pixelmatch::antialiased(expected, actual, x, y) || pixelmatch::antialiased(actual, expected, x, y));
+                    && (pixelmatch::antialiased(expected, actual, x, y)
+                        || pixelmatch::antialiased(actual, expected, x, y));
                 if is_aa {
                     aa += 1;
                     marks[(y * w + x) as usize] = MARK_AA;
@@ -170,22 +184,40 @@ pub fn compare_images(name: &str, expected: &RgbaImage, actual: &RgbaImage, tol:
         }
     }
     let (flip_mean, flip_percentiles) = if max_channel == 0 {
-        (0.0, tol.flip_percentiles.iter().map(|(p, _)| (*p, 0.0)).collect())
+        (
+            0.0,
+            tol.flip_percentiles
+                .iter()
+                .map(|(p, _)| (*p, 0.0))
+                .collect(),
+        )
     } else {
-        let map = nv_flip::flip(flip_rgb(expected), flip_rgb(actual), nv_flip::DEFAULT_PIXELS_PER_DEGREE);
+        let map = nv_flip::flip(
+            flip_rgb(expected),
+            flip_rgb(actual),
+            nv_flip::DEFAULT_PIXELS_PER_DEGREE,
+        );
         let mut pool = nv_flip::FlipPool::from_image(&map);
         let mean = f64::from(pool.mean());
-        let ps: Vec<(f64, f64)> = tol.flip_percentiles.iter().map(|(p, _)| (*p, f64::from(pool.get_percentile(*p as f32, true)))).collect();
+        let ps: Vec<(f64, f64)> = tol
+            .flip_percentiles
+            .iter()
+            .map(|(p, _)| (*p, f64::from(pool.get_percentile(*p as f32, true))))
+            .collect();
         (mean, ps)
     };
     let ratio = diff as f64 / total.max(1) as f64;
     let mut failures = Vec::new();
     if tol.exact {
         if max_channel > 0 {
-            failures.push(format!("not identical: channels differ by up to {max_channel}"));
+            failures.push(format!(
+                "not identical: channels differ by up to {max_channel}"
+            ));
         }
     } else {
-        let allowed = tol.max_diff_pixels.max((tol.max_diff_ratio * total as f64).floor() as u64);
+        let allowed = tol
+            .max_diff_pixels
+            .max((tol.max_diff_ratio * total as f64).floor() as u64);
         if diff > allowed {
             failures.push(format!(
                 "{diff} pixels ({:.4} %) differ beyond threshold {} (allowed: {allowed})",
@@ -198,7 +230,10 @@ pub fn compare_images(name: &str, expected: &RgbaImage, actual: &RgbaImage, tol:
         }
         for ((p, v), (_, limit)) in flip_percentiles.iter().zip(&tol.flip_percentiles) {
             if v > limit {
-                failures.push(format!("FLIP {:.0}th percentile {v:.5} > {limit}", 100.0 * p));
+                failures.push(format!(
+                    "FLIP {:.0}th percentile {v:.5} > {limit}",
+                    100.0 * p
+                ));
             }
         }
     }
@@ -225,14 +260,19 @@ pub fn compare_images(name: &str, expected: &RgbaImage, actual: &RgbaImage, tol:
 /// anti-aliasing differences in yellow.
 pub fn diff_image(expected: &RgbaImage, marks: &[u8]) -> RgbaImage {
     let w = expected.width();
-    RgbaImage::from_fn(w, expected.height(), |x, y| match marks[(y * w + x) as usize] {
-        MARK_DIFF => image::Rgba([255, 0, 0, 255]),
-        MARK_AA => image::Rgba([255, 200, 0, 255]),
-        _ => {
-            let p = expected.get_pixel(x, y).0;
-            let grey = (0.299 * f64::from(p[0]) + 0.587 * f64::from(p[1]) + 0.114 * f64::from(p[2])) * f64::from(p[3]) / 255.0;
-            let v = (255.0 - 0.15 * (255.0 - grey)).round() as u8;
-            image::Rgba([v, v, v, 255])
+    RgbaImage::from_fn(w, expected.height(), |x, y| {
+        match marks[(y * w + x) as usize] {
+            MARK_DIFF => image::Rgba([255, 0, 0, 255]),
+            MARK_AA => image::Rgba([255, 200, 0, 255]),
+            _ => {
+                let p = expected.get_pixel(x, y).0;
+                let grey =
+                    (0.299 * f64::from(p[0]) + 0.587 * f64::from(p[1]) + 0.114 * f64::from(p[2]))
+                        * f64::from(p[3])
+                        / 255.0;
+                let v = (255.0 - 0.15 * (255.0 - grey)).round() as u8;
+                image::Rgba([v, v, v, 255])
+            }
         }
     })
 }
@@ -274,13 +314,20 @@ fn pngs_under(root: &Path) -> Result<Vec<String>, CompareError> {
     let mut out = Vec::new();
     let mut stack = vec![root.to_path_buf()];
     while let Some(dir) = stack.pop() {
-        let entries = std::fs::read_dir(&dir).map_err(|e| CompareError::BadInput { path: dir.clone(), why: format!("cannot read folder: {e}") })?;
+        let entries = std::fs::read_dir(&dir).map_err(|e| CompareError::BadInput {
+            path: dir.clone(),
+            why: format!("cannot read folder: {e}"),
+        })?;
         for e in entries.flatten() {
             let p = e.path();
             if p.is_dir() {
                 stack.push(p);
             } else if p.extension().is_some_and(|x| x.eq_ignore_ascii_case("png")) {
-                let rel = p.strip_prefix(root).unwrap_or(&p).to_string_lossy().replace('\\', "/");
+                let rel = p
+                    .strip_prefix(root)
+                    .unwrap_or(&p)
+                    .to_string_lossy()
+                    .replace('\\', "/");
                 out.push(rel);
             }
         }
@@ -290,7 +337,10 @@ fn pngs_under(root: &Path) -> Result<Vec<String>, CompareError> {
 }
 
 fn write_png(path: &Path, img: &RgbaImage) -> Result<(), CompareError> {
-    let w = |source| CompareError::Write { path: path.to_path_buf(), source };
+    let w = |source| CompareError::Write {
+        path: path.to_path_buf(),
+        source,
+    };
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).map_err(w)?;
     }
@@ -301,7 +351,13 @@ fn write_png(path: &Path, img: &RgbaImage) -> Result<(), CompareError> {
 }
 
 /// Compares one pair of files; writes diff images into `diff_dir` when they differ.
-fn compare_pair(name: &str, expected: &Path, actual: &Path, tol: &Tolerances, diff_dir: Option<&Path>) -> Result<ImageReport, CompareError> {
+fn compare_pair(
+    name: &str,
+    expected: &Path,
+    actual: &Path,
+    tol: &Tolerances,
+    diff_dir: Option<&Path>,
+) -> Result<ImageReport, CompareError> {
     let (e, en) = load_png(expected)?;
     let (a, an) = load_png(actual)?;
     if e.dimensions() != a.dimensions() {
@@ -330,8 +386,17 @@ fn compare_pair(name: &str, expected: &Path, actual: &Path, tol: &Tolerances, di
 }
 
 /// Compares two PNG files, or two folders of them file by file.
-pub fn compare_paths(expected: &Path, actual: &Path, tol: &Tolerances, coverage: Coverage, diff_dir: Option<&Path>) -> Result<Report, CompareError> {
-    let missing = |p: &Path| CompareError::BadInput { path: p.to_path_buf(), why: "no such file or folder".into() };
+pub fn compare_paths(
+    expected: &Path,
+    actual: &Path,
+    tol: &Tolerances,
+    coverage: Coverage,
+    diff_dir: Option<&Path>,
+) -> Result<Report, CompareError> {
+    let missing = |p: &Path| CompareError::BadInput {
+        path: p.to_path_buf(),
+        why: "no such file or folder".into(),
+    };
     if !expected.exists() {
         return Err(missing(expected));
     }
@@ -349,36 +414,64 @@ pub fn compare_paths(expected: &Path, actual: &Path, tol: &Tolerances, coverage:
     };
     match (expected.is_dir(), actual.is_dir()) {
         (false, false) => {
-            let name = expected.file_name().map_or_else(|| "image.png".into(), |n| n.to_string_lossy().into_owned());
-            report.images.push(compare_pair(&name, expected, actual, tol, diff_dir)?);
+            let name = expected
+                .file_name()
+                .map_or_else(|| "image.png".into(), |n| n.to_string_lossy().into_owned());
+            report
+                .images
+                .push(compare_pair(&name, expected, actual, tol, diff_dir)?);
         }
         (true, true) => {
             let (exp, act) = (pngs_under(expected)?, pngs_under(actual)?);
             if exp.is_empty() {
-                return Err(CompareError::BadInput { path: expected.to_path_buf(), why: "holds no PNG files".into() });
+                return Err(CompareError::BadInput {
+                    path: expected.to_path_buf(),
+                    why: "holds no PNG files".into(),
+                });
             }
             if act.is_empty() && coverage == Coverage::Same {
-                return Err(CompareError::BadInput { path: actual.to_path_buf(), why: "holds no PNG files".into() });
+                return Err(CompareError::BadInput {
+                    path: actual.to_path_buf(),
+                    why: "holds no PNG files".into(),
+                });
             }
             for name in &exp {
                 if act.binary_search(name).is_ok() {
-                    report.images.push(compare_pair(name, &expected.join(name), &actual.join(name), tol, diff_dir)?);
+                    report.images.push(compare_pair(
+                        name,
+                        &expected.join(name),
+                        &actual.join(name),
+                        tol,
+                        diff_dir,
+                    )?);
                 } else {
                     report.missing_in_actual.push(name.clone());
                 }
             }
             if coverage == Coverage::Same {
-                report.missing_in_expected = act.into_iter().filter(|n| exp.binary_search(n).is_err()).collect();
+                report.missing_in_expected = act
+                    .into_iter()
+                    .filter(|n| exp.binary_search(n).is_err())
+                    .collect();
             }
         }
         (true, false) | (false, true) => {
-            let (dir, file) = if expected.is_dir() { (expected, actual) } else { (actual, expected) };
+            let (dir, file) = if expected.is_dir() {
+                (expected, actual)
+            } else {
+                (actual, expected)
+            };
             return Err(CompareError::BadInput {
                 path: file.to_path_buf(),
-                why: format!("is a file but {} is a folder: compare two files or two folders", dir.display()),
+                why: format!(
+                    "is a file but {} is a folder: compare two files or two folders",
+                    dir.display()
+                ),
             });
         }
     }
-    report.passed = report.images.iter().all(|i| i.passed) && report.missing_in_actual.is_empty() && report.missing_in_expected.is_empty();
+    report.passed = report.images.iter().all(|i| i.passed)
+        && report.missing_in_actual.is_empty()
+        && report.missing_in_expected.is_empty();
     Ok(report)
 }

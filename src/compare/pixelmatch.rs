@@ -21,15 +21,25 @@ fn y_of(r: f64, g: f64, b: f64) -> f64 {
 
 /// Squared YIQ distance between two pixels (0 to 35215), signed by which is brighter when
 /// `y_only` is set (then only the brightness difference is returned).
-pub fn color_delta(a: &RgbaImage, b: &RgbaImage, ax: u32, ay: u32, bx: u32, by: u32, y_only: bool) -> f64 {
+pub fn color_delta(
+    a: &RgbaImage,
+    b: &RgbaImage,
+    ax: u32,
+    ay: u32,
+    bx: u32,
+    by: u32,
+    y_only: bool,
+) -> f64 {
     let (r1, g1, b1) = rgb(a, ax, ay);
     let (r2, g2, b2) = rgb(b, bx, by);
     let y = y_of(r1, g1, b1) - y_of(r2, g2, b2);
     if y_only {
         return y;
     }
-    let i = (r1 * 0.595_977_99 - g1 * 0.274_176_08 - b1 * 0.321_801_91) - (r2 * 0.595_977_99 - g2 * 0.274_176_08 - b2 * 0.321_801_91);
-    let q = (r1 * 0.211_470_17 - g1 * 0.522_617_69 + b1 * 0.311_147_52) - (r2 * 0.211_470_17 - g2 * 0.522_617_69 + b2 * 0.311_147_52);
+    let i = (r1 * 0.595_977_99 - g1 * 0.274_176_08 - b1 * 0.321_801_91)
+        - (r2 * 0.595_977_99 - g2 * 0.274_176_08 - b2 * 0.321_801_91);
+    let q = (r1 * 0.211_470_17 - g1 * 0.522_617_69 + b1 * 0.311_147_52)
+        - (r2 * 0.211_470_17 - g2 * 0.522_617_69 + b2 * 0.311_147_52);
     let delta = 0.5053 * y * y + 0.299 * i * i + 0.1957 * q * q;
     if y > 0.0 { -delta } else { delta }
 }

@@ -19,7 +19,11 @@ pub fn text(r: &Report) -> String {
             100.0 * i.diff_ratio,
             i.aa_pixels,
             i.flip_mean,
-            if i.failures.is_empty() { String::new() } else { format!(" -- {}", i.failures.join("; ")) }
+            if i.failures.is_empty() {
+                String::new()
+            } else {
+                format!(" -- {}", i.failures.join("; "))
+            }
         );
     }
     for m in &r.missing_in_actual {
@@ -28,11 +32,17 @@ pub fn text(r: &Report) -> String {
     for m in &r.missing_in_expected {
         let _ = writeln!(s, "FAIL {m}: not in {} (new file)", r.expected);
     }
-    let failed = r.images.iter().filter(|i| !i.passed).count() + r.missing_in_actual.len() + r.missing_in_expected.len();
+    let failed = r.images.iter().filter(|i| !i.passed).count()
+        + r.missing_in_actual.len()
+        + r.missing_in_expected.len();
     let _ = writeln!(
         s,
         "{}: {} passed, {} failed",
-        if r.passed { "images match" } else { "images differ" },
+        if r.passed {
+            "images match"
+        } else {
+            "images differ"
+        },
         r.images.iter().filter(|i| i.passed).count(),
         failed
     );
@@ -43,15 +53,27 @@ pub fn text(r: &Report) -> String {
 pub fn markdown(r: &Report, report_path: &Path, diff_dir: Option<&Path>) -> String {
     let base = report_path.parent().unwrap_or(Path::new(""));
     let link = |rel: &str| -> String {
-        let Some(d) = diff_dir else { return rel.to_string() };
+        let Some(d) = diff_dir else {
+            return rel.to_string();
+        };
         let full = d.join(rel);
-        let p = full.strip_prefix(base).map(|p| p.to_path_buf()).unwrap_or(full);
+        let p = full
+            .strip_prefix(base)
+            .map(|p| p.to_path_buf())
+            .unwrap_or(full);
         p.to_string_lossy().replace('\\', "/")
     };
     let mut s = String::new();
-    let _ = writeln!(s, "## Image comparison: {}\n", if r.passed { "pass" } else { "FAIL" });
+    let _ = writeln!(
+        s,
+        "## Image comparison: {}\n",
+        if r.passed { "pass" } else { "FAIL" }
+    );
     let _ = writeln!(s, "Expected `{}`, actual `{}`.\n", r.expected, r.actual);
-    let _ = writeln!(s, "| image | result | max diff | pixels over threshold | anti-aliased | FLIP mean | difference |");
+    let _ = writeln!(
+        s,
+        "| image | result | max diff | pixels over threshold | anti-aliased | FLIP mean | difference |"
+    );
     let _ = writeln!(s, "| --- | --- | ---: | ---: | ---: | ---: | --- |");
     for i in &r.images {
         let diff = match (&i.diff_image, &i.strip_image) {

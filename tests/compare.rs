@@ -1,0 +1,396 @@
+//! `wmr compare` catches what a user cares about and refuses what it cannot read.
+
+mod common;
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use wmr::animation::{FrameConfig, FramePlan};
+use wmr::compare::{Tolerances, compare_images};
+use wmr::draw::Primitive;
+use wmr::kinematics::Run;
+use wmr::render::GpuContext;
+use wmr::render::animation::render_frames;
+use wmr::scenario::Scenario;
+
+fn wmr(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_wmr"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap()
+}
+
+fn first_frame(ctx: &GpuContext, plan: &FramePlan, run: &Run) -> image::RgbaImage {
+    let mut out = None;
+    render_frames::<()>(ctx, plan, &run.trajectory, |i, img| {
+        if i == 0 {
+            out = Some(img);
+        }
+        Ok(())
+    })
+    .unwrap_or_else(|_| panic!("render"));
+    out.unwrap()
+}
+
+fn spiral(cfg: impl FnOnce(&mut FrameConfig), pose_dx: f64) -> (Scenario, Run) {
+    let mut s = Scenario::from_path_or_builtin("lecture10-spiral").unwrap();
+    s.render.width = 400;
+    s.render.height = 400;
+    s.render.stride = 1000;
+    cfg(&mut s.render);
+    s.simulation.initial_pose.x += pose_dx;
+    let run = s.simulation.run().unwrap();
+    (s, run)
+}
+
+fn passes(a: &image::RgbaImage, b: &image::RgbaImage) -> bool {
+    compare_images("x", a, b, &Tolerances::default()).0.passed
+}
+
+#[test]
+fn what_a_user_cares_about_fails_and_a_rerender_passes_exactly() {
+    let Some(ctx) = common::gpu() else { return };
+    let (s, run) = spiral(|_| {}, 0.0);
+    let plan = FramePlan::new(&s.simulation, &run, &s.render);
+    let reference = first_frame(&ctx, &plan, &run);
+
+    // The same scenario again: identical, so even --exact passes.
+    let again = first_frame(&ctx, &FramePlan::new(&s.simulation, &run, &s.render), &run);
+    let exact = Tolerances {
+        exact: true,
+        ..Tolerances::default()
+    };
+    let (r, _) = compare_images("again", &reference, &again, &exact);
+    assert!(r.passed && r.max_channel_diff == 0, "{r:?}");
+
+    // The robot one pixel to the right (axes fixed by [render] axis, so only the robot moves).
+    let px_per_m = f64::from(plan.map.m0[0]);
+    let (s1, run1) = spiral(|_| {}, 1.0 / px_per_m);
+    let moved = first_frame(
+        &ctx,
+        &FramePlan::new(&s1.simulation, &run1, &s1.render),
+        &run1,
+    );
+    let (r, _) = compare_images("moved", &reference, &moved, &Tolerances::default());
+    assert!(
+        !r.passed && r.diff_pixels > 0,
+        "a robot one pixel off passed: {r:?}"
+    );
+
+    // A changed colour: MATLAB 'c' for the body instead of 'g'.
+    let (s2, run2) = spiral(|c| c.body_color = [0.0, 1.0, 1.0, 1.0], 0.0);
+    let recoloured = first_frame(
+        &ctx,
+        &FramePlan::new(&s2.simulation, &run2, &s2.render),
+        &run2,
+    );
+    assert!(!passes(&reference, &recoloured), "a changed colour passed");
+
+    // A missing legend: the same plan without its legend's labels.
+    let mut no_legend = plan.clone();
+    no_legend
+        .over
+        .retain(|p| !matches!(p, Primitive::Text { text, .. } if text == "MR" || text == "Path"));
+    assert!(no_legend.over.len() < plan.over.len());
+    let unlabelled = first_frame(&ctx, &no_legend, &run);
+    assert!(!passes(&reference, &unlabelled), "a missing legend passed");
+
+    // Faint anti-aliasing noise: +-2 on every edge pixel (not one of the pure fills) passes the
+    // default limits, but not --exact.
+    let pure = [
+        [255, 255, 255, 255],
+        [0, 255, 0, 255],
+        [0, 0, 255, 255],
+        [0, 0, 0, 255],
+    ];
+    let mut noisy = reference.clone();
+    let mut touched = 0;
+    for (i, p) in noisy.pixels_mut().enumerate() {
+        if !pure.contains(&p.0) {
+            let d: i16 = if i % 2 == 0 { 2 } else { -2 };
+            for c in 0..3 {
+                p.0[c] = (i16::from(p.0[c]) + d).clamp(0, 255) as u8;
+            }
+            touched += 1;
+        }
+    }
+    assert!(touched > 1000);
+    let (r, _) = compare_images("noisy", &reference, &noisy, &Tolerances::default());
+    assert!(r.passed, "faint noise failed: {r:?}");
+    assert!(r.flip_mean > 0.0 && r.flip_mean < 0.01);
+    assert!(!compare_images("noisy", &reference, &noisy, &exact).0.passed);
+}
+
+fn save(img: &image::RgbaImage, p: &Path) {
+    std::fs::create_dir_all(p.parent().unwrap()).unwrap();
+    img.save(p).unwrap();
+}
+
+fn solid(w: u32, h: u32, c: [u8; 4]) -> image::RgbaImage {
+    image::RgbaImage::from_pixel(w, h, image::Rgba(c))
+}
+
+#[test]
+fn folders_compare_file_by_file_and_missing_files_fail() {
+    let t = tempfile::tempdir().unwrap();
+    let (a, b) = (t.path().join("a"), t.path().join("b"));
+    for d in [&a, &b] {
+        save(
+            &solid(8, 8, [255, 255, 255, 255]),
+            &d.join("frames/frame_0000.png"),
+        );
+        save(&solid(8, 8, [0, 0, 255, 255]), &d.join("plots/path.png"));
+    }
+    let o = wmr(t.path(), &["compare", "a", "b"]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    assert!(String::from_utf8_lossy(&o.stdout).contains("2 passed, 0 failed"));
+    // A missing frame fails and is named; so does a file only the actual folder has.
+    std::fs::remove_file(b.join("frames/frame_0000.png")).unwrap();
+    save(&solid(8, 8, [0, 0, 0, 255]), &b.join("extra.png"));
+    let o = wmr(t.path(), &["compare", "a", "b", "--json"]);
+    assert_eq!(o.status.code(), Some(1));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(
+        j["missing_in_actual"],
+        serde_json::json!(["frames/frame_0000.png"])
+    );
+    assert_eq!(j["missing_in_expected"], serde_json::json!(["extra.png"]));
+    assert_eq!(j["passed"], false);
+    // A changed pixel: diff images and a markdown report with links to them.
+    save(
+        &solid(8, 8, [255, 255, 255, 255]),
+        &b.join("frames/frame_0000.png"),
+    );
+    std::fs::remove_file(b.join("extra.png")).unwrap();
+    let mut changed = solid(8, 8, [0, 0, 255, 255]);
+    changed.put_pixel(3, 3, image::Rgba([255, 0, 0, 255]));
+    save(&changed, &b.join("plots/path.png"));
+    let o = wmr(
+        t.path(),
+        &[
+            "compare",
+            "a",
+            "b",
+            "--diff-dir",
+            "out/diff",
+            "--report",
+            "out/report.md",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(1));
+    let md = std::fs::read_to_string(t.path().join("out/report.md")).unwrap();
+    assert!(md.contains("| plots/path.png | **FAIL**"), "{md}");
+    assert!(md.contains("(diff/plots/path.diff.png)"), "{md}");
+    let diff = image::open(t.path().join("out/diff/plots/path.diff.png"))
+        .unwrap()
+        .to_rgba8();
+    assert_eq!(
+        diff.get_pixel(3, 3).0,
+        [255, 0, 0, 255],
+        "the changed pixel is highlighted"
+    );
+    assert_ne!(diff.get_pixel(0, 0).0, [255, 0, 0, 255]);
+    let strip = image::open(t.path().join("out/diff/plots/path.strip.png")).unwrap();
+    assert_eq!((strip.width(), strip.height()), (3 * 8 + 8, 8));
+    // The tolerance flags let it through (one pixel in 64 is a large FLIP mean, so that limit
+    // is lifted too).
+    let code = |extra: &[&str]| {
+        let mut args = vec!["compare", "a", "b", "--flip-mean", "1"];
+        args.extend_from_slice(extra);
+        wmr(t.path(), &args).status.code()
+    };
+    assert_eq!(code(&[]), Some(1));
+    assert_eq!(code(&["--max-diff-pixels", "1"]), Some(0));
+    assert_eq!(code(&["--max-diff-ratio", "0.02"]), Some(0));
+    assert_eq!(code(&["--max-diff-ratio", "0.01"]), Some(1));
+    assert_eq!(
+        wmr(t.path(), &["compare", "a", "b", "--max-diff-pixels", "1"])
+            .status
+            .code(),
+        Some(1),
+        "FLIP mean still fails"
+    );
+    assert_eq!(
+        code(&["--max-diff-pixels", "1", "--flip-percentile", "99:0.001"]),
+        Some(1)
+    );
+}
+
+/// A PNG whose header claims `w` x `h` (the data is a 1 x 1 image's).
+fn huge_png_header(w: u32, h: u32) -> Vec<u8> {
+    let mut bytes = Vec::new();
+    wmr::output::png::encode(&solid(1, 1, [0, 0, 0, 255]), &mut bytes).unwrap();
+    // IHDR data starts at byte 16: width, height; its CRC covers type + data (bytes 12..29).
+    bytes[16..20].copy_from_slice(&w.to_be_bytes());
+    bytes[20..24].copy_from_slice(&h.to_be_bytes());
+    let crc = crc32fast::hash(&bytes[12..29]);
+    bytes[29..33].copy_from_slice(&crc.to_be_bytes());
+    bytes
+}
+
+#[test]
+fn bad_input_is_refused_with_exit_2_and_no_panic() {
+    let t = tempfile::tempdir().unwrap();
+    save(
+        &solid(16, 16, [10, 20, 30, 255]),
+        &t.path().join("good.png"),
+    );
+    let good = std::fs::read(t.path().join("good.png")).unwrap();
+    std::fs::write(t.path().join("truncated.png"), &good[..good.len() / 2]).unwrap();
+    std::fs::write(
+        t.path().join("photo.png"),
+        [0xFF, 0xD8, 0xFF, 0xE0, 0, 0x10, b'J', b'F', b'I', b'F'],
+    )
+    .unwrap();
+    std::fs::write(t.path().join("huge.png"), huge_png_header(20_000, 20_000)).unwrap();
+    save(
+        &solid(17, 16, [10, 20, 30, 255]),
+        &t.path().join("wider.png"),
+    );
+    std::fs::create_dir_all(t.path().join("empty")).unwrap();
+    std::fs::create_dir_all(t.path().join("empty2")).unwrap();
+    for (args, fragment) in [
+        (vec!["compare", "good.png", "truncated.png"], "truncated"),
+        (vec!["compare", "photo.png", "good.png"], "a JPEG file"),
+        (
+            vec!["compare", "good.png", "huge.png"],
+            "20000x20000 is larger than",
+        ),
+        (
+            vec!["compare", "good.png", "wider.png"],
+            "16x16 but wider.png is 17x16",
+        ),
+        (vec!["compare", "empty", "empty2"], "holds no PNG files"),
+        (vec!["compare", "good.png", "nowhere.png"], "no such file"),
+        (
+            vec!["compare", "good.png", "empty"],
+            "compare two files or two folders",
+        ),
+        (
+            vec!["compare", "good.png", "good.png", "--threshold", "2"],
+            "not between 0 and 1",
+        ),
+        (
+            vec!["compare", "good.png", "good.png", "--flip-percentile", "99"],
+            "P:LIMIT",
+        ),
+    ] {
+        let o = wmr(t.path(), &args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains(fragment),
+            "{args:?}: `{fragment}` not in {err}"
+        );
+        assert!(!err.contains("panicked"), "{err}");
+    }
+}
+
+#[test]
+fn sixteen_bit_and_grey_pngs_compare_by_their_8_bit_colours() {
+    let t = tempfile::tempdir().unwrap();
+    let grey8 = image::GrayImage::from_pixel(8, 8, image::Luma([128]));
+    grey8.save(t.path().join("grey.png")).unwrap();
+    let rgba = solid(8, 8, [128, 128, 128, 255]);
+    rgba.save(t.path().join("rgba.png")).unwrap();
+    let deep: image::ImageBuffer<image::Rgba<u16>, Vec<u16>> =
+        image::ImageBuffer::from_pixel(8, 8, image::Rgba([128 * 257, 128 * 257, 128 * 257, 65535]));
+    image::DynamicImage::ImageRgba16(deep)
+        .save(t.path().join("deep.png"))
+        .unwrap();
+    for other in ["grey.png", "deep.png"] {
+        let o = wmr(
+            t.path(),
+            &["compare", "rgba.png", other, "--exact", "--json"],
+        );
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{other}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let note = j["images"][0]["notes"][0].as_str().unwrap();
+        assert!(
+            note.contains("converted from") && note.contains("8-bit RGBA"),
+            "{note}"
+        );
+    }
+}
+
+#[test]
+fn run_check_renders_and_compares_in_one_step() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let t = tempfile::tempdir().unwrap();
+    // References from a first run (its plots), then a check against them passes ...
+    assert!(
+        wmr(
+            t.path(),
+            &[
+                "run",
+                "lecture10-body-twist",
+                "--plots-only",
+                "--out",
+                "ref",
+                "-q"
+            ]
+        )
+        .status
+        .success()
+    );
+    std::fs::create_dir_all(t.path().join("golden")).unwrap();
+    std::fs::rename(t.path().join("ref/plots"), t.path().join("golden/plots")).unwrap();
+    let o = wmr(
+        t.path(),
+        &[
+            "run",
+            "lecture10-body-twist",
+            "--out",
+            "now",
+            "-q",
+            "--check",
+            "golden",
+        ],
+    );
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    // ... and a reference that differs fails with exit 1.
+    let p = t.path().join("golden/plots/states.png");
+    let mut img = image::open(&p).unwrap().to_rgba8();
+    for x in 100..140 {
+        for y in 100..140 {
+            img.put_pixel(x, y, image::Rgba([255, 0, 255, 255]));
+        }
+    }
+    img.save(&p).unwrap();
+    let o = wmr(
+        t.path(),
+        &[
+            "run",
+            "lecture10-body-twist",
+            "--out",
+            "now",
+            "-q",
+            "--check",
+            "golden",
+            "--diff-dir",
+            "d",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("FAIL plots/states.png"));
+    assert!(t.path().join("d/plots/states.diff.png").exists());
+}
