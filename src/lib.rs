@@ -12,6 +12,7 @@
 pub mod animation;
 pub mod app;
 pub mod compare;
+pub mod control;
 pub mod draw;
 pub mod error;
 pub mod kinematics;

@@ -2,6 +2,7 @@
 //! run tracks a reference, the tracking error. Pure layout over a run; the renderer draws them.
 
 use crate::animation::{FrameConfig, RobotShape};
+use crate::control::tracking::wrap;
 use crate::kinematics::{Pose, Robot, RobotKind, Run, Simulation};
 use crate::plot::figure::{COLOR_ORDER, letter};
 use crate::plot::{Axes, Figure, Patch, Series};
@@ -18,7 +19,7 @@ fn series(label: &str, x: &[f64], y: Vec<f64>, spec: &str) -> Series {
 
 fn time_axes(title: String, ylabel: &str, series: Vec<Series>) -> Axes {
     Axes {
-        title: Some(title),
+        title: (!title.is_empty()).then_some(title),
         xlabel: "t, [s]".into(),
         ylabel: ylabel.into(),
         grid: true,
@@ -198,6 +199,36 @@ pub fn summary_plots(
         });
     }
 
+    // Motion profiles: position and speed against time, as the assignment plots them.
+    for (i, seg) in run.segments.iter().enumerate().filter(|(_, s)| s.input_key == "profile") {
+        let rows = seg.first_row..=(seg.first_row + seg.steps).min(traj.len() - 1);
+        let t0 = seg.start_time;
+        let ts: Vec<f64> = rows.clone().map(|k| traj.t[k] - t0).collect();
+        let rotation = traj.twist[seg.first_row].u == 0.0 && traj.twist[rows.clone()].iter().any(|z| z.r != 0.0);
+        let (pos, speed, unit, vunit): (Vec<f64>, Vec<f64>, &str, &str) = if rotation {
+            let psi0 = traj.pose[seg.first_row].psi;
+            (rows.clone().map(|k| traj.pose[k].psi - psi0).collect(), rows.clone().map(|k| traj.twist[k].r).collect(), "rotation, [rad]", "r, [rad/s]")
+        } else {
+            let mut s = 0.0;
+            let mut d = vec![0.0];
+            for k in rows.clone().skip(1) {
+                let (a, b) = (traj.pose[k - 1], traj.pose[k]);
+                s += (b.x - a.x).hypot(b.y - a.y) * traj.twist[k - 1].u.signum();
+                d.push(s);
+            }
+            (d, rows.clone().map(|k| traj.twist[k].u).collect(), "distance, [m]", "u, [m/s]")
+        };
+        let label = seg.label.clone().unwrap_or_else(|| format!("segment {}", i + 1));
+        plots.push(SummaryPlot {
+            name: "profile",
+            figure: Figure::new(width, height, vec![
+                time_axes(format!("{name}: motion profile ({label})"), unit, vec![series(unit, &ts, pos, "b-")]),
+                time_axes(String::new(), vunit, vec![series(vunit, &ts, speed, "r-")]),
+            ]),
+        });
+        break; // one profile plot: the first profiled segment
+    }
+
     if let Some(reference) = &run.reference {
         let e = |f: &dyn Fn(Pose, Pose) -> f64| -> Vec<f64> {
             (0..traj.len())
@@ -215,7 +246,7 @@ pub fn summary_plots(
                     vec![
                         series("x_e, [m]", t, e(&|d, p| d.x - p.x), "-").with_color(COLOR_ORDER[0]),
                         series("y_e, [m]", t, e(&|d, p| d.y - p.y), "-").with_color(COLOR_ORDER[1]),
-                        series("ψ_e, [rad]", t, e(&|d, p| d.psi - p.psi), "-")
+                        series("ψ_e, [rad]", t, e(&|d, p| wrap(d.psi - p.psi)), "-")
                             .with_color(COLOR_ORDER[2]),
                     ],
                 )],

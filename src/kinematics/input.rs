@@ -4,11 +4,48 @@
 //! pose (zero-order hold over the step, as the lecture's MATLAB loop does). Today every input is
 //! constant; tracking controllers and motion profiles are further variants of the same enum.
 
-use super::Twist;
+use super::{Pose, Twist};
 use super::robot::{Robot, rpm_to_wheel_rad_s};
 
+/// What a controller gives for one step.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct ControlStep {
+    pub command: Command,
+    /// The desired pose at this step, for a controller that tracks one.
+    pub reference: Option<Pose>,
+    /// A point to mark in the frames (pure pursuit's lookahead point), with a circle radius.
+    pub marker: Option<([f64; 2], f64)>,
+    /// The controller has finished (reached its goal): the segment ends here.
+    pub done: bool,
+}
+
+/// Numbers a controller reports for the summary: (key with unit, value), and notes in words.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct ControlReport {
+    pub values: Vec<(&'static str, f64)>,
+    pub notes: Vec<String>,
+}
+
+/// A closed-loop input: evaluated at every step from the time within the segment, the step and
+/// the current pose. Implemented by the trackers, profiles and path followers in `control`.
+pub trait Controller: std::fmt::Debug + Send {
+    /// The command for the step starting at `t` (seconds since the segment began).
+    fn step(&mut self, t: f64, dt: f64, pose: Pose, robot: &Robot) -> Result<ControlStep, String>;
+    /// The scenario key this controller came from.
+    fn key(&self) -> &'static str;
+    /// What it did, once the segment is over.
+    fn report(&self) -> ControlReport;
+    fn boxed_clone(&self) -> Box<dyn Controller>;
+}
+
+impl Clone for Box<dyn Controller> {
+    fn clone(&self) -> Self {
+        self.boxed_clone()
+    }
+}
+
 /// The input of one segment, in the units of the scenario file but already resolved to SI.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub enum SegmentInput {
     /// Wheel angular speeds in rad/s, in the robot's wheel order.
     WheelSpeeds(Vec<f64>),
@@ -18,6 +55,8 @@ pub enum SegmentInput {
     BodyTwist(Twist),
     /// Unicycle inputs: forward speed v (m/s) and yaw rate omega (rad/s).
     Unicycle { v: f64, omega: f64 },
+    /// A controller, evaluated every step.
+    Controlled(Box<dyn Controller>),
 }
 
 /// What is applied over one step: the body twist and the wheel speeds that produce it (empty
@@ -29,9 +68,14 @@ pub struct Command {
 }
 
 impl SegmentInput {
-    /// The command this input gives `robot`. Wheel speeds map through W; twists map back to
-    /// wheel speeds through A (the scenario check has made sure the twist is feasible).
-    pub fn command(&self, robot: &Robot) -> Command {
+    /// The command of a constant input (None for a controller). Wheel speeds map through W;
+    /// twists map back to wheel speeds through A (the scenario check has made sure the twist is
+    /// feasible).
+    pub fn constant(&self, robot: &Robot) -> Option<Command> {
+        (!matches!(self, Self::Controlled(_))).then(|| self.command(robot))
+    }
+
+    fn command(&self, robot: &Robot) -> Command {
         let model = robot.wheels.as_ref();
         match self {
             Self::WheelSpeeds(w) => Command {
@@ -47,10 +91,12 @@ impl SegmentInput {
             }
             Self::BodyTwist(t) => Self::twist_command(robot, *t),
             Self::Unicycle { v, omega } => Self::twist_command(robot, Twist::new(*v, 0.0, *omega)),
+            Self::Controlled(_) => Command::default(),
         }
     }
 
-    fn twist_command(robot: &Robot, twist: Twist) -> Command {
+    /// The command that produces `twist` on `robot`: wheel speeds from A.
+    pub fn twist_command(robot: &Robot, twist: Twist) -> Command {
         Command {
             twist,
             wheel_speeds: robot
@@ -67,6 +113,7 @@ impl SegmentInput {
             Self::MotorRpm(_) => "motor_rpm",
             Self::BodyTwist(_) => "body_velocity",
             Self::Unicycle { .. } => "unicycle",
+            Self::Controlled(c) => c.key(),
         }
     }
 }
@@ -80,7 +127,7 @@ mod tests {
         // v = 0.3, omega = 0.6 with a = 0.1, d = 0.25: left = (v - d omega)/a = 1.5,
         // right = (v + d omega)/a = 4.5.
         let robot = Robot::differential(0.1, 0.25).unwrap();
-        let c = SegmentInput::Unicycle { v: 0.3, omega: 0.6 }.command(&robot);
+        let c = SegmentInput::Unicycle { v: 0.3, omega: 0.6 }.constant(&robot).unwrap();
         assert!((c.wheel_speeds[0] - 1.5).abs() < 1e-12);
         assert!((c.wheel_speeds[1] - 4.5).abs() < 1e-12);
         assert_eq!(c.twist, Twist::new(0.3, 0.0, 0.6));
@@ -91,7 +138,7 @@ mod tests {
         let robot = Robot::differential(0.05, 0.1345)
             .unwrap()
             .with_gear_ratio(15.0);
-        let c = SegmentInput::MotorRpm(vec![300.0, 300.0]).command(&robot);
+        let c = SegmentInput::MotorRpm(vec![300.0, 300.0]).constant(&robot).unwrap();
         // 300 rpm / 15 = 20 rpm at the wheel = 2.0944 rad/s; u = a * that = 0.10472 m/s.
         assert!((c.wheel_speeds[0] - 2.0943951023931953).abs() < 1e-12);
         assert!((c.twist.u - 0.10471975511965977).abs() < 1e-12);

@@ -3,7 +3,7 @@
 //! A run is data: times, poses, twists and wheel speeds, one sample per step. Drawing, plots and
 //! files are functions of a `Run`; nothing here knows about them.
 
-use super::input::{Command, SegmentInput};
+use super::input::{Command, ControlReport, SegmentInput};
 use super::integrator::Integrator;
 use super::robot::Robot;
 use super::{Pose, Twist};
@@ -82,6 +82,10 @@ pub struct SegmentReport {
     pub end_pose: Pose,
     /// Command at the segment's first step (constant for constant inputs).
     pub command: Command,
+    /// What a controller reported (tracking, profiles, pure pursuit).
+    pub control: Option<ControlReport>,
+    /// The segment ended before its duration because its controller finished.
+    pub ended_early: bool,
 }
 
 /// The result of simulating: the trajectory and a report per segment.
@@ -89,17 +93,25 @@ pub struct SegmentReport {
 pub struct Run {
     pub trajectory: Trajectory,
     pub segments: Vec<SegmentReport>,
-    /// The desired pose at each row, for runs that track a reference (drawn dashed).
+    /// The desired pose at each row, for runs that track a reference (drawn dashed); rows
+    /// without one are NaN.
     pub reference: Option<Vec<Pose>>,
+    /// A point marked at each row and its circle's radius (pure pursuit's lookahead); NaN
+    /// where there is none.
+    pub markers: Option<Vec<([f64; 2], f64)>>,
 }
 
-/// A run that went numerically wrong (a pose stopped being finite).
+/// A run that went wrong while stepping.
 #[derive(Debug, Clone, thiserror::Error)]
-#[error("the pose became non-finite at t = {t} s (step {step}); check the inputs' magnitudes")]
-pub struct NonFinitePose {
-    pub t: f64,
-    pub step: usize,
+pub enum RunError {
+    #[error("the pose became non-finite at t = {t} s (step {step}); check the inputs' magnitudes")]
+    NonFinitePose { t: f64, step: usize },
+    #[error("segment {segment} at t = {t} s: {message}")]
+    Control { segment: usize, t: f64, message: String },
 }
+
+/// Kept under its old name for callers that match on it.
+pub type NonFinitePose = RunError;
 
 impl Simulation {
     pub fn total_steps(&self) -> usize {
@@ -110,8 +122,9 @@ impl Simulation {
         self.total_steps() as f64 * self.dt
     }
 
-    /// Steps through every segment in order, each starting where the last ended.
-    pub fn run(&self) -> Result<Run, NonFinitePose> {
+    /// Steps through every segment in order, each starting where the last ended. A controller
+    /// that finishes ends its segment early; the next starts from there.
+    pub fn run(&self) -> Result<Run, RunError> {
         let total = self.total_steps();
         let n = self.robot.wheel_count();
         let mut traj = Trajectory {
@@ -121,43 +134,97 @@ impl Simulation {
             twist: Vec::with_capacity(total + 1),
             wheel_speeds: Vec::with_capacity((total + 1) * n),
         };
+        let controlled = self.segments.iter().any(|s| matches!(s.input, SegmentInput::Controlled(_)));
+        let nan = Pose::new(f64::NAN, f64::NAN, f64::NAN);
+        let mut reference: Vec<Pose> = Vec::new();
+        let mut markers: Vec<([f64; 2], f64)> = Vec::new();
+        let (mut any_reference, mut any_marker) = (false, false);
         let mut reports = Vec::with_capacity(self.segments.len());
         let mut pose = self.initial_pose;
         let mut step = 0usize;
         let mut last = Command::default();
-        for seg in &self.segments {
+        for (index, seg) in self.segments.iter().enumerate() {
             let first_row = step;
             let start_pose = pose;
-            // Constant inputs give one command for the whole segment; evaluating it once keeps
-            // the hot loop free of allocation.
-            let command = seg.input.command(&self.robot);
-            for _ in 0..seg.steps {
+            let constant = seg.input.constant(&self.robot);
+            let mut controller = match &seg.input {
+                SegmentInput::Controlled(c) => Some(c.clone()),
+                _ => None,
+            };
+            let mut first_command = None;
+            let mut ended_early = false;
+            for k in 0..seg.steps {
                 let t = step as f64 * self.dt;
+                let command = match (&constant, controller.as_mut()) {
+                    (Some(c), _) => c.clone(),
+                    (None, Some(ctl)) => {
+                        let s = ctl.step(k as f64 * self.dt, self.dt, pose, &self.robot).map_err(|message| RunError::Control {
+                            segment: index + 1,
+                            t,
+                            message,
+                        })?;
+                        any_reference |= s.reference.is_some();
+                        any_marker |= s.marker.is_some();
+                        if controlled {
+                            reference.push(s.reference.unwrap_or(nan));
+                            markers.push(s.marker.unwrap_or(([f64::NAN; 2], f64::NAN)));
+                        }
+                        if s.done {
+                            ended_early = true;
+                            last = s.command;
+                            break;
+                        }
+                        s.command
+                    }
+                    (None, None) => unreachable!("an input is constant or controlled"),
+                };
+                if controlled && constant.is_some() {
+                    reference.push(nan);
+                    markers.push(([f64::NAN; 2], f64::NAN));
+                }
+                first_command.get_or_insert_with(|| command.clone());
                 traj.push(t, pose, &command);
                 pose = self.integrator.step(pose, command.twist, self.dt);
                 step += 1;
                 if !pose.is_finite() {
-                    return Err(NonFinitePose { t, step });
+                    return Err(RunError::NonFinitePose { t, step });
                 }
+                last = command;
             }
+            // A controller that finished at once still reports its (zero) command.
+            let command = first_command.unwrap_or_else(|| last.clone());
             reports.push(SegmentReport {
                 label: seg.label.clone(),
                 input_key: seg.input.key(),
                 start_time: first_row as f64 * self.dt,
-                duration: seg.steps as f64 * self.dt,
-                steps: seg.steps,
+                duration: (step - first_row) as f64 * self.dt,
+                steps: step - first_row,
                 first_row,
                 start_pose,
                 end_pose: pose,
-                command: command.clone(),
+                command,
+                control: controller.as_ref().map(|c| c.report()),
+                ended_early,
             });
-            last = command;
         }
         traj.push(step as f64 * self.dt, pose, &last);
+        if controlled {
+            // The final row repeats the last reference and marker.
+            reference.push(reference.last().copied().unwrap_or(nan));
+            markers.push(markers.last().copied().unwrap_or(([f64::NAN; 2], f64::NAN)));
+            // A controller that finished early pushed one row more than it drew: keep them aligned.
+            reference.truncate(traj.len());
+            markers.truncate(traj.len());
+            while reference.len() < traj.len() {
+                reference.push(nan);
+                markers.push(([f64::NAN; 2], f64::NAN));
+            }
+        }
         Ok(Run {
             trajectory: traj,
             segments: reports,
-            reference: None,
+            reference: any_reference.then_some(reference),
+            markers: any_marker.then_some(markers),
         })
     }
 }

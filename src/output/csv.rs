@@ -1,8 +1,10 @@
-//! `trajectory.csv`: one row per step, `t,x,y,psi,u,v,r,w1..wn`.
+//! `trajectory.csv`: one row per step, `t,x,y,psi,u,v,r,w1..wn`, and for runs that track a
+//! reference `x_d,y_d,psi_d,e_x,e_y,e_psi` (empty where a row has no reference).
 
 use std::io::{self, Write};
 
-use crate::kinematics::Trajectory;
+use crate::control::tracking::error;
+use crate::kinematics::{Pose, Trajectory};
 
 /// The header: state, applied twist, then one column per wheel (rad/s).
 pub fn header(wheel_count: usize) -> String {
@@ -15,8 +17,12 @@ pub fn header(wheel_count: usize) -> String {
 
 /// Writes the trajectory. Numbers are printed in Rust's shortest round-trip form, so reading
 /// the CSV back gives the simulated values bit for bit.
-pub fn write(out: &mut dyn Write, traj: &Trajectory) -> io::Result<()> {
-    writeln!(out, "{}", header(traj.wheel_count))?;
+pub fn write(out: &mut dyn Write, traj: &Trajectory, reference: Option<&[Pose]>) -> io::Result<()> {
+    let mut head = header(traj.wheel_count);
+    if reference.is_some() {
+        head.push_str(",x_d,y_d,psi_d,e_x,e_y,e_psi");
+    }
+    writeln!(out, "{head}")?;
     for k in 0..traj.len() {
         let p = traj.pose[k];
         let z = traj.twist[k];
@@ -27,6 +33,15 @@ pub fn write(out: &mut dyn Write, traj: &Trajectory) -> io::Result<()> {
         )?;
         for w in traj.wheel_speeds_at(k) {
             write!(out, ",{w:?}")?;
+        }
+        if let Some(r) = reference {
+            let d = r[k];
+            if d.is_finite() {
+                let e = error(d, p);
+                write!(out, ",{:?},{:?},{:?},{:?},{:?},{:?}", d.x, d.y, d.psi, e.x, e.y, e.z)?;
+            } else {
+                write!(out, ",,,,,,")?;
+            }
         }
         writeln!(out)?;
     }

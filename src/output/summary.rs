@@ -74,6 +74,10 @@ pub struct SegmentJson {
     pub motor_rpm: Vec<f64>,
     pub start_pose: PoseJson,
     pub end_pose: PoseJson,
+    /// A controller's numbers (keys carry their units) and notes, for closed-loop segments.
+    pub control: Option<serde_json::Map<String, serde_json::Value>>,
+    /// The controller finished (reached its goal) before the segment's time limit.
+    pub ended_early: bool,
 }
 
 #[derive(Serialize)]
@@ -155,6 +159,15 @@ pub fn build(sim: &Simulation, source: &str, run: &Run) -> Summary {
                     .collect(),
                 start_pose: s.start_pose.into(),
                 end_pose: s.end_pose.into(),
+                control: s.control.as_ref().map(|c| {
+                    let mut m = serde_json::Map::new();
+                    for (k, v) in &c.values {
+                        m.insert((*k).to_string(), serde_json::json!(v));
+                    }
+                    m.insert("notes".into(), serde_json::json!(c.notes));
+                    m
+                }),
+                ended_early: s.ended_early,
             })
             .collect(),
     }

@@ -100,9 +100,83 @@ pub struct PoseFile {
 #[serde(deny_unknown_fields)]
 pub struct SegmentFile {
     pub label: Option<String>,
-    pub duration: S<f64>,
+    /// Seconds; for pursuit and go-to-pose the time limit; optional for a profile.
+    pub duration: Option<S<f64>>,
     pub wheel_speeds: Option<S<Vec<f64>>>,
     pub motor_rpm: Option<S<Vec<f64>>>,
     pub body_velocity: Option<S<[f64; 3]>>,
     pub unicycle: Option<S<[f64; 2]>>,
+    pub reference: Option<S<ReferenceFile>>,
+    pub profile: Option<S<ProfileFile>>,
+    pub pursuit: Option<S<PursuitFile>>,
+    pub goto: Option<S<GotoFile>>,
+    /// Feedback gains (k_x, k_y, k_psi) for a reference.
+    pub gain: Option<S<[f64; 3]>>,
+    /// Wheel speed limit in rad/s for reference, pursuit and go-to-pose segments.
+    pub max_wheel_speed: Option<S<f64>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReferenceFile {
+    /// circle | line | figure8 | polyline; absent: formulas x, y (and psi).
+    pub shape: Option<S<String>>,
+    pub center: Option<[f64; 2]>,
+    pub radius: Option<S<f64>>,
+    /// Seconds per lap (circle, figure eight).
+    pub period: Option<S<f64>>,
+    pub start_angle_deg: Option<f64>,
+    pub clockwise: Option<bool>,
+    pub size: Option<S<f64>>,
+    pub start: Option<[f64; 2]>,
+    pub velocity: Option<[f64; 2]>,
+    pub points: Option<S<Vec<[f64; 2]>>>,
+    pub speed: Option<S<f64>>,
+    pub x: Option<S<String>>,
+    pub y: Option<S<String>>,
+    pub psi: Option<S<String>>,
+    pub x_dot: Option<S<String>>,
+    pub y_dot: Option<S<String>>,
+    pub psi_dot: Option<S<String>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProfileFile {
+    /// Metres forward (negative: backwards).
+    pub distance: Option<S<f64>>,
+    /// A rotation in place, in degrees or radians (accel, decel and max_speed then in the same
+    /// angle unit per second).
+    pub rotation_deg: Option<S<f64>>,
+    pub rotation_rad: Option<S<f64>>,
+    pub accel: S<f64>,
+    pub decel: S<f64>,
+    pub max_speed: S<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PursuitFile {
+    pub waypoints: S<Vec<[f64; 2]>>,
+    pub lookahead: S<f64>,
+    pub speed: S<f64>,
+    pub max_angular_speed: S<f64>,
+    pub goal_radius: Option<S<f64>>,
+    /// Shape the speed with a trapezoidal profile over the path length (top speed = speed).
+    pub accel: Option<S<f64>>,
+    pub decel: Option<S<f64>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GotoFile {
+    pub x: f64,
+    pub y: f64,
+    pub psi_deg: f64,
+    pub lookahead: S<f64>,
+    pub speed: S<f64>,
+    pub accel: S<f64>,
+    pub decel: S<f64>,
+    pub max_angular_speed: S<f64>,
+    pub goal_radius: Option<S<f64>>,
 }

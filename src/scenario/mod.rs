@@ -5,6 +5,7 @@
 //! does no simulation and writes no files.
 
 pub mod builtin;
+mod control;
 pub mod error;
 pub mod file;
 
@@ -142,9 +143,11 @@ fn resolve(
             let asked: f64 = segs
                 .get_ref()
                 .iter()
-                .map(|s| *s.get_ref().duration.get_ref() / dt)
-                .sum();
-            return Err(loc.at(seg.get_ref().duration.span(), format!("segment[{}].duration", i + 1), format!(
+                .map(|s| s.get_ref().duration.as_ref().map_or(0.0, |d| *d.get_ref()) / dt)
+                .sum::<f64>()
+                .max(total as f64);
+            let span = seg.get_ref().duration.as_ref().map_or(seg.span(), S::span);
+            return Err(loc.at(span, format!("segment[{}].duration", i + 1), format!(
                 "the scenario asks for about {asked:.3e} steps in all (dt = {dt:?} s), over the limit of {MAX_STEPS}; raise dt or shorten the segments"
             )));
         }
@@ -433,22 +436,15 @@ fn resolve_segment(
 ) -> Result<SegmentPlan, ScenarioError> {
     let s = spanned.get_ref();
     let key = |f: &str| format!("segment[{index}].{f}");
-    let duration = positive(loc, &s.duration, &key("duration"), "s")?;
-    let exact = duration / dt;
-    let steps = exact.round();
-    if steps < 1.0 || (steps * dt - duration).abs() > 1e-9 * duration.max(1.0) {
-        let nearest = round_sig(steps.max(1.0) * dt);
-        return Err(loc.at(s.duration.span(), key("duration"), format!(
-            "{duration} s is not a whole number of steps of dt = {dt} s; the nearest valid duration is {nearest} s"
-        )));
-    }
-    let steps = steps as usize;
-
     let inputs: Vec<(&str, std::ops::Range<usize>)> = [
         ("wheel_speeds", s.wheel_speeds.as_ref().map(S::span)),
         ("motor_rpm", s.motor_rpm.as_ref().map(S::span)),
         ("body_velocity", s.body_velocity.as_ref().map(S::span)),
         ("unicycle", s.unicycle.as_ref().map(S::span)),
+        ("reference", s.reference.as_ref().map(S::span)),
+        ("profile", s.profile.as_ref().map(S::span)),
+        ("pursuit", s.pursuit.as_ref().map(S::span)),
+        ("goto", s.goto.as_ref().map(S::span)),
     ]
     .into_iter()
     .filter_map(|(k, sp)| sp.map(|sp| (k, sp)))
@@ -459,7 +455,7 @@ fn resolve_segment(
             return Err(loc.at(
                 seg_span,
                 format!("segment[{index}]"),
-                "needs one input: wheel_speeds, motor_rpm, body_velocity or unicycle",
+                "needs one input: wheel_speeds, motor_rpm, body_velocity, unicycle, reference, profile, pursuit or goto",
             ));
         }
         1 => {}
@@ -474,6 +470,54 @@ fn resolve_segment(
             ));
         }
     }
+    let (k, span) = inputs[0].clone();
+    let controlled = matches!(k, "reference" | "profile" | "pursuit" | "goto");
+    for (extra, sp, applies) in [
+        ("gain", s.gain.as_ref().map(S::span), k == "reference"),
+        ("max_wheel_speed", s.max_wheel_speed.as_ref().map(S::span), matches!(k, "reference" | "pursuit" | "goto")),
+    ] {
+        if let (Some(sp), false) = (sp, applies) {
+            return Err(loc.at(sp, key(extra), format!("does not apply to a `{k}` segment")));
+        }
+    }
+    let steps = match &s.duration {
+        Some(d) => {
+            let duration = positive(loc, d, &key("duration"), "s")?;
+            let exact = duration / dt;
+            let steps = exact.round();
+            if steps < 1.0 || (steps * dt - duration).abs() > 1e-9 * duration.max(1.0) {
+                let nearest = round_sig(steps.max(1.0) * dt);
+                return Err(loc.at(d.span(), key("duration"), format!(
+                    "{duration} s is not a whole number of steps of dt = {dt} s; the nearest valid duration is {nearest} s"
+                )));
+            }
+            Some(steps as usize)
+        }
+        None if k == "profile" => None,
+        None => {
+            return Err(loc.at(seg_span, key("duration"), if controlled {
+                "missing required key `duration` (for pursuit and goto: the time limit, in s)"
+            } else {
+                "missing required key `duration` (s)"
+            }));
+        }
+    };
+    if controlled {
+        let (input, needed) = control::resolve(loc, robot, dt, index, s, steps)?;
+        let steps = match (steps, needed) {
+            (Some(given), Some(need)) if given < need => {
+                return Err(loc.at(s.duration.as_ref().map_or(span.clone(), S::span), key("duration"), format!(
+                    "the profile takes {:.6} s ({need} steps), longer than the segment's {} s; leave `duration` out to fit it",
+                    need as f64 * dt, given as f64 * dt
+                )));
+            }
+            (Some(given), _) => given,
+            (None, Some(need)) => need,
+            (None, None) => unreachable!("only a profile may leave out its duration"),
+        };
+        return Ok(SegmentPlan { label: s.label.clone(), steps, input });
+    }
+    let steps = steps.expect("constant inputs have a duration");
     let check_finite =
         |vals: &[f64], span: std::ops::Range<usize>, k: &str| -> Result<(), ScenarioError> {
             match vals.iter().find(|v| !v.is_finite()) {
@@ -513,7 +557,6 @@ fn resolve_segment(
         check_finite(v.get_ref(), v.span(), k)?;
         Ok(v.get_ref().clone())
     };
-    let (k, span) = inputs[0].clone();
     let (input, twist) = match k {
         "wheel_speeds" => (
             SegmentInput::WheelSpeeds(wheel_list(s.wheel_speeds.as_ref().unwrap(), k, "rad/s")?),

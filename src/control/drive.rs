@@ -1,0 +1,309 @@
+//! The controllers that drive segments: trajectory tracking, a motion profile, pure pursuit
+//! and go-to-pose, each a [`Controller`] the simulation steps like any other input.
+
+use glam::{DVec2, DVec3};
+
+use super::profile::Profile;
+use super::pure_pursuit::PurePursuit;
+use super::reference::Reference;
+use super::tracking::{self, Gains};
+use crate::kinematics::input::{Command, ControlReport, ControlStep, Controller, SegmentInput};
+use crate::kinematics::{Pose, Robot, Twist};
+
+/// Wheel speeds for `twist`, scaled down together when one exceeds `limit` (which keeps the
+/// direction of motion); returns the command and how far over the limit it asked (1 = at it).
+fn limited(robot: &Robot, twist: Twist, limit: Option<f64>) -> (Command, f64) {
+    let mut c = SegmentInput::twist_command(robot, twist);
+    let Some(limit) = limit else { return (c, 0.0) };
+    let peak = c.wheel_speeds.iter().fold(0.0f64, |m, w| m.max(w.abs()));
+    let over = peak / limit;
+    if over > 1.0 {
+        c.wheel_speeds.iter_mut().for_each(|w| *w /= over);
+        let m = robot.wheels.as_ref().expect("a wheel limit needs wheels");
+        c.twist = m.twist_from_wheels(&c.wheel_speeds);
+    }
+    (c, over)
+}
+
+/// Time and severity of wheel-speed saturation.
+#[derive(Clone, Debug, Default)]
+struct Saturation {
+    steps: usize,
+    dt: f64,
+    worst: f64,
+}
+
+impl Saturation {
+    fn record(&mut self, over: f64, dt: f64) {
+        self.dt = dt;
+        if over > 1.0 {
+            self.steps += 1;
+            self.worst = self.worst.max(over);
+        }
+    }
+
+    fn report(&self, limit: Option<f64>, r: &mut ControlReport) {
+        if let Some(limit) = limit {
+            r.values.push(("wheel_speed_limit_rad_s", limit));
+            r.values.push(("saturated_time_s", self.steps as f64 * self.dt));
+            r.values.push(("saturation_peak_ratio", self.worst.max(1.0)));
+            if self.steps > 0 {
+                r.notes.push(format!(
+                    "wheel speeds hit the {limit} rad/s limit for {:.3} s, asking up to {:.2} times it",
+                    self.steps as f64 * self.dt,
+                    self.worst
+                ));
+            }
+        }
+    }
+}
+
+/// Follows eta_d(t) by inverse kinematics with feedback (see [`tracking`]).
+#[derive(Clone, Debug)]
+pub struct Tracking {
+    pub reference: Reference,
+    pub gains: Gains,
+    pub max_wheel_speed: Option<f64>,
+    /// Time of the reference at the segment's start (a reference given in absolute time).
+    pub t0: f64,
+    saturation: Saturation,
+    errors: (f64, f64, usize),
+}
+
+impl Tracking {
+    pub fn new(reference: Reference, gains: Gains, max_wheel_speed: Option<f64>, t0: f64) -> Self {
+        Self { reference, gains, max_wheel_speed, t0, saturation: Saturation::default(), errors: (0.0, 0.0, 0) }
+    }
+}
+
+impl Controller for Tracking {
+    fn step(&mut self, t: f64, dt: f64, pose: Pose, robot: &Robot) -> Result<ControlStep, String> {
+        let (desired, rate) = self.reference.eval(self.t0 + t).map_err(|e| e.to_string())?;
+        let twist = if robot.rank() == 3 {
+            tracking::holonomic(pose, desired, rate, self.gains)
+        } else {
+            tracking::nonholonomic(pose, desired, rate, self.gains)
+        };
+        let (command, over) = limited(robot, twist, self.max_wheel_speed);
+        self.saturation.record(over, dt);
+        let e = tracking::error(desired, pose);
+        let d = e.truncate().length();
+        self.errors = (self.errors.0.max(d), self.errors.1 + d * d, self.errors.2 + 1);
+        Ok(ControlStep { command, reference: Some(desired), marker: None, done: false })
+    }
+
+    fn key(&self) -> &'static str {
+        "reference"
+    }
+
+    fn report(&self) -> ControlReport {
+        let mut r = ControlReport::default();
+        r.values.push(("max_position_error_m", self.errors.0));
+        r.values.push(("rms_position_error_m", (self.errors.1 / self.errors.2.max(1) as f64).sqrt()));
+        r.notes.push(if robot_note(self.gains) { "open loop (K = 0): the lecture's inverse kinematics".into() } else { format!("feedback gains K = ({}, {}, {})", self.gains.x, self.gains.y, self.gains.z) });
+        self.saturation.report(self.max_wheel_speed, &mut r);
+        r
+    }
+
+    fn boxed_clone(&self) -> Box<dyn Controller> {
+        Box::new(self.clone())
+    }
+}
+
+fn robot_note(g: Gains) -> bool {
+    g == DVec3::ZERO
+}
+
+/// What a profile moves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Motion {
+    /// Forward along the heading (metres).
+    Straight,
+    /// In place (radians).
+    Rotation,
+}
+
+/// Drives a segment at the speed of a trapezoidal profile. Each step applies the profile's
+/// average speed over the step, so the segment ends exactly at the profiled distance whatever
+/// the integrator.
+#[derive(Clone, Debug)]
+pub struct ProfileDrive {
+    pub profile: Profile,
+    pub motion: Motion,
+}
+
+impl Controller for ProfileDrive {
+    fn step(&mut self, t: f64, dt: f64, _pose: Pose, robot: &Robot) -> Result<ControlStep, String> {
+        let s = (self.profile.position(t + dt) - self.profile.position(t)) / dt;
+        let twist = match self.motion {
+            Motion::Straight => Twist::new(s, 0.0, 0.0),
+            Motion::Rotation => Twist::new(0.0, 0.0, s),
+        };
+        Ok(ControlStep { command: SegmentInput::twist_command(robot, twist), reference: None, marker: None, done: false })
+    }
+
+    fn key(&self) -> &'static str {
+        "profile"
+    }
+
+    fn report(&self) -> ControlReport {
+        let p = &self.profile;
+        let unit = if self.motion == Motion::Straight { "m" } else { "rad" };
+        let mut r = ControlReport::default();
+        r.values.push(("accelerate_s", p.t_accel));
+        r.values.push(("cruise_s", p.t_cruise));
+        r.values.push(("decelerate_s", p.t_decel));
+        r.values.push(("total_s", p.total_time()));
+        r.values.push(("peak_speed", p.peak_speed));
+        r.values.push(("triangular", if p.triangular { 1.0 } else { 0.0 }));
+        r.notes.push(format!("{} ({unit})", p.describe()));
+        r
+    }
+
+    fn boxed_clone(&self) -> Box<dyn Controller> {
+        Box::new(self.clone())
+    }
+}
+
+/// Pure pursuit along waypoints, optionally with its speed shaped by a profile over the path
+/// length; stops at the goal radius.
+#[derive(Clone, Debug)]
+pub struct Pursuit {
+    pub pursuit: PurePursuit,
+    pub speed_profile: Option<Profile>,
+    pub max_wheel_speed: Option<f64>,
+    saturation: Saturation,
+    stats: PursuitStats,
+}
+
+#[derive(Clone, Debug, Default)]
+struct PursuitStats {
+    max_cross_track: f64,
+    sum_sq: f64,
+    steps: usize,
+    goal_time: Option<f64>,
+    last_distance: f64,
+}
+
+impl Pursuit {
+    pub fn new(pursuit: PurePursuit, speed_profile: Option<Profile>, max_wheel_speed: Option<f64>) -> Self {
+        Self { pursuit, speed_profile, max_wheel_speed, saturation: Saturation::default(), stats: PursuitStats::default() }
+    }
+}
+
+impl Controller for Pursuit {
+    fn step(&mut self, t: f64, dt: f64, pose: Pose, robot: &Robot) -> Result<ControlStep, String> {
+        // A profiled speed never drops to zero before the goal (the robot would stall short).
+        let speed = self.speed_profile.map(|p| p.speed(t + 0.5 * dt).max(0.05 * p.peak_speed));
+        let c = self.pursuit.step(pose.x, pose.y, pose.psi, speed);
+        let st = &mut self.stats;
+        st.max_cross_track = st.max_cross_track.max(c.cross_track);
+        st.sum_sq += c.cross_track * c.cross_track;
+        st.steps += 1;
+        st.last_distance = c.distance_to_goal;
+        if c.at_goal {
+            st.goal_time.get_or_insert(t);
+        }
+        let (command, over) = limited(robot, Twist::new(c.v, 0.0, c.omega), self.max_wheel_speed);
+        self.saturation.record(over, dt);
+        Ok(ControlStep {
+            command,
+            reference: None,
+            marker: Some(([c.lookahead_point.x, c.lookahead_point.y], self.pursuit.lookahead)),
+            done: c.at_goal,
+        })
+    }
+
+    fn key(&self) -> &'static str {
+        "pursuit"
+    }
+
+    fn report(&self) -> ControlReport {
+        let st = &self.stats;
+        let mut r = ControlReport::default();
+        r.values.push(("path_length", self.pursuit.path_length()));
+        r.values.push(("final_distance_to_goal", st.last_distance));
+        r.values.push(("max_cross_track", st.max_cross_track));
+        r.values.push(("rms_cross_track", (st.sum_sq / st.steps.max(1) as f64).sqrt()));
+        match st.goal_time {
+            Some(t) => {
+                r.values.push(("time_to_goal_s", t));
+                r.notes.push(format!("reached the goal (within {}) after {t:.3} s", self.pursuit.goal_radius));
+            }
+            None => r.notes.push(format!("stopped at the time limit, {:.3} from the goal", st.last_distance)),
+        }
+        self.saturation.report(self.max_wheel_speed, &mut r);
+        r
+    }
+
+    fn boxed_clone(&self) -> Box<dyn Controller> {
+        Box::new(self.clone())
+    }
+}
+
+/// A path from `start` to `goal` that leaves along the start heading and arrives along the
+/// goal heading: a cubic Hermite curve with tangents as long as the distance, sampled at
+/// `samples` points.
+pub fn plan_path(start: Pose, goal: Pose, samples: usize) -> Vec<DVec2> {
+    let (p0, p1) = (DVec2::new(start.x, start.y), DVec2::new(goal.x, goal.y));
+    let d = (p1 - p0).length();
+    let (m0, m1) = (d * DVec2::new(start.psi.cos(), start.psi.sin()), d * DVec2::new(goal.psi.cos(), goal.psi.sin()));
+    (0..samples)
+        .map(|i| {
+            let s = i as f64 / (samples - 1) as f64;
+            let (s2, s3) = (s * s, s * s * s);
+            p0 * (2.0 * s3 - 3.0 * s2 + 1.0) + m0 * (s3 - 2.0 * s2 + s) + p1 * (-2.0 * s3 + 3.0 * s2) + m1 * (s3 - s2)
+        })
+        .collect()
+}
+
+/// Parameters of a go-to-pose segment, used once its start pose is known.
+#[derive(Clone, Debug)]
+pub struct GoToPose {
+    pub goal: Pose,
+    pub lookahead: f64,
+    pub accel: f64,
+    pub decel: f64,
+    pub speed: f64,
+    pub max_angular_speed: f64,
+    pub goal_radius: f64,
+    pub max_wheel_speed: Option<f64>,
+    inner: Option<Pursuit>,
+}
+
+impl GoToPose {
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(goal: Pose, lookahead: f64, accel: f64, decel: f64, speed: f64, max_angular_speed: f64, goal_radius: f64, max_wheel_speed: Option<f64>) -> Self {
+        Self { goal, lookahead, accel, decel, speed, max_angular_speed, goal_radius, max_wheel_speed, inner: None }
+    }
+}
+
+impl Controller for GoToPose {
+    fn step(&mut self, t: f64, dt: f64, pose: Pose, robot: &Robot) -> Result<ControlStep, String> {
+        if self.inner.is_none() {
+            let path = plan_path(pose, self.goal, 64);
+            let pp = PurePursuit::new(path, self.lookahead, self.speed, self.max_angular_speed, self.goal_radius).map_err(|e| e.to_string())?;
+            let profile = super::profile::Trapezoid { distance: pp.path_length(), accel: self.accel, decel: self.decel, max_speed: self.speed }
+                .plan()
+                .map_err(|e| format!("the speed profile over the planned path: {e}"))?;
+            self.inner = Some(Pursuit::new(pp, Some(profile), self.max_wheel_speed));
+        }
+        self.inner.as_mut().expect("planned above").step(t, dt, pose, robot)
+    }
+
+    fn key(&self) -> &'static str {
+        "goto"
+    }
+
+    fn report(&self) -> ControlReport {
+        let mut r = self.inner.as_ref().map(Pursuit::report).unwrap_or_default();
+        if let Some(p) = self.inner.as_ref().and_then(|i| i.speed_profile) {
+            r.notes.push(format!("speed profile: {}", p.describe()));
+        }
+        r
+    }
+
+    fn boxed_clone(&self) -> Box<dyn Controller> {
+        Box::new(self.clone())
+    }
+}
