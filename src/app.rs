@@ -117,7 +117,9 @@ pub fn run_scenario(mut scenario: Scenario, opts: &RunOptions) -> Result<RunOutc
         _ => Vec::new(),
     };
     let csv_path = out_dir.join("trajectory.csv");
-    output::write_atomically(&csv_path, |w| output::csv::write(w, &run.trajectory, run.reference.as_deref()))?;
+    output::write_atomically(&csv_path, |w| {
+        output::csv::write(w, &run.trajectory, run.reference.as_deref())
+    })?;
     let json_path = out_dir.join("summary.json");
     let summary = summary::build(sim, &scenario.source, &run);
     let doc = SummaryDoc {

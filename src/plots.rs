@@ -200,14 +200,25 @@ pub fn summary_plots(
     }
 
     // Motion profiles: position and speed against time, as the assignment plots them.
-    for (i, seg) in run.segments.iter().enumerate().filter(|(_, s)| s.input_key == "profile") {
+    if let Some((i, seg)) = run
+        .segments
+        .iter()
+        .enumerate()
+        .find(|(_, s)| s.input_key == "profile")
+    {
         let rows = seg.first_row..=(seg.first_row + seg.steps).min(traj.len() - 1);
         let t0 = seg.start_time;
         let ts: Vec<f64> = rows.clone().map(|k| traj.t[k] - t0).collect();
-        let rotation = traj.twist[seg.first_row].u == 0.0 && traj.twist[rows.clone()].iter().any(|z| z.r != 0.0);
+        let rotation = traj.twist[seg.first_row].u == 0.0
+            && traj.twist[rows.clone()].iter().any(|z| z.r != 0.0);
         let (pos, speed, unit, vunit): (Vec<f64>, Vec<f64>, &str, &str) = if rotation {
             let psi0 = traj.pose[seg.first_row].psi;
-            (rows.clone().map(|k| traj.pose[k].psi - psi0).collect(), rows.clone().map(|k| traj.twist[k].r).collect(), "rotation, [rad]", "r, [rad/s]")
+            (
+                rows.clone().map(|k| traj.pose[k].psi - psi0).collect(),
+                rows.clone().map(|k| traj.twist[k].r).collect(),
+                "rotation, [rad]",
+                "r, [rad/s]",
+            )
         } else {
             let mut s = 0.0;
             let mut d = vec![0.0];
@@ -216,17 +227,32 @@ pub fn summary_plots(
                 s += (b.x - a.x).hypot(b.y - a.y) * traj.twist[k - 1].u.signum();
                 d.push(s);
             }
-            (d, rows.clone().map(|k| traj.twist[k].u).collect(), "distance, [m]", "u, [m/s]")
+            (
+                d,
+                rows.clone().map(|k| traj.twist[k].u).collect(),
+                "distance, [m]",
+                "u, [m/s]",
+            )
         };
-        let label = seg.label.clone().unwrap_or_else(|| format!("segment {}", i + 1));
+        let label = seg
+            .label
+            .clone()
+            .unwrap_or_else(|| format!("segment {}", i + 1));
         plots.push(SummaryPlot {
             name: "profile",
-            figure: Figure::new(width, height, vec![
-                time_axes(format!("{name}: motion profile ({label})"), unit, vec![series(unit, &ts, pos, "b-")]),
-                time_axes(String::new(), vunit, vec![series(vunit, &ts, speed, "r-")]),
-            ]),
+            figure: Figure::new(
+                width,
+                height,
+                vec![
+                    time_axes(
+                        format!("{name}: motion profile ({label})"),
+                        unit,
+                        vec![series(unit, &ts, pos, "b-")],
+                    ),
+                    time_axes(String::new(), vunit, vec![series(vunit, &ts, speed, "r-")]),
+                ],
+            ),
         });
-        break; // one profile plot: the first profiled segment
     }
 
     if let Some(reference) = &run.reference {

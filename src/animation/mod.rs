@@ -92,6 +92,8 @@ pub struct FramePlan {
     pub title: Option<String>,
     /// Decimals that tell the frames' times apart in a title.
     pub time_decimals: usize,
+    /// Each frame's marked point and circle radius (pure pursuit's lookahead), in data units.
+    pub markers: Option<Vec<([f64; 2], f64)>>,
 }
 
 /// Points of `px` (pixel positions of every row) that a path drawing needs: a point is kept when
@@ -136,7 +138,18 @@ impl FramePlan {
             y0 = y0.min(p.y - reach);
             y1 = y1.max(p.y + reach);
         }
+        // The desired path belongs in view too.
+        for p in run.reference.iter().flatten().filter(|p| p.is_finite()) {
+            x0 = x0.min(p.x - reach);
+            x1 = x1.max(p.x + reach);
+            y0 = y0.min(p.y - reach);
+            y1 = y1.max(p.y + reach);
+        }
         let rows = frame_rows(traj.len(), cfg.stride);
+        let markers = run
+            .markers
+            .as_ref()
+            .map(|m| rows.iter().map(|&r| m[r]).collect());
         let frame_dt = sim.dt * cfg.stride as f64;
         let time_decimals = crate::plot::ticks::decimals_for((frame_dt * 1e9).round() / 1e9).min(6);
         let title_sample = cfg
@@ -216,7 +229,11 @@ impl FramePlan {
         if let Some(reference) = &run.reference {
             let dash = LineStyle::Dashed.dash_pattern(path_width_px);
             under.push(Primitive::Polyline {
-                points: reference.iter().map(|p| axes.to_px(p.x, p.y)).collect(),
+                points: reference
+                    .iter()
+                    .filter(|p| p.is_finite())
+                    .map(|p| axes.to_px(p.x, p.y))
+                    .collect(),
                 width_px: path_width_px,
                 color: cfg.reference_color,
                 dash: dash.clone(),
@@ -229,6 +246,40 @@ impl FramePlan {
                     color: cfg.reference_color,
                     width_px: path_width_px,
                     dash,
+                },
+            });
+        }
+        let waypoints: Vec<[f64; 2]> = sim
+            .segments
+            .iter()
+            .filter_map(|s| match &s.input {
+                crate::kinematics::SegmentInput::Controlled(c) => Some(c.waypoints()),
+                _ => None,
+            })
+            .flatten()
+            .collect();
+        if !waypoints.is_empty() {
+            let size = 9.0 * style.unit;
+            for w in &waypoints {
+                for p in crate::plot::marker::primitives(
+                    crate::plot::Marker::Square,
+                    axes.to_px(w[0], w[1]),
+                    size,
+                    style.unit.max(1.0),
+                    [0.0, 0.0, 0.0, 1.0],
+                    None,
+                ) {
+                    under.push(p.with_clip(axes.plot.clip()));
+                }
+            }
+            entries.push(LegendEntry {
+                label: "Waypoints".into(),
+                swatch: Swatch::Marker {
+                    marker: crate::plot::Marker::Square,
+                    color: [0.0, 0.0, 0.0, 1.0],
+                    width_px: style.unit.max(1.0),
+                    fill: None,
+                    line: None,
                 },
             });
         }
@@ -264,7 +315,67 @@ impl FramePlan {
             map,
             title: cfg.title.clone(),
             time_decimals,
+            markers,
         }
+    }
+
+    /// What changes per frame besides the robot: the title, and a marked point with its circle.
+    pub fn overlay(&self, traj: &Trajectory, frame: usize) -> Vec<Primitive> {
+        let mut out: Vec<Primitive> = self.title_primitive(traj, frame).into_iter().collect();
+        if let Some(([x, y], radius)) = self.markers.as_ref().map(|m| m[frame])
+            && x.is_finite()
+            && y.is_finite()
+        {
+            let c = self.axes.to_px(x, y);
+            let r = (radius * self.axes.px_per_unit().0) as f32;
+            let clip = self.axes.plot.clip();
+            let unit = self.axes.style.unit;
+            if r.is_finite() && r > 0.0 {
+                let ring: Vec<[f32; 2]> = (0..72)
+                    .map(|i| {
+                        let a = std::f32::consts::TAU * i as f32 / 72.0;
+                        [c[0] + r * a.cos(), c[1] + r * a.sin()]
+                    })
+                    .collect();
+                out.push(Primitive::Polyline {
+                    points: ring,
+                    width_px: unit.max(1.0),
+                    color: [1.0, 0.0, 0.0, 1.0],
+                    dash: None,
+                    closed: true,
+                    clip: Some(clip),
+                });
+            }
+            out.extend(
+                crate::plot::marker::primitives(
+                    crate::plot::Marker::Point,
+                    c,
+                    10.0 * unit,
+                    unit,
+                    [0.0, 0.8, 0.0, 1.0],
+                    None,
+                )
+                .into_iter()
+                .map(|p| p.with_clip(clip)),
+            );
+        }
+        out
+    }
+
+    /// Pixel box of frame `frame`'s marker and circle, if it has one.
+    pub fn marker_rect(&self, frame: usize) -> Option<[f32; 4]> {
+        let ([x, y], radius) = self.markers.as_ref()?[frame];
+        if !(x.is_finite() && y.is_finite()) {
+            return None;
+        }
+        let c = self.axes.to_px(x, y);
+        let r = if radius.is_finite() {
+            (radius * self.axes.px_per_unit().0) as f32
+        } else {
+            0.0
+        } + 8.0 * self.axes.style.unit
+            + 3.0;
+        Some([c[0] - r, c[1] - r, c[0] + r, c[1] + r])
     }
 
     /// The frame's title, if any, as a primitive.

@@ -45,8 +45,10 @@ impl Saturation {
     fn report(&self, limit: Option<f64>, r: &mut ControlReport) {
         if let Some(limit) = limit {
             r.values.push(("wheel_speed_limit_rad_s", limit));
-            r.values.push(("saturated_time_s", self.steps as f64 * self.dt));
-            r.values.push(("saturation_peak_ratio", self.worst.max(1.0)));
+            r.values
+                .push(("saturated_time_s", self.steps as f64 * self.dt));
+            r.values
+                .push(("saturation_peak_ratio", self.worst.max(1.0)));
             if self.steps > 0 {
                 r.notes.push(format!(
                     "wheel speeds hit the {limit} rad/s limit for {:.3} s, asking up to {:.2} times it",
@@ -72,13 +74,23 @@ pub struct Tracking {
 
 impl Tracking {
     pub fn new(reference: Reference, gains: Gains, max_wheel_speed: Option<f64>, t0: f64) -> Self {
-        Self { reference, gains, max_wheel_speed, t0, saturation: Saturation::default(), errors: (0.0, 0.0, 0) }
+        Self {
+            reference,
+            gains,
+            max_wheel_speed,
+            t0,
+            saturation: Saturation::default(),
+            errors: (0.0, 0.0, 0),
+        }
     }
 }
 
 impl Controller for Tracking {
     fn step(&mut self, t: f64, dt: f64, pose: Pose, robot: &Robot) -> Result<ControlStep, String> {
-        let (desired, rate) = self.reference.eval(self.t0 + t).map_err(|e| e.to_string())?;
+        let (desired, rate) = self
+            .reference
+            .eval(self.t0 + t)
+            .map_err(|e| e.to_string())?;
         let twist = if robot.rank() == 3 {
             tracking::holonomic(pose, desired, rate, self.gains)
         } else {
@@ -88,8 +100,17 @@ impl Controller for Tracking {
         self.saturation.record(over, dt);
         let e = tracking::error(desired, pose);
         let d = e.truncate().length();
-        self.errors = (self.errors.0.max(d), self.errors.1 + d * d, self.errors.2 + 1);
-        Ok(ControlStep { command, reference: Some(desired), marker: None, done: false })
+        self.errors = (
+            self.errors.0.max(d),
+            self.errors.1 + d * d,
+            self.errors.2 + 1,
+        );
+        Ok(ControlStep {
+            command,
+            reference: Some(desired),
+            marker: None,
+            done: false,
+        })
     }
 
     fn key(&self) -> &'static str {
@@ -99,8 +120,18 @@ impl Controller for Tracking {
     fn report(&self) -> ControlReport {
         let mut r = ControlReport::default();
         r.values.push(("max_position_error_m", self.errors.0));
-        r.values.push(("rms_position_error_m", (self.errors.1 / self.errors.2.max(1) as f64).sqrt()));
-        r.notes.push(if robot_note(self.gains) { "open loop (K = 0): the lecture's inverse kinematics".into() } else { format!("feedback gains K = ({}, {}, {})", self.gains.x, self.gains.y, self.gains.z) });
+        r.values.push((
+            "rms_position_error_m",
+            (self.errors.1 / self.errors.2.max(1) as f64).sqrt(),
+        ));
+        r.notes.push(if self.gains == DVec3::ZERO {
+            "open loop (K = 0): the lecture's inverse kinematics".into()
+        } else {
+            format!(
+                "feedback gains K = ({}, {}, {})",
+                self.gains.x, self.gains.y, self.gains.z
+            )
+        });
         self.saturation.report(self.max_wheel_speed, &mut r);
         r
     }
@@ -108,10 +139,6 @@ impl Controller for Tracking {
     fn boxed_clone(&self) -> Box<dyn Controller> {
         Box::new(self.clone())
     }
-}
-
-fn robot_note(g: Gains) -> bool {
-    g == DVec3::ZERO
 }
 
 /// What a profile moves.
@@ -139,7 +166,12 @@ impl Controller for ProfileDrive {
             Motion::Straight => Twist::new(s, 0.0, 0.0),
             Motion::Rotation => Twist::new(0.0, 0.0, s),
         };
-        Ok(ControlStep { command: SegmentInput::twist_command(robot, twist), reference: None, marker: None, done: false })
+        Ok(ControlStep {
+            command: SegmentInput::twist_command(robot, twist),
+            reference: None,
+            marker: None,
+            done: false,
+        })
     }
 
     fn key(&self) -> &'static str {
@@ -148,14 +180,19 @@ impl Controller for ProfileDrive {
 
     fn report(&self) -> ControlReport {
         let p = &self.profile;
-        let unit = if self.motion == Motion::Straight { "m" } else { "rad" };
+        let unit = if self.motion == Motion::Straight {
+            "m"
+        } else {
+            "rad"
+        };
         let mut r = ControlReport::default();
         r.values.push(("accelerate_s", p.t_accel));
         r.values.push(("cruise_s", p.t_cruise));
         r.values.push(("decelerate_s", p.t_decel));
         r.values.push(("total_s", p.total_time()));
         r.values.push(("peak_speed", p.peak_speed));
-        r.values.push(("triangular", if p.triangular { 1.0 } else { 0.0 }));
+        r.values
+            .push(("triangular", if p.triangular { 1.0 } else { 0.0 }));
         r.notes.push(format!("{} ({unit})", p.describe()));
         r
     }
@@ -186,15 +223,27 @@ struct PursuitStats {
 }
 
 impl Pursuit {
-    pub fn new(pursuit: PurePursuit, speed_profile: Option<Profile>, max_wheel_speed: Option<f64>) -> Self {
-        Self { pursuit, speed_profile, max_wheel_speed, saturation: Saturation::default(), stats: PursuitStats::default() }
+    pub fn new(
+        pursuit: PurePursuit,
+        speed_profile: Option<Profile>,
+        max_wheel_speed: Option<f64>,
+    ) -> Self {
+        Self {
+            pursuit,
+            speed_profile,
+            max_wheel_speed,
+            saturation: Saturation::default(),
+            stats: PursuitStats::default(),
+        }
     }
 }
 
 impl Controller for Pursuit {
     fn step(&mut self, t: f64, dt: f64, pose: Pose, robot: &Robot) -> Result<ControlStep, String> {
         // A profiled speed never drops to zero before the goal (the robot would stall short).
-        let speed = self.speed_profile.map(|p| p.speed(t + 0.5 * dt).max(0.05 * p.peak_speed));
+        let speed = self
+            .speed_profile
+            .map(|p| p.speed(t + 0.5 * dt).max(0.05 * p.peak_speed));
         let c = self.pursuit.step(pose.x, pose.y, pose.psi, speed);
         let st = &mut self.stats;
         st.max_cross_track = st.max_cross_track.max(c.cross_track);
@@ -209,7 +258,10 @@ impl Controller for Pursuit {
         Ok(ControlStep {
             command,
             reference: None,
-            marker: Some(([c.lookahead_point.x, c.lookahead_point.y], self.pursuit.lookahead)),
+            marker: Some((
+                [c.lookahead_point.x, c.lookahead_point.y],
+                self.pursuit.lookahead,
+            )),
             done: c.at_goal,
         })
     }
@@ -218,19 +270,32 @@ impl Controller for Pursuit {
         "pursuit"
     }
 
+    fn waypoints(&self) -> Vec<[f64; 2]> {
+        self.pursuit.waypoints.iter().map(|p| [p.x, p.y]).collect()
+    }
+
     fn report(&self) -> ControlReport {
         let st = &self.stats;
         let mut r = ControlReport::default();
         r.values.push(("path_length", self.pursuit.path_length()));
         r.values.push(("final_distance_to_goal", st.last_distance));
         r.values.push(("max_cross_track", st.max_cross_track));
-        r.values.push(("rms_cross_track", (st.sum_sq / st.steps.max(1) as f64).sqrt()));
+        r.values.push((
+            "rms_cross_track",
+            (st.sum_sq / st.steps.max(1) as f64).sqrt(),
+        ));
         match st.goal_time {
             Some(t) => {
                 r.values.push(("time_to_goal_s", t));
-                r.notes.push(format!("reached the goal (within {}) after {t:.3} s", self.pursuit.goal_radius));
+                r.notes.push(format!(
+                    "reached the goal (within {}) after {t:.3} s",
+                    self.pursuit.goal_radius
+                ));
             }
-            None => r.notes.push(format!("stopped at the time limit, {:.3} from the goal", st.last_distance)),
+            None => r.notes.push(format!(
+                "stopped at the time limit, {:.3} from the goal",
+                st.last_distance
+            )),
         }
         self.saturation.report(self.max_wheel_speed, &mut r);
         r
@@ -247,12 +312,18 @@ impl Controller for Pursuit {
 pub fn plan_path(start: Pose, goal: Pose, samples: usize) -> Vec<DVec2> {
     let (p0, p1) = (DVec2::new(start.x, start.y), DVec2::new(goal.x, goal.y));
     let d = (p1 - p0).length();
-    let (m0, m1) = (d * DVec2::new(start.psi.cos(), start.psi.sin()), d * DVec2::new(goal.psi.cos(), goal.psi.sin()));
+    let (m0, m1) = (
+        d * DVec2::new(start.psi.cos(), start.psi.sin()),
+        d * DVec2::new(goal.psi.cos(), goal.psi.sin()),
+    );
     (0..samples)
         .map(|i| {
             let s = i as f64 / (samples - 1) as f64;
             let (s2, s3) = (s * s, s * s * s);
-            p0 * (2.0 * s3 - 3.0 * s2 + 1.0) + m0 * (s3 - 2.0 * s2 + s) + p1 * (-2.0 * s3 + 3.0 * s2) + m1 * (s3 - s2)
+            p0 * (2.0 * s3 - 3.0 * s2 + 1.0)
+                + m0 * (s3 - 2.0 * s2 + s)
+                + p1 * (-2.0 * s3 + 3.0 * s2)
+                + m1 * (s3 - s2)
         })
         .collect()
 }
@@ -273,8 +344,27 @@ pub struct GoToPose {
 
 impl GoToPose {
     #[allow(clippy::too_many_arguments)]
-    pub fn new(goal: Pose, lookahead: f64, accel: f64, decel: f64, speed: f64, max_angular_speed: f64, goal_radius: f64, max_wheel_speed: Option<f64>) -> Self {
-        Self { goal, lookahead, accel, decel, speed, max_angular_speed, goal_radius, max_wheel_speed, inner: None }
+    pub fn new(
+        goal: Pose,
+        lookahead: f64,
+        accel: f64,
+        decel: f64,
+        speed: f64,
+        max_angular_speed: f64,
+        goal_radius: f64,
+        max_wheel_speed: Option<f64>,
+    ) -> Self {
+        Self {
+            goal,
+            lookahead,
+            accel,
+            decel,
+            speed,
+            max_angular_speed,
+            goal_radius,
+            max_wheel_speed,
+            inner: None,
+        }
     }
 }
 
@@ -282,13 +372,28 @@ impl Controller for GoToPose {
     fn step(&mut self, t: f64, dt: f64, pose: Pose, robot: &Robot) -> Result<ControlStep, String> {
         if self.inner.is_none() {
             let path = plan_path(pose, self.goal, 64);
-            let pp = PurePursuit::new(path, self.lookahead, self.speed, self.max_angular_speed, self.goal_radius).map_err(|e| e.to_string())?;
-            let profile = super::profile::Trapezoid { distance: pp.path_length(), accel: self.accel, decel: self.decel, max_speed: self.speed }
-                .plan()
-                .map_err(|e| format!("the speed profile over the planned path: {e}"))?;
+            let pp = PurePursuit::new(
+                path,
+                self.lookahead,
+                self.speed,
+                self.max_angular_speed,
+                self.goal_radius,
+            )
+            .map_err(|e| e.to_string())?;
+            let profile = super::profile::Trapezoid {
+                distance: pp.path_length(),
+                accel: self.accel,
+                decel: self.decel,
+                max_speed: self.speed,
+            }
+            .plan()
+            .map_err(|e| format!("the speed profile over the planned path: {e}"))?;
             self.inner = Some(Pursuit::new(pp, Some(profile), self.max_wheel_speed));
         }
-        self.inner.as_mut().expect("planned above").step(t, dt, pose, robot)
+        self.inner
+            .as_mut()
+            .expect("planned above")
+            .step(t, dt, pose, robot)
     }
 
     fn key(&self) -> &'static str {

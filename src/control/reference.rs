@@ -4,7 +4,8 @@
 //! are given as formulas too or taken numerically by central differences.
 
 use evalexpr::{
-    ContextWithMutableFunctions, ContextWithMutableVariables, DefaultNumericTypes, EvalexprError, Function, HashMapContext, Node, Value,
+    ContextWithMutableFunctions, ContextWithMutableVariables, DefaultNumericTypes, EvalexprError,
+    Function, HashMapContext, Node, Value,
 };
 use glam::{DVec2, DVec3};
 
@@ -23,7 +24,11 @@ pub enum ReferenceError {
     #[error("formula `{formula}` does not parse: {why}")]
     Parse { formula: String, why: String },
     #[error("formula `{formula}` cannot be evaluated at t = {t} s: {why}")]
-    Eval { formula: String, t: f64, why: String },
+    Eval {
+        formula: String,
+        t: f64,
+        why: String,
+    },
     #[error("formula `{formula}` gives {value} at t = {t} s")]
     NotFinite { formula: String, t: f64, value: f64 },
     #[error("{0}")]
@@ -31,11 +36,17 @@ pub enum ReferenceError {
 }
 
 fn math(name: &'static str, f: fn(f64) -> f64) -> (&'static str, Function<DefaultNumericTypes>) {
-    (name, Function::new(move |v: &Value| Ok(Value::Float(f(v.as_number()?)))))
+    (
+        name,
+        Function::new(move |v: &Value| Ok(Value::Float(f(v.as_number()?)))),
+    )
 }
 
 /// The functions formulas may use (besides evalexpr's own `math::...`).
-const FUNCTIONS: &[&str] = &["sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sqrt", "exp", "ln", "abs", "sinh", "cosh", "tanh"];
+const FUNCTIONS: &[&str] = &[
+    "sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sqrt", "exp", "ln", "abs", "sinh",
+    "cosh", "tanh",
+];
 
 /// The variables and functions formulas may use: t, pi, e and the usual functions.
 fn context() -> HashMapContext {
@@ -71,52 +82,88 @@ fn context() -> HashMapContext {
 
 impl Formula {
     pub fn parse(source: &str) -> Result<Self, ReferenceError> {
-        let tree = evalexpr::build_operator_tree::<DefaultNumericTypes>(source)
-            .map_err(|e| ReferenceError::Parse { formula: source.to_string(), why: e.to_string() })?;
+        let tree = evalexpr::build_operator_tree::<DefaultNumericTypes>(source).map_err(|e| {
+            ReferenceError::Parse {
+                formula: source.to_string(),
+                why: e.to_string(),
+            }
+        })?;
         // Only `t` may be free: an unknown name is a typo, caught now rather than mid-run.
         let known = context();
         for name in tree.iter_variable_identifiers() {
             if name != "t" && evalexpr::Context::get_value(&known, name).is_none() {
-                return Err(ReferenceError::Parse { formula: source.to_string(), why: format!("unknown variable `{name}` (formulas use t, pi and e)") });
+                return Err(ReferenceError::Parse {
+                    formula: source.to_string(),
+                    why: format!("unknown variable `{name}` (formulas use t, pi and e)"),
+                });
             }
         }
         for name in tree.iter_function_identifiers() {
             if !FUNCTIONS.contains(&name) && !name.contains("::") {
                 return Err(ReferenceError::Parse {
                     formula: source.to_string(),
-                    why: format!("unknown function `{name}` (sin cos tan asin acos atan atan2 sqrt exp ln abs sinh cosh tanh)"),
+                    why: format!(
+                        "unknown function `{name}` (sin cos tan asin acos atan atan2 sqrt exp ln abs sinh cosh tanh)"
+                    ),
                 });
             }
         }
-        Ok(Self { source: source.to_string(), tree })
+        Ok(Self {
+            source: source.to_string(),
+            tree,
+        })
     }
 
     fn eval(&self, ctx: &mut HashMapContext, t: f64) -> Result<f64, ReferenceError> {
-        let err = |e: EvalexprError| ReferenceError::Eval { formula: self.source.clone(), t, why: e.to_string() };
+        let err = |e: EvalexprError| ReferenceError::Eval {
+            formula: self.source.clone(),
+            t,
+            why: e.to_string(),
+        };
         ctx.set_value("t".into(), Value::Float(t)).map_err(err)?;
         let v = self.tree.eval_number_with_context(ctx).map_err(err)?;
         if v.is_finite() {
             Ok(v)
         } else {
-            Err(ReferenceError::NotFinite { formula: self.source.clone(), t, value: v })
+            Err(ReferenceError::NotFinite {
+                formula: self.source.clone(),
+                t,
+                value: v,
+            })
         }
     }
 }
 
 /// A desired trajectory.
+// One per segment: the formulas' size does not matter.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug)]
 pub enum Shape {
     /// Counter-clockwise (omega > 0) or clockwise circle; heading along the tangent.
-    Circle { center: DVec2, radius: f64, omega: f64, phase: f64 },
+    Circle {
+        center: DVec2,
+        radius: f64,
+        omega: f64,
+        phase: f64,
+    },
     /// From `start` with constant `velocity`; heading along it.
     Line { start: DVec2, velocity: DVec2 },
     /// A figure eight (lemniscate of Gerono) of half-width `size`: x = c + size sin(w t),
     /// y = c + size sin(w t) cos(w t).
-    FigureEight { center: DVec2, size: f64, omega: f64 },
+    FigureEight {
+        center: DVec2,
+        size: f64,
+        omega: f64,
+    },
     /// Through `points` at constant `speed`, stopping at the last one.
     Polyline { points: Vec<DVec2>, speed: f64 },
     /// Formulas; without `psi` the heading follows the tangent of (x, y).
-    Formula { x: Formula, y: Formula, psi: Option<Formula>, rates: Option<[Formula; 3]> },
+    Formula {
+        x: Formula,
+        y: Formula,
+        psi: Option<Formula>,
+        rates: Option<[Formula; 3]>,
+    },
 }
 
 /// A shape with its evaluation state.
@@ -134,24 +181,44 @@ impl Reference {
     pub fn new(shape: Shape) -> Result<Self, ReferenceError> {
         if let Shape::Polyline { points, speed } = &shape {
             if points.len() < 2 {
-                return Err(ReferenceError::Shape(format!("a polyline reference needs at least two points, got {}", points.len())));
+                return Err(ReferenceError::Shape(format!(
+                    "a polyline reference needs at least two points, got {}",
+                    points.len()
+                )));
             }
             if !(speed.is_finite() && *speed > 0.0) {
-                return Err(ReferenceError::Shape(format!("the polyline speed must be positive (got {speed})")));
+                return Err(ReferenceError::Shape(format!(
+                    "the polyline speed must be positive (got {speed})"
+                )));
             }
         }
-        Ok(Self { shape, ctx: context() })
+        Ok(Self {
+            shape,
+            ctx: context(),
+        })
     }
 
     /// Desired position (x, y) and its rate at `t`.
     fn position(&mut self, t: f64) -> Result<(DVec2, DVec2), ReferenceError> {
         Ok(match &self.shape {
-            Shape::Circle { center, radius, omega, phase } => {
+            Shape::Circle {
+                center,
+                radius,
+                omega,
+                phase,
+            } => {
                 let a = phase + omega * t;
-                (*center + *radius * DVec2::new(a.cos(), a.sin()), *radius * omega * DVec2::new(-a.sin(), a.cos()))
+                (
+                    *center + *radius * DVec2::new(a.cos(), a.sin()),
+                    *radius * omega * DVec2::new(-a.sin(), a.cos()),
+                )
             }
             Shape::Line { start, velocity } => (*start + *velocity * t, *velocity),
-            Shape::FigureEight { center, size, omega } => {
+            Shape::FigureEight {
+                center,
+                size,
+                omega,
+            } => {
                 let a = omega * t;
                 let p = *center + *size * DVec2::new(a.sin(), a.sin() * a.cos());
                 let v = *size * omega * DVec2::new(a.cos(), (2.0 * a).cos());
@@ -173,11 +240,19 @@ impl Reference {
                 let (x, y) = (x.clone(), y.clone());
                 let p = DVec2::new(x.eval(&mut self.ctx, t)?, y.eval(&mut self.ctx, t)?);
                 let v = match rates.clone() {
-                    Some([dx, dy, _]) => DVec2::new(dx.eval(&mut self.ctx, t)?, dy.eval(&mut self.ctx, t)?),
+                    Some([dx, dy, _]) => {
+                        DVec2::new(dx.eval(&mut self.ctx, t)?, dy.eval(&mut self.ctx, t)?)
+                    }
                     None => {
                         let h = 1e-5;
-                        let a = DVec2::new(x.eval(&mut self.ctx, t - h)?, y.eval(&mut self.ctx, t - h)?);
-                        let b = DVec2::new(x.eval(&mut self.ctx, t + h)?, y.eval(&mut self.ctx, t + h)?);
+                        let a = DVec2::new(
+                            x.eval(&mut self.ctx, t - h)?,
+                            y.eval(&mut self.ctx, t - h)?,
+                        );
+                        let b = DVec2::new(
+                            x.eval(&mut self.ctx, t + h)?,
+                            y.eval(&mut self.ctx, t + h)?,
+                        );
                         (b - a) / (2.0 * h)
                     }
                 };
@@ -189,7 +264,12 @@ impl Reference {
     /// The desired pose eta_d(t) and its rate eta_d_dot(t).
     pub fn eval(&mut self, t: f64) -> Result<(Pose, DVec3), ReferenceError> {
         let (p, v) = self.position(t)?;
-        if let Shape::Formula { psi: Some(psi), rates, .. } = &self.shape {
+        if let Shape::Formula {
+            psi: Some(psi),
+            rates,
+            ..
+        } = &self.shape
+        {
             let psi = psi.clone();
             let value = psi.eval(&mut self.ctx, t)?;
             let rate = match rates.clone() {
@@ -205,8 +285,14 @@ impl Reference {
         let h = 1e-5;
         let (_, v0) = self.position(t - h)?;
         let (_, v1) = self.position(t + h)?;
-        let psi = if v.length() > 1e-12 { heading(v) } else { heading(v1 + v0) };
-        let mut dpsi = (heading(v1) - heading(v0) + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+        let psi = if v.length() > 1e-12 {
+            heading(v)
+        } else {
+            heading(v1 + v0)
+        };
+        let mut dpsi = (heading(v1) - heading(v0) + std::f64::consts::PI)
+            .rem_euclid(std::f64::consts::TAU)
+            - std::f64::consts::PI;
         dpsi /= 2.0 * h;
         if v0.length() < 1e-12 || v1.length() < 1e-12 {
             dpsi = 0.0;
@@ -233,35 +319,71 @@ mod tests {
     fn lecture_formulas_and_their_numeric_rates() {
         let mut r = lecture();
         let (p, v) = r.eval(7.0).unwrap();
-        assert!((p.x - (2.0 - 2.0 * 0.7f64.cos())).abs() < 1e-14 && (p.y - 2.0 * 0.7f64.sin()).abs() < 1e-14);
+        assert!(
+            (p.x - (2.0 - 2.0 * 0.7f64.cos())).abs() < 1e-14
+                && (p.y - 2.0 * 0.7f64.sin()).abs() < 1e-14
+        );
         assert!((p.psi - 0.7).abs() < 1e-14);
         // Lecture: eta_d_dot = [0.2 sin(0.1 t); 0.2 cos(0.1 t); 0.1].
-        assert!((v.x - 0.2 * 0.7f64.sin()).abs() < 1e-8 && (v.y - 0.2 * 0.7f64.cos()).abs() < 1e-8 && (v.z - 0.1).abs() < 1e-8);
+        assert!(
+            (v.x - 0.2 * 0.7f64.sin()).abs() < 1e-8
+                && (v.y - 0.2 * 0.7f64.cos()).abs() < 1e-8
+                && (v.z - 0.1).abs() < 1e-8
+        );
     }
 
     #[test]
     fn shapes_have_tangent_headings() {
-        let mut c = Reference::new(Shape::Circle { center: DVec2::ZERO, radius: 2.0, omega: 0.5, phase: 0.0 }).unwrap();
+        let mut c = Reference::new(Shape::Circle {
+            center: DVec2::ZERO,
+            radius: 2.0,
+            omega: 0.5,
+            phase: 0.0,
+        })
+        .unwrap();
         let (p, v) = c.eval(0.0).unwrap();
         assert!((p.x - 2.0).abs() < 1e-12 && p.y.abs() < 1e-12);
         assert!((p.psi - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
         assert!((v.z - 0.5).abs() < 1e-6 && (v.y - 1.0).abs() < 1e-12);
-        let mut l = Reference::new(Shape::Polyline { points: vec![DVec2::ZERO, DVec2::new(1.0, 0.0), DVec2::new(1.0, 1.0)], speed: 0.5 }).unwrap();
+        let mut l = Reference::new(Shape::Polyline {
+            points: vec![DVec2::ZERO, DVec2::new(1.0, 0.0), DVec2::new(1.0, 1.0)],
+            speed: 0.5,
+        })
+        .unwrap();
         let (p, _) = l.eval(3.0).unwrap();
-        assert!((p.x - 1.0).abs() < 1e-12 && (p.y - 0.5).abs() < 1e-12 && (p.psi - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        assert!(
+            (p.x - 1.0).abs() < 1e-12
+                && (p.y - 0.5).abs() < 1e-12
+                && (p.psi - std::f64::consts::FRAC_PI_2).abs() < 1e-12
+        );
         let (p, v) = l.eval(100.0).unwrap();
         assert!((p.y - 1.0).abs() < 1e-12 && v.truncate().length() == 0.0);
     }
 
     #[test]
     fn bad_formulas_are_caught_early() {
-        assert!(matches!(Formula::parse("2 - (cos(t)"), Err(ReferenceError::Parse { .. })));
+        assert!(matches!(
+            Formula::parse("2 - (cos(t)"),
+            Err(ReferenceError::Parse { .. })
+        ));
         let e = Formula::parse("2*sin(0.1*tt)").unwrap_err();
         assert!(e.to_string().contains("unknown variable `tt`"), "{e}");
         let e = Formula::parse("sine(t)").unwrap_err();
         assert!(e.to_string().contains("unknown function `sine`"), "{e}");
-        let mut r = Reference::new(Shape::Formula { x: Formula::parse("ln(t - 5)").unwrap(), y: Formula::parse("0").unwrap(), psi: None, rates: None }).unwrap();
+        let mut r = Reference::new(Shape::Formula {
+            x: Formula::parse("ln(t - 5)").unwrap(),
+            y: Formula::parse("0").unwrap(),
+            psi: None,
+            rates: None,
+        })
+        .unwrap();
         assert!(matches!(r.eval(1.0), Err(ReferenceError::NotFinite { .. })));
-        assert!(Reference::new(Shape::Polyline { points: vec![DVec2::ZERO], speed: 1.0 }).is_err());
+        assert!(
+            Reference::new(Shape::Polyline {
+                points: vec![DVec2::ZERO],
+                speed: 1.0
+            })
+            .is_err()
+        );
     }
 }

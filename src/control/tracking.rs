@@ -18,12 +18,20 @@ pub type Gains = DVec3;
 /// Wraps an angle to (-pi, pi].
 pub fn wrap(a: f64) -> f64 {
     let w = (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
-    if w == -std::f64::consts::PI { std::f64::consts::PI } else { w }
+    if w == -std::f64::consts::PI {
+        std::f64::consts::PI
+    } else {
+        w
+    }
 }
 
 /// e = eta_d - eta with the heading error wrapped.
 pub fn error(desired: Pose, pose: Pose) -> DVec3 {
-    DVec3::new(desired.x - pose.x, desired.y - pose.y, wrap(desired.psi - pose.psi))
+    DVec3::new(
+        desired.x - pose.x,
+        desired.y - pose.y,
+        wrap(desired.psi - pose.psi),
+    )
 }
 
 /// The lecture's law for a holonomic robot.
@@ -40,7 +48,11 @@ pub fn nonholonomic(pose: Pose, desired: Pose, rate: DVec3, k: Gains) -> Twist {
     // Forward speed of the reference along its own heading (negative when it backs up).
     let (sd, cd) = desired.psi.sin_cos();
     let vd = cd * rate.x + sd * rate.y;
-    Twist::new(vd * e.z.cos() + k.x * eb.x, 0.0, rate.z + vd * (k.y * eb.y + k.z * e.z.sin()))
+    Twist::new(
+        vd * e.z.cos() + k.x * eb.x,
+        0.0,
+        rate.z + vd * (k.y * eb.y + k.z * e.z.sin()),
+    )
 }
 
 #[cfg(test)]
@@ -60,9 +72,19 @@ mod tests {
     #[test]
     fn feedback_pulls_towards_the_reference() {
         // Robot at the origin heading +x, reference 1 m ahead and 1 m to the left, standing.
-        let z = holonomic(Pose::default(), Pose::new(1.0, 1.0, 0.0), DVec3::ZERO, Gains::new(0.5, 0.5, 0.5));
+        let z = holonomic(
+            Pose::default(),
+            Pose::new(1.0, 1.0, 0.0),
+            DVec3::ZERO,
+            Gains::new(0.5, 0.5, 0.5),
+        );
         assert_eq!((z.u, z.v, z.r), (0.5, 0.5, 0.0));
-        let z = nonholonomic(Pose::default(), Pose::new(0.0, 1.0, 0.0), DVec3::new(1.0, 0.0, 0.0), Gains::new(1.0, 2.0, 3.0));
+        let z = nonholonomic(
+            Pose::default(),
+            Pose::new(0.0, 1.0, 0.0),
+            DVec3::new(1.0, 0.0, 0.0),
+            Gains::new(1.0, 2.0, 3.0),
+        );
         // v_d = 1, e_body = (0, 1), e_psi = 0: u = 1, r = 1 * (2 * 1) = 2 (turn left towards it).
         assert!((z.u - 1.0).abs() < 1e-15 && (z.r - 2.0).abs() < 1e-15 && z.v == 0.0);
     }
@@ -71,6 +93,14 @@ mod tests {
     fn wrapping() {
         assert!((wrap(3.0 * std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-12);
         assert!((wrap(-0.5) + 0.5).abs() < 1e-15);
-        assert!((error(Pose::new(0.0, 0.0, 0.1), Pose::new(0.0, 0.0, std::f64::consts::TAU)).z - 0.1).abs() < 1e-12);
+        assert!(
+            (error(
+                Pose::new(0.0, 0.0, 0.1),
+                Pose::new(0.0, 0.0, std::f64::consts::TAU)
+            )
+            .z - 0.1)
+                .abs()
+                < 1e-12
+        );
     }
 }

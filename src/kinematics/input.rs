@@ -4,8 +4,8 @@
 //! pose (zero-order hold over the step, as the lecture's MATLAB loop does). Today every input is
 //! constant; tracking controllers and motion profiles are further variants of the same enum.
 
-use super::{Pose, Twist};
 use super::robot::{Robot, rpm_to_wheel_rad_s};
+use super::{Pose, Twist};
 
 /// What a controller gives for one step.
 #[derive(Clone, Debug, PartialEq, Default)]
@@ -35,6 +35,10 @@ pub trait Controller: std::fmt::Debug + Send {
     fn key(&self) -> &'static str;
     /// What it did, once the segment is over.
     fn report(&self) -> ControlReport;
+    /// Points to mark on every frame (a path follower's waypoints).
+    fn waypoints(&self) -> Vec<[f64; 2]> {
+        Vec::new()
+    }
     fn boxed_clone(&self) -> Box<dyn Controller>;
 }
 
@@ -127,7 +131,9 @@ mod tests {
         // v = 0.3, omega = 0.6 with a = 0.1, d = 0.25: left = (v - d omega)/a = 1.5,
         // right = (v + d omega)/a = 4.5.
         let robot = Robot::differential(0.1, 0.25).unwrap();
-        let c = SegmentInput::Unicycle { v: 0.3, omega: 0.6 }.constant(&robot).unwrap();
+        let c = SegmentInput::Unicycle { v: 0.3, omega: 0.6 }
+            .constant(&robot)
+            .unwrap();
         assert!((c.wheel_speeds[0] - 1.5).abs() < 1e-12);
         assert!((c.wheel_speeds[1] - 4.5).abs() < 1e-12);
         assert_eq!(c.twist, Twist::new(0.3, 0.0, 0.6));
@@ -138,7 +144,9 @@ mod tests {
         let robot = Robot::differential(0.05, 0.1345)
             .unwrap()
             .with_gear_ratio(15.0);
-        let c = SegmentInput::MotorRpm(vec![300.0, 300.0]).constant(&robot).unwrap();
+        let c = SegmentInput::MotorRpm(vec![300.0, 300.0])
+            .constant(&robot)
+            .unwrap();
         // 300 rpm / 15 = 20 rpm at the wheel = 2.0944 rad/s; u = a * that = 0.10472 m/s.
         assert!((c.wheel_speeds[0] - 2.0943951023931953).abs() < 1e-12);
         assert!((c.twist.u - 0.10471975511965977).abs() < 1e-12);

@@ -107,7 +107,11 @@ pub enum RunError {
     #[error("the pose became non-finite at t = {t} s (step {step}); check the inputs' magnitudes")]
     NonFinitePose { t: f64, step: usize },
     #[error("segment {segment} at t = {t} s: {message}")]
-    Control { segment: usize, t: f64, message: String },
+    Control {
+        segment: usize,
+        t: f64,
+        message: String,
+    },
 }
 
 /// Kept under its old name for callers that match on it.
@@ -134,7 +138,10 @@ impl Simulation {
             twist: Vec::with_capacity(total + 1),
             wheel_speeds: Vec::with_capacity((total + 1) * n),
         };
-        let controlled = self.segments.iter().any(|s| matches!(s.input, SegmentInput::Controlled(_)));
+        let controlled = self
+            .segments
+            .iter()
+            .any(|s| matches!(s.input, SegmentInput::Controlled(_)));
         let nan = Pose::new(f64::NAN, f64::NAN, f64::NAN);
         let mut reference: Vec<Pose> = Vec::new();
         let mut markers: Vec<([f64; 2], f64)> = Vec::new();
@@ -158,11 +165,13 @@ impl Simulation {
                 let command = match (&constant, controller.as_mut()) {
                     (Some(c), _) => c.clone(),
                     (None, Some(ctl)) => {
-                        let s = ctl.step(k as f64 * self.dt, self.dt, pose, &self.robot).map_err(|message| RunError::Control {
-                            segment: index + 1,
-                            t,
-                            message,
-                        })?;
+                        let s = ctl
+                            .step(k as f64 * self.dt, self.dt, pose, &self.robot)
+                            .map_err(|message| RunError::Control {
+                                segment: index + 1,
+                                t,
+                                message,
+                            })?;
                         any_reference |= s.reference.is_some();
                         any_marker |= s.marker.is_some();
                         if controlled {

@@ -38,7 +38,11 @@ pub fn write(out: &mut dyn Write, traj: &Trajectory, reference: Option<&[Pose]>)
             let d = r[k];
             if d.is_finite() {
                 let e = error(d, p);
-                write!(out, ",{:?},{:?},{:?},{:?},{:?},{:?}", d.x, d.y, d.psi, e.x, e.y, e.z)?;
+                write!(
+                    out,
+                    ",{:?},{:?},{:?},{:?},{:?},{:?}",
+                    d.x, d.y, d.psi, e.x, e.y, e.z
+                )?;
             } else {
                 write!(out, ",,,,,,")?;
             }

@@ -91,7 +91,7 @@ pub fn render_frames_as<E>(
     let none = wgpu::BufferUsages::empty();
     let under_buf = Renderer::vertex_buffer(&ctx.device, "under", &under, none);
     let over_buf = Renderer::vertex_buffer(&ctx.device, "over", &over, none);
-    let title_buf = Renderer::vertex_buffer(
+    let mut title_buf = Renderer::vertex_buffer(
         &ctx.device,
         "title",
         &vec![Vertex::solid([0.0, 0.0], [0.0; 4]); title_capacity.max(1)],
@@ -126,9 +126,18 @@ pub fn render_frames_as<E>(
         let mut enc = ctx.device.create_command_encoder(&Default::default());
         geometry.encode_robot(&ctx.queue, &mut enc, frame);
         title.clear();
-        if let Some(t) = plan.title_primitive(traj, frame) {
-            renderer.tessellate(&[t], &mut title)?;
-            title.truncate(title_capacity);
+        renderer.tessellate(&plan.overlay(traj, frame), &mut title)?;
+        if title.len() > title_capacity {
+            // A bigger overlay than any before: a new buffer (frames in flight keep the old one).
+            title_capacity = title.len().next_power_of_two();
+            title_buf = Renderer::vertex_buffer(
+                &ctx.device,
+                "overlay",
+                &vec![Vertex::solid([0.0, 0.0], [0.0; 4]); title_capacity],
+                wgpu::BufferUsages::COPY_DST,
+            );
+        }
+        if !title.is_empty() {
             ctx.queue
                 .write_buffer(&title_buf, 0, bytemuck::cast_slice(&title));
         }
@@ -307,6 +316,11 @@ fn changed_rects(plan: &FramePlan, frame: usize) -> Vec<(u8, [f32; 4])> {
     for p in &plan.path[from..to] {
         let q = plan.map.apply(*p);
         r = union(r, [q[0] - pad, q[1] - pad, q[0] + pad, q[1] + pad]);
+    }
+    for f in [frame - 1, frame] {
+        if let Some(m) = plan.marker_rect(f) {
+            r = union(r, m);
+        }
     }
     let mut out = vec![(0u8, r)];
     if plan.title.is_some() {

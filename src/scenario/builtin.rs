@@ -27,6 +27,11 @@ pub const ALL: &[Builtin] = &[
     builtin!("firda-two-trajectories"),
     builtin!("mecanum-square"),
     builtin!("omni3-drift"),
+    builtin!("lecture10-tracking"),
+    builtin!("pucp-profile"),
+    builtin!("pucp-pursuit"),
+    builtin!("mecanum-figure8"),
+    builtin!("diff-waypoints"),
 ];
 
 pub fn find(name: &str) -> Option<&'static Builtin> {

@@ -16,11 +16,34 @@ type R<T> = Result<T, ScenarioError>;
 
 fn positive(loc: &Located, v: &S<f64>, key: &str) -> R<f64> {
     let x = *v.get_ref();
-    if x.is_finite() && x > 0.0 { Ok(x) } else { Err(loc.at(v.span(), key, format!("must be positive and finite (got {x})"))) }
+    if x.is_finite() && x > 0.0 {
+        Ok(x)
+    } else {
+        Err(loc.at(
+            v.span(),
+            key,
+            format!("must be positive and finite (got {x})"),
+        ))
+    }
 }
 
-fn need<'a, T>(loc: &Located, v: &'a Option<T>, span: Range<usize>, key: &str, what: &str) -> R<&'a T> {
-    v.as_ref().ok_or_else(|| loc.at(span, key, format!("missing `{}` ({what})", key.rsplit('.').next().unwrap_or(key))))
+fn need<'a, T>(
+    loc: &Located,
+    v: &'a Option<T>,
+    span: Range<usize>,
+    key: &str,
+    what: &str,
+) -> R<&'a T> {
+    v.as_ref().ok_or_else(|| {
+        loc.at(
+            span,
+            key,
+            format!(
+                "missing `{}` ({what})",
+                key.rsplit('.').next().unwrap_or(key)
+            ),
+        )
+    })
 }
 
 fn formula(loc: &Located, v: &S<String>, key: &str) -> R<Formula> {
@@ -31,7 +54,15 @@ fn formula(loc: &Located, v: &S<String>, key: &str) -> R<Formula> {
 fn check_reach(loc: &Located, robot: &Robot, span: Range<usize>, key: &str, twist: Twist) -> R<()> {
     let miss = robot.infeasible_part(twist);
     if miss.to_vec().length() > 1e-9 {
-        return Err(loc.at(span, key, format!("robot kind `{}` cannot produce the motion this needs (rank {})", robot.kind.name(), robot.rank())));
+        return Err(loc.at(
+            span,
+            key,
+            format!(
+                "robot kind `{}` cannot produce the motion this needs (rank {})",
+                robot.kind.name(),
+                robot.rank()
+            ),
+        ));
     }
     Ok(())
 }
@@ -39,7 +70,11 @@ fn check_reach(loc: &Located, robot: &Robot, span: Range<usize>, key: &str, twis
 fn wheel_limit(loc: &Located, robot: &Robot, s: &SegmentFile, key: &str) -> R<Option<f64>> {
     match &s.max_wheel_speed {
         None => Ok(None),
-        Some(v) if robot.wheel_count() == 0 => Err(loc.at(v.span(), key, format!("robot kind `{}` has no wheels to limit", robot.kind.name()))),
+        Some(v) if robot.wheel_count() == 0 => Err(loc.at(
+            v.span(),
+            key,
+            format!("robot kind `{}` has no wheels to limit", robot.kind.name()),
+        )),
         Some(v) => positive(loc, v, key).map(Some),
     }
 }
@@ -47,9 +82,27 @@ fn wheel_limit(loc: &Located, robot: &Robot, s: &SegmentFile, key: &str) -> R<Op
 fn shape(loc: &Located, r: &ReferenceFile, span: Range<usize>, key: &str) -> R<Shape> {
     let k = |f: &str| format!("{key}.{f}");
     let Some(name) = &r.shape else {
-        let x = formula(loc, need(loc, &r.x, span.clone(), &k("x"), "a formula in t, or give `shape`")?, &k("x"))?;
-        let y = formula(loc, need(loc, &r.y, span.clone(), &k("y"), "a formula in t")?, &k("y"))?;
-        let psi = r.psi.as_ref().map(|p| formula(loc, p, &k("psi"))).transpose()?;
+        let x = formula(
+            loc,
+            need(
+                loc,
+                &r.x,
+                span.clone(),
+                &k("x"),
+                "a formula in t, or give `shape`",
+            )?,
+            &k("x"),
+        )?;
+        let y = formula(
+            loc,
+            need(loc, &r.y, span.clone(), &k("y"), "a formula in t")?,
+            &k("y"),
+        )?;
+        let psi = r
+            .psi
+            .as_ref()
+            .map(|p| formula(loc, p, &k("psi")))
+            .transpose()?;
         let rates = match (&r.x_dot, &r.y_dot, &r.psi_dot) {
             (None, None, None) => None,
             (Some(a), Some(b), Some(c)) if psi.is_some() => Some([formula(loc, a, &k("x_dot"))?, formula(loc, b, &k("y_dot"))?, formula(loc, c, &k("psi_dot"))?]),
@@ -58,44 +111,112 @@ fn shape(loc: &Located, r: &ReferenceFile, span: Range<usize>, key: &str) -> R<S
         return Ok(Shape::Formula { x, y, psi, rates });
     };
     let center = DVec2::from(r.center.unwrap_or([0.0, 0.0]));
-    let period = |loc: &Located| -> R<f64> { positive(loc, need(loc, &r.period, span.clone(), &k("period"), "seconds per lap")?, &k("period")) };
+    let period = |loc: &Located| -> R<f64> {
+        positive(
+            loc,
+            need(
+                loc,
+                &r.period,
+                span.clone(),
+                &k("period"),
+                "seconds per lap",
+            )?,
+            &k("period"),
+        )
+    };
     Ok(match name.get_ref().as_str() {
         "circle" => {
-            let radius = positive(loc, need(loc, &r.radius, span.clone(), &k("radius"), "m")?, &k("radius"))?;
-            let sign = if r.clockwise.unwrap_or(false) { -1.0 } else { 1.0 };
-            Shape::Circle { center, radius, omega: sign * std::f64::consts::TAU / period(loc)?, phase: r.start_angle_deg.unwrap_or(0.0).to_radians() }
+            let radius = positive(
+                loc,
+                need(loc, &r.radius, span.clone(), &k("radius"), "m")?,
+                &k("radius"),
+            )?;
+            let sign = if r.clockwise.unwrap_or(false) {
+                -1.0
+            } else {
+                1.0
+            };
+            Shape::Circle {
+                center,
+                radius,
+                omega: sign * std::f64::consts::TAU / period(loc)?,
+                phase: r.start_angle_deg.unwrap_or(0.0).to_radians(),
+            }
         }
         "line" => Shape::Line {
             start: DVec2::from(r.start.unwrap_or([0.0, 0.0])),
-            velocity: DVec2::from(*need(loc, &r.velocity, span.clone(), &k("velocity"), "[vx, vy] in m/s")?),
+            velocity: DVec2::from(*need(
+                loc,
+                &r.velocity,
+                span.clone(),
+                &k("velocity"),
+                "[vx, vy] in m/s",
+            )?),
         },
         "figure8" => {
-            let size = positive(loc, need(loc, &r.size, span.clone(), &k("size"), "half-width in m")?, &k("size"))?;
-            Shape::FigureEight { center, size, omega: std::f64::consts::TAU / period(loc)? }
+            let size = positive(
+                loc,
+                need(loc, &r.size, span.clone(), &k("size"), "half-width in m")?,
+                &k("size"),
+            )?;
+            Shape::FigureEight {
+                center,
+                size,
+                omega: std::f64::consts::TAU / period(loc)?,
+            }
         }
         "polyline" => {
             let pts = need(loc, &r.points, span.clone(), &k("points"), "[[x, y], ...]")?;
             if pts.get_ref().len() < 2 {
-                return Err(loc.at(pts.span(), k("points"), format!("a polyline needs at least two points, got {}", pts.get_ref().len())));
+                return Err(loc.at(
+                    pts.span(),
+                    k("points"),
+                    format!(
+                        "a polyline needs at least two points, got {}",
+                        pts.get_ref().len()
+                    ),
+                ));
             }
-            let speed = positive(loc, need(loc, &r.speed, span.clone(), &k("speed"), "m/s")?, &k("speed"))?;
-            Shape::Polyline { points: pts.get_ref().iter().map(|p| DVec2::from(*p)).collect(), speed }
+            let speed = positive(
+                loc,
+                need(loc, &r.speed, span.clone(), &k("speed"), "m/s")?,
+                &k("speed"),
+            )?;
+            Shape::Polyline {
+                points: pts.get_ref().iter().map(|p| DVec2::from(*p)).collect(),
+                speed,
+            }
         }
         other => {
-            let valid: Vec<String> = ["circle", "line", "figure8", "polyline"].iter().map(|s| s.to_string()).collect();
-            let hint = super::error::closest(other, &valid).map_or(String::new(), |b| format!("; did you mean `{b}`?"));
+            let valid: Vec<String> = ["circle", "line", "figure8", "polyline"]
+                .iter()
+                .map(|s| s.to_string())
+                .collect();
+            let hint = super::error::closest(other, &valid)
+                .map_or(String::new(), |b| format!("; did you mean `{b}`?"));
             return Err(loc.at(name.span(), k("shape"), format!("unknown shape `{other}`{hint} (circle, line, figure8, polyline, or formulas x, y, psi)")));
         }
     })
 }
 
-fn profile(loc: &Located, p: &ProfileFile, span: Range<usize>, key: &str) -> R<(Trapezoid, Motion)> {
+fn profile(
+    loc: &Located,
+    p: &ProfileFile,
+    span: Range<usize>,
+    key: &str,
+) -> R<(Trapezoid, Motion)> {
     let k = |f: &str| format!("{key}.{f}");
     let (distance, motion, scale) = match (&p.distance, &p.rotation_deg, &p.rotation_rad) {
         (Some(d), None, None) => (d, Motion::Straight, 1.0),
         (None, Some(d), None) => (d, Motion::Rotation, std::f64::consts::PI / 180.0),
         (None, None, Some(d)) => (d, Motion::Rotation, 1.0),
-        _ => return Err(loc.at(span, key, "give one of `distance` (m), `rotation_deg` or `rotation_rad`")),
+        _ => {
+            return Err(loc.at(
+                span,
+                key,
+                "give one of `distance` (m), `rotation_deg` or `rotation_rad`",
+            ));
+        }
     };
     let t = Trapezoid {
         distance: *distance.get_ref() * scale,
@@ -103,7 +224,8 @@ fn profile(loc: &Located, p: &ProfileFile, span: Range<usize>, key: &str) -> R<(
         decel: positive(loc, &p.decel, &k("decel"))?.abs() * scale,
         max_speed: positive(loc, &p.max_speed, &k("max_speed"))? * scale,
     };
-    t.plan().map_err(|e| loc.at(distance.span(), key, format!("unreachable profile: {e}")))?;
+    t.plan()
+        .map_err(|e| loc.at(distance.span(), key, format!("unreachable profile: {e}")))?;
     Ok((t, motion))
 }
 
@@ -112,7 +234,14 @@ fn pursuit_error(loc: &Located, e: PursuitError, span: Range<usize>, key: &str) 
 }
 
 /// The input of a closed-loop segment and, for a profile, the steps it needs.
-pub fn resolve(loc: &Located, robot: &Robot, dt: f64, index: usize, s: &SegmentFile, steps: Option<usize>) -> R<(SegmentInput, Option<usize>)> {
+pub fn resolve(
+    loc: &Located,
+    robot: &Robot,
+    dt: f64,
+    index: usize,
+    s: &SegmentFile,
+    steps: Option<usize>,
+) -> R<(SegmentInput, Option<usize>)> {
     let key = |f: &str| format!("segment[{index}].{f}");
     if let Some(r) = &s.reference {
         let sh = shape(loc, r.get_ref(), r.span(), &key("reference"))?;
@@ -121,13 +250,18 @@ pub fn resolve(loc: &Located, robot: &Robot, dt: f64, index: usize, s: &SegmentF
             Some(g) => {
                 let v = DVec3::from(*g.get_ref());
                 if !v.is_finite() || v.min_element() < 0.0 {
-                    return Err(loc.at(g.span(), key("gain"), "gains must be finite and not negative"));
+                    return Err(loc.at(
+                        g.span(),
+                        key("gain"),
+                        "gains must be finite and not negative",
+                    ));
                 }
                 v
             }
         };
         let limit = wheel_limit(loc, robot, s, &key("max_wheel_speed"))?;
-        let mut reference = Reference::new(sh).map_err(|e| loc.at(r.span(), key("reference"), e.to_string()))?;
+        let mut reference =
+            Reference::new(sh).map_err(|e| loc.at(r.span(), key("reference"), e.to_string()))?;
         // Evaluate the whole segment now: a formula that gives NaN is bad input, not a crash later.
         let n = steps.unwrap_or(0);
         let stride = (n / 20_000).max(1);
@@ -135,63 +269,143 @@ pub fn resolve(loc: &Located, robot: &Robot, dt: f64, index: usize, s: &SegmentF
             if let Err(e) = reference.eval(k as f64 * dt) {
                 let r_file = r.get_ref();
                 let span = match &e {
-                    ReferenceError::NotFinite { formula, .. } | ReferenceError::Eval { formula, .. } => [&r_file.x, &r_file.y, &r_file.psi, &r_file.x_dot, &r_file.y_dot, &r_file.psi_dot]
-                        .into_iter()
-                        .flatten()
-                        .find(|f| f.get_ref() == formula)
-                        .map_or(r.span(), S::span),
+                    ReferenceError::NotFinite { formula, .. }
+                    | ReferenceError::Eval { formula, .. } => [
+                        &r_file.x,
+                        &r_file.y,
+                        &r_file.psi,
+                        &r_file.x_dot,
+                        &r_file.y_dot,
+                        &r_file.psi_dot,
+                    ]
+                    .into_iter()
+                    .flatten()
+                    .find(|f| f.get_ref() == formula)
+                    .map_or(r.span(), S::span),
                     _ => r.span(),
                 };
                 return Err(loc.at(span, key("reference"), e.to_string()));
             }
         }
-        let tracking = Tracking::new(Reference::new(reference.shape.clone()).expect("checked above"), gains, limit, 0.0);
+        let tracking = Tracking::new(
+            Reference::new(reference.shape.clone()).expect("checked above"),
+            gains,
+            limit,
+            0.0,
+        );
         return Ok((SegmentInput::Controlled(Box::new(tracking)), None));
     }
     if let Some(p) = &s.profile {
         let (t, motion) = profile(loc, p.get_ref(), p.span(), &key("profile"))?;
-        let twist = if motion == Motion::Straight { Twist::new(1.0, 0.0, 0.0) } else { Twist::new(0.0, 0.0, 1.0) };
+        let twist = if motion == Motion::Straight {
+            Twist::new(1.0, 0.0, 0.0)
+        } else {
+            Twist::new(0.0, 0.0, 1.0)
+        };
         check_reach(loc, robot, p.span(), &key("profile"), twist)?;
         let planned = t.plan().expect("checked above");
         let need = (planned.total_time() / dt - 1e-9).ceil().max(1.0) as usize;
-        return Ok((SegmentInput::Controlled(Box::new(ProfileDrive { profile: planned, motion })), Some(need)));
+        return Ok((
+            SegmentInput::Controlled(Box::new(ProfileDrive {
+                profile: planned,
+                motion,
+            })),
+            Some(need),
+        ));
     }
     if let Some(p) = &s.pursuit {
         let f = p.get_ref();
         let k = |x: &str| key(&format!("pursuit.{x}"));
-        check_reach(loc, robot, p.span(), &key("pursuit"), Twist::new(1.0, 0.0, 1.0))?;
-        let wps: Vec<DVec2> = f.waypoints.get_ref().iter().map(|w| DVec2::from(*w)).collect();
+        check_reach(
+            loc,
+            robot,
+            p.span(),
+            &key("pursuit"),
+            Twist::new(1.0, 0.0, 1.0),
+        )?;
+        let wps: Vec<DVec2> = f
+            .waypoints
+            .get_ref()
+            .iter()
+            .map(|w| DVec2::from(*w))
+            .collect();
         let goal_radius = f.goal_radius.as_ref().map_or(0.0, |g| *g.get_ref());
-        let pp = PurePursuit::new(wps, *f.lookahead.get_ref(), *f.speed.get_ref(), *f.max_angular_speed.get_ref(), goal_radius).map_err(|e| {
+        let pp = PurePursuit::new(
+            wps,
+            *f.lookahead.get_ref(),
+            *f.speed.get_ref(),
+            *f.max_angular_speed.get_ref(),
+            goal_radius,
+        )
+        .map_err(|e| {
             let (span, which) = match e {
-                PursuitError::TooFewWaypoints(_) | PursuitError::NonFiniteWaypoint { .. } | PursuitError::ZeroLengthPath => (f.waypoints.span(), "waypoints"),
+                PursuitError::TooFewWaypoints(_)
+                | PursuitError::NonFiniteWaypoint { .. }
+                | PursuitError::ZeroLengthPath => (f.waypoints.span(), "waypoints"),
                 PursuitError::InvalidLookahead(_) => (f.lookahead.span(), "lookahead"),
                 PursuitError::InvalidDesiredSpeed(_) => (f.speed.span(), "speed"),
-                PursuitError::InvalidMaxAngularSpeed(_) => (f.max_angular_speed.span(), "max_angular_speed"),
-                PursuitError::InvalidGoalRadius(_) => (f.goal_radius.as_ref().map_or(p.span(), S::span), "goal_radius"),
+                PursuitError::InvalidMaxAngularSpeed(_) => {
+                    (f.max_angular_speed.span(), "max_angular_speed")
+                }
+                PursuitError::InvalidGoalRadius(_) => (
+                    f.goal_radius.as_ref().map_or(p.span(), S::span),
+                    "goal_radius",
+                ),
             };
             pursuit_error(loc, e, span, &k(which))
         })?;
         let speed_profile = match (&f.accel, &f.decel) {
             (None, None) => None,
             (Some(a), Some(d)) => {
-                let t = Trapezoid { distance: pp.path_length(), accel: positive(loc, a, &k("accel"))?, decel: positive(loc, d, &k("decel"))?, max_speed: pp.desired_speed };
-                Some(t.plan().map_err(|e| loc.at(a.span(), k("accel"), format!("unreachable speed profile: {e}")))?)
+                let t = Trapezoid {
+                    distance: pp.path_length(),
+                    accel: positive(loc, a, &k("accel"))?,
+                    decel: positive(loc, d, &k("decel"))?,
+                    max_speed: pp.desired_speed,
+                };
+                Some(t.plan().map_err(|e| {
+                    loc.at(
+                        a.span(),
+                        k("accel"),
+                        format!("unreachable speed profile: {e}"),
+                    )
+                })?)
             }
-            _ => return Err(loc.at(p.span(), key("pursuit"), "give both `accel` and `decel` to profile the speed, or neither")),
+            _ => {
+                return Err(loc.at(
+                    p.span(),
+                    key("pursuit"),
+                    "give both `accel` and `decel` to profile the speed, or neither",
+                ));
+            }
         };
         let limit = wheel_limit(loc, robot, s, &key("max_wheel_speed"))?;
-        return Ok((SegmentInput::Controlled(Box::new(Pursuit::new(pp, speed_profile, limit))), None));
+        return Ok((
+            SegmentInput::Controlled(Box::new(Pursuit::new(pp, speed_profile, limit))),
+            None,
+        ));
     }
     let g = s.goto.as_ref().expect("one closed-loop input is present");
     let f = g.get_ref();
     let k = |x: &str| key(&format!("goto.{x}"));
-    check_reach(loc, robot, g.span(), &key("goto"), Twist::new(1.0, 0.0, 1.0))?;
+    check_reach(
+        loc,
+        robot,
+        g.span(),
+        &key("goto"),
+        Twist::new(1.0, 0.0, 1.0),
+    )?;
     if ![f.x, f.y, f.psi_deg].iter().all(|v| v.is_finite()) {
         return Err(loc.at(g.span(), key("goto"), "the goal pose must be finite"));
     }
     let goal_radius = match &f.goal_radius {
-        Some(r) if !(r.get_ref().is_finite() && *r.get_ref() >= 0.0) => return Err(loc.at(r.span(), k("goal_radius"), "must be finite and not negative")),
+        Some(r) if !(r.get_ref().is_finite() && *r.get_ref() >= 0.0) => {
+            return Err(loc.at(
+                r.span(),
+                k("goal_radius"),
+                "must be finite and not negative",
+            ));
+        }
         Some(r) => *r.get_ref(),
         None => 0.0,
     };

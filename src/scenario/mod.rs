@@ -474,7 +474,11 @@ fn resolve_segment(
     let controlled = matches!(k, "reference" | "profile" | "pursuit" | "goto");
     for (extra, sp, applies) in [
         ("gain", s.gain.as_ref().map(S::span), k == "reference"),
-        ("max_wheel_speed", s.max_wheel_speed.as_ref().map(S::span), matches!(k, "reference" | "pursuit" | "goto")),
+        (
+            "max_wheel_speed",
+            s.max_wheel_speed.as_ref().map(S::span),
+            matches!(k, "reference" | "pursuit" | "goto"),
+        ),
     ] {
         if let (Some(sp), false) = (sp, applies) {
             return Err(loc.at(sp, key(extra), format!("does not apply to a `{k}` segment")));
@@ -495,11 +499,15 @@ fn resolve_segment(
         }
         None if k == "profile" => None,
         None => {
-            return Err(loc.at(seg_span, key("duration"), if controlled {
-                "missing required key `duration` (for pursuit and goto: the time limit, in s)"
-            } else {
-                "missing required key `duration` (s)"
-            }));
+            return Err(loc.at(
+                seg_span,
+                key("duration"),
+                if controlled {
+                    "missing required key `duration` (for pursuit and goto: the time limit, in s)"
+                } else {
+                    "missing required key `duration` (s)"
+                },
+            ));
         }
     };
     if controlled {
@@ -515,7 +523,11 @@ fn resolve_segment(
             (None, Some(need)) => need,
             (None, None) => unreachable!("only a profile may leave out its duration"),
         };
-        return Ok(SegmentPlan { label: s.label.clone(), steps, input });
+        return Ok(SegmentPlan {
+            label: s.label.clone(),
+            steps,
+            input,
+        });
     }
     let steps = steps.expect("constant inputs have a duration");
     let check_finite =
