@@ -350,3 +350,23 @@ fn frames_show_waypoints_and_the_lookahead_point() {
     let dark = (-6i32..=6).any(|d| img.get_pixel((w[0] as i32 + d) as u32, w[1] as u32).0[0] < 60);
     assert!(dark, "no waypoint marker");
 }
+
+#[test]
+fn pure_pursuit_drives_omni_and_mecanum_robots_too() {
+    for robot in [
+        "kind = \"omni3\"\nwheel_radius = 0.03\ncenter_distance = 0.15",
+        "kind = \"mecanum\"\nwheel_radius = 0.05\nhalf_wheelbase = 0.2\nhalf_track = 0.15",
+    ] {
+        let r = run(&format!(
+            "[robot]\n{robot}\n[sim]\ndt = 0.05\n[[segment]]\nduration = 30.0\npursuit = {{ waypoints = [[0.0, 0.0], [2.0, 0.0], [2.0, 2.0]], lookahead = 0.4, speed = 0.4, max_angular_speed = 2.0, goal_radius = 0.05 }}\n"
+        ));
+        assert!(r.segments[0].ended_early, "{robot}");
+        assert!(
+            value(&r, 0, "max_cross_track") < 0.2,
+            "{robot}: {}",
+            value(&r, 0, "max_cross_track")
+        );
+        // The wheels turn: the twist went through A.
+        assert!(r.trajectory.wheel_speeds.iter().any(|w| w.abs() > 1.0));
+    }
+}
