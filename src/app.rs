@@ -127,6 +127,7 @@ pub fn run_scenario(mut scenario: Scenario, opts: &RunOptions) -> Result<RunOutc
         render: render.as_ref(),
         adapter: gpu.as_ref().map(GpuContext::adapter_description),
         plots: &plots,
+        motor_sizing: scenario.sizing.as_ref(),
     };
     output::write_atomically(&json_path, |w| {
         serde_json::to_writer_pretty(&mut *w, &doc)?;
@@ -151,6 +152,8 @@ struct SummaryDoc<'a> {
     adapter: Option<String>,
     /// Summary plots, relative to the output folder.
     plots: &'a [String],
+    /// The paper's motor sizing, from `[dynamics]`.
+    motor_sizing: Option<&'a crate::dynamics::sizing::Sizing>,
 }
 
 /// Draws the summary plots into `DIR/plots/`; returns their paths relative to `DIR`.
@@ -354,6 +357,16 @@ pub fn describe_run(o: &RunOutcome) -> String {
         end.psi.to_degrees(),
         o.run.trajectory.path_length()
     );
+    if let Some(z) = &o.scenario.sizing {
+        let _ = writeln!(s, "{}", z.describe());
+    }
+    for (i, seg) in o.run.segments.iter().enumerate() {
+        if let Some(c) = &seg.control {
+            for n in &c.notes {
+                let _ = writeln!(s, "segment {}: {n}", i + 1);
+            }
+        }
+    }
     if let Some(r) = &o.render {
         let _ = writeln!(
             s,

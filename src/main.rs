@@ -174,6 +174,50 @@ enum Command {
     },
     /// List the built-in scenarios.
     List,
+    /// Identify the grey-box PWM model from an encoder record (CSV columns
+    /// t,enc_left,enc_right,pwm_left,pwm_right), or write a synthetic record with --synthesize.
+    Identify {
+        /// The record to fit (not with --synthesize).
+        #[arg(required_unless_present = "synthesize")]
+        data: Option<PathBuf>,
+        /// Write a synthetic record from p1,p2,p3,p4,p5,p6 (or a TOML file with [dynamics.model]) to --out.
+        #[arg(long, value_name = "PARAMS", requires = "out")]
+        synthesize: Option<String>,
+        /// Output folder (identify; default out/identify-<name>) or CSV file (--synthesize).
+        #[arg(long, short)]
+        out: Option<PathBuf>,
+        #[arg(long, default_value_t = 540.0)]
+        ticks_per_rev: f64,
+        /// Wheel radius r, m.
+        #[arg(long, default_value_t = 0.05)]
+        wheel_radius: f64,
+        /// Distance between the wheels L, m.
+        #[arg(long, default_value_t = 0.13)]
+        wheel_distance: f64,
+        /// Median filter window (0: off).
+        #[arg(long, default_value_t = 3)]
+        median: usize,
+        /// Moving-average window (0: off).
+        #[arg(long, default_value_t = 12)]
+        average: usize,
+        /// Samples of a synthetic record.
+        #[arg(long, default_value_t = 750)]
+        samples: usize,
+        /// Sample time of a synthetic record, s.
+        #[arg(long, default_value_t = 0.03)]
+        sample_time: f64,
+        /// Encoder noise of a synthetic record, ticks (standard deviation).
+        #[arg(long, default_value_t = 1.0)]
+        noise: f64,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Print the report as JSON.
+        #[arg(long)]
+        json: bool,
+        /// Do not draw plots/identification.png.
+        #[arg(long)]
+        no_render: bool,
+    },
 }
 
 fn main() -> ExitCode {
@@ -250,6 +294,80 @@ fn dispatch(command: Command) -> anyhow::Result<bool> {
             compare,
         } => {
             return compare.run(&expected, &actual, wmr::compare::Coverage::Same);
+        }
+        Command::Identify {
+            data,
+            synthesize,
+            out,
+            ticks_per_rev,
+            wheel_radius,
+            wheel_distance,
+            median,
+            average,
+            samples,
+            sample_time,
+            noise,
+            seed,
+            json,
+            no_render,
+        } => {
+            for (name, v) in [
+                ("--ticks-per-rev", ticks_per_rev),
+                ("--wheel-radius", wheel_radius),
+                ("--wheel-distance", wheel_distance),
+                ("--sample-time", sample_time),
+            ] {
+                if !(v.is_finite() && v > 0.0) {
+                    return Err(
+                        wmr::Error::Usage(format!("{name} must be positive (got {v})")).into(),
+                    );
+                }
+            }
+            let processing = wmr::identify_cmd::Processing {
+                ticks_per_rev,
+                wheel_radius_m: wheel_radius,
+                wheel_distance_m: wheel_distance,
+                median,
+                average,
+            };
+            if let Some(params) = synthesize {
+                let out = out.expect("clap requires --out");
+                let p = wmr::identify_cmd::parse_params(&params)?;
+                if !(noise.is_finite() && noise >= 0.0) {
+                    return Err(wmr::Error::Usage(format!(
+                        "--noise must be a standard deviation >= 0 (got {noise})"
+                    ))
+                    .into());
+                }
+                wmr::identify_cmd::synthesize_file(
+                    &p,
+                    &out,
+                    samples,
+                    noise,
+                    seed,
+                    &processing,
+                    sample_time,
+                )?;
+                println!(
+                    "wrote {} ({samples} samples every {sample_time} s)",
+                    out.display()
+                );
+                return Ok(true);
+            }
+            let data = data.expect("clap requires DATA without --synthesize");
+            let stem = data
+                .file_stem()
+                .map_or("data".into(), |s| s.to_string_lossy().into_owned());
+            let dir = out.unwrap_or_else(|| PathBuf::from("out").join(format!("identify-{stem}")));
+            let (report, files) = wmr::identify_cmd::run(&data, &dir, &processing, !no_render)?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&report)?);
+            } else {
+                print!("{}", wmr::identify_cmd::describe(&report));
+                for f in files {
+                    println!("wrote {}", f.display());
+                }
+            }
         }
     }
     Ok(true)

@@ -32,6 +32,9 @@ pub const ALL: &[Builtin] = &[
     builtin!("pucp-pursuit"),
     builtin!("mecanum-figure8"),
     builtin!("diff-waypoints"),
+    builtin!("pucp-kinematic-straight"),
+    builtin!("pucp-kinematic-circles"),
+    builtin!("pucp-greybox"),
 ];
 
 pub fn find(name: &str) -> Option<&'static Builtin> {

@@ -19,6 +19,36 @@ pub struct ScenarioFile {
     pub sim: S<SimFile>,
     pub segment: Option<S<Vec<S<SegmentFile>>>>,
     pub render: Option<S<RenderFile>>,
+    pub dynamics: Option<S<DynamicsFile>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DynamicsFile {
+    /// Motor sizing (the paper): masses in kg, the motor speed to reach in rad/s and the time.
+    pub body_mass: Option<S<f64>>,
+    pub wheel_mass: Option<S<f64>>,
+    pub wheel_radius: Option<S<f64>>,
+    pub rolling_coefficient: Option<S<f64>>,
+    pub speed_to_reach: Option<S<f64>>,
+    pub time_to_reach: Option<S<f64>>,
+    /// The grey-box PWM model (the assignment).
+    pub model: Option<S<ModelFile>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelFile {
+    pub p1: f64,
+    pub p2: f64,
+    pub p3: f64,
+    pub p4: f64,
+    pub p5: f64,
+    pub p6: f64,
+    #[serde(default)]
+    pub v0: f64,
+    #[serde(default)]
+    pub w0: f64,
 }
 
 #[derive(Debug, Deserialize)]
@@ -114,6 +144,8 @@ pub struct SegmentFile {
     pub gain: Option<S<[f64; 3]>>,
     /// Wheel speed limit in rad/s for reference, pursuit and go-to-pose segments.
     pub max_wheel_speed: Option<S<f64>>,
+    /// PWM inputs [left, right] in percent, through `[dynamics.model]`.
+    pub pwm: Option<S<[f64; 2]>>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -35,6 +35,16 @@ pub struct Scenario {
     pub simulation: Simulation,
     /// How frames are drawn (`[render]`; defaults when absent).
     pub render: FrameConfig,
+    /// Motor sizing from `[dynamics]`, when it gives the sizing keys.
+    pub sizing: Option<crate::dynamics::sizing::Sizing>,
+}
+
+/// The grey-box model a scenario's PWM segments run through.
+pub(crate) struct PwmModel {
+    params: crate::dynamics::identify::Params,
+    initial: (f64, f64),
+    state: crate::dynamics::drive::SharedState,
+    first_seen: std::cell::Cell<bool>,
 }
 
 impl Scenario {
@@ -134,10 +144,14 @@ fn resolve(
         Some(s) => return Err(loc.at(s.span(), "segment", "the scenario has no segments: add a [[segment]] table with a duration and an input")),
         None => return Err(loc.error(None, Some("segment".into()), "missing segments: add at least one [[segment]] table with a `duration` and one input (wheel_speeds, motor_rpm, body_velocity or unicycle)")),
     };
+    let (sizing, model) = match &raw.dynamics {
+        Some(d) => resolve_dynamics(loc, d, &robot)?,
+        None => (None, None),
+    };
     let mut segments = Vec::with_capacity(segs.get_ref().len());
     let mut total = 0usize;
     for (i, seg) in segs.get_ref().iter().enumerate() {
-        let plan = resolve_segment(loc, &robot, dt, i + 1, seg)?;
+        let plan = resolve_segment(loc, &robot, dt, i + 1, seg, model.as_ref())?;
         total = total.saturating_add(plan.steps);
         if total > MAX_STEPS {
             let asked: f64 = segs
@@ -161,6 +175,7 @@ fn resolve(
         source: loc.file.to_string(),
         description: raw.description,
         render,
+        sizing,
         simulation: Simulation {
             name,
             robot,
@@ -170,6 +185,105 @@ fn resolve(
             segments,
         },
     })
+}
+
+type Dynamics = (Option<crate::dynamics::sizing::Sizing>, Option<PwmModel>);
+
+fn resolve_dynamics(
+    loc: &Located,
+    d: &S<file::DynamicsFile>,
+    robot: &Robot,
+) -> Result<Dynamics, ScenarioError> {
+    let f = d.get_ref();
+    let sizing_keys = [
+        &f.body_mass,
+        &f.wheel_mass,
+        &f.rolling_coefficient,
+        &f.speed_to_reach,
+        &f.time_to_reach,
+    ];
+    let sizing = if sizing_keys.iter().any(|k| k.is_some()) || f.wheel_radius.is_some() {
+        let need = |v: &Option<S<f64>>, key: &str, unit: &str| -> Result<f64, ScenarioError> {
+            match v {
+                Some(v) => positive(loc, v, &format!("dynamics.{key}"), unit),
+                None => Err(loc.at(
+                    d.span(),
+                    format!("dynamics.{key}"),
+                    format!("motor sizing needs `{key}` ({unit})"),
+                )),
+            }
+        };
+        let radius = match (
+            &f.wheel_radius,
+            robot.wheels.as_ref().map(|m| m.wheels[0].radius),
+        ) {
+            (Some(r), _) => positive(loc, r, "dynamics.wheel_radius", "m")?,
+            (None, Some(r)) => r,
+            (None, None) => {
+                return Err(loc.at(
+                    d.span(),
+                    "dynamics.wheel_radius",
+                    "this robot has no wheels: give `wheel_radius` (m)",
+                ));
+            }
+        };
+        let rolling = match &f.rolling_coefficient {
+            Some(c) if c.get_ref().is_finite() && *c.get_ref() >= 0.0 => *c.get_ref(),
+            Some(c) => {
+                return Err(loc.at(
+                    c.span(),
+                    "dynamics.rolling_coefficient",
+                    "must be finite and not negative",
+                ));
+            }
+            None => {
+                return Err(loc.at(
+                    d.span(),
+                    "dynamics.rolling_coefficient",
+                    "motor sizing needs `rolling_coefficient` (C_r)",
+                ));
+            }
+        };
+        Some(
+            crate::dynamics::sizing::SizingInput {
+                body_mass_kg: need(&f.body_mass, "body_mass", "kg")?,
+                wheel_mass_kg: need(&f.wheel_mass, "wheel_mass", "kg")?,
+                wheel_radius_m: radius,
+                rolling_coefficient: rolling,
+                speed_to_reach_rad_s: need(
+                    &f.speed_to_reach,
+                    "speed_to_reach",
+                    "rad/s at the motor",
+                )?,
+                time_to_reach_s: need(&f.time_to_reach, "time_to_reach", "s")?,
+                gear_ratio: robot.gear_ratio,
+            }
+            .size(),
+        )
+    } else {
+        None
+    };
+    let model = match &f.model {
+        Some(m) => {
+            let v = m.get_ref();
+            let p = [v.p1, v.p2, v.p3, v.p4, v.p5, v.p6];
+            if !p.iter().chain([&v.v0, &v.w0]).all(|x| x.is_finite()) {
+                return Err(loc.at(
+                    m.span(),
+                    "dynamics.model",
+                    "p1..p6, v0 and w0 must be finite",
+                ));
+            }
+            Some(PwmModel {
+                params: crate::dynamics::identify::Params(p),
+                initial: (v.v0, v.w0),
+                state: std::sync::Arc::new(std::sync::Mutex::new((v.v0, v.w0))),
+                first_seen: std::cell::Cell::new(false),
+            })
+        }
+        None => None,
+    };
+    Ok((sizing, model))
 }
 
 fn resolve_render(loc: &Located, r: &file::RenderFile) -> Result<FrameConfig, ScenarioError> {
@@ -239,6 +353,31 @@ fn resolve_render(loc: &Located, r: &file::RenderFile) -> Result<FrameConfig, Sc
     Ok(cfg)
 }
 
+/// The grey-box model's (v, w) drive the robot as a unicycle: it must turn and go forward.
+fn robot_can(
+    loc: &Located,
+    robot: &Robot,
+    span: std::ops::Range<usize>,
+    key: &str,
+) -> Result<(), ScenarioError> {
+    if robot
+        .infeasible_part(Twist::new(1.0, 0.0, 1.0))
+        .to_vec()
+        .length()
+        > 1e-9
+    {
+        return Err(loc.at(
+            span,
+            key,
+            format!(
+                "robot kind `{}` cannot drive as a unicycle",
+                robot.kind.name()
+            ),
+        ));
+    }
+    Ok(())
+}
+
 fn positive(loc: &Located, v: &S<f64>, key: &str, unit: &str) -> Result<f64, ScenarioError> {
     let x = *v.get_ref();
     if x.is_finite() && x > 0.0 {
@@ -247,7 +386,11 @@ fn positive(loc: &Located, v: &S<f64>, key: &str, unit: &str) -> Result<f64, Sce
         Err(loc.at(
             v.span(),
             key,
-            format!("must be a positive, finite number of {unit} (got {x})"),
+            if unit.is_empty() {
+                format!("must be positive and finite (got {x})")
+            } else {
+                format!("must be a positive, finite number of {unit} (got {x})")
+            },
         ))
     }
 }
@@ -433,6 +576,7 @@ fn resolve_segment(
     dt: f64,
     index: usize,
     spanned: &S<SegmentFile>,
+    model: Option<&PwmModel>,
 ) -> Result<SegmentPlan, ScenarioError> {
     let s = spanned.get_ref();
     let key = |f: &str| format!("segment[{index}].{f}");
@@ -445,6 +589,7 @@ fn resolve_segment(
         ("profile", s.profile.as_ref().map(S::span)),
         ("pursuit", s.pursuit.as_ref().map(S::span)),
         ("goto", s.goto.as_ref().map(S::span)),
+        ("pwm", s.pwm.as_ref().map(S::span)),
     ]
     .into_iter()
     .filter_map(|(k, sp)| sp.map(|sp| (k, sp)))
@@ -455,7 +600,7 @@ fn resolve_segment(
             return Err(loc.at(
                 seg_span,
                 format!("segment[{index}]"),
-                "needs one input: wheel_speeds, motor_rpm, body_velocity, unicycle, reference, profile, pursuit or goto",
+                "needs one input: wheel_speeds, motor_rpm, body_velocity, unicycle, reference, profile, pursuit, goto or pwm",
             ));
         }
         1 => {}
@@ -530,6 +675,28 @@ fn resolve_segment(
         });
     }
     let steps = steps.expect("constant inputs have a duration");
+    if k == "pwm" {
+        let Some(m) = model else {
+            return Err(loc.at(
+                span,
+                key("pwm"),
+                "PWM inputs need the grey-box model: add [dynamics.model] with p1..p6",
+            ));
+        };
+        let pwm = *s.pwm.as_ref().expect("present").get_ref();
+        if !pwm.iter().all(|v| v.is_finite()) {
+            return Err(loc.at(span, key("pwm"), "values must be finite"));
+        }
+        robot_can(loc, robot, span.clone(), &key("pwm"))?;
+        let first = !m.first_seen.replace(true);
+        let drive =
+            crate::dynamics::drive::PwmDrive::new(m.params, pwm, m.initial, first, m.state.clone());
+        return Ok(SegmentPlan {
+            label: s.label.clone(),
+            steps,
+            input: SegmentInput::Controlled(Box::new(drive)),
+        });
+    }
     let check_finite =
         |vals: &[f64], span: std::ops::Range<usize>, k: &str| -> Result<(), ScenarioError> {
             match vals.iter().find(|v| !v.is_finite()) {

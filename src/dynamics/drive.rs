@@ -1,0 +1,108 @@
+//! Driving a robot through the grey-box model: PWM in, (v, w) from the model, the pose moved
+//! as a unicycle. The model's state carries over between consecutive PWM segments.
+
+use std::sync::{Arc, Mutex};
+
+use super::identify::Params;
+use crate::kinematics::input::{ControlReport, ControlStep, Controller, SegmentInput};
+use crate::kinematics::{Pose, Robot, Twist};
+
+/// (v, w) shared by the PWM segments of one run.
+pub type SharedState = Arc<Mutex<(f64, f64)>>;
+
+#[derive(Clone, Debug)]
+pub struct PwmDrive {
+    pub params: Params,
+    pub pwm: [f64; 2],
+    /// Where the first PWM segment of a run starts the model.
+    pub initial: (f64, f64),
+    /// This is the run's first PWM segment: it resets the shared state at its start.
+    pub first: bool,
+    pub state: SharedState,
+    peak: (f64, f64),
+}
+
+impl PwmDrive {
+    pub fn new(
+        params: Params,
+        pwm: [f64; 2],
+        initial: (f64, f64),
+        first: bool,
+        state: SharedState,
+    ) -> Self {
+        Self {
+            params,
+            pwm,
+            initial,
+            first,
+            state,
+            peak: (0.0, 0.0),
+        }
+    }
+}
+
+impl Controller for PwmDrive {
+    fn step(&mut self, t: f64, dt: f64, _pose: Pose, robot: &Robot) -> Result<ControlStep, String> {
+        let mut st = self
+            .state
+            .lock()
+            .map_err(|_| "model state poisoned".to_string())?;
+        if self.first && t == 0.0 {
+            *st = self.initial;
+        }
+        let (v, w) = *st;
+        let [ul, ur] = self.pwm;
+        // RK4 on the model over the step, inputs held.
+        let p = &self.params;
+        let f = |v: f64, w: f64| p.rates(v, w, ul, ur);
+        let (k1v, k1w) = f(v, w);
+        let (k2v, k2w) = f(v + 0.5 * dt * k1v, w + 0.5 * dt * k1w);
+        let (k3v, k3w) = f(v + 0.5 * dt * k2v, w + 0.5 * dt * k2w);
+        let (k4v, k4w) = f(v + dt * k3v, w + dt * k3w);
+        *st = (
+            v + dt / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v),
+            w + dt / 6.0 * (k1w + 2.0 * k2w + 2.0 * k3w + k4w),
+        );
+        if !(st.0.is_finite() && st.1.is_finite()) {
+            return Err(format!(
+                "the grey-box model diverged (v = {}, w = {}); check p2 and p5 are negative",
+                st.0, st.1
+            ));
+        }
+        self.peak = (self.peak.0.max(v.abs()), self.peak.1.max(w.abs()));
+        Ok(ControlStep {
+            command: SegmentInput::twist_command(robot, Twist::new(v, 0.0, w)),
+            reference: None,
+            marker: None,
+            done: false,
+        })
+    }
+
+    fn key(&self) -> &'static str {
+        "pwm"
+    }
+
+    fn report(&self) -> ControlReport {
+        let (v, w) = self
+            .state
+            .lock()
+            .map(|s| *s)
+            .unwrap_or((f64::NAN, f64::NAN));
+        ControlReport {
+            values: vec![
+                ("end_v_m_s", v),
+                ("end_w_rad_s", w),
+                ("peak_v_m_s", self.peak.0),
+                ("peak_w_rad_s", self.peak.1),
+            ],
+            notes: vec![format!(
+                "PWM left {} %, right {} % through the grey-box model",
+                self.pwm[0], self.pwm[1]
+            )],
+        }
+    }
+
+    fn boxed_clone(&self) -> Box<dyn Controller> {
+        Box::new(self.clone())
+    }
+}
