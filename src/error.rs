@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use crate::kinematics::simulate::NonFinitePose;
+use crate::kinematics::simulate::RunError;
 use crate::scenario::ScenarioError;
 
 /// Everything that can stop a command. Exit code 2 for bad input (usage, scenario), 1 for
@@ -20,7 +20,7 @@ pub enum Error {
         source: std::io::Error,
     },
     #[error(transparent)]
-    Simulation(#[from] NonFinitePose),
+    Simulation(#[from] RunError),
     #[error(transparent)]
     Render(#[from] crate::render::RenderError),
     #[error(transparent)]

@@ -114,9 +114,6 @@ pub enum RunError {
     },
 }
 
-/// Kept under its old name for callers that match on it.
-pub type NonFinitePose = RunError;
-
 impl Simulation {
     pub fn total_steps(&self) -> usize {
         self.segments.iter().map(|s| s.steps).sum()

@@ -74,7 +74,7 @@ pub fn render_frames_as<E>(
     let (under, under_index) = tessellate_indexed(&mut renderer, &plan.under)?;
     let (over, over_index) = tessellate_indexed(&mut renderer, &plan.over)?;
     let path_index = path_index(plan);
-    let mut title_capacity = 0;
+    let mut overlay_capacity = 0;
     if let Some(tpl) = &plan.title {
         let mut probe = Vec::new();
         let sample = crate::draw::Primitive::text(
@@ -85,16 +85,16 @@ pub fn render_frames_as<E>(
             crate::draw::Anchor::new(crate::draw::HAnchor::Left, crate::draw::VAnchor::Baseline),
         );
         renderer.tessellate(&[sample], &mut probe)?;
-        title_capacity = probe.len() + 6 * 24;
+        overlay_capacity = probe.len() + 6 * 24;
     }
     renderer.upload_atlas(&ctx.queue);
     let none = wgpu::BufferUsages::empty();
     let under_buf = Renderer::vertex_buffer(&ctx.device, "under", &under, none);
     let over_buf = Renderer::vertex_buffer(&ctx.device, "over", &over, none);
-    let mut title_buf = Renderer::vertex_buffer(
+    let mut overlay_buf = Renderer::vertex_buffer(
         &ctx.device,
-        "title",
-        &vec![Vertex::solid([0.0, 0.0], [0.0; 4]); title_capacity.max(1)],
+        "overlay",
+        &vec![Vertex::solid([0.0, 0.0], [0.0; 4]); overlay_capacity.max(1)],
         wgpu::BufferUsages::COPY_DST,
     );
 
@@ -110,7 +110,7 @@ pub fn render_frames_as<E>(
     let mut targets: HashMap<(u8, u32, u32), Target> = HashMap::new();
     let mut in_flight: VecDeque<(usize, Vec<PendingFrame>)> =
         VecDeque::with_capacity(IN_FLIGHT + 1);
-    let mut title = Vec::new();
+    let mut overlay = Vec::new();
     let mut finish = |frame: usize,
                       parts: Vec<PendingFrame>,
                       canvas: &mut image::RgbaImage|
@@ -125,21 +125,21 @@ pub fn render_frames_as<E>(
     for frame in 0..plan.rows.len() {
         let mut enc = ctx.device.create_command_encoder(&Default::default());
         geometry.encode_robot(&ctx.queue, &mut enc, frame);
-        title.clear();
-        renderer.tessellate(&plan.overlay(traj, frame), &mut title)?;
-        if title.len() > title_capacity {
+        overlay.clear();
+        renderer.tessellate(&plan.overlay(traj, frame), &mut overlay)?;
+        if overlay.len() > overlay_capacity {
             // A bigger overlay than any before: a new buffer (frames in flight keep the old one).
-            title_capacity = title.len().next_power_of_two();
-            title_buf = Renderer::vertex_buffer(
+            overlay_capacity = overlay.len().next_power_of_two();
+            overlay_buf = Renderer::vertex_buffer(
                 &ctx.device,
                 "overlay",
-                &vec![Vertex::solid([0.0, 0.0], [0.0; 4]); title_capacity],
+                &vec![Vertex::solid([0.0, 0.0], [0.0; 4]); overlay_capacity],
                 wgpu::BufferUsages::COPY_DST,
             );
         }
-        if !title.is_empty() {
+        if !overlay.is_empty() {
             ctx.queue
-                .write_buffer(&title_buf, 0, bytemuck::cast_slice(&title));
+                .write_buffer(&overlay_buf, 0, bytemuck::cast_slice(&overlay));
         }
         // New glyphs (a character the probe did not cover) go up before this frame's pass.
         renderer.upload_atlas(&ctx.queue);
@@ -178,8 +178,8 @@ pub fn render_frames_as<E>(
                 vertices: v,
             }));
             draws.push(Draw {
-                buffer: &title_buf,
-                vertices: 0..title.len() as u32,
+                buffer: &overlay_buf,
+                vertices: 0..overlay.len() as u32,
             });
             let t = targets
                 .entry((slot, size.0, size.1))
