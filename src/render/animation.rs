@@ -146,7 +146,7 @@ pub fn render_frames_as<E>(
         let rects = if frame == 0 || redraw == Redraw::Whole {
             vec![(0u8, [0.0, 0.0, w as f32, h as f32])]
         } else {
-            changed_rects(plan, frame)
+            changed_rects(plan, traj, frame)
         };
         let mut parts = Vec::with_capacity(rects.len());
         let segments = (plan.path_count[frame] as usize).saturating_sub(1);
@@ -307,7 +307,7 @@ fn union(a: [f32; 4], b: [f32; 4]) -> [f32; 4] {
 
 /// What differs between frame `frame - 1` and `frame`, as (slot, rectangle): the robot's old
 /// and new places with the path drawn in between, and the title band above the axes.
-fn changed_rects(plan: &FramePlan, frame: usize) -> Vec<(u8, [f32; 4])> {
+fn changed_rects(plan: &FramePlan, traj: &Trajectory, frame: usize) -> Vec<(u8, [f32; 4])> {
     let mut r = union(robot_rect(plan, frame - 1), robot_rect(plan, frame));
     let from = plan.path_count[frame - 1].saturating_sub(1) as usize;
     let to = plan.path_count[frame] as usize;
@@ -323,13 +323,44 @@ fn changed_rects(plan: &FramePlan, frame: usize) -> Vec<(u8, [f32; 4])> {
         }
     }
     let mut out = vec![(0u8, r)];
-    if plan.title.is_some() {
-        out.push((
-            1u8,
-            [0.0, 0.0, plan.width as f32, plan.axes.plot.y0.floor()],
-        ));
+    // The title's old and new text, when it changed.
+    let (before, now) = (
+        plan.title_primitive(traj, frame - 1),
+        plan.title_primitive(traj, frame),
+    );
+    if before != now
+        && let (Some(a), Some(b)) = (
+            before.as_ref().and_then(text_box),
+            now.as_ref().and_then(text_box),
+        )
+    {
+        out.push((1u8, union(a, b)));
     }
     out
+}
+
+/// Pixel box of a text primitive, with room for anti-aliasing.
+fn text_box(p: &crate::draw::Primitive) -> Option<[f32; 4]> {
+    let crate::draw::Primitive::Text {
+        pos,
+        size_px,
+        text,
+        anchor,
+        rotate_90: false,
+        ..
+    } = p
+    else {
+        return None;
+    };
+    let ext = crate::draw::text::text_extent(text, *size_px);
+    let off = crate::draw::text::anchor_offset(&ext, *anchor);
+    let (x0, y0) = (pos[0] + off[0], pos[1] + off[1] - ext.ascent);
+    Some([
+        x0 - 3.0,
+        y0 - 3.0,
+        x0 + ext.width + 3.0,
+        pos[1] + off[1] - ext.descent + 3.0,
+    ])
 }
 
 /// Whole pixels covering `r` inside the image, grown to a multiple of 64 px so a few target
