@@ -93,8 +93,18 @@ pub fn summary_plots(
                 format!("{name}: states"),
                 "η, [units]",
                 vec![
-                    series("x, [m]", t, col(&|k| traj.pose[k].x), "r-"),
-                    series("y, [m]", t, col(&|k| traj.pose[k].y), "b--"),
+                    series(
+                        &format!("x, [{}]", cfg.length_unit),
+                        t,
+                        col(&|k| traj.pose[k].x),
+                        "r-",
+                    ),
+                    series(
+                        &format!("y, [{}]", cfg.length_unit),
+                        t,
+                        col(&|k| traj.pose[k].y),
+                        "b--",
+                    ),
                     series("ψ, [rad]", t, col(&|k| traj.pose[k].psi), "m-"),
                 ],
             )],
@@ -143,8 +153,8 @@ pub fn summary_plots(
             height,
             vec![Axes {
                 title: Some(format!("{name}: path")),
-                xlabel: "x, [m]".into(),
-                ylabel: "y, [m]".into(),
+                xlabel: format!("x, [{}]", cfg.length_unit),
+                ylabel: format!("y, [{}]", cfg.length_unit),
                 equal: true,
                 grid: true,
                 legend: true,

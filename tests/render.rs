@@ -256,43 +256,59 @@ fn compute_pass_matches_the_cpu_geometry() {
 #[test]
 fn redrawing_only_what_changed_gives_the_whole_frame() {
     let Some(ctx) = common::gpu() else { return };
-    // A spiral with a title (changes every frame) and a turning robot (its rectangle moves).
-    let s = Scenario::from_path_or_builtin("lecture10-spiral").unwrap();
-    let run = s.simulation.run().unwrap();
-    let cfg = FrameConfig {
-        width: 400,
-        height: 400,
-        stride: 25,
-        ..s.render.clone()
-    };
-    let plan = FramePlan::new(&s.simulation, &run, &cfg);
-    let collect = |redraw| {
-        let mut out = Vec::new();
-        render_frames_as::<()>(&ctx, &plan, &run.trajectory, redraw, |_, img| {
-            out.push(img);
-            Ok(())
-        })
-        .unwrap_or_else(|_| panic!("render"));
-        out
-    };
-    let changed = collect(Redraw::Changed);
-    let whole = collect(Redraw::Whole);
-    assert_eq!(changed.len(), 41);
-    for (i, (a, b)) in changed.iter().zip(&whole).enumerate() {
-        // Sub-rectangles rasterize the same triangles at an integer offset: on lavapipe the
-        // pixels are identical, bit for bit.
-        let max = a
-            .as_raw()
-            .iter()
-            .zip(b.as_raw())
-            .map(|(x, y)| x.abs_diff(*y))
-            .max()
-            .unwrap();
-        let differing = a.pixels().zip(b.pixels()).filter(|(p, q)| p != q).count();
-        assert!(
-            max == 0 && differing == 0,
-            "frame {i}: {differing} pixels differ, by up to {max}"
-        );
+    // A spiral with a title that changes every frame; small frames where the title box and the
+    // robot's rectangle come close; a path follower with a moving lookahead circle.
+    for (name, size, stride) in [
+        ("lecture10-spiral", 400u32, 25usize),
+        ("lecture10-body-twist", 240, 5),
+        ("diff-waypoints", 240, 4),
+    ] {
+        let s = Scenario::from_path_or_builtin(name).unwrap();
+        let run = s.simulation.run().unwrap();
+        let cfg = FrameConfig {
+            width: size,
+            height: size,
+            stride,
+            ..s.render.clone()
+        };
+        let plan = FramePlan::new(&s.simulation, &run, &cfg);
+        let collect = |redraw| {
+            let mut out = Vec::new();
+            render_frames_as::<()>(&ctx, &plan, &run.trajectory, redraw, |_, img| {
+                out.push(img);
+                Ok(())
+            })
+            .unwrap_or_else(|_| panic!("render"));
+            out
+        };
+        let changed = collect(Redraw::Changed);
+        let whole = collect(Redraw::Whole);
+        assert_eq!(changed.len(), plan.rows.len());
+        for (i, (a, b)) in changed.iter().zip(&whole).enumerate() {
+            // Sub-rectangles rasterize the same triangles at an integer offset. The NDC round
+            // trip at another target size can round a sample differently at an edge, so allow a
+            // handful of edge pixels off by part of a sample; measured on lavapipe: at most one
+            // pixel in a frame, by 35 levels.
+            let differing: Vec<(u32, u32)> = a
+                .enumerate_pixels()
+                .zip(b.pixels())
+                .filter(|((_, _, p), q)| p != q)
+                .map(|((x, y, _), _)| (x, y))
+                .collect();
+            let max = a
+                .as_raw()
+                .iter()
+                .zip(b.as_raw())
+                .map(|(x, y)| x.abs_diff(*y))
+                .max()
+                .unwrap_or(0);
+            assert!(
+                differing.len() <= 4 && max <= 80,
+                "{name} frame {i}: {} pixels differ by up to {max}, e.g. {:?}",
+                differing.len(),
+                &differing[..differing.len().min(5)]
+            );
+        }
     }
 }
 

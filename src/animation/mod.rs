@@ -33,6 +33,8 @@ pub struct FrameConfig {
     pub path_color: Rgba,
     /// Colour of a desired path, drawn dashed (MATLAB 'r--').
     pub reference_color: Rgba,
+    /// The unit of lengths in axis labels ("m"; a scenario in another unit says so).
+    pub length_unit: String,
     /// Size of the summary plots in `plots/`.
     pub plot_width: u32,
     pub plot_height: u32,
@@ -51,6 +53,7 @@ impl Default for FrameConfig {
             body_color: matlab_color("g").expect("g is a MATLAB colour"),
             path_color: matlab_color("b").expect("b is a MATLAB colour"),
             reference_color: matlab_color("r").expect("r is a MATLAB colour"),
+            length_unit: "m".into(),
             plot_width: 800,
             plot_height: 600,
         }
@@ -161,8 +164,8 @@ impl FramePlan {
             limits: cfg.axis,
             margin: 0.05,
             equal: true,
-            xlabel: "x, [m]".into(),
-            ylabel: "y, [m]".into(),
+            xlabel: format!("x, [{}]", cfg.length_unit),
+            ylabel: format!("y, [{}]", cfg.length_unit),
             title: title_sample,
             grid: true,
         };

@@ -6,7 +6,10 @@
 //! full (every layer, clipped to the rectangle), the rectangle covering the robot's previous
 //! and current place and the path's new segments, plus the band above the axes where the
 //! title shows the time. Everything outside those rectangles is the same in both frames, so it
-//! is kept from the previous frame. On a software rasterizer this is most of the speed.
+//! is kept from the previous frame. On a software rasterizer this is most of the speed. A
+//! rectangle is rasterized at an offset, whose rounding may, rarely, put an anti-aliased edge
+//! pixel one step from where a whole-frame render puts it; the same scenario always gives the
+//! same bytes.
 
 use std::collections::{HashMap, VecDeque};
 
@@ -334,7 +337,14 @@ fn changed_rects(plan: &FramePlan, traj: &Trajectory, frame: usize) -> Vec<(u8, 
             now.as_ref().and_then(text_box),
         )
     {
-        out.push((1u8, union(a, b)));
+        let title = union(a, b);
+        // Overlapping rectangles would rasterize the same pixels twice at different offsets
+        // (which may round an edge differently): one rectangle covers both.
+        if title[0] <= r[2] && r[0] <= title[2] && title[1] <= r[3] && r[1] <= title[3] {
+            out[0].1 = union(r, title);
+        } else {
+            out.push((1u8, title));
+        }
     }
     out
 }

@@ -69,6 +69,8 @@ pub struct RenderFile {
     pub body_color: Option<S<String>>,
     pub path_color: Option<S<String>>,
     pub reference_color: Option<S<String>>,
+    /// The unit of lengths shown in axis labels (default "m").
+    pub length_unit: Option<S<String>>,
 }
 
 #[derive(Debug, Deserialize)]

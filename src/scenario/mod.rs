@@ -334,6 +334,17 @@ fn resolve_render(loc: &Located, r: &file::RenderFile) -> Result<FrameConfig, Sc
     if let Some(t) = &r.title {
         cfg.title = Some(t.get_ref().clone());
     }
+    if let Some(u) = &r.length_unit {
+        let v = u.get_ref().trim();
+        if v.is_empty() || v.len() > 16 {
+            return Err(loc.at(
+                u.span(),
+                "render.length_unit",
+                "a short unit name, e.g. \"m\" or \"units\"",
+            ));
+        }
+        cfg.length_unit = v.to_string();
+    }
     let color = |c: &Option<S<String>>, key: &str, default| -> Result<_, ScenarioError> {
         match c {
             None => Ok(default),
