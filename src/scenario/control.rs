@@ -14,17 +14,9 @@ use crate::kinematics::{Pose, Robot, SegmentInput, Twist};
 
 type R<T> = Result<T, ScenarioError>;
 
+/// [`super::positive`], for quantities whose unit the key's documentation gives.
 fn positive(loc: &Located, v: &S<f64>, key: &str) -> R<f64> {
-    let x = *v.get_ref();
-    if x.is_finite() && x > 0.0 {
-        Ok(x)
-    } else {
-        Err(loc.at(
-            v.span(),
-            key,
-            format!("must be positive and finite (got {x})"),
-        ))
-    }
+    super::positive(loc, v, key, "")
 }
 
 fn need<'a, T>(
