@@ -136,19 +136,21 @@ impl Legend {
             let cy = rect.y0 + 0.6 * self.pad + self.row_h * (i as f32 + 0.5);
             let sx0 = rect.x0 + self.pad;
             let sx1 = sx0 + self.swatch_w;
+            let swatch_line =
+                |color: Rgba, width_px: f32, dash: Option<Vec<f32>>| Primitive::Polyline {
+                    points: vec![[sx0, cy], [sx1, cy]],
+                    width_px,
+                    color,
+                    dash,
+                    closed: false,
+                    clip: None,
+                };
             match &e.swatch {
                 Swatch::Line {
                     color,
                     width_px,
                     dash,
-                } => out.push(Primitive::Polyline {
-                    points: vec![[sx0, cy], [sx1, cy]],
-                    width_px: *width_px,
-                    color: *color,
-                    dash: dash.clone(),
-                    closed: false,
-                    clip: None,
-                }),
+                } => out.push(swatch_line(*color, *width_px, dash.clone())),
                 Swatch::Marker {
                     marker,
                     color,
@@ -157,14 +159,7 @@ impl Legend {
                     line,
                 } => {
                     if let Some(dash) = line {
-                        out.push(Primitive::Polyline {
-                            points: vec![[sx0, cy], [sx1, cy]],
-                            width_px: *width_px,
-                            color: *color,
-                            dash: dash.clone(),
-                            closed: false,
-                            clip: None,
-                        });
+                        out.push(swatch_line(*color, *width_px, dash.clone()));
                     }
                     out.extend(super::marker::primitives(
                         *marker,

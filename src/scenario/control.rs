@@ -43,7 +43,13 @@ fn formula(loc: &Located, v: &S<String>, key: &str) -> R<Formula> {
 }
 
 /// The robot must be able to turn and drive forward (every kind can; a rank-1 custom robot may not).
-fn check_reach(loc: &Located, robot: &Robot, span: Range<usize>, key: &str, twist: Twist) -> R<()> {
+pub(super) fn check_reach(
+    loc: &Located,
+    robot: &Robot,
+    span: Range<usize>,
+    key: &str,
+    twist: Twist,
+) -> R<()> {
     let miss = robot.infeasible_part(twist);
     if miss.to_vec().length() > 1e-9 {
         return Err(loc.at(

@@ -364,31 +364,6 @@ fn resolve_render(loc: &Located, r: &file::RenderFile) -> Result<FrameConfig, Sc
     Ok(cfg)
 }
 
-/// The grey-box model's (v, w) drive the robot as a unicycle: it must turn and go forward.
-fn robot_can(
-    loc: &Located,
-    robot: &Robot,
-    span: std::ops::Range<usize>,
-    key: &str,
-) -> Result<(), ScenarioError> {
-    if robot
-        .infeasible_part(Twist::new(1.0, 0.0, 1.0))
-        .to_vec()
-        .length()
-        > 1e-9
-    {
-        return Err(loc.at(
-            span,
-            key,
-            format!(
-                "robot kind `{}` cannot drive as a unicycle",
-                robot.kind.name()
-            ),
-        ));
-    }
-    Ok(())
-}
-
 fn positive(loc: &Located, v: &S<f64>, key: &str, unit: &str) -> Result<f64, ScenarioError> {
     let x = *v.get_ref();
     if x.is_finite() && x > 0.0 {
@@ -698,7 +673,14 @@ fn resolve_segment(
         if !pwm.iter().all(|v| v.is_finite()) {
             return Err(loc.at(span, key("pwm"), "values must be finite"));
         }
-        robot_can(loc, robot, span.clone(), &key("pwm"))?;
+        // The model's (v, w) drive the robot as a unicycle: it must turn and go forward.
+        control::check_reach(
+            loc,
+            robot,
+            span.clone(),
+            &key("pwm"),
+            Twist::new(1.0, 0.0, 1.0),
+        )?;
         let first = !m.first_seen.replace(true);
         let drive =
             crate::dynamics::drive::PwmDrive::new(m.params, pwm, m.initial, first, m.state.clone());
