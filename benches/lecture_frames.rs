@@ -9,10 +9,10 @@ use std::process::Command;
 use std::sync::Arc;
 use std::time::Instant;
 
-use wmr::animation::FramePlan;
+use wmr::view::FramePlan;
 use wmr::output::png::PngPool;
 use wmr::render::GpuContext;
-use wmr::render::animation::render_frames;
+use wmr::render::frames::render_frames;
 use wmr::scenario::Scenario;
 
 fn best_of<F: FnMut()>(n: usize, mut f: F) -> f64 {

@@ -9,12 +9,12 @@ use std::sync::Arc;
 use serde::Serialize;
 
 use crate::Error;
-use crate::animation::FramePlan;
+use crate::view::FramePlan;
 use crate::compare::{Coverage, Report, Tolerances, compare_paths};
 use crate::kinematics::{Integrator, Run};
 use crate::output::{self, summary};
-use crate::plots::summary_plots;
-use crate::render::animation::{FrameError, render_frames};
+use crate::view::summary::summary_plots;
+use crate::render::frames::{FrameError, render_frames};
 use crate::render::{GpuContext, Renderer};
 use crate::scenario::{Scenario, builtin};
 

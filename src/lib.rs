@@ -9,7 +9,6 @@
 // way out of a failed command, so their size costs nothing worth boxing for.
 #![allow(clippy::result_large_err)]
 
-pub mod animation;
 pub mod app;
 pub mod compare;
 pub mod control;
@@ -20,7 +19,7 @@ pub mod identify_cmd;
 pub mod kinematics;
 pub mod output;
 pub mod plot;
-pub mod plots;
+pub mod view;
 pub mod render;
 pub mod scenario;
 

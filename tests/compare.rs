@@ -5,12 +5,12 @@ mod common;
 use std::path::Path;
 use std::process::{Command, Output};
 
-use wmr::animation::{FrameConfig, FramePlan};
+use wmr::view::{FrameConfig, FramePlan};
 use wmr::compare::{Tolerances, compare_images};
 use wmr::draw::Primitive;
 use wmr::kinematics::Run;
 use wmr::render::GpuContext;
-use wmr::render::animation::render_frames;
+use wmr::render::frames::render_frames;
 use wmr::scenario::Scenario;
 
 fn wmr(dir: &Path, args: &[&str]) -> Output {

@@ -319,13 +319,13 @@ fn frames_show_waypoints_and_the_lookahead_point() {
     let Some(ctx) = common::gpu() else { return };
     let s = Scenario::from_path_or_builtin("diff-waypoints").unwrap();
     let r = s.simulation.run().unwrap();
-    let cfg = wmr::animation::FrameConfig {
+    let cfg = wmr::view::FrameConfig {
         stride: 100,
         ..s.render.clone()
     };
-    let plan = wmr::animation::FramePlan::new(&s.simulation, &r, &cfg);
+    let plan = wmr::view::FramePlan::new(&s.simulation, &r, &cfg);
     let mut frames = Vec::new();
-    wmr::render::animation::render_frames::<()>(&ctx, &plan, &r.trajectory, |_, img| {
+    wmr::render::frames::render_frames::<()>(&ctx, &plan, &r.trajectory, |_, img| {
         frames.push(img);
         Ok(())
     })

@@ -2,9 +2,9 @@
 
 mod common;
 
-use wmr::animation::FrameConfig;
+use wmr::view::FrameConfig;
 use wmr::plot::figure::COLOR_ORDER;
-use wmr::plots::{summary_plots, wheel_labels};
+use wmr::view::summary::{summary_plots, wheel_labels};
 use wmr::render::Renderer;
 use wmr::scenario::Scenario;
 

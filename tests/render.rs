@@ -2,9 +2,9 @@
 
 mod common;
 
-use wmr::animation::{FrameConfig, FramePlan};
+use wmr::view::{FrameConfig, FramePlan};
 use wmr::kinematics::{Integrator, Pose, Robot, Run, SegmentInput, SegmentPlan, Simulation, Twist};
-use wmr::render::animation::{Redraw, render_frames, render_frames_as};
+use wmr::render::frames::{Redraw, render_frames, render_frames_as};
 use wmr::render::compute::{RunGeometry, path_vertices_cpu, read_buffer};
 use wmr::render::{GpuContext, RenderError};
 use wmr::scenario::Scenario;
@@ -24,7 +24,7 @@ fn frames(ctx: &GpuContext, plan: &FramePlan, run: &Run) -> Vec<image::RgbaImage
         panic!(
             "render failed: {:?}",
             match e {
-                wmr::render::animation::FrameError::Render(r) => r.to_string(),
+                wmr::render::frames::FrameError::Render(r) => r.to_string(),
                 _ => String::new(),
             }
         )
@@ -221,7 +221,7 @@ fn compute_pass_matches_the_cpu_geometry() {
         &path_px,
         plan.path_width_px,
         plan.path_color,
-        plan.axes.plot.clip().as_array(),
+        plan.axes.plot.as_array(),
     );
     let n = RunGeometry::path_vertices(&plan, last) as usize;
     assert_eq!(cpu_path.len(), n);

@@ -1,6 +1,8 @@
 //! Backend-independent scene description and CPU tessellation (no wgpu here, so this
 //! module and its tests run without a GPU).
 
+use super::Rect;
+
 /// Vertex as consumed by `shaders/scene.wgsl` and written by the compute shaders.
 /// `uv.x < 0` means "solid colour"; otherwise `uv` addresses the glyph atlas.
 #[repr(C)]
@@ -29,35 +31,6 @@ impl Vertex {
     }
 }
 
-/// Axis-aligned clip rectangle in pixels: x0, y0 (top-left, inclusive), x1, y1 (exclusive).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ClipRect {
-    pub x0: f32,
-    pub y0: f32,
-    pub x1: f32,
-    pub y1: f32,
-}
-
-impl ClipRect {
-    pub fn new(x0: f32, y0: f32, x1: f32, y1: f32) -> Self {
-        ClipRect { x0, y0, x1, y1 }
-    }
-    pub fn as_array(&self) -> [f32; 4] {
-        [self.x0, self.y0, self.x1, self.y1]
-    }
-    /// Integer scissor rect (x, y, w, h) clamped to the target; None when empty.
-    pub fn to_scissor(&self, width: u32, height: u32) -> Option<[u32; 4]> {
-        let x0 = self.x0.floor().clamp(0.0, width as f32) as u32;
-        let y0 = self.y0.floor().clamp(0.0, height as f32) as u32;
-        let x1 = self.x1.ceil().clamp(0.0, width as f32) as u32;
-        let y1 = self.y1.ceil().clamp(0.0, height as f32) as u32;
-        if x1 <= x0 || y1 <= y0 {
-            None
-        } else {
-            Some([x0, y0, x1 - x0, y1 - y0])
-        }
-    }
-}
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum HAnchor {
@@ -92,7 +65,7 @@ pub enum Primitive {
     FillPolygon {
         points: Vec<[f32; 2]>,
         color: [f32; 4],
-        clip: Option<ClipRect>,
+        clip: Option<Rect>,
     },
     /// Thick line: one quad per segment, round joins (disc at each interior vertex),
     /// butt ends. `dash` = on/off lengths in px, repeated.
@@ -102,7 +75,7 @@ pub enum Primitive {
         color: [f32; 4],
         dash: Option<Vec<f32>>,
         closed: bool,
-        clip: Option<ClipRect>,
+        clip: Option<Rect>,
     },
     /// Single-line text. `rotate_90` rotates counter-clockwise (reads bottom-to-top,
     /// as for a y-axis label); the anchor is applied in the text's own frame.
@@ -113,12 +86,12 @@ pub enum Primitive {
         color: [f32; 4],
         anchor: Anchor,
         rotate_90: bool,
-        clip: Option<ClipRect>,
+        clip: Option<Rect>,
     },
 }
 
 impl Primitive {
-    pub fn clip(&self) -> Option<ClipRect> {
+    pub fn clip(&self) -> Option<Rect> {
         match self {
             Primitive::FillPolygon { clip, .. }
             | Primitive::Polyline { clip, .. }
@@ -163,7 +136,7 @@ impl Primitive {
         }
     }
 
-    pub fn with_clip(mut self, c: ClipRect) -> Primitive {
+    pub fn with_clip(mut self, c: Rect) -> Primitive {
         match &mut self {
             Primitive::FillPolygon { clip, .. }
             | Primitive::Polyline { clip, .. }
@@ -362,11 +335,11 @@ mod tests {
     #[test]
     fn scissor_clamps() {
         assert_eq!(
-            ClipRect::new(-5.0, 10.2, 50.5, 900.0).to_scissor(100, 100),
+            Rect::new(-5.0, 10.2, 50.5, 900.0).to_scissor(100, 100),
             Some([0, 10, 51, 90])
         );
         assert_eq!(
-            ClipRect::new(200.0, 0.0, 300.0, 10.0).to_scissor(100, 100),
+            Rect::new(200.0, 0.0, 300.0, 10.0).to_scissor(100, 100),
             None
         );
     }

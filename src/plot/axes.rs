@@ -3,9 +3,9 @@
 //! nothing is drawn here.
 
 use crate::draw::text::{measure_text, text_extent};
-use crate::draw::{Anchor, ClipRect, HAnchor, Primitive, VAnchor};
+use crate::draw::{Anchor, HAnchor, Primitive, Rect, VAnchor};
 
-use super::color::{BLACK, Rgba, WHITE};
+use crate::draw::color::{BLACK, Rgba, WHITE};
 use super::ticks::{self, Ticks, format_tick};
 
 /// Sizes that scale with the image, so a plot reads the same at 800 and at 1600 px.
@@ -44,34 +44,6 @@ impl Style {
 }
 
 /// A pixel rectangle, y down.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Rect {
-    pub x0: f32,
-    pub y0: f32,
-    pub x1: f32,
-    pub y1: f32,
-}
-
-impl Rect {
-    pub fn new(x0: f32, y0: f32, x1: f32, y1: f32) -> Self {
-        Self { x0, y0, x1, y1 }
-    }
-    pub fn width(&self) -> f32 {
-        self.x1 - self.x0
-    }
-    pub fn height(&self) -> f32 {
-        self.y1 - self.y0
-    }
-    pub fn contains(&self, p: [f32; 2]) -> bool {
-        p[0] >= self.x0 && p[0] <= self.x1 && p[1] >= self.y0 && p[1] <= self.y1
-    }
-    pub fn intersects(&self, o: &Rect) -> bool {
-        self.x0 < o.x1 && o.x0 < self.x1 && self.y0 < o.y1 && o.y0 < self.y1
-    }
-    pub fn clip(&self) -> ClipRect {
-        ClipRect::new(self.x0, self.y0, self.x1, self.y1)
-    }
-}
 
 /// What the axes should show.
 #[derive(Clone, Debug, Default)]
@@ -301,13 +273,13 @@ impl AxesLayout {
             for x in xs {
                 out.push(
                     Primitive::line(vec![[x, p.y0], [x, p.y1]], w, s.grid_color)
-                        .with_clip(p.clip()),
+                        .with_clip(p),
                 );
             }
             for y in ys {
                 out.push(
                     Primitive::line(vec![[p.x0, y], [p.x1, y]], w, s.grid_color)
-                        .with_clip(p.clip()),
+                        .with_clip(p),
                 );
             }
         }

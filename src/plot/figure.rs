@@ -5,8 +5,10 @@
 
 use crate::draw::{Primitive, Scene};
 
-use super::axes::{AxesLayout, AxesSpec, Rect, Style};
-use super::color::{LineSpec, LineStyle, Marker, Rgba, WHITE, darker, matlab_color};
+use super::axes::{AxesLayout, AxesSpec, Style};
+use crate::draw::Rect;
+use super::line_spec::{LineSpec, LineSpecError, LineStyle, Marker};
+use crate::draw::color::{Rgba, WHITE, darker, matlab_color};
 use super::decimate;
 use super::legend::{Legend, LegendEntry, Swatch};
 use super::marker;
@@ -40,7 +42,7 @@ pub struct Series {
 
 impl Series {
     /// A series drawn as MATLAB would draw `plot(x, y, spec)`.
-    pub fn new(label: Option<&str>, x: Vec<f64>, y: Vec<f64>, spec: &str) -> Result<Self, String> {
+    pub fn new(label: Option<&str>, x: Vec<f64>, y: Vec<f64>, spec: &str) -> Result<Self, LineSpecError> {
         let s = LineSpec::parse(spec)?;
         Ok(Self {
             label: label.map(str::to_string),
@@ -176,7 +178,7 @@ impl Axes {
     /// Primitives of these axes: background, patches, series, frame, legend.
     fn primitives(&self, area: Rect, style: Style, out: &mut Vec<Primitive>) {
         let layout = self.layout(area, style);
-        let clip = layout.plot.clip();
+        let clip = layout.plot;
         out.extend(layout.background());
         let mut samples = Vec::new();
         let mut entries = Vec::new();

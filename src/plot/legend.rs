@@ -3,8 +3,9 @@
 use crate::draw::text::{measure_text, text_extent};
 use crate::draw::{Anchor, HAnchor, Primitive, VAnchor};
 
-use super::axes::{AxesLayout, Rect};
-use super::color::{BLACK, Rgba, WHITE, darker};
+use super::axes::AxesLayout;
+use crate::draw::Rect;
+use crate::draw::color::{BLACK, Rgba, WHITE, darker};
 
 /// How an entry's sample is drawn.
 #[derive(Clone, Debug, PartialEq)]
@@ -19,7 +20,7 @@ pub enum Swatch {
     Patch { fill: Rgba },
     /// A line (or none, when `line` is None) with a marker in its middle.
     Marker {
-        marker: super::color::Marker,
+        marker: super::line_spec::Marker,
         color: Rgba,
         width_px: f32,
         fill: Option<Rgba>,

@@ -2,7 +2,8 @@
 
 use crate::draw::Primitive;
 
-use super::color::{Marker, Rgba};
+use super::line_spec::Marker;
+use crate::draw::Rgba;
 
 fn ring(c: [f32; 2], r: f32, sides: usize, phase: f32) -> Vec<[f32; 2]> {
     (0..sides)

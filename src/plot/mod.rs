@@ -3,13 +3,13 @@
 //! nothing of wgpu or files.
 
 pub mod axes;
-pub mod color;
 pub mod decimate;
 pub mod figure;
 pub mod legend;
+pub mod line_spec;
 pub mod marker;
 pub mod ticks;
 
-pub use axes::{AxesLayout, AxesSpec, Rect, Style};
-pub use color::{LineSpec, LineStyle, Marker, Rgba};
+pub use axes::{AxesLayout, AxesSpec, Style};
+pub use line_spec::{LineSpec, LineSpecError, LineStyle, Marker};
 pub use figure::{Axes, Figure, Patch, Series};

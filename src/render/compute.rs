@@ -4,7 +4,7 @@
 use wgpu::util::DeviceExt;
 
 use super::{GpuContext, shader};
-use crate::animation::{Affine2, FramePlan};
+use crate::view::{Affine2, FramePlan};
 use crate::draw::Vertex;
 
 /// Vertices per path segment written by `pose_path.wgsl` (a quad and a hexagonal join).
@@ -122,7 +122,7 @@ impl RunGeometry {
     /// Uploads the plan's poses and path and encodes the path pass into `enc`.
     pub fn new(ctx: &GpuContext, plan: &FramePlan, enc: &mut wgpu::CommandEncoder) -> Self {
         let device = &ctx.device;
-        let clip = plan.axes.plot.clip().as_array();
+        let clip = plan.axes.plot.as_array();
         let storage = wgpu::BufferUsages::STORAGE;
         let uniform = wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST;
 

@@ -6,7 +6,7 @@
 //! and build the path for every frame of a run. All GPU work borrows a `GpuContext`, so tests
 //! hand in their own. WGSL sources live in `shaders/` and are embedded at build time.
 
-pub mod animation;
+pub mod frames;
 pub mod compute;
 pub mod gpu;
 pub mod pipeline;

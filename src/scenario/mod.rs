@@ -13,11 +13,11 @@ use std::path::Path;
 
 pub use error::ScenarioError;
 
-use crate::animation::{FrameConfig, MAX_SIDE};
+use crate::view::{FrameConfig, MAX_SIDE};
 use crate::kinematics::{
     Pose, Robot, RobotKind, SegmentInput, SegmentPlan, Simulation, Twist, Wheel,
 };
-use crate::plot::color::matlab_color;
+use crate::draw::color::matlab_color;
 use error::Located;
 use file::{RobotFile, S, ScenarioFile, SegmentFile};
 

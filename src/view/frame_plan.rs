@@ -3,15 +3,16 @@
 //! layout: the renderer places the shape at each frame's pose (on the GPU) and draws the layers;
 //! the CPU versions here are the reference the GPU output is tested against.
 
-pub mod robot_shape;
 
 use crate::draw::{Primitive, Vertex};
 use crate::kinematics::{Run, Simulation, Trajectory};
-use crate::plot::color::{LineStyle, Rgba, matlab_color};
+use crate::draw::color::{Rgba, matlab_color};
+use crate::plot::LineStyle;
 use crate::plot::legend::{Legend, LegendEntry, Swatch};
-use crate::plot::{AxesLayout, AxesSpec, Rect, Style};
+use crate::draw::Rect;
+use crate::plot::{AxesLayout, AxesSpec, Style};
 
-pub use robot_shape::{Affine2, RobotShape, place};
+pub use super::robot_shape::{Affine2, RobotShape, place};
 
 /// The largest frame side accepted, in pixels (within every adapter's texture limit).
 pub const MAX_SIDE: u32 = 8192;
@@ -241,7 +242,7 @@ impl FramePlan {
                 color: cfg.reference_color,
                 dash: dash.clone(),
                 closed: false,
-                clip: Some(axes.plot.clip()),
+                clip: Some(axes.plot),
             });
             entries.push(LegendEntry {
                 label: "Reference".into(),
@@ -272,7 +273,7 @@ impl FramePlan {
                     [0.0, 0.0, 0.0, 1.0],
                     None,
                 ) {
-                    under.push(p.with_clip(axes.plot.clip()));
+                    under.push(p.with_clip(axes.plot));
                 }
             }
             entries.push(LegendEntry {
@@ -331,7 +332,7 @@ impl FramePlan {
         {
             let c = self.axes.to_px(x, y);
             let r = (radius * self.axes.px_per_unit().0) as f32;
-            let clip = self.axes.plot.clip();
+            let clip = self.axes.plot;
             let unit = self.axes.style.unit;
             if r.is_finite() && r > 0.0 {
                 let ring: Vec<[f32; 2]> = (0..72)
@@ -404,7 +405,7 @@ impl FramePlan {
                 y,
                 psi,
                 &self.map,
-                self.axes.plot.clip(),
+                self.axes.plot,
             ),
         )
     }

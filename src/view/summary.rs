@@ -1,7 +1,7 @@
 //! The summary plots every run gets, as figures: states, path, twist, wheel speeds and, when the
 //! run tracks a reference, the tracking error. Pure layout over a run; the renderer draws them.
 
-use crate::animation::{FrameConfig, RobotShape};
+use crate::view::{FrameConfig, RobotShape};
 use crate::control::tracking::wrap;
 use crate::kinematics::{Pose, Robot, RobotKind, Run, Simulation};
 use crate::plot::figure::{COLOR_ORDER, letter};

@@ -3,9 +3,9 @@
 //! figure), and a heading mark. Built in the robot's own frame, in metres.
 
 use crate::draw::scene::{tessellate_polygon, tessellate_polyline};
-use crate::draw::{ClipRect, Vertex};
+use crate::draw::{Rect, Vertex};
 use crate::kinematics::Robot;
-use crate::plot::color::{Rgba, darker};
+use crate::draw::color::{Rgba, darker};
 
 const WHEEL_COLOR: Rgba = [0.2, 0.2, 0.2, 1.0];
 
@@ -121,7 +121,7 @@ pub fn place(
     y: f32,
     psi: f32,
     map: &Affine2,
-    clip: ClipRect,
+    clip: Rect,
 ) -> Vec<Vertex> {
     let (s, c) = psi.sin_cos();
     local

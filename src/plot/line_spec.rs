@@ -1,32 +1,17 @@
-//! MATLAB's colour letters and line specifications ('b--', 'r-', 'm:', 'ko'), so a lecture's
-//! plotting commands carry over with the colours MATLAB draws.
+//! MATLAB's line specifications ('b--', 'r-', 'm:', 'ko'): a colour letter, a line style and a
+//! marker, so a lecture's plotting commands carry over with the styles MATLAB draws.
 
-/// Straight (not premultiplied) RGBA, each channel 0..1.
-pub type Rgba = [f32; 4];
+use crate::draw::color::{Rgba, matlab_color};
 
-pub const BLACK: Rgba = [0.0, 0.0, 0.0, 1.0];
-pub const WHITE: Rgba = [1.0, 1.0, 1.0, 1.0];
-
-/// A MATLAB colour by letter or long name: 'r' [1 0 0], 'g' [0 1 0], 'b' [0 0 1], 'c' [0 1 1],
-/// 'm' [1 0 1], 'y' [1 1 0], 'k' [0 0 0], 'w' [1 1 1].
-pub fn matlab_color(name: &str) -> Option<Rgba> {
-    let rgb = match name {
-        "r" | "red" => [1.0, 0.0, 0.0],
-        "g" | "green" => [0.0, 1.0, 0.0],
-        "b" | "blue" => [0.0, 0.0, 1.0],
-        "c" | "cyan" => [0.0, 1.0, 1.0],
-        "m" | "magenta" => [1.0, 0.0, 1.0],
-        "y" | "yellow" => [1.0, 1.0, 0.0],
-        "k" | "black" => [0.0, 0.0, 0.0],
-        "w" | "white" => [1.0, 1.0, 1.0],
-        _ => return None,
-    };
-    Some([rgb[0], rgb[1], rgb[2], 1.0])
-}
-
-/// The colour scaled towards black, for outlines of filled shapes.
-pub fn darker(c: Rgba, factor: f32) -> Rgba {
-    [c[0] * factor, c[1] * factor, c[2] * factor, c[3]]
+/// Why a line spec does not parse.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum LineSpecError {
+    #[error("line spec `{spec}` has two {what}")]
+    Twice { spec: String, what: &'static str },
+    #[error(
+        "line spec `{spec}`: `{found}` is not a MATLAB colour (r g b c m y k w), style (- -- : -.) or marker (o s d + x * . ^)"
+    )]
+    Unknown { spec: String, found: char },
 }
 
 /// Line styles of a MATLAB line spec.
@@ -78,7 +63,7 @@ impl LineSpec {
     /// Parses MATLAB's line spec grammar: any order of one colour letter, one style
     /// ('-', '--', ':', '-.') and one marker ('o', 's', 'd', '+', 'x', '*', '.', '^'). With a
     /// marker and no style the line is not drawn, as in MATLAB.
-    pub fn parse(spec: &str) -> Result<Self, String> {
+    pub fn parse(spec: &str) -> Result<Self, LineSpecError> {
         let mut color = None;
         let mut style = None;
         let mut marker = None;
@@ -87,9 +72,9 @@ impl LineSpec {
         while i < chars.len() {
             let c = chars[i];
             let next = chars.get(i + 1).copied();
-            let mut set_style = |s: LineStyle, n: usize| -> Result<usize, String> {
+            let mut set_style = |s: LineStyle, n: usize| -> Result<usize, LineSpecError> {
                 if style.replace(s).is_some() {
-                    return Err(format!("line spec `{spec}` has two line styles"));
+                    return Err(LineSpecError::Twice { spec: spec.into(), what: "line styles" });
                 }
                 Ok(n)
             };
@@ -112,16 +97,14 @@ impl LineSpec {
                     };
                     if let Some(m) = m {
                         if marker.replace(m).is_some() {
-                            return Err(format!("line spec `{spec}` has two markers"));
+                            return Err(LineSpecError::Twice { spec: spec.into(), what: "markers" });
                         }
                     } else if let Some(col) = matlab_color(&c.to_string()) {
                         if color.replace(col).is_some() {
-                            return Err(format!("line spec `{spec}` has two colours"));
+                            return Err(LineSpecError::Twice { spec: spec.into(), what: "colours" });
                         }
                     } else {
-                        return Err(format!(
-                            "line spec `{spec}`: `{c}` is not a MATLAB colour (r g b c m y k w), style (- -- : -.) or marker (o s d + x * . ^)"
-                        ));
+                        return Err(LineSpecError::Unknown { spec: spec.into(), found: c });
                     }
                     1
                 }
@@ -146,14 +129,6 @@ mod tests {
     use super::*;
 
     #[test]
-    fn matlab_letters_are_matlab_values() {
-        assert_eq!(matlab_color("g"), Some([0.0, 1.0, 0.0, 1.0]));
-        assert_eq!(matlab_color("b"), Some([0.0, 0.0, 1.0, 1.0]));
-        assert_eq!(matlab_color("magenta"), Some([1.0, 0.0, 1.0, 1.0]));
-        assert_eq!(matlab_color("q"), None);
-    }
-
-    #[test]
     fn line_specs_parse_like_matlab() {
         let s = LineSpec::parse("b--").unwrap();
         assert_eq!(
@@ -171,7 +146,7 @@ mod tests {
             (s.style, s.marker, s.color),
             (LineStyle::Dotted, Some(Marker::Cross), None)
         );
-        assert!(LineSpec::parse("bq").unwrap_err().contains("`q`"));
+        assert!(LineSpec::parse("bq").unwrap_err().to_string().contains("`q`"));
         assert!(LineSpec::parse("rb").is_err());
         assert!(LineSpec::parse("---").is_err());
     }

@@ -16,10 +16,10 @@ use std::collections::{HashMap, VecDeque};
 use super::compute::RunGeometry;
 use super::pipeline::{Draw, PendingFrame, Renderer, Target};
 use super::{GpuContext, RenderError};
-use crate::animation::FramePlan;
+use crate::view::FramePlan;
 use crate::draw::Vertex;
 use crate::kinematics::Trajectory;
-use crate::plot::color::WHITE;
+use crate::draw::color::WHITE;
 
 /// Frames submitted ahead of the one being read back.
 const IN_FLIGHT: usize = 2;

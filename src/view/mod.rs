@@ -1,0 +1,13 @@
+//! wmr's own pictures, as layout: the animation's frame plan and the robot's shape, the summary
+//! figures of a run, and the identification figure. Everything here is pure data built from a
+//! finished run (or a fit) through the generic [`crate::plot`] layer and the [`crate::draw`]
+//! vocabulary; it knows nothing of wgpu, files or the command line, and never feeds back into
+//! the simulation. [`crate::render`] turns what it builds into pixels.
+
+pub mod frame_plan;
+pub mod robot_shape;
+pub mod summary;
+
+pub use frame_plan::{FrameConfig, FramePlan, MAX_SIDE, decimate_path, frame_rows, title_for};
+pub use robot_shape::{Affine2, RobotShape, place};
+pub use summary::{SummaryPlot, summary_plots, wheel_labels};
