@@ -3,28 +3,6 @@
 
 struct Pose { x: f32, y: f32, psi: f32 };
 
-// Same layout as the Rust `Vertex` (48 bytes): pos, uv, color, clip.
-struct Vertex {
-    pos: vec2<f32>,
-    uv: vec2<f32>,
-    color: vec4<f32>,
-    clip: vec4<f32>,
-};
-
-struct Params {
-    // pixel = m0 * x + m1 * y + t
-    m0: vec2<f32>,
-    m1: vec2<f32>,
-    t: vec2<f32>,
-    k: u32,
-    n_vertices: u32,
-    line_width_px: f32,
-    n_poses: u32,
-    _pad: vec2<f32>,
-    color: vec4<f32>,
-    clip: vec4<f32>,
-};
-
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> poses: array<Pose>;
 @group(0) @binding(2) var<storage, read> local_verts: array<Vertex>;

@@ -3,39 +3,19 @@
 // vertices) as a round join, so there are no gaps at joins. 24 vertices per segment; frame i
 // draws the first 24 * (count_i - 1) vertices.
 
-struct OutVertex {
-    pos: vec2<f32>,
-    uv: vec2<f32>,
-    color: vec4<f32>,
-    clip: vec4<f32>,
-};
-
-struct Params {
-    m0: vec2<f32>,
-    m1: vec2<f32>,
-    t: vec2<f32>,
-    k: u32,
-    n_vertices: u32,
-    line_width_px: f32,
-    n_poses: u32,
-    _pad: vec2<f32>,
-    color: vec4<f32>,
-    clip: vec4<f32>,
-};
-
 const VERTS_PER_SEGMENT: u32 = 24u;
 const JOIN_SIDES: u32 = 6u;
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> points: array<vec2<f32>>;
-@group(0) @binding(2) var<storage, read_write> out_verts: array<OutVertex>;
+@group(0) @binding(2) var<storage, read_write> out_verts: array<Vertex>;
 
 fn to_px(p: vec2<f32>) -> vec2<f32> {
     return params.m0 * p.x + params.m1 * p.y + params.t;
 }
 
 fn put(idx: u32, p: vec2<f32>) {
-    var o: OutVertex;
+    var o: Vertex;
     o.pos = p;
     o.uv = vec2<f32>(-1.0, -1.0);
     o.color = params.color;

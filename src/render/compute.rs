@@ -4,15 +4,18 @@
 use wgpu::util::DeviceExt;
 
 use super::{GpuContext, shader};
-use crate::view::{Affine2, FramePlan};
 use crate::draw::Vertex;
+use crate::view::{Affine2, FramePlan};
 
 /// Vertices per path segment written by `pose_path.wgsl` (a quad and a hexagonal join).
 pub const PATH_VERTS_PER_SEGMENT: u32 = 24;
 const WORKGROUP: u32 = 64;
 const MAX_GROUPS_X: u32 = 65535;
 
-/// Uniforms shared by both shaders (same layout as their `Params`).
+/// Size of the compute uniforms, as `shaders/common.wgsl` declares them (checked by a test).
+pub const PARAMS_WGSL_SIZE: usize = std::mem::size_of::<Params>();
+
+/// Uniforms shared by both shaders (the layout of `Params` in `shaders/common.wgsl`).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
 struct Params {

@@ -14,17 +14,25 @@ pub mod pipeline;
 pub use gpu::GpuContext;
 pub use pipeline::Renderer;
 
-/// The WGSL sources, by file name, for validation and pipeline creation.
+/// Declarations every shader shares (the vertex layout, the compute uniforms), prepended to each.
+pub const COMMON_WGSL: &str = include_str!("../../shaders/common.wgsl");
+
+/// A shader file of `shaders/` with `common.wgsl` prepended, at build time.
+macro_rules! with_common {
+    ($file:literal) => {
+        concat!(
+            include_str!("../../shaders/common.wgsl"),
+            include_str!(concat!("../../shaders/", $file))
+        )
+    };
+}
+
+/// The WGSL sources as compiled (each with `common.wgsl` first), by file name, for validation
+/// and pipeline creation.
 pub const SHADERS: &[(&str, &str)] = &[
-    ("scene.wgsl", include_str!("../../shaders/scene.wgsl")),
-    (
-        "pose_body.wgsl",
-        include_str!("../../shaders/pose_body.wgsl"),
-    ),
-    (
-        "pose_path.wgsl",
-        include_str!("../../shaders/pose_path.wgsl"),
-    ),
+    ("scene.wgsl", with_common!("scene.wgsl")),
+    ("pose_body.wgsl", with_common!("pose_body.wgsl")),
+    ("pose_path.wgsl", with_common!("pose_path.wgsl")),
 ];
 
 pub(crate) fn shader(name: &str) -> &'static str {
