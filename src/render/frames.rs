@@ -4,8 +4,8 @@
 //!
 //! Only what changed is rasterized: frame 0 is drawn whole, and each later frame redraws, in
 //! full (every layer, clipped to the rectangle), the rectangle covering the robot's previous
-//! and current place and the path's new segments, plus the band above the axes where the
-//! title shows the time. Everything outside those rectangles is the same in both frames, so it
+//! and current place and the path's new segments, plus the title's own box when its text
+//! changes. Everything outside those rectangles is the same in both frames, so it
 //! is kept from the previous frame. On a software rasterizer this is most of the speed. A
 //! rectangle is rasterized at an offset, whose rounding may, rarely, put an anti-aliased edge
 //! pixel one step from where a whole-frame render puts it; the same scenario always gives the
@@ -19,6 +19,7 @@ use super::{GpuContext, RenderError};
 use crate::view::FramePlan;
 use crate::draw::Vertex;
 use crate::kinematics::Trajectory;
+use crate::draw::Rect;
 use crate::draw::color::WHITE;
 
 /// Frames submitted ahead of the one being read back.
@@ -64,56 +65,11 @@ pub fn render_frames_as<E>(
     redraw: Redraw,
     mut sink: impl FnMut(usize, image::RgbaImage) -> Result<(), E>,
 ) -> Result<(), FrameError<E>> {
-    let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
-    let style = plan.axes.style;
-    let mut renderer = Renderer::new(
-        ctx,
-        plan.width,
-        plan.height,
-        style.title_px.max(style.font_px),
-    )?;
-
-    // Static layers, and the glyphs every title will need, once.
-    let (under, under_index) = tessellate_indexed(&mut renderer, &plan.under)?;
-    let (over, over_index) = tessellate_indexed(&mut renderer, &plan.over)?;
-    let path_index = path_index(plan);
-    let mut overlay_capacity = 0;
-    if let Some(tpl) = &plan.title {
-        let mut probe = Vec::new();
-        let sample = crate::draw::Primitive::text(
-            [0.0, 0.0],
-            style.title_px,
-            &format!("{tpl}0123456789.-"),
-            WHITE,
-            crate::draw::Anchor::new(crate::draw::HAnchor::Left, crate::draw::VAnchor::Baseline),
-        );
-        renderer.tessellate(&[sample], &mut probe)?;
-        overlay_capacity = probe.len() + 6 * 24;
-    }
-    renderer.upload_atlas(&ctx.queue);
-    let none = wgpu::BufferUsages::empty();
-    let under_buf = Renderer::vertex_buffer(&ctx.device, "under", &under, none);
-    let over_buf = Renderer::vertex_buffer(&ctx.device, "over", &over, none);
-    let mut overlay_buf = Renderer::vertex_buffer(
-        &ctx.device,
-        "overlay",
-        &vec![Vertex::solid([0.0, 0.0], [0.0; 4]); overlay_capacity.max(1)],
-        wgpu::BufferUsages::COPY_DST,
-    );
-
-    let mut enc = ctx.device.create_command_encoder(&Default::default());
-    let geometry = RunGeometry::new(ctx, plan, &mut enc);
-    ctx.queue.submit([enc.finish()]);
-    if let Some(e) = pollster::block_on(scope.pop()) {
-        return Err(RenderError::Validation(e.to_string()).into());
-    }
-
+    let mut layers = Layers::new(ctx, plan)?;
     let (w, h) = (plan.width, plan.height);
     let mut canvas = image::RgbaImage::from_pixel(w, h, image::Rgba([255, 255, 255, 255]));
-    let mut targets: HashMap<(u8, u32, u32), Target> = HashMap::new();
     let mut in_flight: VecDeque<(usize, Vec<PendingFrame>)> =
         VecDeque::with_capacity(IN_FLIGHT + 1);
-    let mut overlay = Vec::new();
     let mut finish = |frame: usize,
                       parts: Vec<PendingFrame>,
                       canvas: &mut image::RgbaImage|
@@ -126,73 +82,12 @@ pub fn render_frames_as<E>(
         sink(frame, canvas.clone()).map_err(FrameError::Sink)
     };
     for frame in 0..plan.rows.len() {
-        let mut enc = ctx.device.create_command_encoder(&Default::default());
-        geometry.encode_robot(&ctx.queue, &mut enc, frame);
-        overlay.clear();
-        renderer.tessellate(&plan.overlay(traj, frame), &mut overlay)?;
-        if overlay.len() > overlay_capacity {
-            // A bigger overlay than any before: a new buffer (frames in flight keep the old one).
-            overlay_capacity = overlay.len().next_power_of_two();
-            overlay_buf = Renderer::vertex_buffer(
-                &ctx.device,
-                "overlay",
-                &vec![Vertex::solid([0.0, 0.0], [0.0; 4]); overlay_capacity],
-                wgpu::BufferUsages::COPY_DST,
-            );
-        }
-        if !overlay.is_empty() {
-            ctx.queue
-                .write_buffer(&overlay_buf, 0, bytemuck::cast_slice(&overlay));
-        }
-        // New glyphs (a character the probe did not cover) go up before this frame's pass.
-        renderer.upload_atlas(&ctx.queue);
         let rects = if frame == 0 || redraw == Redraw::Whole {
-            vec![(0u8, [0.0, 0.0, w as f32, h as f32])]
+            vec![(0u8, Rect::new(0.0, 0.0, w as f32, h as f32))]
         } else {
             changed_rects(plan, traj, frame)
         };
-        let mut parts = Vec::with_capacity(rects.len());
-        let segments = (plan.path_count[frame] as usize).saturating_sub(1);
-        for (slot, r) in rects {
-            let (origin, size) = snap(r, w, h);
-            let area = [
-                origin.0 as f32,
-                origin.1 as f32,
-                (origin.0 + size.0) as f32,
-                (origin.1 + size.1) as f32,
-            ];
-            // Only geometry that reaches the rectangle: the software rasterizer pays for every
-            // vertex it is given, drawn or not.
-            let mut draws = Vec::new();
-            draws.extend(under_index.select(area, usize::MAX).map(|v| Draw {
-                buffer: &under_buf,
-                vertices: v,
-            }));
-            draws.extend(path_index.select(area, segments).map(|v| Draw {
-                buffer: &geometry.path,
-                vertices: v,
-            }));
-            draws.push(Draw {
-                buffer: &geometry.robot,
-                vertices: 0..geometry.robot_vertices,
-            });
-            draws.extend(over_index.select(area, usize::MAX).map(|v| Draw {
-                buffer: &over_buf,
-                vertices: v,
-            }));
-            draws.push(Draw {
-                buffer: &overlay_buf,
-                vertices: 0..overlay.len() as u32,
-            });
-            let t = targets
-                .entry((slot, size.0, size.1))
-                .or_insert_with(|| renderer.target(ctx, size.0, size.1));
-            parts.push(renderer.encode(ctx, &mut enc, t, origin, WHITE, &draws)?);
-        }
-        let submission = ctx.queue.submit([enc.finish()]);
-        for p in &mut parts {
-            p.start(submission.clone());
-        }
+        let parts = layers.encode_frame(ctx, plan, traj, frame, &rects)?;
         in_flight.push_back((frame, parts));
         if in_flight.len() > IN_FLIGHT {
             let (i, parts) = in_flight.pop_front().expect("queue is not empty");
@@ -205,21 +100,179 @@ pub fn render_frames_as<E>(
     Ok(())
 }
 
+/// What stays on the GPU for a whole run: the static layers (tessellated once, with an index of
+/// where each primitive's vertices are), the path and robot geometry of the compute passes, the
+/// per-frame overlay buffer, and the render targets by size.
+struct Layers {
+    renderer: Renderer,
+    under: wgpu::Buffer,
+    under_index: RangeIndex,
+    over: wgpu::Buffer,
+    over_index: RangeIndex,
+    path_index: RangeIndex,
+    geometry: RunGeometry,
+    overlay: wgpu::Buffer,
+    overlay_capacity: usize,
+    overlay_vertices: Vec<Vertex>,
+    targets: HashMap<(u8, u32, u32), Target>,
+}
+
+impl Layers {
+    fn new(ctx: &GpuContext, plan: &FramePlan) -> Result<Self, RenderError> {
+        let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let style = plan.axes.style;
+        let mut renderer = Renderer::new(
+            ctx,
+            plan.width,
+            plan.height,
+            style.title_px.max(style.font_px),
+        )?;
+        // Static layers, and the glyphs every title will need, once.
+        let (under, under_index) = tessellate_indexed(&mut renderer, &plan.under)?;
+        let (over, over_index) = tessellate_indexed(&mut renderer, &plan.over)?;
+        let mut overlay_capacity = 0;
+        if let Some(tpl) = &plan.title {
+            let mut probe = Vec::new();
+            let sample = crate::draw::Primitive::text(
+                [0.0, 0.0],
+                style.title_px,
+                &format!("{tpl}0123456789.-"),
+                WHITE,
+                crate::draw::Anchor::new(
+                    crate::draw::HAnchor::Left,
+                    crate::draw::VAnchor::Baseline,
+                ),
+            );
+            renderer.tessellate(&[sample], &mut probe)?;
+            overlay_capacity = probe.len() + 6 * 24;
+        }
+        renderer.upload_atlas(&ctx.queue);
+        let none = wgpu::BufferUsages::empty();
+        let under = Renderer::vertex_buffer(&ctx.device, "under", &under, none);
+        let over = Renderer::vertex_buffer(&ctx.device, "over", &over, none);
+        let overlay_capacity = overlay_capacity.max(1);
+        let overlay = overlay_buffer(&ctx.device, overlay_capacity);
+        let mut enc = ctx.device.create_command_encoder(&Default::default());
+        let geometry = RunGeometry::new(ctx, plan, &mut enc);
+        ctx.queue.submit([enc.finish()]);
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(RenderError::Validation(e.to_string()));
+        }
+        Ok(Self {
+            renderer,
+            under,
+            under_index,
+            over,
+            over_index,
+            path_index: path_index(plan),
+            geometry,
+            overlay,
+            overlay_capacity,
+            overlay_vertices: Vec::new(),
+            targets: HashMap::new(),
+        })
+    }
+
+    /// Uploads frame `frame`'s robot pose and overlay, and encodes one render pass per
+    /// rectangle; returns the rectangles' read-backs, started.
+    fn encode_frame(
+        &mut self,
+        ctx: &GpuContext,
+        plan: &FramePlan,
+        traj: &Trajectory,
+        frame: usize,
+        rects: &[(u8, Rect)],
+    ) -> Result<Vec<PendingFrame>, RenderError> {
+        let mut enc = ctx.device.create_command_encoder(&Default::default());
+        self.geometry.encode_robot(&ctx.queue, &mut enc, frame);
+        self.overlay_vertices.clear();
+        self.renderer
+            .tessellate(&plan.overlay(traj, frame), &mut self.overlay_vertices)?;
+        if self.overlay_vertices.len() > self.overlay_capacity {
+            // A bigger overlay than any before: a new buffer (frames in flight keep the old one).
+            self.overlay_capacity = self.overlay_vertices.len().next_power_of_two();
+            self.overlay = overlay_buffer(&ctx.device, self.overlay_capacity);
+        }
+        if !self.overlay_vertices.is_empty() {
+            ctx.queue.write_buffer(
+                &self.overlay,
+                0,
+                bytemuck::cast_slice(&self.overlay_vertices),
+            );
+        }
+        // New glyphs (a character the probe did not cover) go up before this frame's pass.
+        self.renderer.upload_atlas(&ctx.queue);
+        let mut parts = Vec::with_capacity(rects.len());
+        let segments = (plan.path_count[frame] as usize).saturating_sub(1);
+        for &(slot, r) in rects {
+            let (origin, size) = snap(r, plan.width, plan.height);
+            let area = Rect::new(
+                origin.0 as f32,
+                origin.1 as f32,
+                (origin.0 + size.0) as f32,
+                (origin.1 + size.1) as f32,
+            );
+            // Only geometry that reaches the rectangle: the software rasterizer pays for every
+            // vertex it is given, drawn or not.
+            let mut draws = Vec::new();
+            draws.extend(self.under_index.select(area, usize::MAX).map(|v| Draw {
+                buffer: &self.under,
+                vertices: v,
+            }));
+            draws.extend(self.path_index.select(area, segments).map(|v| Draw {
+                buffer: &self.geometry.path,
+                vertices: v,
+            }));
+            draws.push(Draw {
+                buffer: &self.geometry.robot,
+                vertices: 0..self.geometry.robot_vertices,
+            });
+            draws.extend(self.over_index.select(area, usize::MAX).map(|v| Draw {
+                buffer: &self.over,
+                vertices: v,
+            }));
+            draws.push(Draw {
+                buffer: &self.overlay,
+                vertices: 0..self.overlay_vertices.len() as u32,
+            });
+            let t = self
+                .targets
+                .entry((slot, size.0, size.1))
+                .or_insert_with(|| self.renderer.target(ctx, size.0, size.1));
+            parts.push(self.renderer.encode(ctx, &mut enc, t, origin, WHITE, &draws)?);
+        }
+        let submission = ctx.queue.submit([enc.finish()]);
+        for p in &mut parts {
+            p.start(submission.clone());
+        }
+        Ok(parts)
+    }
+}
+
+fn overlay_buffer(device: &wgpu::Device, capacity: usize) -> wgpu::Buffer {
+    Renderer::vertex_buffer(
+        device,
+        "overlay",
+        &vec![Vertex::solid([0.0, 0.0], [0.0; 4]); capacity],
+        wgpu::BufferUsages::COPY_DST,
+    )
+}
+
 /// Vertex ranges of a buffer with the pixel bounding box of each, in drawing order.
 struct RangeIndex {
-    items: Vec<(std::ops::Range<u32>, [f32; 4])>,
+    items: Vec<(std::ops::Range<u32>, Rect)>,
 }
 
 impl RangeIndex {
     /// Ranges among the first `limit` items whose boxes meet `area`, adjacent ones merged.
     fn select(
         &self,
-        area: [f32; 4],
+        area: Rect,
         limit: usize,
     ) -> impl Iterator<Item = std::ops::Range<u32>> + '_ {
         let mut runs: Vec<std::ops::Range<u32>> = Vec::new();
         for (r, b) in self.items.iter().take(limit) {
-            if b[0] > area[2] || b[2] < area[0] || b[1] > area[3] || b[3] < area[1] {
+            if !b.meets(&area) {
                 continue;
             }
             match runs.last_mut() {
@@ -231,18 +284,6 @@ impl RangeIndex {
     }
 }
 
-fn bbox(verts: &[Vertex]) -> [f32; 4] {
-    verts
-        .iter()
-        .fold([f32::MAX, f32::MAX, f32::MIN, f32::MIN], |b, v| {
-            [
-                b[0].min(v.pos[0]),
-                b[1].min(v.pos[1]),
-                b[2].max(v.pos[0]),
-                b[3].max(v.pos[1]),
-            ]
-        })
-}
 
 /// Tessellates primitives one by one, remembering where each one's vertices are.
 fn tessellate_indexed(
@@ -256,10 +297,8 @@ fn tessellate_indexed(
     for item in items {
         let start = verts.len();
         renderer.tessellate(std::slice::from_ref(item), &mut verts)?;
-        if verts.len() > start {
-            index
-                .items
-                .push((start as u32..verts.len() as u32, bbox(&verts[start..])));
+        if let Some(b) = Rect::bounding(verts[start..].iter().map(|v| v.pos)) {
+            index.items.push((start as u32..verts.len() as u32, b));
         }
     }
     Ok((verts, index))
@@ -276,15 +315,8 @@ fn path_index(plan: &FramePlan) -> RangeIndex {
         .map(|(i, w)| {
             let (a, b) = (plan.map.apply(w[0]), plan.map.apply(w[1]));
             let i = i as u32;
-            (
-                i * per..(i + 1) * per,
-                [
-                    a[0].min(b[0]) - pad,
-                    a[1].min(b[1]) - pad,
-                    a[0].max(b[0]) + pad,
-                    a[1].max(b[1]) + pad,
-                ],
-            )
+            let bounds = Rect::new(a[0].min(b[0]), a[1].min(b[1]), a[0].max(b[0]), a[1].max(b[1]));
+            (i * per..(i + 1) * per, bounds.grown(pad))
         })
         .collect();
     RangeIndex { items }
@@ -292,37 +324,28 @@ fn path_index(plan: &FramePlan) -> RangeIndex {
 
 /// Pixel rectangle [x0, y0, x1, y1] holding the robot at `frame`, with room for its outline
 /// and anti-aliasing.
-fn robot_rect(plan: &FramePlan, frame: usize) -> [f32; 4] {
+fn robot_rect(plan: &FramePlan, frame: usize) -> Rect {
     let [x, y, _] = plan.frame_poses[frame];
     let c = plan.map.apply([x, y]);
     let r = (plan.robot.reach() * f64::from(plan.map.m0[0])) as f32 + 4.0;
-    [c[0] - r, c[1] - r, c[0] + r, c[1] + r]
-}
-
-fn union(a: [f32; 4], b: [f32; 4]) -> [f32; 4] {
-    [
-        a[0].min(b[0]),
-        a[1].min(b[1]),
-        a[2].max(b[2]),
-        a[3].max(b[3]),
-    ]
+    Rect::around(c, r)
 }
 
 /// What differs between frame `frame - 1` and `frame`, as (slot, rectangle): the robot's old
 /// and new places with the path drawn in between, and the title band above the axes.
-fn changed_rects(plan: &FramePlan, traj: &Trajectory, frame: usize) -> Vec<(u8, [f32; 4])> {
-    let mut r = union(robot_rect(plan, frame - 1), robot_rect(plan, frame));
+fn changed_rects(plan: &FramePlan, traj: &Trajectory, frame: usize) -> Vec<(u8, Rect)> {
+    let mut r = robot_rect(plan, frame - 1).union(robot_rect(plan, frame));
     let from = plan.path_count[frame - 1].saturating_sub(1) as usize;
     let to = plan.path_count[frame] as usize;
     // A segment's join hexagon reaches hw / cos 30 deg beyond its points.
     let pad = 0.5 * plan.path_width_px / (std::f32::consts::PI / 6.0).cos() + 3.0;
     for p in &plan.path[from..to] {
         let q = plan.map.apply(*p);
-        r = union(r, [q[0] - pad, q[1] - pad, q[0] + pad, q[1] + pad]);
+        r = r.union(Rect::around(q, pad));
     }
     for f in [frame - 1, frame] {
         if let Some(m) = plan.marker_rect(f) {
-            r = union(r, m);
+            r = r.union(m);
         }
     }
     let mut out = vec![(0u8, r)];
@@ -337,11 +360,11 @@ fn changed_rects(plan: &FramePlan, traj: &Trajectory, frame: usize) -> Vec<(u8, 
             now.as_ref().and_then(text_box),
         )
     {
-        let title = union(a, b);
+        let title = a.union(b);
         // Overlapping rectangles would rasterize the same pixels twice at different offsets
         // (which may round an edge differently): one rectangle covers both.
-        if title[0] <= r[2] && r[0] <= title[2] && title[1] <= r[3] && r[1] <= title[3] {
-            out[0].1 = union(r, title);
+        if title.meets(&r) {
+            out[0].1 = r.union(title);
         } else {
             out.push((1u8, title));
         }
@@ -350,7 +373,7 @@ fn changed_rects(plan: &FramePlan, traj: &Trajectory, frame: usize) -> Vec<(u8, 
 }
 
 /// Pixel box of a text primitive, with room for anti-aliasing.
-fn text_box(p: &crate::draw::Primitive) -> Option<[f32; 4]> {
+fn text_box(p: &crate::draw::Primitive) -> Option<Rect> {
     let crate::draw::Primitive::Text {
         pos,
         size_px,
@@ -365,21 +388,16 @@ fn text_box(p: &crate::draw::Primitive) -> Option<[f32; 4]> {
     let ext = crate::draw::text::text_extent(text, *size_px);
     let off = crate::draw::text::anchor_offset(&ext, *anchor);
     let (x0, y0) = (pos[0] + off[0], pos[1] + off[1] - ext.ascent);
-    Some([
-        x0 - 3.0,
-        y0 - 3.0,
-        x0 + ext.width + 3.0,
-        pos[1] + off[1] - ext.descent + 3.0,
-    ])
+    Some(Rect::new(x0, y0, x0 + ext.width, pos[1] + off[1] - ext.descent).grown(3.0))
 }
 
 /// Whole pixels covering `r` inside the image, grown to a multiple of 64 px so a few target
 /// sizes serve a whole run: (origin, size).
-fn snap(r: [f32; 4], w: u32, h: u32) -> ((u32, u32), (u32, u32)) {
-    let x0 = r[0].floor().clamp(0.0, w as f32) as u32;
-    let y0 = r[1].floor().clamp(0.0, h as f32) as u32;
-    let x1 = (r[2].ceil().clamp(0.0, w as f32) as u32).max(x0 + 1);
-    let y1 = (r[3].ceil().clamp(0.0, h as f32) as u32).max(y0 + 1);
+fn snap(r: Rect, w: u32, h: u32) -> ((u32, u32), (u32, u32)) {
+    let x0 = r.x0.floor().clamp(0.0, w as f32) as u32;
+    let y0 = r.y0.floor().clamp(0.0, h as f32) as u32;
+    let x1 = (r.x1.ceil().clamp(0.0, w as f32) as u32).max(x0 + 1);
+    let y1 = (r.y1.ceil().clamp(0.0, h as f32) as u32).max(y0 + 1);
     let tw = (x1 - x0).div_ceil(64).saturating_mul(64).min(w);
     let th = (y1 - y0).div_ceil(64).saturating_mul(64).min(h);
     ((x0.min(w - tw), y0.min(h - th)), (tw, th))
@@ -388,6 +406,7 @@ fn snap(r: [f32; 4], w: u32, h: u32) -> ((u32, u32), (u32, u32)) {
 #[cfg(test)]
 mod tests {
     use super::snap;
+    use crate::draw::Rect;
 
     #[test]
     fn snapped_rectangles_cover_and_stay_inside() {
@@ -397,7 +416,7 @@ mod tests {
             ([-5.0, -5.0, 3.0, 3.0], 801, 601),
             ([0.0, 0.0, 801.0, 601.0], 801, 601),
         ] {
-            let ((x0, y0), (tw, th)) = snap(r, w, h);
+            let ((x0, y0), (tw, th)) = snap(Rect::new(r[0], r[1], r[2], r[3]), w, h);
             assert!(x0 + tw <= w && y0 + th <= h, "{r:?}");
             assert!(
                 x0 as f32 <= r[0].max(0.0) && y0 as f32 <= r[1].max(0.0),

@@ -367,7 +367,7 @@ impl FramePlan {
     }
 
     /// Pixel box of frame `frame`'s marker and circle, if it has one.
-    pub fn marker_rect(&self, frame: usize) -> Option<[f32; 4]> {
+    pub fn marker_rect(&self, frame: usize) -> Option<Rect> {
         let ([x, y], radius) = self.markers.as_ref()?[frame];
         if !(x.is_finite() && y.is_finite()) {
             return None;
@@ -379,7 +379,7 @@ impl FramePlan {
             0.0
         } + 8.0 * self.axes.style.unit
             + 3.0;
-        Some([c[0] - r, c[1] - r, c[0] + r, c[1] + r])
+        Some(Rect::around(c, r))
     }
 
     /// The frame's title, if any, as a primitive.
