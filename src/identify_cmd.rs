@@ -1,6 +1,6 @@
 //! `wmr identify`: encoder record in, grey-box model out (a TOML snippet, a report and the
 //! measured-against-simulated plot); and `--synthesize`, which writes a record from known
-//! parameters. File formats live here; the math is in [`crate::dynamics::identify`].
+//! parameters. File formats live here; the math is in [`crate::dynamics`].
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 
 use crate::Error;
-use crate::dynamics::identify::{self, Fit, Params};
+use crate::dynamics::{self, Fit, IdentifyInput, Params, SynthesisInput};
 use crate::output;
 use crate::plot::figure::letter;
 use crate::plot::{Axes, Figure, Series};
@@ -164,10 +164,10 @@ pub struct Processed {
 }
 
 pub fn process(rec: &Record, ts: f64, p: &Processing) -> Processed {
-    let wl = identify::wheel_speeds(&rec.enc_left, ts, p.ticks_per_rev);
-    let wr = identify::wheel_speeds(&rec.enc_right, ts, p.ticks_per_rev);
-    let (v, w) = identify::body_speeds(&wl, &wr, p.wheel_radius_m, p.wheel_distance_m);
-    let f = |x: &[f64]| identify::moving_average(&identify::median_filter(x, p.median), p.average);
+    let wl = dynamics::wheel_speeds(&rec.enc_left, ts, p.ticks_per_rev);
+    let wr = dynamics::wheel_speeds(&rec.enc_right, ts, p.ticks_per_rev);
+    let (v, w) = dynamics::body_speeds(&wl, &wr, p.wheel_radius_m, p.wheel_distance_m);
+    let f = |x: &[f64]| dynamics::moving_average(&dynamics::median_filter(x, p.median), p.average);
     Processed {
         v: f(&v),
         w: f(&w),
@@ -261,11 +261,17 @@ pub fn identify_file(
     }
     let ts = sample_time(data, &rec.t)?;
     // Constant raw inputs say so plainly, before filtering smears their first samples.
-    identify::check_inputs(&rec.pwm_left, &rec.pwm_right)
+    dynamics::check_inputs(&rec.pwm_left, &rec.pwm_right)
         .map_err(|e| bad(data, None, e.to_string()))?;
     let d = process(&rec, ts, p);
-    let fit = identify::identify(&d.v, &d.w, &d.pwm_left, &d.pwm_right, ts)
-        .map_err(|e| bad(data, None, e.to_string()))?;
+    let fit = dynamics::identify(&IdentifyInput {
+        v: &d.v,
+        w: &d.w,
+        ul: &d.pwm_left,
+        ur: &d.pwm_right,
+        ts,
+    })
+    .map_err(|e| bad(data, None, e.to_string()))?;
     let report = IdentifyReport {
         data: data.display().to_string(),
         samples: rec.t.len(),
@@ -373,16 +379,16 @@ pub fn synthesize_file(
             "--samples must be at least 20 (got {samples})"
         )));
     }
-    let syn = identify::synthesize(
-        params,
+    let syn = dynamics::synthesize(&SynthesisInput {
+        params: *params,
         ts,
         samples,
-        p.wheel_radius_m,
-        p.wheel_distance_m,
-        p.ticks_per_rev,
+        wheel_radius_m: p.wheel_radius_m,
+        track_width_m: p.wheel_distance_m,
+        ticks_per_rev: p.ticks_per_rev,
         noise_ticks,
         seed,
-    );
+    });
     output::write_atomically(out, |w| {
         writeln!(w, "{}", COLUMNS.join(","))?;
         for k in 0..syn.t.len() {

@@ -3,7 +3,7 @@
 
 use std::sync::{Arc, Mutex};
 
-use super::identify::Params;
+use super::model::Params;
 use crate::kinematics::input::{ControlReport, ControlStep, Controller, SegmentInput};
 use crate::kinematics::{Pose, Robot, Twist};
 
@@ -52,17 +52,8 @@ impl Controller for PwmDrive {
         }
         let (v, w) = *st;
         let [ul, ur] = self.pwm;
-        // RK4 on the model over the step, inputs held.
-        let p = &self.params;
-        let f = |v: f64, w: f64| p.rates(v, w, ul, ur);
-        let (k1v, k1w) = f(v, w);
-        let (k2v, k2w) = f(v + 0.5 * dt * k1v, w + 0.5 * dt * k1w);
-        let (k3v, k3w) = f(v + 0.5 * dt * k2v, w + 0.5 * dt * k2w);
-        let (k4v, k4w) = f(v + dt * k3v, w + dt * k3w);
-        *st = (
-            v + dt / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v),
-            w + dt / 6.0 * (k1w + 2.0 * k2w + 2.0 * k3w + k4w),
-        );
+        // One RK4 step of the model over the simulation step, inputs held.
+        *st = self.params.rk4_step((v, w), ul, ur, dt);
         if !(st.0.is_finite() && st.1.is_finite()) {
             return Err(format!(
                 "the grey-box model diverged (v = {}, w = {}); check p2 and p5 are negative",

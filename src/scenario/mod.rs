@@ -41,7 +41,7 @@ pub struct Scenario {
 
 /// The grey-box model a scenario's PWM segments run through.
 pub(crate) struct PwmModel {
-    params: crate::dynamics::identify::Params,
+    params: crate::dynamics::Params,
     initial: (f64, f64),
     state: crate::dynamics::drive::SharedState,
     first_seen: std::cell::Cell<bool>,
@@ -275,7 +275,7 @@ fn resolve_dynamics(
                 ));
             }
             Some(PwmModel {
-                params: crate::dynamics::identify::Params(p),
+                params: crate::dynamics::Params(p),
                 initial: (v.v0, v.w0),
                 state: std::sync::Arc::new(std::sync::Mutex::new((v.v0, v.w0))),
                 first_seen: std::cell::Cell::new(false),

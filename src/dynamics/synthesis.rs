@@ -1,0 +1,190 @@
+//! Synthetic encoder records for tests and demos: the grey-box model driven through a fixed PWM
+//! schedule from rest, its wheel motion integrated to quantised encoder counts with optional
+//! seeded Gaussian noise ([`synthesize`]).
+//!
+//! This module must not know how records are processed or fitted; it only uses the model's
+//! [`simulate`]. No file I/O, no printing, no global state.
+
+use rand::{Rng, SeedableRng, rngs::StdRng};
+
+use super::model::{Params, simulate};
+
+/// A synthetic encoder record from [`synthesize`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Synthetic {
+    /// Sample times (s), `k * ts`.
+    pub t: Vec<f64>,
+    /// Left encoder counts (ticks).
+    pub counts_left: Vec<f64>,
+    /// Right encoder counts (ticks).
+    pub counts_right: Vec<f64>,
+    /// Left PWM (percent), held from each sample to the next.
+    pub pwm_left: Vec<f64>,
+    /// Right PWM (percent), held from each sample to the next.
+    pub pwm_right: Vec<f64>,
+}
+
+/// Duration of each level of [`PWM_SCHEDULE`] (s).
+pub const PWM_STEP_SECONDS: f64 = 1.5;
+
+/// The PWM schedule of [`synthesize`]: `(left, right)` percent, each held
+/// for [`PWM_STEP_SECONDS`] and repeated cyclically. It mixes common steps
+/// (straight forward/backward at several speeds, a stop) with differential
+/// steps (gentle and sharp turns both ways, spins on the spot), so that
+/// `v`, `w` and `v w` all vary. 15 levels: 22.5 s, exactly 750 samples of
+/// 0.03 s.
+pub const PWM_SCHEDULE: [(f64, f64); 15] = [
+    (40.0, 40.0),
+    (60.0, 20.0),
+    (20.0, 60.0),
+    (80.0, 80.0),
+    (-30.0, 50.0),
+    (70.0, -20.0),
+    (-40.0, -40.0),
+    (-60.0, 30.0),
+    (30.0, 75.0),
+    (0.0, 0.0),
+    (55.0, 55.0),
+    (80.0, 10.0),
+    (-20.0, -60.0),
+    (50.0, 50.0),
+    (10.0, 70.0),
+];
+
+/// One standard normal draw (Box-Muller; `rand` 0.9 itself has no normal
+/// distribution).
+fn standard_normal(rng: &mut StdRng) -> f64 {
+    let u1: f64 = 1.0 - rng.random::<f64>(); // (0, 1], keeps ln finite
+    let u2: f64 = rng.random::<f64>();
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
+/// What [`synthesize`] makes: the model, the sampling, the robot's geometry and encoders, and
+/// the noise. The defaults of the tests and examples are the assignment's: 540 ticks per wheel
+/// revolution, wheel radius 0.05 m, track width 0.13 m, `ts = 0.03` s and 750 samples.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SynthesisInput {
+    /// The model that drives the wheels.
+    pub params: Params,
+    /// Sample time (s).
+    pub ts: f64,
+    /// Record length (samples).
+    pub samples: usize,
+    /// Wheel radius `r` (m).
+    pub wheel_radius_m: f64,
+    /// Track width `L` (m).
+    pub track_width_m: f64,
+    /// Encoder ticks per wheel revolution.
+    pub ticks_per_rev: f64,
+    /// Standard deviation of the Gaussian noise added to the counts (ticks); `<= 0` adds none.
+    pub noise_ticks: f64,
+    /// Seed of the noise's `StdRng`.
+    pub seed: u64,
+}
+
+/// A synthetic record: simulate v, w from rest under the PWM schedule
+/// [`PWM_SCHEDULE`] (levels of [`PWM_STEP_SECONDS`] each), turn them into
+/// wheel speeds (wR = (v + w L/2)/r, wL = (v - w L/2)/r), integrate to
+/// encoder counts, quantise to whole ticks (floor), and add optional Gaussian
+/// noise of `noise_ticks` std to the counts (seeded StdRng from `seed`).
+///
+/// The counts are the exact integrals of the simulated wheel speeds (each
+/// RK4 sample interval integrated with the trapezoidal rule on the sampled
+/// speeds, whose error is far below one tick for the defaults) starting from
+/// 0. `noise_ticks <= 0` adds no noise (the counts stay whole ticks).
+pub fn synthesize(input: &SynthesisInput) -> Synthetic {
+    let SynthesisInput {
+        params: p,
+        ts,
+        samples: n,
+        wheel_radius_m: r,
+        track_width_m: l,
+        ticks_per_rev,
+        noise_ticks,
+        seed,
+    } = *input;
+    let t: Vec<f64> = (0..n).map(|k| k as f64 * ts).collect();
+    let (pwm_left, pwm_right): (Vec<f64>, Vec<f64>) = t
+        .iter()
+        .map(|&tk| {
+            // Small offset so a boundary landing on a sample by rounding
+            // still switches there.
+            let level = ((tk + 1e-9) / PWM_STEP_SECONDS).floor() as usize;
+            PWM_SCHEDULE[level % PWM_SCHEDULE.len()]
+        })
+        .unzip();
+    let (v, w) = simulate(&p, 0.0, 0.0, ts, &pwm_left, &pwm_right);
+    let ticks_per_rad = ticks_per_rev / std::f64::consts::TAU;
+    let wheel = |sign: f64| -> Vec<f64> {
+        let speed: Vec<f64> = v
+            .iter()
+            .zip(&w)
+            .map(|(vk, wk)| (vk + sign * wk * l / 2.0) / r)
+            .collect();
+        let mut angle = 0.0;
+        let mut counts = Vec::with_capacity(n);
+        for k in 0..n {
+            if k > 0 {
+                angle += 0.5 * (speed[k - 1] + speed[k]) * ts;
+            }
+            counts.push((angle * ticks_per_rad).floor());
+        }
+        counts
+    };
+    let mut counts_left = wheel(-1.0);
+    let mut counts_right = wheel(1.0);
+    if noise_ticks > 0.0 {
+        let mut rng = StdRng::seed_from_u64(seed);
+        for c in counts_left.iter_mut().chain(counts_right.iter_mut()) {
+            *c += noise_ticks * standard_normal(&mut rng);
+        }
+    }
+    Synthetic {
+        t,
+        counts_left,
+        counts_right,
+        pwm_left,
+        pwm_right,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::fixtures::{L, N, R, TICKS, TRUE, TS, synthetic};
+    use crate::dynamics::signal::std_dev;
+
+    #[test]
+    fn synthesize_noise_free_counts_match_wheel_motion() {
+        let s = synthetic(TRUE, N, 0.0, 1);
+        assert_eq!(s.t.len(), N);
+        assert!((s.t[N - 1] - 749.0 * TS).abs() < 1e-12);
+        // The schedule: level 0 for samples 0..50, level 1 from 50.
+        assert_eq!((s.pwm_left[49], s.pwm_right[49]), PWM_SCHEDULE[0]);
+        assert_eq!((s.pwm_left[50], s.pwm_right[50]), PWM_SCHEDULE[1]);
+        assert_eq!((s.pwm_left[N - 1], s.pwm_right[N - 1]), PWM_SCHEDULE[14]);
+        assert!(s.counts_left.iter().all(|c| c.fract() == 0.0));
+        // Total wheel angle from the simulated speeds agrees within a tick.
+        let (v, w) = simulate(&TRUE, 0.0, 0.0, TS, &s.pwm_left, &s.pwm_right);
+        let speed_r: Vec<f64> = v
+            .iter()
+            .zip(&w)
+            .map(|(a, b)| (a + b * L / 2.0) / R)
+            .collect();
+        let angle: f64 = speed_r.windows(2).map(|s| 0.5 * (s[0] + s[1]) * TS).sum();
+        let ticks = angle * TICKS / std::f64::consts::TAU;
+        assert!((s.counts_right[N - 1] - ticks).abs() <= 1.0);
+        // Noise is seeded: same seed, same record; different seed differs.
+        let a = synthetic(TRUE, N, 1.0, 7);
+        assert_eq!(a, synthetic(TRUE, N, 1.0, 7));
+        assert_ne!(a, synthetic(TRUE, N, 1.0, 8));
+        let noise: Vec<f64> = a
+            .counts_left
+            .iter()
+            .zip(&s.counts_left)
+            .map(|(x, y)| x - y)
+            .collect();
+        let sd = std_dev(&noise);
+        assert!((sd - 1.0).abs() < 0.1, "noise std {sd}");
+    }
+}
