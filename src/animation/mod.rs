@@ -7,58 +7,14 @@ pub mod robot_shape;
 
 use crate::draw::{Primitive, Vertex};
 use crate::kinematics::{Run, Simulation, Trajectory};
-use crate::plot::color::{LineStyle, Rgba, matlab_color};
+use crate::plot::color::{LineStyle, Rgba};
 use crate::plot::legend::{Legend, LegendEntry, Swatch};
 use crate::plot::{AxesLayout, AxesSpec, Rect, Style};
 
 pub use robot_shape::{Affine2, RobotShape, place};
 
-/// The largest frame side accepted, in pixels (within every adapter's texture limit).
-pub const MAX_SIDE: u32 = 8192;
-
-/// How frames are drawn: the scenario's `[render]` table, checked.
-#[derive(Clone, Debug, PartialEq)]
-pub struct FrameConfig {
-    pub width: u32,
-    pub height: u32,
-    /// Fixed limits [xmin, xmax, ymin, ymax]; `None` fits the whole run with a margin.
-    pub axis: Option<[f64; 4]>,
-    /// Every `stride`-th step is drawn (the lecture uses 5).
-    pub stride: usize,
-    pub body_length: f64,
-    pub body_width: f64,
-    /// Title template; `{t}` becomes the frame's time, e.g. `t = 12.5 s`.
-    pub title: Option<String>,
-    pub body_color: Rgba,
-    pub path_color: Rgba,
-    /// Colour of a desired path, drawn dashed (MATLAB 'r--').
-    pub reference_color: Rgba,
-    /// The unit of lengths in axis labels ("m"; a scenario in another unit says so).
-    pub length_unit: String,
-    /// Size of the summary plots in `plots/`.
-    pub plot_width: u32,
-    pub plot_height: u32,
-}
-
-impl Default for FrameConfig {
-    fn default() -> Self {
-        Self {
-            width: 800,
-            height: 800,
-            axis: None,
-            stride: 1,
-            body_length: 0.4,
-            body_width: 0.2,
-            title: None,
-            body_color: matlab_color("g").expect("g is a MATLAB colour"),
-            path_color: matlab_color("b").expect("b is a MATLAB colour"),
-            reference_color: matlab_color("r").expect("r is a MATLAB colour"),
-            length_unit: "m".into(),
-            plot_width: 800,
-            plot_height: 600,
-        }
-    }
-}
+/// The checked `[render]` table, under the name the drawing code has used for it.
+pub use crate::scenario::{MAX_SIDE, RenderSettings as FrameConfig};
 
 /// Rows of the trajectory that become frames: 0, stride, 2 stride, ... up to the last row
 /// (MATLAB's `for i = 1:stride:length(t)`).

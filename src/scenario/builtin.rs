@@ -1,4 +1,7 @@
 //! Scenarios compiled into the binary, so `wmr run NAME` works from any folder.
+//!
+//! Only the texts and their names: it must not parse or check them (that is
+//! [`super::Scenario::parse`]).
 
 /// One embedded scenario file.
 pub struct Builtin {

@@ -1,4 +1,6 @@
 //! Scenario errors that point at a file, a line and a key.
+//!
+//! It turns spans into lines and columns; it must not know what any table or key means.
 
 use std::fmt;
 use std::ops::Range;

@@ -1,0 +1,150 @@
+//! The `[render]` table: how frames and summary plots are to be drawn, checked into
+//! [`RenderSettings`] (frame and plot size, axis, stride, body, title, colours, length unit).
+//!
+//! This is scenario data, not drawing: it must not know the animation, the plots or the GPU
+//! that consume it.
+
+use super::check::positive;
+use super::error::{Located, ScenarioError};
+use super::file::{RenderFile, S};
+use crate::plot::color::{Rgba, matlab_color};
+
+/// The largest frame side accepted, in pixels (within every adapter's texture limit).
+pub const MAX_SIDE: u32 = 8192;
+
+/// How frames are drawn: the scenario's `[render]` table, checked.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderSettings {
+    pub width: u32,
+    pub height: u32,
+    /// Fixed limits [xmin, xmax, ymin, ymax]; `None` fits the whole run with a margin.
+    pub axis: Option<[f64; 4]>,
+    /// Every `stride`-th step is drawn (the lecture uses 5).
+    pub stride: usize,
+    pub body_length: f64,
+    pub body_width: f64,
+    /// Title template; `{t}` becomes the frame's time, e.g. `t = 12.5 s`.
+    pub title: Option<String>,
+    pub body_color: Rgba,
+    pub path_color: Rgba,
+    /// Colour of a desired path, drawn dashed (MATLAB 'r--').
+    pub reference_color: Rgba,
+    /// The unit of lengths in axis labels ("m"; a scenario in another unit says so).
+    pub length_unit: String,
+    /// Size of the summary plots in `plots/`.
+    pub plot_width: u32,
+    pub plot_height: u32,
+}
+
+impl Default for RenderSettings {
+    fn default() -> Self {
+        Self {
+            width: 800,
+            height: 800,
+            axis: None,
+            stride: 1,
+            body_length: 0.4,
+            body_width: 0.2,
+            title: None,
+            body_color: matlab_color("g").expect("g is a MATLAB colour"),
+            path_color: matlab_color("b").expect("b is a MATLAB colour"),
+            reference_color: matlab_color("r").expect("r is a MATLAB colour"),
+            length_unit: "m".into(),
+            plot_width: 800,
+            plot_height: 600,
+        }
+    }
+}
+
+/// Checks a `[render]` table; keys it leaves out keep their defaults.
+pub(super) fn resolve(loc: &Located, r: &RenderFile) -> Result<RenderSettings, ScenarioError> {
+    let mut cfg = RenderSettings::default();
+    if let Some(s) = size(loc, &r.size, "render.size")? {
+        (cfg.width, cfg.height) = s;
+    }
+    if let Some(s) = size(loc, &r.plot_size, "render.plot_size")? {
+        (cfg.plot_width, cfg.plot_height) = s;
+    }
+    if let Some(a) = &r.axis {
+        let [x0, x1, y0, y1] = *a.get_ref();
+        if ![x0, x1, y0, y1].iter().all(|v| v.is_finite()) || x1 <= x0 || y1 <= y0 {
+            return Err(loc.at(a.span(), "render.axis", format!(
+                "[xmin, xmax, ymin, ymax] must be finite with xmin < xmax and ymin < ymax (got [{x0}, {x1}, {y0}, {y1}])"
+            )));
+        }
+        cfg.axis = Some([x0, x1, y0, y1]);
+    }
+    if let Some(st) = &r.stride {
+        let v = *st.get_ref();
+        if v < 1 {
+            return Err(loc.at(
+                st.span(),
+                "render.stride",
+                format!("must be a whole number of steps, at least 1 (got {v})"),
+            ));
+        }
+        cfg.stride = v as usize;
+    }
+    if let Some(b) = &r.body {
+        let b = b.get_ref();
+        cfg.body_length = positive(loc, &b.length, "render.body.length", "m")?;
+        cfg.body_width = positive(loc, &b.width, "render.body.width", "m")?;
+    }
+    if let Some(t) = &r.title {
+        cfg.title = Some(t.get_ref().clone());
+    }
+    if let Some(u) = &r.length_unit {
+        let v = u.get_ref().trim();
+        if v.is_empty() || v.len() > 16 {
+            return Err(loc.at(
+                u.span(),
+                "render.length_unit",
+                "a short unit name, e.g. \"m\" or \"units\"",
+            ));
+        }
+        cfg.length_unit = v.to_string();
+    }
+    cfg.body_color = color(loc, &r.body_color, "render.body_color", cfg.body_color)?;
+    cfg.path_color = color(loc, &r.path_color, "render.path_color", cfg.path_color)?;
+    cfg.reference_color = color(
+        loc,
+        &r.reference_color,
+        "render.reference_color",
+        cfg.reference_color,
+    )?;
+    Ok(cfg)
+}
+
+/// A `[width, height]` in pixels, each side 16 to [`MAX_SIDE`].
+fn size(
+    loc: &Located,
+    v: &Option<S<[u32; 2]>>,
+    key: &str,
+) -> Result<Option<(u32, u32)>, ScenarioError> {
+    let Some(size) = v else { return Ok(None) };
+    let [w, h] = *size.get_ref();
+    if !(16..=MAX_SIDE).contains(&w) || !(16..=MAX_SIDE).contains(&h) {
+        return Err(loc.at(
+            size.span(),
+            key,
+            format!("{w} x {h} px is out of range: each side must be 16 to {MAX_SIDE} px"),
+        ));
+    }
+    Ok(Some((w, h)))
+}
+
+/// A MATLAB colour letter or name; `default` when the key is absent.
+fn color(
+    loc: &Located,
+    c: &Option<S<String>>,
+    key: &str,
+    default: Rgba,
+) -> Result<Rgba, ScenarioError> {
+    match c {
+        None => Ok(default),
+        Some(c) => matlab_color(c.get_ref()).ok_or_else(|| loc.at(c.span(), key, format!(
+            "`{}` is not a MATLAB colour: use r, g, b, c, m, y, k, w or red, green, blue, cyan, magenta, yellow, black, white",
+            c.get_ref()
+        ))),
+    }
+}

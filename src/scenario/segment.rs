@@ -1,0 +1,358 @@
+//! The `[[segment]]` list: each segment's one input, its duration in whole steps of `dt`, and
+//! the open-loop inputs (wheel speeds, motor rpm, body twist, unicycle, PWM). Closed-loop inputs
+//! are built in [`super::control`].
+//!
+//! It checks segments against a robot, a time step and a PWM model it is given; it must not
+//! know how those tables are read, nor run anything.
+
+use std::ops::Range;
+
+use super::check::{positive, round_sig};
+use super::control;
+use super::dynamics::PwmModel;
+use super::error::{Located, ScenarioError};
+use super::file::{S, SegmentFile};
+use crate::dynamics::drive::PwmDrive;
+use crate::kinematics::{Robot, RobotKind, SegmentInput, SegmentPlan, Twist};
+
+type R<T> = Result<T, ScenarioError>;
+
+/// Most steps a scenario may ask for, over all segments. At the default four wheels a step
+/// costs about 90 bytes in memory and 150 in the CSV, so the limit keeps a typo in `dt` or
+/// `duration` from filling memory or disk.
+pub const MAX_STEPS: usize = 5_000_000;
+
+/// The `[[segment]]` array as written.
+pub(super) type SegmentList = S<Vec<S<SegmentFile>>>;
+
+/// What every segment is checked against.
+pub(super) struct SegmentContext<'a> {
+    pub loc: &'a Located<'a>,
+    pub robot: &'a Robot,
+    /// The time step, in seconds; durations must be whole multiples of it.
+    pub dt: f64,
+    /// The `[dynamics.model]` that `pwm` segments need.
+    pub model: Option<&'a PwmModel>,
+}
+
+/// The `[[segment]]` list, which must hold at least one table.
+pub(super) fn require<'a>(loc: &Located, list: &'a Option<SegmentList>) -> R<&'a SegmentList> {
+    match list {
+        Some(s) if !s.get_ref().is_empty() => Ok(s),
+        Some(s) => Err(loc.at(s.span(), "segment", "the scenario has no segments: add a [[segment]] table with a duration and an input")),
+        None => Err(loc.error(None, Some("segment".into()), "missing segments: add at least one [[segment]] table with a `duration` and one input (wheel_speeds, motor_rpm, body_velocity or unicycle)")),
+    }
+}
+
+/// Every segment's plan, in order, with at most [`MAX_STEPS`] steps in all.
+pub(super) fn resolve_all(cx: &SegmentContext, segs: &SegmentList) -> R<Vec<SegmentPlan>> {
+    let dt = cx.dt;
+    let mut segments = Vec::with_capacity(segs.get_ref().len());
+    let mut total = 0usize;
+    for (i, seg) in segs.get_ref().iter().enumerate() {
+        let plan = resolve(
+            cx,
+            &Seg {
+                index: i + 1,
+                file: seg.get_ref(),
+                span: seg.span(),
+            },
+        )?;
+        total = total.saturating_add(plan.steps);
+        if total > MAX_STEPS {
+            let asked: f64 = segs
+                .get_ref()
+                .iter()
+                .map(|s| s.get_ref().duration.as_ref().map_or(0.0, |d| *d.get_ref()) / dt)
+                .sum::<f64>()
+                .max(total as f64);
+            let span = seg.get_ref().duration.as_ref().map_or(seg.span(), S::span);
+            return Err(cx.loc.at(span, format!("segment[{}].duration", i + 1), format!(
+                "the scenario asks for about {asked:.3e} steps in all (dt = {dt:?} s), over the limit of {MAX_STEPS}; raise dt or shorten the segments"
+            )));
+        }
+        segments.push(plan);
+    }
+    Ok(segments)
+}
+
+/// One `[[segment]]` table under check.
+struct Seg<'a> {
+    /// Position in the list, from 1 (as in `segment[2].duration`).
+    index: usize,
+    file: &'a SegmentFile,
+    /// The whole table.
+    span: Range<usize>,
+}
+
+impl Seg<'_> {
+    fn key(&self, f: &str) -> String {
+        format!("segment[{}].{f}", self.index)
+    }
+}
+
+/// Inputs that a controller turns into wheel speeds, step by step.
+fn is_closed_loop(input: &str) -> bool {
+    matches!(input, "reference" | "profile" | "pursuit" | "goto")
+}
+
+fn resolve(cx: &SegmentContext, seg: &Seg) -> R<SegmentPlan> {
+    let (k, span) = the_input(cx.loc, seg)?;
+    refuse_extras(cx.loc, seg, k)?;
+    let steps = steps(cx, seg, k)?;
+    let (steps, input) = if is_closed_loop(k) {
+        closed_loop(cx, seg, span, steps)?
+    } else {
+        let steps = steps.expect("constant inputs have a duration");
+        let input = if k == "pwm" {
+            pwm(cx, seg, span)?
+        } else {
+            open_loop(cx, seg, k, span)?
+        };
+        (steps, input)
+    };
+    Ok(SegmentPlan {
+        label: seg.file.label.clone(),
+        steps,
+        input,
+    })
+}
+
+/// The segment's one input key and its span.
+fn the_input(loc: &Located, seg: &Seg) -> R<(&'static str, Range<usize>)> {
+    let s = seg.file;
+    let inputs: Vec<(&str, Range<usize>)> = [
+        ("wheel_speeds", s.wheel_speeds.as_ref().map(S::span)),
+        ("motor_rpm", s.motor_rpm.as_ref().map(S::span)),
+        ("body_velocity", s.body_velocity.as_ref().map(S::span)),
+        ("unicycle", s.unicycle.as_ref().map(S::span)),
+        ("reference", s.reference.as_ref().map(S::span)),
+        ("profile", s.profile.as_ref().map(S::span)),
+        ("pursuit", s.pursuit.as_ref().map(S::span)),
+        ("goto", s.goto.as_ref().map(S::span)),
+        ("pwm", s.pwm.as_ref().map(S::span)),
+    ]
+    .into_iter()
+    .filter_map(|(k, sp)| sp.map(|sp| (k, sp)))
+    .collect();
+    match inputs.len() {
+        0 => Err(loc.at(
+            seg.span.clone(),
+            format!("segment[{}]", seg.index),
+            "needs one input: wheel_speeds, motor_rpm, body_velocity, unicycle, reference, profile, pursuit, goto or pwm",
+        )),
+        1 => Ok(inputs[0].clone()),
+        _ => Err(loc.at(
+            inputs[1].1.clone(),
+            seg.key(inputs[1].0),
+            format!(
+                "a segment takes one input, but it has both `{}` and `{}`",
+                inputs[0].0, inputs[1].0
+            ),
+        )),
+    }
+}
+
+/// Refuses `gain` and `max_wheel_speed` on inputs they do not tune.
+fn refuse_extras(loc: &Located, seg: &Seg, k: &str) -> R<()> {
+    let s = seg.file;
+    for (extra, sp, applies) in [
+        ("gain", s.gain.as_ref().map(S::span), k == "reference"),
+        (
+            "max_wheel_speed",
+            s.max_wheel_speed.as_ref().map(S::span),
+            matches!(k, "reference" | "pursuit" | "goto"),
+        ),
+    ] {
+        if let (Some(sp), false) = (sp, applies) {
+            return Err(loc.at(
+                sp,
+                seg.key(extra),
+                format!("does not apply to a `{k}` segment"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The duration in whole steps of `dt`; `None` only for a profile that leaves it out.
+fn steps(cx: &SegmentContext, seg: &Seg, k: &str) -> R<Option<usize>> {
+    let dt = cx.dt;
+    match &seg.file.duration {
+        Some(d) => {
+            let duration = positive(cx.loc, d, &seg.key("duration"), "s")?;
+            let exact = duration / dt;
+            let steps = exact.round();
+            if steps < 1.0 || (steps * dt - duration).abs() > 1e-9 * duration.max(1.0) {
+                let nearest = round_sig(steps.max(1.0) * dt);
+                return Err(cx.loc.at(d.span(), seg.key("duration"), format!(
+                    "{duration} s is not a whole number of steps of dt = {dt} s; the nearest valid duration is {nearest} s"
+                )));
+            }
+            Ok(Some(steps as usize))
+        }
+        None if k == "profile" => Ok(None),
+        None => Err(cx.loc.at(
+            seg.span.clone(),
+            seg.key("duration"),
+            if is_closed_loop(k) {
+                "missing required key `duration` (for pursuit and goto: the time limit, in s)"
+            } else {
+                "missing required key `duration` (s)"
+            },
+        )),
+    }
+}
+
+/// A reference, profile, pursuit or goto input, and the steps it runs: the given duration,
+/// which must fit a profile, or else the profile's own length.
+fn closed_loop(
+    cx: &SegmentContext,
+    seg: &Seg,
+    span: Range<usize>,
+    steps: Option<usize>,
+) -> R<(usize, SegmentInput)> {
+    let (dt, s) = (cx.dt, seg.file);
+    let (input, needed) = control::resolve(cx.loc, cx.robot, dt, seg.index, s, steps)?;
+    let steps = match (steps, needed) {
+        (Some(given), Some(need)) if given < need => {
+            return Err(cx.loc.at(s.duration.as_ref().map_or(span, S::span), seg.key("duration"), format!(
+                "the profile takes {:.6} s ({need} steps), longer than the segment's {} s; leave `duration` out to fit it",
+                need as f64 * dt, given as f64 * dt
+            )));
+        }
+        (Some(given), _) => given,
+        (None, Some(need)) => need,
+        (None, None) => unreachable!("only a profile may leave out its duration"),
+    };
+    Ok((steps, input))
+}
+
+/// PWM inputs [left, right] through the scenario's grey-box model.
+fn pwm(cx: &SegmentContext, seg: &Seg, span: Range<usize>) -> R<SegmentInput> {
+    let loc = cx.loc;
+    let Some(m) = cx.model else {
+        return Err(loc.at(
+            span,
+            seg.key("pwm"),
+            "PWM inputs need the grey-box model: add [dynamics.model] with p1..p6",
+        ));
+    };
+    let pwm = *seg.file.pwm.as_ref().expect("present").get_ref();
+    if !pwm.iter().all(|v| v.is_finite()) {
+        return Err(loc.at(span, seg.key("pwm"), "values must be finite"));
+    }
+    // The model's (v, w) drive the robot as a unicycle: it must turn and go forward.
+    control::check_reach(
+        loc,
+        cx.robot,
+        span.clone(),
+        &seg.key("pwm"),
+        Twist::new(1.0, 0.0, 1.0),
+    )?;
+    let first = !m.first_seen.replace(true);
+    let drive = PwmDrive::new(m.params, pwm, m.initial, first, m.state.clone());
+    Ok(SegmentInput::Controlled(Box::new(drive)))
+}
+
+/// Wheel speeds, motor rpm, a body twist or unicycle (v, omega), held for the segment.
+fn open_loop(cx: &SegmentContext, seg: &Seg, k: &str, span: Range<usize>) -> R<SegmentInput> {
+    let (loc, s) = (cx.loc, seg.file);
+    let (input, twist) = match k {
+        "wheel_speeds" => (
+            SegmentInput::WheelSpeeds(wheel_list(
+                cx,
+                seg,
+                s.wheel_speeds.as_ref().unwrap(),
+                k,
+                "rad/s",
+            )?),
+            None,
+        ),
+        "motor_rpm" => (
+            SegmentInput::MotorRpm(wheel_list(
+                cx,
+                seg,
+                s.motor_rpm.as_ref().unwrap(),
+                k,
+                "rpm",
+            )?),
+            None,
+        ),
+        "body_velocity" => {
+            let [u, v, r] = *s.body_velocity.as_ref().unwrap().get_ref();
+            check_finite(loc, seg, &[u, v, r], span.clone(), k)?;
+            let t = Twist::new(u, v, r);
+            (SegmentInput::BodyTwist(t), Some(t))
+        }
+        _ => {
+            let [v, omega] = *s.unicycle.as_ref().unwrap().get_ref();
+            check_finite(loc, seg, &[v, omega], span.clone(), k)?;
+            (
+                SegmentInput::Unicycle { v, omega },
+                Some(Twist::new(v, 0.0, omega)),
+            )
+        }
+    };
+    if let Some(twist) = twist {
+        check_twist(cx, seg, twist, span, k)?;
+    }
+    Ok(input)
+}
+
+fn check_finite(loc: &Located, seg: &Seg, vals: &[f64], span: Range<usize>, k: &str) -> R<()> {
+    match vals.iter().find(|v| !v.is_finite()) {
+        Some(v) => Err(loc.at(span, seg.key(k), format!("values must be finite (got {v})"))),
+        None => Ok(()),
+    }
+}
+
+/// One finite value per wheel of the robot.
+fn wheel_list(cx: &SegmentContext, seg: &Seg, v: &S<Vec<f64>>, k: &str, unit: &str) -> R<Vec<f64>> {
+    let robot = cx.robot;
+    let n = robot.wheel_count();
+    if n == 0 {
+        return Err(cx.loc.at(
+            v.span(),
+            seg.key(k),
+            format!(
+                "robot kind `{}` has no wheels; drive it with {}",
+                robot.kind.name(),
+                if robot.kind == RobotKind::Unicycle {
+                    "`unicycle = [v, omega]`"
+                } else {
+                    "`body_velocity = [u, v, r]`"
+                }
+            ),
+        ));
+    }
+    if v.get_ref().len() != n {
+        return Err(cx.loc.at(
+            v.span(),
+            seg.key(k),
+            format!(
+                "robot kind `{}` has {n} wheels ({}), but {} {unit} values were given",
+                robot.kind.name(),
+                robot.wheel_names().join(", "),
+                v.get_ref().len()
+            ),
+        ));
+    }
+    check_finite(cx.loc, seg, v.get_ref(), v.span(), k)?;
+    Ok(v.get_ref().clone())
+}
+
+/// The robot must be able to produce the whole twist.
+fn check_twist(cx: &SegmentContext, seg: &Seg, twist: Twist, span: Range<usize>, k: &str) -> R<()> {
+    let robot = cx.robot;
+    let miss = robot.infeasible_part(twist);
+    let scale = twist.to_vec().abs().max_element().max(1.0);
+    if miss.to_vec().abs().max_element() > 1e-9 * scale {
+        return Err(cx.loc.at(span, seg.key(k), format!(
+            "robot kind `{}` cannot produce this twist (rank {}): the part (u, v, r) = ({:.6}, {:.6}, {:.6}) is out of its reach{}",
+            robot.kind.name(), robot.rank(), miss.u + 0.0, miss.v + 0.0, miss.r + 0.0,
+            if matches!(robot.kind, RobotKind::Differential | RobotKind::Unicycle) { "; it cannot move sideways, so v must be 0" } else { "" }
+        )));
+    }
+    Ok(())
+}
