@@ -5,7 +5,8 @@ mod common;
 use std::path::Path;
 use std::process::{Command, Output};
 
-use wmr::view::{FrameConfig, FramePlan};
+use wmr::scenario::RenderSettings;
+use wmr::view::FramePlan;
 use wmr::compare::{Tolerances, compare_images};
 use wmr::draw::Primitive;
 use wmr::kinematics::Run;
@@ -33,7 +34,7 @@ fn first_frame(ctx: &GpuContext, plan: &FramePlan, run: &Run) -> image::RgbaImag
     out.unwrap()
 }
 
-fn spiral(cfg: impl FnOnce(&mut FrameConfig), pose_dx: f64) -> (Scenario, Run) {
+fn spiral(cfg: impl FnOnce(&mut RenderSettings), pose_dx: f64) -> (Scenario, Run) {
     let mut s = Scenario::from_path_or_builtin("lecture10-spiral").unwrap();
     s.render.width = 400;
     s.render.height = 400;

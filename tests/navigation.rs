@@ -319,7 +319,7 @@ fn frames_show_waypoints_and_the_lookahead_point() {
     let Some(ctx) = common::gpu() else { return };
     let s = Scenario::from_path_or_builtin("diff-waypoints").unwrap();
     let r = s.simulation.run().unwrap();
-    let cfg = wmr::view::FrameConfig {
+    let cfg = wmr::scenario::RenderSettings {
         stride: 100,
         ..s.render.clone()
     };

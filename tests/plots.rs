@@ -2,7 +2,7 @@
 
 mod common;
 
-use wmr::view::FrameConfig;
+use wmr::scenario::RenderSettings;
 use wmr::plot::figure::COLOR_ORDER;
 use wmr::view::summary::{summary_plots, wheel_labels};
 use wmr::render::Renderer;
@@ -58,7 +58,7 @@ fn rendered_plots_show_their_curves_inside_the_axes_only() {
     let run = s.simulation.run().unwrap();
     let traj = &run.trajectory;
     for (w, h) in [(800u32, 600u32), (1600, 1200)] {
-        let plots = summary_plots(&s.simulation, &run, &FrameConfig::default(), w, h);
+        let plots = summary_plots(&s.simulation, &run, &RenderSettings::default(), w, h);
         let style = wmr::plot::Style::for_size(w, h);
         let mut renderer = Renderer::new(&ctx, w, h, style.title_px).unwrap();
         for p in &plots {

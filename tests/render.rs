@@ -2,7 +2,8 @@
 
 mod common;
 
-use wmr::view::{FrameConfig, FramePlan};
+use wmr::scenario::RenderSettings;
+use wmr::view::FramePlan;
 use wmr::kinematics::{Integrator, Pose, Robot, Run, SegmentInput, SegmentPlan, Simulation, Twist};
 use wmr::render::frames::{Redraw, render_frames, render_frames_as};
 use wmr::render::compute::{RunGeometry, path_vertices_cpu, read_buffer};
@@ -33,7 +34,7 @@ fn frames(ctx: &GpuContext, plan: &FramePlan, run: &Run) -> Vec<image::RgbaImage
 }
 
 /// A body robot driving along +x at y = 0.5 for 2 s, then turning: known geometry.
-fn straight_run(cfg: &FrameConfig) -> (Simulation, Run, FramePlan) {
+fn straight_run(cfg: &RenderSettings) -> (Simulation, Run, FramePlan) {
     let sim = Simulation {
         name: "straight".into(),
         robot: Robot::body(),
@@ -61,11 +62,11 @@ fn near_has(img: &image::RgbaImage, p: [f32; 2], color: [u8; 4]) -> bool {
         .any(|dx| (-1..=1).any(|dy| img.get_pixel((cx + dx) as u32, (cy + dy) as u32).0 == color))
 }
 
-fn cfg() -> FrameConfig {
-    FrameConfig {
+fn cfg() -> RenderSettings {
+    RenderSettings {
         axis: Some([-0.5, 3.5, -1.5, 2.5]),
         stride: 5,
-        ..FrameConfig::default()
+        ..RenderSettings::default()
     }
 }
 
@@ -103,8 +104,8 @@ fn body_colour_path_colour_and_background() {
     assert!(near_has(&imgs[2], plan.axes.to_px(0.5, 0.5), BLUE));
 }
 
-fn small() -> FrameConfig {
-    FrameConfig {
+fn small() -> RenderSettings {
+    RenderSettings {
         width: 200,
         height: 160,
         ..cfg()
@@ -116,7 +117,7 @@ fn frame_count_follows_the_stride() {
     let Some(ctx) = common::gpu() else { return };
     // 21 rows (t = 0 .. 2 s): MATLAB's 1:stride:length(t).
     for (stride, expect) in [(1usize, 21usize), (3, 7), (7, 3), (50, 1)] {
-        let (_, run, plan) = straight_run(&FrameConfig { stride, ..small() });
+        let (_, run, plan) = straight_run(&RenderSettings { stride, ..small() });
         assert_eq!(plan.rows.len(), expect, "stride {stride}");
         assert_eq!(frames(&ctx, &plan, &run).len(), expect);
     }
@@ -126,7 +127,7 @@ fn frame_count_follows_the_stride() {
 fn odd_sizes_read_back_without_padding_artifacts() {
     let Some(ctx) = common::gpu() else { return };
     for (w, h) in [(801u32, 600u32), (333, 257)] {
-        let (_, run, plan) = straight_run(&FrameConfig {
+        let (_, run, plan) = straight_run(&RenderSettings {
             width: w,
             height: h,
             ..cfg()
@@ -159,7 +160,7 @@ fn odd_sizes_read_back_without_padding_artifacts() {
 fn the_robot_is_clipped_to_the_axes() {
     let Some(ctx) = common::gpu() else { return };
     // Axis ending at y = 0.55: the body (0.2 m wide, centred at y = 0.5) pokes out above.
-    let (_, run, plan) = straight_run(&FrameConfig {
+    let (_, run, plan) = straight_run(&RenderSettings {
         axis: Some([-0.5, 3.5, -2.0, 0.55]),
         ..cfg()
     });
@@ -182,7 +183,7 @@ fn same_scenario_same_adapter_gives_identical_pixels() {
     let Some(ctx) = common::gpu() else { return };
     let s = Scenario::from_path_or_builtin("mecanum-square").unwrap();
     let run = s.simulation.run().unwrap();
-    let cfg = FrameConfig {
+    let cfg = RenderSettings {
         width: 320,
         height: 240,
         stride: 20,
@@ -265,7 +266,7 @@ fn redrawing_only_what_changed_gives_the_whole_frame() {
     ] {
         let s = Scenario::from_path_or_builtin(name).unwrap();
         let run = s.simulation.run().unwrap();
-        let cfg = FrameConfig {
+        let cfg = RenderSettings {
             width: size,
             height: size,
             stride,

@@ -8,6 +8,6 @@ pub mod frame_plan;
 pub mod robot_shape;
 pub mod summary;
 
-pub use frame_plan::{FrameConfig, FramePlan, MAX_SIDE, decimate_path, frame_rows, title_for};
+pub use frame_plan::{FramePlan, decimate_path, frame_rows, title_for};
 pub use robot_shape::{Affine2, RobotShape, place};
 pub use summary::{SummaryPlot, summary_plots, wheel_labels};

@@ -1,7 +1,8 @@
 //! The summary plots every run gets, as figures: states, path, twist, wheel speeds and, when the
 //! run tracks a reference, the tracking error. Pure layout over a run; the renderer draws them.
 
-use crate::view::{FrameConfig, RobotShape};
+use crate::scenario::RenderSettings;
+use crate::view::RobotShape;
 use crate::control::tracking::wrap;
 use crate::kinematics::{Pose, Robot, RobotKind, Run, Simulation};
 use crate::plot::figure::{COLOR_ORDER, letter};
@@ -74,7 +75,7 @@ fn robot_patches(shape: &RobotShape, pose: Pose, label: Option<&str>) -> Vec<Pat
 pub fn summary_plots(
     sim: &Simulation,
     run: &Run,
-    cfg: &FrameConfig,
+    cfg: &RenderSettings,
     width: u32,
     height: u32,
 ) -> Vec<SummaryPlot> {
