@@ -9,11 +9,11 @@ use std::process::Command;
 use std::sync::Arc;
 use std::time::Instant;
 
-use wmr::view::FramePlan;
 use wmr::output::png::PngPool;
 use wmr::render::GpuContext;
 use wmr::render::frames::render_frames;
 use wmr::scenario::Scenario;
+use wmr::view::FramePlan;
 
 fn best_of<F: FnMut()>(n: usize, mut f: F) -> f64 {
     (0..n)

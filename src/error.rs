@@ -1,46 +1,60 @@
-//! The library's error type and its exit codes.
+//! The library's error type and its exit codes: every failure of a command, typed, with the
+//! file, line or key it concerns.
 
 use std::path::PathBuf;
 
+use crate::cmd::identify::record::RecordError;
+use crate::dynamics::IdentifyError;
 use crate::kinematics::simulate::RunError;
+use crate::output::{OutputError, WriteError};
 use crate::scenario::ScenarioError;
 
-/// Everything that can stop a command. Exit code 2 for bad input (usage, scenario), 1 for
-/// failures while running (I/O, numerics).
+/// Everything that can stop a command. Exit code 2 for bad input (usage, scenario, record), 1
+/// for failures while running (I/O, numerics, the GPU, a bug).
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     #[error(transparent)]
     Scenario(#[from] ScenarioError),
     #[error("{0}")]
     Usage(String),
-    #[error("cannot write {}: {source}", path.display())]
-    Write {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
+    #[error(transparent)]
+    Write(#[from] WriteError),
     #[error(transparent)]
     Simulation(#[from] RunError),
     #[error(transparent)]
     Render(#[from] crate::render::RenderError),
     #[error(transparent)]
     Compare(#[from] crate::compare::CompareError),
+    /// An encoder record or parameter file that cannot be used.
+    #[error(transparent)]
+    Record(#[from] RecordError),
+    /// A record that reads but from which the model cannot be identified.
+    #[error("{}: {reason}", data.display())]
+    Identify {
+        data: PathBuf,
+        reason: IdentifyError,
+    },
+    /// A worker thread panicked or an invariant broke: a bug in wmr, not in the input.
+    #[error("internal error: {0}")]
+    Internal(String),
+}
+
+impl From<OutputError> for Error {
+    fn from(e: OutputError) -> Self {
+        match e {
+            OutputError::Write(w) => Self::Write(w),
+            OutputError::Panicked(what) => Self::Internal(format!("the {what} panicked")),
+        }
+    }
 }
 
 impl Error {
     pub fn exit_code(&self) -> i32 {
         match self {
-            Self::Scenario(_) | Self::Usage(_) => 2,
+            Self::Scenario(_) | Self::Usage(_) | Self::Record(_) | Self::Identify { .. } => 2,
             Self::Compare(crate::compare::CompareError::Write { .. }) => 1,
             Self::Compare(_) => 2,
-            Self::Write { .. } | Self::Simulation(_) | Self::Render(_) => 1,
-        }
-    }
-
-    pub fn write(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
-        Self::Write {
-            path: path.into(),
-            source,
+            Self::Write(_) | Self::Simulation(_) | Self::Render(_) | Self::Internal(_) => 1,
         }
     }
 }

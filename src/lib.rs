@@ -9,18 +9,17 @@
 // way out of a failed command, so their size costs nothing worth boxing for.
 #![allow(clippy::result_large_err)]
 
-pub mod app;
+pub mod cmd;
 pub mod compare;
 pub mod control;
 pub mod draw;
 pub mod dynamics;
 pub mod error;
-pub mod identify_cmd;
 pub mod kinematics;
 pub mod output;
 pub mod plot;
-pub mod view;
 pub mod render;
 pub mod scenario;
+pub mod view;
 
 pub use error::Error;

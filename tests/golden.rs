@@ -7,7 +7,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use wmr::app::{RunOptions, run_scenario};
+use wmr::cmd::run::{Options, run_scenario};
 use wmr::compare::{Coverage, Tolerances, compare_paths};
 use wmr::scenario::{Scenario, builtin};
 
@@ -31,15 +31,15 @@ fn render(name: &str, out: &Path) -> Vec<String> {
     let mut s = Scenario::from_path_or_builtin(name).unwrap();
     (s.render.width, s.render.height) = (FRAME_SIZE, FRAME_SIZE);
     (s.render.plot_width, s.render.plot_height) = PLOT_SIZE;
-    let opts = RunOptions {
+    let opts = Options {
         out: Some(out.to_path_buf()),
-        ..RunOptions::default()
+        ..Options::default()
     };
     let outcome = run_scenario(s, &opts).unwrap_or_else(|e| panic!("{name}: {e:#}"));
     let n = outcome.render.as_ref().unwrap().frames;
     let mut files: Vec<String> = [0, n / 2, n - 1]
         .iter()
-        .map(|&i| format!("frames/{}", wmr::app::frame_name(i, n)))
+        .map(|&i| format!("frames/{}", wmr::output::frames::frame_name(i, n)))
         .collect();
     files.dedup();
     let mut plots: Vec<String> = std::fs::read_dir(out.join("plots"))

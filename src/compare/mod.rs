@@ -344,10 +344,7 @@ fn write_png(path: &Path, img: &RgbaImage) -> Result<(), CompareError> {
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).map_err(w)?;
     }
-    crate::output::png::write(path, img).map_err(|e| match e {
-        crate::Error::Write { source, .. } => w(source),
-        other => w(std::io::Error::other(other.to_string())),
-    })
+    crate::output::png::write(path, img).map_err(|e| w(e.source))
 }
 
 /// Compares one pair of files; writes diff images into `diff_dir` when they differ.

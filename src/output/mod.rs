@@ -1,19 +1,53 @@
-//! Files written from a finished run: the trajectory CSV, the JSON summary, PNG frames and GIF.
+//! Files written from a finished run: the trajectory CSV, the JSON summary, PNG frames and GIF
+//! (through one [`frames::FrameSink`]).
 //!
 //! Every file is written under a temporary name in its destination folder and renamed into
 //! place, so a reader never sees half a file and a failed run leaves no partial output. This
-//! module formats data; it does not simulate or parse scenarios.
+//! module formats data and reports its own [`WriteError`]s; it does not simulate, parse
+//! scenarios or draw, and knows nothing of the commands.
 
 pub mod csv;
+pub mod frames;
 pub mod gif;
 pub mod png;
 pub mod summary;
 
 use std::fs;
 use std::io::{BufWriter, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-use crate::Error;
+/// A file or folder that could not be written, with the reason.
+#[derive(Debug, thiserror::Error)]
+#[error("cannot write {}", path.display())]
+pub struct WriteError {
+    pub path: PathBuf,
+    #[source]
+    pub source: std::io::Error,
+}
+
+impl WriteError {
+    pub fn new(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Self {
+            path: path.into(),
+            source,
+        }
+    }
+}
+
+/// Why writing a run's outputs failed.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    #[error(transparent)]
+    Write(#[from] WriteError),
+    /// A writer thread panicked: a bug, not bad input.
+    #[error("the {0} panicked")]
+    Panicked(&'static str),
+}
+
+/// Creates a folder and its parents.
+pub fn create_dir(dir: &Path) -> Result<(), WriteError> {
+    fs::create_dir_all(dir).map_err(|e| WriteError::new(dir, e))
+}
 
 /// A file written under a temporary name beside its destination and renamed into place by
 /// [`AtomicFile::commit`]; dropped without a commit, the temporary file is removed.
@@ -24,7 +58,7 @@ pub struct AtomicFile {
 }
 
 impl AtomicFile {
-    pub fn create(path: &Path) -> Result<Self, Error> {
+    pub fn create(path: &Path) -> Result<Self, WriteError> {
         let dir = path
             .parent()
             .filter(|p| !p.as_os_str().is_empty())
@@ -34,7 +68,7 @@ impl AtomicFile {
             .and_then(|n| n.to_str())
             .unwrap_or("output");
         let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-        let file = fs::File::create(&tmp).map_err(|e| Error::write(path, e))?;
+        let file = fs::File::create(&tmp).map_err(|e| WriteError::new(path, e))?;
         Ok(Self {
             path: path.to_path_buf(),
             tmp,
@@ -47,13 +81,13 @@ impl AtomicFile {
     }
 
     /// Flushes, syncs and renames the file into place.
-    pub fn commit(mut self) -> Result<(), Error> {
+    pub fn commit(mut self) -> Result<(), WriteError> {
         let w = self.writer.take().expect("committed once");
         let result = (|| {
             w.into_inner().map_err(|e| e.into_error())?.sync_all()?;
             fs::rename(&self.tmp, &self.path)
         })();
-        result.map_err(|e| Error::write(&self.path, e))
+        result.map_err(|e| WriteError::new(&self.path, e))
     }
 }
 
@@ -79,8 +113,8 @@ impl Drop for AtomicFile {
 pub fn write_atomically(
     path: &Path,
     fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
-) -> Result<(), Error> {
+) -> Result<(), WriteError> {
     let mut f = AtomicFile::create(path)?;
-    fill(f.writer()).map_err(|e| Error::write(path, e))?;
+    fill(f.writer()).map_err(|e| WriteError::new(path, e))?;
     f.commit()
 }

@@ -9,7 +9,7 @@ use std::thread::JoinHandle;
 
 use image::ImageEncoder;
 
-use crate::Error;
+use super::{OutputError, WriteError};
 
 /// Encodes an RGBA image as PNG (fast deflate, adaptive filters). The same pixels always give
 /// the same bytes.
@@ -29,7 +29,7 @@ pub fn encode(img: &image::RgbaImage, out: &mut dyn std::io::Write) -> std::io::
 }
 
 /// Writes one PNG atomically.
-pub fn write(path: &Path, img: &image::RgbaImage) -> Result<(), Error> {
+pub fn write(path: &Path, img: &image::RgbaImage) -> Result<(), WriteError> {
     super::write_atomically(path, |w| encode(img, w))
 }
 
@@ -37,7 +37,7 @@ type Job = (PathBuf, Arc<image::RgbaImage>);
 
 pub struct PngPool {
     tx: Option<SyncSender<Job>>,
-    workers: Vec<JoinHandle<Result<usize, Error>>>,
+    workers: Vec<JoinHandle<Result<usize, OutputError>>>,
 }
 
 impl PngPool {
@@ -54,7 +54,7 @@ impl PngPool {
                         loop {
                             let job = rx
                                 .lock()
-                                .map_err(|_| Error::Usage("png queue poisoned".into()))?
+                                .map_err(|_| OutputError::Panicked("PNG queue"))?
                                 .recv();
                             let Ok((path, img)) = job else {
                                 return Ok(written);
@@ -83,7 +83,7 @@ impl PngPool {
     }
 
     /// Closes the queue, waits for the workers and returns how many frames they wrote.
-    pub fn finish(mut self) -> Result<usize, Error> {
+    pub fn finish(mut self) -> Result<usize, OutputError> {
         drop(self.tx.take());
         let mut total = 0;
         let mut first_err = None;
@@ -91,9 +91,7 @@ impl PngPool {
             match w.join() {
                 Ok(Ok(n)) => total += n,
                 Ok(Err(e)) => first_err = first_err.or(Some(e)),
-                Err(_) => {
-                    first_err = first_err.or(Some(Error::Usage("a PNG worker panicked".into())))
-                }
+                Err(_) => first_err = first_err.or(Some(OutputError::Panicked("PNG worker"))),
             }
         }
         first_err.map_or(Ok(total), Err)

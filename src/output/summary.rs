@@ -99,6 +99,34 @@ pub struct Summary {
     pub segments: Vec<SegmentJson>,
 }
 
+/// What rendering produced, for the terminal and `summary.json`.
+#[derive(Clone, Debug, Serialize)]
+pub struct RenderReport {
+    pub adapter: String,
+    pub frames: usize,
+    pub size_px: [u32; 2],
+    pub stride: usize,
+    pub frame_dir: String,
+    pub gif: Option<String>,
+    /// Animation time per GIF frame (stride * dt), as stored in the GIF (centiseconds).
+    pub gif_frame_delay_s: Option<f64>,
+    pub render_seconds: f64,
+}
+
+/// The whole `summary.json`: the run's summary with what was drawn.
+#[derive(Serialize)]
+pub struct Document<'a> {
+    #[serde(flatten)]
+    pub summary: &'a Summary,
+    pub render: Option<&'a RenderReport>,
+    /// The GPU adapter that drew the frames and plots.
+    pub adapter: Option<String>,
+    /// Summary plots, relative to the output folder.
+    pub plots: &'a [String],
+    /// The paper's motor sizing, from `[dynamics]`.
+    pub motor_sizing: Option<&'a crate::dynamics::sizing::Sizing>,
+}
+
 /// A and W as nested rows (empty for robots without wheels).
 pub fn matrices(robot: &Robot) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
     robot.wheels.as_ref().map_or((vec![], vec![]), |m| {

@@ -5,8 +5,8 @@
 use crate::draw::text::{measure_text, text_extent};
 use crate::draw::{Anchor, HAnchor, Primitive, Rect, VAnchor};
 
-use crate::draw::color::{BLACK, Rgba, WHITE};
 use super::ticks::{self, Ticks, format_tick};
+use crate::draw::color::{BLACK, Rgba, WHITE};
 
 /// Sizes that scale with the image, so a plot reads the same at 800 and at 1600 px.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -271,16 +271,10 @@ impl AxesLayout {
             let (xs, ys) = self.tick_px();
             let w = (0.75 * s.unit).max(1.0);
             for x in xs {
-                out.push(
-                    Primitive::line(vec![[x, p.y0], [x, p.y1]], w, s.grid_color)
-                        .with_clip(p),
-                );
+                out.push(Primitive::line(vec![[x, p.y0], [x, p.y1]], w, s.grid_color).with_clip(p));
             }
             for y in ys {
-                out.push(
-                    Primitive::line(vec![[p.x0, y], [p.x1, y]], w, s.grid_color)
-                        .with_clip(p),
-                );
+                out.push(Primitive::line(vec![[p.x0, y], [p.x1, y]], w, s.grid_color).with_clip(p));
             }
         }
         out

@@ -6,13 +6,13 @@
 use crate::draw::{Primitive, Scene};
 
 use super::axes::{AxesLayout, AxesSpec, Style};
-use crate::draw::Rect;
-use super::line_spec::{LineSpec, LineSpecError, LineStyle, Marker};
-use crate::draw::color::{Rgba, WHITE, darker, matlab_color};
 use super::decimate;
 use super::legend::{Legend, LegendEntry, Swatch};
+use super::line_spec::{LineSpec, LineSpecError, LineStyle, Marker};
 use super::marker;
 use super::ticks;
+use crate::draw::Rect;
+use crate::draw::color::{Rgba, WHITE, darker, matlab_color};
 
 /// MATLAB's default colour order (R2014b on), for series given no colour.
 pub const COLOR_ORDER: [Rgba; 7] = [
@@ -42,7 +42,12 @@ pub struct Series {
 
 impl Series {
     /// A series drawn as MATLAB would draw `plot(x, y, spec)`.
-    pub fn new(label: Option<&str>, x: Vec<f64>, y: Vec<f64>, spec: &str) -> Result<Self, LineSpecError> {
+    pub fn new(
+        label: Option<&str>,
+        x: Vec<f64>,
+        y: Vec<f64>,
+        spec: &str,
+    ) -> Result<Self, LineSpecError> {
         let s = LineSpec::parse(spec)?;
         Ok(Self {
             label: label.map(str::to_string),

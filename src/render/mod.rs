@@ -6,8 +6,8 @@
 //! and build the path for every frame of a run. All GPU work borrows a `GpuContext`, so tests
 //! hand in their own. WGSL sources live in `shaders/` and are embedded at build time.
 
-pub mod frames;
 pub mod compute;
+pub mod frames;
 pub mod gpu;
 pub mod pipeline;
 

@@ -3,12 +3,12 @@
 //! layout: the renderer places the shape at each frame's pose (on the GPU) and draws the layers;
 //! the CPU versions here are the reference the GPU output is tested against.
 
+use crate::draw::Rect;
+use crate::draw::color::Rgba;
 use crate::draw::{Primitive, Vertex};
 use crate::kinematics::{Run, Simulation, Trajectory};
-use crate::draw::color::Rgba;
 use crate::plot::LineStyle;
 use crate::plot::legend::{Legend, LegendEntry, Swatch};
-use crate::draw::Rect;
 use crate::plot::{AxesLayout, AxesSpec, Style};
 
 pub use super::robot_shape::{Affine2, RobotShape, place};
@@ -353,14 +353,7 @@ impl FramePlan {
         let [x, y, psi] = self.frame_poses[frame];
         (
             path,
-            place(
-                &self.robot_local,
-                x,
-                y,
-                psi,
-                &self.map,
-                self.axes.plot,
-            ),
+            place(&self.robot_local, x, y, psi, &self.map, self.axes.plot),
         )
     }
 }

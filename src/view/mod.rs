@@ -5,6 +5,7 @@
 //! the simulation. [`crate::render`] turns what it builds into pixels.
 
 pub mod frame_plan;
+pub mod identification;
 pub mod robot_shape;
 pub mod summary;
 

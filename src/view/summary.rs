@@ -1,12 +1,12 @@
 //! The summary plots every run gets, as figures: states, path, twist, wheel speeds and, when the
 //! run tracks a reference, the tracking error. Pure layout over a run; the renderer draws them.
 
-use crate::scenario::RenderSettings;
-use crate::view::RobotShape;
 use crate::control::tracking::wrap;
 use crate::kinematics::{Pose, Robot, RobotKind, Run, Simulation};
 use crate::plot::figure::{COLOR_ORDER, letter};
 use crate::plot::{Axes, Figure, Patch, Series};
+use crate::scenario::RenderSettings;
+use crate::view::RobotShape;
 
 /// A named figure: `name` is the PNG's file stem in `plots/`.
 pub struct SummaryPlot {

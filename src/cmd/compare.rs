@@ -1,0 +1,133 @@
+//! `wmr compare EXPECTED ACTUAL`: two PNG files, or two folders of them file by file, with the
+//! tolerances, difference images and reports that `wmr run --check` shares.
+
+use std::path::{Path, PathBuf};
+
+use super::{Verdict, unit_interval};
+use crate::Error;
+use crate::compare::{Coverage, Report, Tolerances, compare_paths};
+use crate::output;
+
+/// `wmr compare EXPECTED ACTUAL [tolerances]`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct Args {
+    pub expected: PathBuf,
+    pub actual: PathBuf,
+    #[command(flatten)]
+    pub check: CheckArgs,
+}
+
+/// Comparison tolerances and outputs, shared by `compare` and `run --check`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct CheckArgs {
+    /// YIQ colour-difference threshold per pixel, 0 to 1.
+    #[arg(long, default_value_t = 0.1, value_parser = unit_interval)]
+    pub threshold: f64,
+    /// Count anti-aliased edge pixels as differences too.
+    #[arg(long)]
+    pub include_aa: bool,
+    /// Pixels over the threshold that still pass.
+    #[arg(long, default_value_t = 0)]
+    pub max_diff_pixels: u64,
+    /// Fraction of pixels over the threshold that still pass (the larger allowance wins).
+    #[arg(long, default_value_t = 0.0, value_parser = unit_interval)]
+    pub max_diff_ratio: f64,
+    /// Largest mean FLIP error, 0 to 1.
+    #[arg(long, default_value_t = 0.01, value_parser = unit_interval)]
+    pub flip_mean: f64,
+    /// A FLIP percentile limit, P:LIMIT (P in 0..1 or 0..100), e.g. 0.99:0.3; repeatable.
+    #[arg(long, value_parser = percentile_limit)]
+    pub flip_percentile: Vec<(f64, f64)>,
+    /// Require identical pixels (ignores the other limits).
+    #[arg(long)]
+    pub exact: bool,
+    /// Write a difference image and an expected | actual | difference strip per failing image.
+    #[arg(long)]
+    pub diff_dir: Option<PathBuf>,
+    /// Print the report as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Write a markdown summary (for a CI job summary).
+    #[arg(long)]
+    pub report: Option<PathBuf>,
+}
+
+fn percentile_limit(s: &str) -> Result<(f64, f64), String> {
+    let (p, l) = s
+        .split_once(':')
+        .ok_or_else(|| format!("`{s}` is not P:LIMIT"))?;
+    let mut p: f64 = p
+        .trim()
+        .parse()
+        .map_err(|_| format!("percentile `{p}` is not a number"))?;
+    if p > 1.0 {
+        p /= 100.0;
+    }
+    if !(0.0..=1.0).contains(&p) {
+        return Err(format!("percentile {p} is outside 0..1 (or 0..100)"));
+    }
+    Ok((p, unit_interval(l.trim())?))
+}
+
+impl CheckArgs {
+    pub fn tolerances(&self) -> Tolerances {
+        Tolerances {
+            threshold: self.threshold,
+            include_aa: self.include_aa,
+            max_diff_pixels: self.max_diff_pixels,
+            max_diff_ratio: self.max_diff_ratio,
+            flip_mean: self.flip_mean,
+            flip_percentiles: self.flip_percentile.clone(),
+            exact: self.exact,
+        }
+    }
+
+    /// Runs the comparison, prints the report, and says whether it passed.
+    pub fn run(
+        &self,
+        expected: &Path,
+        actual: &Path,
+        coverage: Coverage,
+    ) -> Result<Verdict, Error> {
+        let outs = CompareOutputs {
+            diff_dir: self.diff_dir.clone(),
+            report_md: self.report.clone(),
+        };
+        let report = compare(expected, actual, &self.tolerances(), coverage, &outs)?;
+        if self.json {
+            println!("{}", super::to_json(&report)?);
+        } else {
+            print!("{}", crate::compare::report::text(&report));
+        }
+        Ok(Verdict::from_passed(report.passed))
+    }
+}
+
+pub fn execute(args: &Args) -> Result<Verdict, Error> {
+    args.check.run(&args.expected, &args.actual, Coverage::Same)
+}
+
+/// Where a comparison's outputs go.
+#[derive(Clone, Debug, Default)]
+pub struct CompareOutputs {
+    pub diff_dir: Option<PathBuf>,
+    pub report_md: Option<PathBuf>,
+}
+
+/// Compares `expected` with `actual` (files or folders) and writes the requested diff images
+/// and markdown report. The report says whether they matched; errors mean they could not be
+/// compared.
+pub fn compare(
+    expected: &Path,
+    actual: &Path,
+    tol: &Tolerances,
+    coverage: Coverage,
+    out: &CompareOutputs,
+) -> Result<Report, Error> {
+    let report = compare_paths(expected, actual, tol, coverage, out.diff_dir.as_deref())?;
+    if let Some(md) = &out.report_md {
+        let text = crate::compare::report::markdown(&report, md, out.diff_dir.as_deref());
+        output::write_atomically(md, |w| w.write_all(text.as_bytes()))?;
+    }
+    Ok(report)
+}

@@ -1,0 +1,146 @@
+//! `wmr model`: a robot's wheel table, A, W, the rank of A and whether it is omnidirectional:
+//! the lecture's hand derivation, done by the program.
+
+use std::fmt::Write as _;
+
+use serde::Serialize;
+
+use super::Verdict;
+use crate::Error;
+use crate::output::summary;
+use crate::scenario::Scenario;
+
+/// `wmr model SCENARIO [--json]`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct Args {
+    /// Scenario file or built-in name.
+    pub scenario: String,
+    /// Print {"A", "W", "rank", "omnidirectional", ...} as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn execute(args: &Args) -> Result<Verdict, Error> {
+    let sc = super::run::load(Some(&args.scenario))?;
+    if args.json {
+        println!("{}", super::to_json(&model_json(&sc))?);
+    } else {
+        print!("{}", model_text(&sc));
+    }
+    Ok(Verdict::Pass)
+}
+
+/// The `wmr model --json` document.
+#[derive(Serialize)]
+pub struct ModelJson {
+    pub kind: &'static str,
+    pub wheels: Vec<WheelJson>,
+    #[serde(rename = "A")]
+    pub a: Vec<Vec<f64>>,
+    #[serde(rename = "W")]
+    pub w: Vec<Vec<f64>>,
+    pub rank: usize,
+    pub omnidirectional: bool,
+}
+
+#[derive(Serialize)]
+pub struct WheelJson {
+    pub name: String,
+    pub radius_m: f64,
+    pub x_m: f64,
+    pub y_m: f64,
+    pub mount_angle_deg: f64,
+    pub roller_angle_deg: f64,
+}
+
+pub fn model_json(scenario: &Scenario) -> ModelJson {
+    let robot = &scenario.simulation.robot;
+    let (a, w) = summary::matrices(robot);
+    ModelJson {
+        kind: robot.kind.name(),
+        wheels: robot.wheels.as_ref().map_or_else(Vec::new, |m| {
+            m.wheels
+                .iter()
+                .map(|w| WheelJson {
+                    name: w.name.clone(),
+                    radius_m: w.radius,
+                    x_m: w.x,
+                    y_m: w.y,
+                    mount_angle_deg: w.mount_angle.to_degrees(),
+                    roller_angle_deg: w.roller_angle.to_degrees(),
+                })
+                .collect()
+        }),
+        a,
+        w,
+        rank: robot.rank(),
+        omnidirectional: robot.omnidirectional(),
+    }
+}
+
+fn matrix_text(name: &str, rows: &[Vec<f64>]) -> String {
+    let mut s = format!(
+        "{name} ({} x {}):\n",
+        rows.len(),
+        rows.first().map_or(0, Vec::len)
+    );
+    for r in rows {
+        s.push_str("  [");
+        for (j, v) in r.iter().enumerate() {
+            let v = if *v == 0.0 { 0.0 } else { *v }; // no "-0"
+            let _ = write!(s, "{}{v:>12.6}", if j > 0 { " " } else { "" });
+        }
+        s.push_str(" ]\n");
+    }
+    s
+}
+
+/// The human-readable `wmr model` report: the lecture's hand derivation, done by the program.
+pub fn model_text(scenario: &Scenario) -> String {
+    let m = model_json(scenario);
+    let mut s = format!("{} robot `{}`\n", m.kind, scenario.simulation.name);
+    if m.wheels.is_empty() {
+        let _ = writeln!(
+            s,
+            "no wheels: the inputs are {} directly",
+            if m.kind == "unicycle" {
+                "v and omega"
+            } else {
+                "the body twist (u, v, r)"
+            }
+        );
+    } else {
+        let _ = writeln!(
+            s,
+            "  #  name          radius_m       x_m       y_m  mount_deg  roller_deg"
+        );
+        for (i, w) in m.wheels.iter().enumerate() {
+            let _ = writeln!(
+                s,
+                "{:>3}  {:<12} {:>9.4} {:>9.4} {:>9.4} {:>10.2} {:>11.2}",
+                i + 1,
+                w.name,
+                w.radius_m,
+                w.x_m,
+                w.y_m,
+                w.mount_angle_deg,
+                w.roller_angle_deg
+            );
+        }
+        s.push_str("omega = A zeta, zeta = (u, v, r)\n");
+        s.push_str(&matrix_text("A", &m.a));
+        s.push_str("zeta = W omega, W = pinv(A)\n");
+        s.push_str(&matrix_text("W", &m.w));
+    }
+    let _ = writeln!(
+        s,
+        "rank {}: {}",
+        m.rank,
+        if m.omnidirectional {
+            "omnidirectional (any body twist can be produced)"
+        } else {
+            "not omnidirectional (some twists, e.g. sideways motion, cannot be produced)"
+        }
+    );
+    s
+}

@@ -1,0 +1,342 @@
+//! `wmr run`: load and check a scenario, simulate it, draw its frames and summary plots, and
+//! write `trajectory.csv` and `summary.json`; with `--check`, compare what was drawn with
+//! golden images.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use super::Verdict;
+use super::compare::CheckArgs;
+use crate::Error;
+use crate::compare::Coverage;
+use crate::kinematics::{Integrator, Run};
+use crate::output::frames::{FrameSink, FrameSinkConfig};
+use crate::output::summary::{self, RenderReport};
+use crate::output::{self, create_dir};
+use crate::render::frames::{FrameError, render_frames};
+use crate::render::{GpuContext, Renderer};
+use crate::scenario::{Scenario, builtin};
+use crate::view::{FramePlan, summary_plots};
+
+/// `wmr run [SCENARIO] [--out DIR] ...`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct Args {
+    /// Scenario file or built-in name (default: lecture10-spiral).
+    pub scenario: Option<String>,
+    /// Output folder (default: out/<scenario name>).
+    #[arg(long, short)]
+    pub out: Option<PathBuf>,
+    /// Override the scenario's integrator.
+    #[arg(long, value_enum)]
+    pub integrator: Option<IntegratorArg>,
+    /// Print nothing on success (and no progress bar).
+    #[arg(long, short)]
+    pub quiet: bool,
+    /// Numbers only: write trajectory.csv and summary.json, draw nothing.
+    #[arg(long, conflicts_with = "plots_only")]
+    pub no_render: bool,
+    /// Draw the summary plots but no animation frames.
+    #[arg(long)]
+    pub plots_only: bool,
+    /// Also write animation.gif (frame delay = stride * dt, real time).
+    #[arg(long)]
+    pub gif: bool,
+    /// Print the GPU adapter used.
+    #[arg(long, short)]
+    pub verbose: bool,
+    /// Compare what was drawn with the references in GOLDEN_DIR (same relative paths, e.g.
+    /// frames/frame_0000.png, plots/path.png); exit 1 when any differs.
+    #[arg(long, value_name = "GOLDEN_DIR")]
+    pub check: Option<PathBuf>,
+    #[command(flatten)]
+    pub compare: CheckArgs,
+}
+
+/// The integrators, as `--integrator` names them.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum IntegratorArg {
+    Euler,
+    Rk4,
+    Exact,
+}
+
+impl From<IntegratorArg> for Integrator {
+    fn from(i: IntegratorArg) -> Self {
+        match i {
+            IntegratorArg::Euler => Integrator::Euler,
+            IntegratorArg::Rk4 => Integrator::Rk4,
+            IntegratorArg::Exact => Integrator::Exact,
+        }
+    }
+}
+
+pub fn execute(args: &Args) -> Result<Verdict, Error> {
+    let opts = Options {
+        scenario: args.scenario.clone(),
+        out: args.out.clone(),
+        integrator: args.integrator.map(Integrator::from),
+        frames: !args.no_render && !args.plots_only,
+        plots: !args.no_render,
+        gif: args.gif,
+        progress: !args.quiet,
+    };
+    let outcome = run(&opts)?;
+    if args.verbose
+        && let Some(r) = &outcome.render
+    {
+        eprintln!("adapter: {}", r.adapter);
+    }
+    if !args.quiet {
+        print!("{}", describe_run(&outcome));
+    }
+    match &args.check {
+        Some(golden) => args
+            .compare
+            .run(golden, &outcome.out_dir, Coverage::ExpectedOnly),
+        None => Ok(Verdict::Pass),
+    }
+}
+
+/// What `wmr run` was asked to do.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// File path or built-in name; `None` runs the default scenario.
+    pub scenario: Option<String>,
+    /// Output folder; `None` means `out/<scenario name>`.
+    pub out: Option<PathBuf>,
+    /// Overrides the scenario's integrator.
+    pub integrator: Option<Integrator>,
+    /// Draw the animation frames (off for `--no-render` and `--plots-only`).
+    pub frames: bool,
+    /// Draw the summary plots (off for `--no-render`).
+    pub plots: bool,
+    /// Also write `animation.gif`.
+    pub gif: bool,
+    /// Show a progress bar on stderr (only when it is a terminal).
+    pub progress: bool,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Self {
+            scenario: None,
+            out: None,
+            integrator: None,
+            frames: true,
+            plots: true,
+            gif: false,
+            progress: false,
+        }
+    }
+}
+
+/// What `wmr run` produced.
+pub struct RunOutcome {
+    pub scenario: Scenario,
+    pub run: Run,
+    pub out_dir: PathBuf,
+    pub files: Vec<PathBuf>,
+    pub render: Option<RenderReport>,
+}
+
+/// A scenario by file path or built-in name (`None`: the default one).
+pub fn load(arg: Option<&str>) -> Result<Scenario, Error> {
+    Ok(Scenario::from_path_or_builtin(
+        arg.unwrap_or(builtin::DEFAULT),
+    )?)
+}
+
+/// Loads, checks and simulates a scenario, renders its frames, then writes `trajectory.csv`
+/// and `summary.json`. Nothing is written unless the scenario is valid, the simulation
+/// succeeded and (when rendering) a GPU adapter was found.
+pub fn run(opts: &Options) -> Result<RunOutcome, Error> {
+    run_scenario(load(opts.scenario.as_deref())?, opts)
+}
+
+/// [`run`] for a scenario already loaded (and perhaps adjusted, as the golden tests do).
+pub fn run_scenario(mut scenario: Scenario, opts: &Options) -> Result<RunOutcome, Error> {
+    if let Some(i) = opts.integrator {
+        scenario.simulation.integrator = i;
+    }
+    let sim = &scenario.simulation;
+    let run = sim.run()?;
+    let gpu = if opts.frames || opts.plots {
+        Some(GpuContext::new()?)
+    } else {
+        None
+    };
+    let out_dir = opts
+        .out
+        .clone()
+        .unwrap_or_else(|| Path::new("out").join(&sim.name));
+    create_dir(&out_dir)?;
+
+    let mut files = Vec::new();
+    let render = match &gpu {
+        Some(ctx) if opts.frames => Some(render_animation(
+            ctx, &scenario, &run, &out_dir, opts, &mut files,
+        )?),
+        _ => None,
+    };
+    let plots = match &gpu {
+        Some(ctx) if opts.plots => render_plots(ctx, &scenario, &run, &out_dir, &mut files)?,
+        _ => Vec::new(),
+    };
+    let csv_path = out_dir.join("trajectory.csv");
+    output::write_atomically(&csv_path, |w| {
+        output::csv::write(w, &run.trajectory, run.reference.as_deref())
+    })?;
+    let json_path = out_dir.join("summary.json");
+    let summary = summary::build(sim, &scenario.source, &run);
+    let doc = summary::Document {
+        summary: &summary,
+        render: render.as_ref(),
+        adapter: gpu.as_ref().map(GpuContext::adapter_description),
+        plots: &plots,
+        motor_sizing: scenario.sizing.as_ref(),
+    };
+    output::write_atomically(&json_path, |w| {
+        serde_json::to_writer_pretty(&mut *w, &doc)?;
+        writeln!(w)
+    })?;
+    files.splice(0..0, [csv_path, json_path]);
+    Ok(RunOutcome {
+        scenario,
+        run,
+        out_dir,
+        files,
+        render,
+    })
+}
+
+/// Draws the summary plots into `DIR/plots/`; returns their paths relative to `DIR`.
+fn render_plots(
+    ctx: &GpuContext,
+    scenario: &Scenario,
+    run: &Run,
+    out_dir: &Path,
+    files: &mut Vec<PathBuf>,
+) -> Result<Vec<String>, Error> {
+    let cfg = &scenario.render;
+    let figures = summary_plots(
+        &scenario.simulation,
+        run,
+        cfg,
+        cfg.plot_width,
+        cfg.plot_height,
+    );
+    let dir = out_dir.join("plots");
+    create_dir(&dir)?;
+    let style = crate::plot::Style::for_size(cfg.plot_width, cfg.plot_height);
+    let mut renderer = Renderer::new(ctx, cfg.plot_width, cfg.plot_height, style.title_px)?;
+    let mut names = Vec::new();
+    for p in figures {
+        let img = renderer.render(ctx, &p.figure.scene())?;
+        let path = dir.join(format!("{}.png", p.name));
+        output::png::write(&path, &img)?;
+        names.push(format!("plots/{}.png", p.name));
+        files.push(path);
+    }
+    Ok(names)
+}
+
+/// Draws every frame into `DIR/frames/` (and `DIR/animation.gif`), removing frames a
+/// previous run left there.
+fn render_animation(
+    ctx: &GpuContext,
+    scenario: &Scenario,
+    run: &Run,
+    out_dir: &Path,
+    opts: &Options,
+    files: &mut Vec<PathBuf>,
+) -> Result<RenderReport, Error> {
+    let start = std::time::Instant::now();
+    let sim = &scenario.simulation;
+    let cfg = &scenario.render;
+    let plan = FramePlan::new(sim, run, cfg);
+    let frame_dir = out_dir.join("frames");
+    let frame_seconds = sim.dt * cfg.stride as f64;
+    let delay_cs = output::gif::delay_cs(frame_seconds);
+    let gif_path = out_dir.join("animation.gif");
+    let sink = FrameSink::new(&FrameSinkConfig {
+        dir: frame_dir.clone(),
+        count: plan.rows.len(),
+        gif: opts.gif.then(|| (gif_path.clone(), delay_cs)),
+        progress: opts.progress.then(|| sim.name.clone()),
+    })?;
+    let result = render_frames(ctx, &plan, &run.trajectory, |i, img| {
+        if sink.push(i, img) { Ok(()) } else { Err(()) }
+    });
+    // The writers' own error, when they stopped, explains a refused frame.
+    let written = sink.finish()?;
+    match result {
+        Ok(()) => {}
+        Err(FrameError::Render(e)) => return Err(e.into()),
+        Err(FrameError::Sink(())) => {
+            return Err(Error::Internal(
+                "the frame writers stopped without an error".into(),
+            ));
+        }
+    }
+    if opts.gif {
+        files.push(gif_path);
+    }
+    files.push(frame_dir);
+    Ok(RenderReport {
+        adapter: ctx.adapter_description(),
+        frames: written,
+        size_px: [plan.width, plan.height],
+        stride: cfg.stride,
+        frame_dir: "frames".into(),
+        gif: opts.gif.then(|| "animation.gif".into()),
+        gif_frame_delay_s: opts.gif.then(|| f64::from(delay_cs) / 100.0),
+        render_seconds: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// A few lines for the terminal about a finished run.
+pub fn describe_run(o: &RunOutcome) -> String {
+    let sim = &o.scenario.simulation;
+    let end = o.run.trajectory.pose.last().copied().unwrap_or_default();
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{}: {} robot, {} steps of {} s ({}), {} segment(s)",
+        sim.name,
+        sim.robot.kind.name(),
+        sim.total_steps(),
+        sim.dt,
+        sim.integrator.name(),
+        sim.segments.len()
+    );
+    let _ = writeln!(
+        s,
+        "final pose: x = {:.4} m, y = {:.4} m, psi = {:.4} rad ({:.2} deg); path length {:.4} m",
+        end.x,
+        end.y,
+        end.psi,
+        end.psi.to_degrees(),
+        o.run.trajectory.path_length()
+    );
+    if let Some(z) = &o.scenario.sizing {
+        let _ = writeln!(s, "{}", z.describe());
+    }
+    for (i, seg) in o.run.segments.iter().enumerate() {
+        if let Some(c) = &seg.control {
+            for n in &c.notes {
+                let _ = writeln!(s, "segment {}: {n}", i + 1);
+            }
+        }
+    }
+    if let Some(r) = &o.render {
+        let _ = writeln!(
+            s,
+            "rendered {} frames of {} x {} px in {:.2} s",
+            r.frames, r.size_px[0], r.size_px[1], r.render_seconds
+        );
+    }
+    for f in &o.files {
+        let _ = writeln!(s, "wrote {}", f.display());
+    }
+    s
+}

@@ -1,0 +1,147 @@
+//! Where rendered frames go: numbered PNG files written by worker threads, an optional GIF
+//! streamed by its own thread, and a progress bar on a terminal, behind one [`FrameSink`]. The
+//! renderer hands each frame over in order and keeps going while the workers encode; at most a
+//! few frames are in memory however long the run.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::mpsc::SyncSender;
+use std::thread::JoinHandle;
+
+use super::png::PngPool;
+use super::{AtomicFile, OutputError, WriteError, create_dir};
+
+/// Frames queued for the PNG workers and for the GIF writer, each.
+const QUEUE: usize = 4;
+
+/// File name of frame `i` of `n` (at least four digits, more when needed).
+pub fn frame_name(i: usize, n: usize) -> String {
+    let digits = n.saturating_sub(1).to_string().len().max(4);
+    format!("frame_{i:0digits$}.png")
+}
+
+/// What a [`FrameSink`] writes.
+#[derive(Clone, Debug)]
+pub struct FrameSinkConfig {
+    /// Folder of the PNG frames (created; frames an earlier run left there are removed).
+    pub dir: PathBuf,
+    /// How many frames will come (for the file names and the progress bar).
+    pub count: usize,
+    /// Also stream the frames into this GIF, with this delay per frame (centiseconds).
+    pub gif: Option<(PathBuf, u16)>,
+    /// Label of a progress bar on stderr, shown only when stderr is a terminal.
+    pub progress: Option<String>,
+}
+
+type GifWriter = (
+    SyncSender<Arc<image::RgbaImage>>,
+    JoinHandle<Result<(), WriteError>>,
+);
+
+/// Takes rendered frames in order and writes them.
+pub struct FrameSink {
+    dir: PathBuf,
+    count: usize,
+    pool: PngPool,
+    gif: Option<GifWriter>,
+    bar: Option<indicatif::ProgressBar>,
+}
+
+impl FrameSink {
+    pub fn new(cfg: &FrameSinkConfig) -> Result<Self, WriteError> {
+        create_dir(&cfg.dir)?;
+        remove_old_frames(&cfg.dir);
+        let workers = std::thread::available_parallelism()
+            .map_or(2, |n| n.get())
+            .clamp(1, 4);
+        let bar = cfg
+            .progress
+            .as_ref()
+            .filter(|_| std::io::stderr().is_terminal())
+            .map(|label| progress_bar(label, cfg.count));
+        Ok(Self {
+            dir: cfg.dir.clone(),
+            count: cfg.count,
+            pool: PngPool::new(workers, QUEUE),
+            gif: cfg.gif.as_ref().map(|(p, d)| gif_writer(p.clone(), *d)),
+            bar,
+        })
+    }
+
+    /// Hands frame `i` over; blocks while the queues are full. False once a writer has stopped
+    /// on an error, which [`FrameSink::finish`] then reports.
+    pub fn push(&self, i: usize, img: image::RgbaImage) -> bool {
+        let img = Arc::new(img);
+        if let Some((tx, _)) = &self.gif {
+            // A GIF writer that stopped reports why from `finish`.
+            let _ = tx.send(img.clone());
+        }
+        if let Some(b) = &self.bar {
+            b.inc(1);
+        }
+        self.pool
+            .submit(self.dir.join(frame_name(i, self.count)), img)
+    }
+
+    /// Waits for the writers; returns how many PNG frames were written.
+    pub fn finish(self) -> Result<usize, OutputError> {
+        let Self { pool, gif, bar, .. } = self;
+        let gif_result = gif.map(|(tx, handle)| {
+            drop(tx);
+            handle.join()
+        });
+        let written = pool.finish();
+        if let Some(b) = bar {
+            b.finish_and_clear();
+        }
+        let written = written?;
+        match gif_result {
+            None | Some(Ok(Ok(()))) => Ok(written),
+            Some(Ok(Err(e))) => Err(e.into()),
+            Some(Err(_)) => Err(OutputError::Panicked("GIF writer")),
+        }
+    }
+}
+
+fn remove_old_frames(dir: &Path) {
+    if let Ok(entries) = std::fs::read_dir(dir) {
+        for e in entries.flatten() {
+            let name = e.file_name();
+            let name = name.to_string_lossy();
+            if name.starts_with("frame_") && name.ends_with(".png") {
+                let _ = std::fs::remove_file(e.path());
+            }
+        }
+    }
+}
+
+fn progress_bar(label: &str, n: usize) -> indicatif::ProgressBar {
+    let b = indicatif::ProgressBar::new(n as u64);
+    b.set_style(
+        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} frames ({eta})")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    b.set_message(label.to_string());
+    b
+}
+
+/// A thread that streams frames into the GIF at `path` and renames it into place at the end.
+fn gif_writer(path: PathBuf, delay_cs: u16) -> GifWriter {
+    let (tx, rx) = std::sync::mpsc::sync_channel::<Arc<image::RgbaImage>>(QUEUE);
+    let handle = std::thread::spawn(move || -> Result<(), WriteError> {
+        let Ok(first) = rx.recv() else { return Ok(()) };
+        let gif_err = |e: ::gif::EncodingError| WriteError::new(&path, std::io::Error::other(e));
+        let mut file = AtomicFile::create(&path)?;
+        {
+            let mut stream =
+                super::gif::GifStream::new(&mut file, &first, delay_cs).map_err(gif_err)?;
+            stream.push(&first).map_err(gif_err)?;
+            for img in rx {
+                stream.push(&img).map_err(gif_err)?;
+            }
+        } // dropping the stream writes the GIF trailer
+        file.commit()
+    });
+    (tx, handle)
+}
