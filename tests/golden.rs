@@ -1,7 +1,9 @@
 //! Golden images: the first, middle and last frames and the summary plots of every built-in
 //! scenario, small, compared with `tests/golden/<scenario>/` through `wmr compare`'s code.
-//! `UPDATE_GOLDEN=1 cargo test --test golden` rewrites the references; a failure writes the
-//! actual images and difference images into `tests/failures/<scenario>/` (gitignored).
+//! One test per scenario. `UPDATE_GOLDEN=1 cargo test --test golden` rewrites every
+//! scenario's references, `UPDATE_GOLDEN=mecanum-square,omni3-drift` just those; a failure
+//! writes the actual images and difference images into `tests/failures/<scenario>/`
+//! (gitignored) and names that folder.
 
 mod common;
 
@@ -51,73 +53,121 @@ fn render(name: &str, out: &Path) -> Vec<String> {
     files
 }
 
-#[test]
-fn every_builtin_scenario_matches_its_golden_images() {
+/// Whether `UPDATE_GOLDEN` asks to rewrite `name`'s references: `1` (or `all`) rewrites
+/// every scenario's, a comma-separated list of names just those.
+fn update_requested(name: &str) -> bool {
+    std::env::var("UPDATE_GOLDEN").is_ok_and(|v| update_selects(&v, name))
+}
+
+fn update_selects(value: &str, name: &str) -> bool {
+    value == "1" || value == "all" || value.split(',').any(|n| n.trim() == name)
+}
+
+/// Renders scenario `name` and compares it with `tests/golden/<name>/`, or rewrites those
+/// references when asked to.
+fn check_golden(name: &str) {
     let Some(_ctx) = common::gpu() else { return };
-    let update = std::env::var_os("UPDATE_GOLDEN").is_some();
-    let mut failures = Vec::new();
-    for b in builtin::ALL {
-        let tmp = tempfile::tempdir().unwrap();
-        let files = render(b.name, tmp.path());
-        let golden = root().join("golden").join(b.name);
-        if update {
-            let _ = std::fs::remove_dir_all(&golden);
-            for f in &files {
-                let to = golden.join(f);
-                std::fs::create_dir_all(to.parent().unwrap()).unwrap();
-                std::fs::copy(tmp.path().join(f), &to).unwrap();
-            }
-            continue;
+    let tmp = tempfile::tempdir().unwrap();
+    let files = render(name, tmp.path());
+    let golden = root().join("golden").join(name);
+    if update_requested(name) {
+        let _ = std::fs::remove_dir_all(&golden);
+        for f in &files {
+            let to = golden.join(f);
+            std::fs::create_dir_all(to.parent().unwrap()).unwrap();
+            std::fs::copy(tmp.path().join(f), &to).unwrap();
         }
-        assert!(
-            golden.exists(),
-            "{}: no golden images; run UPDATE_GOLDEN=1 cargo test --test golden",
-            b.name
-        );
-        let failed_dir = root().join("failures").join(b.name);
-        let _ = std::fs::remove_dir_all(&failed_dir);
-        let report = compare_paths(
-            &golden,
-            tmp.path(),
-            &tolerances(),
-            Coverage::ExpectedOnly,
-            Some(&failed_dir.join("diff")),
-        )
-        .unwrap_or_else(|e| panic!("{}: {e}", b.name));
-        // The golden set is exactly what the test picks (no stale references).
-        let mut refs: Vec<String> = report
-            .images
-            .iter()
-            .map(|i| i.name.clone())
-            .chain(report.missing_in_actual.iter().cloned())
-            .collect();
-        refs.sort();
-        let mut want = files.clone();
-        want.sort();
-        assert_eq!(
-            refs, want,
-            "{}: golden set differs from the rendered set; run UPDATE_GOLDEN=1",
-            b.name
-        );
-        if !report.passed {
-            for f in &files {
-                let to = failed_dir.join("actual").join(f);
-                std::fs::create_dir_all(to.parent().unwrap()).unwrap();
-                let _ = std::fs::copy(tmp.path().join(f), &to);
-            }
-            failures.push(format!(
-                "{}: see {}\n{}",
-                b.name,
-                failed_dir.display(),
-                wmr::compare::report::text(&report)
-            ));
-        }
+        return;
     }
     assert!(
-        failures.is_empty(),
-        "golden images differ:\n{}",
-        failures.join("\n")
+        golden.exists(),
+        "{name}: no golden images; run UPDATE_GOLDEN={name} cargo test --test golden"
     );
+    let failed_dir = root().join("failures").join(name);
+    let _ = std::fs::remove_dir_all(&failed_dir);
+    let report = compare_paths(
+        &golden,
+        tmp.path(),
+        &tolerances(),
+        Coverage::ExpectedOnly,
+        Some(&failed_dir.join("diff")),
+    )
+    .unwrap_or_else(|e| panic!("{name}: {e}"));
+    // The golden set is exactly what the test picks (no stale references).
+    let mut refs: Vec<String> = report
+        .images
+        .iter()
+        .map(|i| i.name.clone())
+        .chain(report.missing_in_actual.iter().cloned())
+        .collect();
+    refs.sort();
+    let mut want = files.clone();
+    want.sort();
+    assert_eq!(
+        refs, want,
+        "{name}: golden set differs from the rendered set; run UPDATE_GOLDEN={name}"
+    );
+    if !report.passed {
+        for f in &files {
+            let to = failed_dir.join("actual").join(f);
+            std::fs::create_dir_all(to.parent().unwrap()).unwrap();
+            let _ = std::fs::copy(tmp.path().join(f), &to);
+        }
+        panic!(
+            "{name}: golden images differ; actual and difference images are in {}\n{}",
+            failed_dir.display(),
+            wmr::compare::report::text(&report)
+        );
+    }
+}
+
+/// One test per built-in scenario, so a failure names its scenario.
+macro_rules! golden_tests {
+    ($($test:ident => $name:literal,)*) => {
+        $(
+            #[test]
+            fn $test() {
+                check_golden($name);
+            }
+        )*
+
+        /// Every built-in scenario has its test above, and every test a scenario.
+        #[test]
+        fn every_builtin_scenario_has_a_golden_test() {
+            let mut listed = vec![$($name),*];
+            listed.sort_unstable();
+            let mut builtins: Vec<&str> = builtin::ALL.iter().map(|b| b.name).collect();
+            builtins.sort_unstable();
+            assert_eq!(listed, builtins);
+        }
+    };
+}
+
+golden_tests! {
+    diff_waypoints => "diff-waypoints",
+    firda_two_trajectories => "firda-two-trajectories",
+    lecture10_body_twist => "lecture10-body-twist",
+    lecture10_one_wheel => "lecture10-one-wheel",
+    lecture10_spin => "lecture10-spin",
+    lecture10_spiral => "lecture10-spiral",
+    lecture10_straight => "lecture10-straight",
+    lecture10_tracking => "lecture10-tracking",
+    mecanum_figure8 => "mecanum-figure8",
+    mecanum_square => "mecanum-square",
+    omni3_drift => "omni3-drift",
+    pucp_greybox => "pucp-greybox",
+    pucp_kinematic_circles => "pucp-kinematic-circles",
+    pucp_kinematic_straight => "pucp-kinematic-straight",
+    pucp_profile => "pucp-profile",
+    pucp_pursuit => "pucp-pursuit",
+}
+
+#[test]
+fn update_golden_selects_by_name() {
+    let pick = update_selects;
+    assert!(pick("1", "omni3-drift") && pick("all", "omni3-drift"));
+    assert!(pick("mecanum-square, omni3-drift", "omni3-drift"));
+    assert!(!pick("mecanum-square", "omni3-drift") && !pick("0", "omni3-drift"));
 }
 
 #[test]
