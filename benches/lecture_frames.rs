@@ -1,6 +1,7 @@
 //! The baselines' scene (lecture 10 differential drive, a = 0.2 m, d = 0.5 m, 201 frames of
-//! 800 x 800, axis [-1 3 -1 3]) rendered by wmr, and in the same run the matplotlib baseline
-//! from `../shared/baselines/lecture_frames.py` when numpy and matplotlib are installed.
+//! 800 x 800, axis [-1 3 -1 3]) rendered by wmr, and in the same run the project's own
+//! matplotlib script `benches/baselines/lecture_frames.py` when numpy and matplotlib are
+//! installed.
 //! Prints frames per second for each and their ratio, split into render + read-back and PNG
 //! encoding. Run with `cargo bench --bench lecture_frames`. Timings are the best of three.
 
@@ -102,7 +103,7 @@ fn main() {
 
     // The matplotlib baseline, same machine, same run.
     let script =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/baselines/lecture_frames.py");
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/baselines/lecture_frames.py");
     let out = tempfile::tempdir().expect("temp dir");
     let t = Instant::now();
     let status = Command::new("python3")
