@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use crate::cmd::identify::record::RecordError;
 use crate::dynamics::IdentifyError;
 use crate::kinematics::simulate::RunError;
+use crate::output::transaction::TransactionError;
 use crate::output::{OutputError, WriteError};
 use crate::scenario::ScenarioError;
 
@@ -19,6 +20,9 @@ pub enum Error {
     Usage(String),
     #[error(transparent)]
     Write(#[from] WriteError),
+    /// The output could not be claimed: another run holds it, or it is not wmr's to replace.
+    #[error(transparent)]
+    Transaction(TransactionError),
     #[error(transparent)]
     Simulation(#[from] RunError),
     #[error(transparent)]
@@ -39,6 +43,15 @@ pub enum Error {
     Internal(String),
 }
 
+impl From<TransactionError> for Error {
+    fn from(e: TransactionError) -> Self {
+        match e {
+            TransactionError::Write(w) => Self::Write(w),
+            other => Self::Transaction(other),
+        }
+    }
+}
+
 impl From<OutputError> for Error {
     fn from(e: OutputError) -> Self {
         match e {
@@ -54,6 +67,13 @@ impl Error {
             Self::Scenario(_) | Self::Usage(_) | Self::Record(_) | Self::Identify { .. } => 2,
             Self::Compare(crate::compare::CompareError::Write { .. }) => 1,
             Self::Compare(_) => 2,
+            Self::Transaction(t) => {
+                if t.is_usage() {
+                    2
+                } else {
+                    1
+                }
+            }
             Self::Write(_) | Self::Simulation(_) | Self::Render(_) | Self::Internal(_) => 1,
         }
     }

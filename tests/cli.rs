@@ -66,13 +66,17 @@ fn run_without_arguments_runs_the_lecture_example_into_out_name() {
     assert!((seg["turn_radius_m"].as_f64().unwrap() + 7.0 / 6.0).abs() < 1e-12);
     assert!((json["path_length_m"].as_f64().unwrap() - 7.0).abs() < 1e-9);
     assert!((json["final_pose"]["x_m"].as_f64().unwrap() - last[1]).abs() < 1e-15);
-    // No temporary files left behind: the two files and the frames.
+    // No temporary files left behind: the two files, the frames and plots, and the list of
+    // what wmr wrote (which lets a later run replace the folder).
     let mut names: Vec<_> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().into_string().unwrap())
         .collect();
     names.sort();
-    assert_eq!(names, ["frames", "plots", "summary.json", "trajectory.csv"]);
+    assert_eq!(
+        names,
+        [".wmr-run", "frames", "plots", "summary.json", "trajectory.csv"]
+    );
     let mut plots: Vec<_> = std::fs::read_dir(dir.join("plots"))
         .unwrap()
         .map(|e| e.unwrap().file_name().into_string().unwrap())

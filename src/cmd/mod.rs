@@ -6,6 +6,7 @@
 
 pub mod compare;
 pub mod identify;
+pub mod interrupt;
 pub mod list;
 pub mod model;
 pub mod run;

@@ -12,6 +12,7 @@ use crate::compare::Coverage;
 use crate::kinematics::{Integrator, Run};
 use crate::output::frames::{FrameSink, FrameSinkConfig};
 use crate::output::summary::{self, RenderReport};
+use crate::output::transaction::Transaction;
 use crate::output::{self, create_dir};
 use crate::render::frames::{FrameError, render_frames};
 use crate::render::{GpuContext, Renderer};
@@ -39,7 +40,7 @@ pub struct Args {
     #[arg(long)]
     pub plots_only: bool,
     /// Also write animation.gif (frame delay = stride * dt, real time).
-    #[arg(long)]
+    #[arg(long, conflicts_with_all = ["no_render", "plots_only"])]
     pub gif: bool,
     /// Print the GPU adapter used.
     #[arg(long, short)]
@@ -71,6 +72,20 @@ impl From<IntegratorArg> for Integrator {
 }
 
 pub fn execute(args: &Args) -> Result<Verdict, Error> {
+    if let Some(golden) = &args.check
+        && !golden.is_dir()
+    {
+        return Err(Error::Usage(format!(
+            "--check {}: no such folder of golden images",
+            golden.display()
+        )));
+    }
+    if args.check.is_some() && args.no_render {
+        return Err(Error::Usage(
+            "--check compares what was drawn, and --no-render draws nothing".into(),
+        ));
+    }
+    super::interrupt::install();
     let opts = Options {
         scenario: args.scenario.clone(),
         out: args.out.clone(),
@@ -153,45 +168,71 @@ pub fn run(opts: &Options) -> Result<RunOutcome, Error> {
     run_scenario(load(opts.scenario.as_deref())?, opts)
 }
 
-/// [`run`] for a scenario already loaded (and perhaps adjusted, as the golden tests do).
+/// [`run`] for a scenario already loaded (and perhaps adjusted, as the golden tests do). The
+/// run is a transaction: everything is written into a staging folder that replaces the output
+/// folder only when the run is complete (see [`crate::output::transaction`]).
 pub fn run_scenario(mut scenario: Scenario, opts: &Options) -> Result<RunOutcome, Error> {
     if let Some(i) = opts.integrator {
         scenario.simulation.integrator = i;
     }
-    let sim = &scenario.simulation;
-    let run = sim.run()?;
+    let run = scenario.simulation.run()?;
     let gpu = if opts.frames || opts.plots {
         Some(GpuContext::new()?)
     } else {
         None
     };
-    let out_dir = opts
+    let target = opts
         .out
         .clone()
-        .unwrap_or_else(|| Path::new("out").join(&sim.name));
-    create_dir(&out_dir)?;
+        .unwrap_or_else(|| Path::new("out").join(&scenario.simulation.name));
+    let tx = Transaction::folder(&target)?;
+    let staging = tx.path().to_path_buf();
+    let (render, mut files) = write_run(&scenario, &run, gpu.as_ref(), &staging, opts)?;
+    tx.commit()?;
+    // Name the files where they are now.
+    for f in &mut files {
+        if let Ok(rel) = f.strip_prefix(&staging) {
+            *f = target.join(rel);
+        }
+    }
+    Ok(RunOutcome {
+        scenario,
+        run,
+        out_dir: target,
+        files,
+        render,
+    })
+}
 
+/// Writes everything of a run into `dir`: frames, plots, `trajectory.csv`, `summary.json`.
+fn write_run(
+    scenario: &Scenario,
+    run: &Run,
+    gpu: Option<&GpuContext>,
+    dir: &Path,
+    opts: &Options,
+) -> Result<(Option<RenderReport>, Vec<PathBuf>), Error> {
     let mut files = Vec::new();
-    let render = match &gpu {
+    let render = match gpu {
         Some(ctx) if opts.frames => Some(render_animation(
-            ctx, &scenario, &run, &out_dir, opts, &mut files,
+            ctx, scenario, run, dir, opts, &mut files,
         )?),
         _ => None,
     };
-    let plots = match &gpu {
-        Some(ctx) if opts.plots => render_plots(ctx, &scenario, &run, &out_dir, &mut files)?,
+    let plots = match gpu {
+        Some(ctx) if opts.plots => render_plots(ctx, scenario, run, dir, &mut files)?,
         _ => Vec::new(),
     };
-    let csv_path = out_dir.join("trajectory.csv");
+    let csv_path = dir.join("trajectory.csv");
     output::write_atomically(&csv_path, |w| {
         output::csv::write(w, &run.trajectory, run.reference.as_deref())
     })?;
-    let json_path = out_dir.join("summary.json");
-    let summary = summary::build(sim, &scenario.source, &run);
+    let json_path = dir.join("summary.json");
+    let summary = summary::build(&scenario.simulation, &scenario.source, run);
     let doc = summary::Document {
         summary: &summary,
         render: render.as_ref(),
-        adapter: gpu.as_ref().map(GpuContext::adapter_description),
+        adapter: gpu.map(GpuContext::adapter_description),
         plots: &plots,
         motor_sizing: scenario.sizing.as_ref(),
     };
@@ -200,13 +241,7 @@ pub fn run_scenario(mut scenario: Scenario, opts: &Options) -> Result<RunOutcome
         writeln!(w)
     })?;
     files.splice(0..0, [csv_path, json_path]);
-    Ok(RunOutcome {
-        scenario,
-        run,
-        out_dir,
-        files,
-        render,
-    })
+    Ok((render, files))
 }
 
 /// Draws the summary plots into `DIR/plots/`; returns their paths relative to `DIR`.
@@ -240,8 +275,7 @@ fn render_plots(
     Ok(names)
 }
 
-/// Draws every frame into `DIR/frames/` (and `DIR/animation.gif`), removing frames a
-/// previous run left there.
+/// Draws every frame into `DIR/frames/` (and `DIR/animation.gif`).
 fn render_animation(
     ctx: &GpuContext,
     scenario: &Scenario,

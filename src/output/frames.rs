@@ -4,7 +4,7 @@
 //! few frames are in memory however long the run.
 
 use std::io::IsTerminal;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::mpsc::SyncSender;
 use std::thread::JoinHandle;
@@ -24,7 +24,7 @@ pub fn frame_name(i: usize, n: usize) -> String {
 /// What a [`FrameSink`] writes.
 #[derive(Clone, Debug)]
 pub struct FrameSinkConfig {
-    /// Folder of the PNG frames (created; frames an earlier run left there are removed).
+    /// Folder of the PNG frames (created).
     pub dir: PathBuf,
     /// How many frames will come (for the file names and the progress bar).
     pub count: usize,
@@ -51,7 +51,6 @@ pub struct FrameSink {
 impl FrameSink {
     pub fn new(cfg: &FrameSinkConfig) -> Result<Self, WriteError> {
         create_dir(&cfg.dir)?;
-        remove_old_frames(&cfg.dir);
         let workers = std::thread::available_parallelism()
             .map_or(2, |n| n.get())
             .clamp(1, 4);
@@ -100,18 +99,6 @@ impl FrameSink {
             None | Some(Ok(Ok(()))) => Ok(written),
             Some(Ok(Err(e))) => Err(e.into()),
             Some(Err(_)) => Err(OutputError::Panicked("GIF writer")),
-        }
-    }
-}
-
-fn remove_old_frames(dir: &Path) {
-    if let Ok(entries) = std::fs::read_dir(dir) {
-        for e in entries.flatten() {
-            let name = e.file_name();
-            let name = name.to_string_lossy();
-            if name.starts_with("frame_") && name.ends_with(".png") {
-                let _ = std::fs::remove_file(e.path());
-            }
         }
     }
 }

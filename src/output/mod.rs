@@ -11,6 +11,7 @@ pub mod frames;
 pub mod gif;
 pub mod png;
 pub mod summary;
+pub mod transaction;
 
 use std::fs;
 use std::io::{BufWriter, Write};

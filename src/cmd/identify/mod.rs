@@ -12,6 +12,7 @@ use serde::Serialize;
 use super::{Verdict, non_negative, positive};
 use crate::Error;
 use crate::dynamics::{self, Fit, IdentifyInput, Params, SynthesisInput};
+use crate::output::transaction::Transaction;
 use crate::output::{self, create_dir};
 use record::{MIN_RECORD_SAMPLES, Record, bad, read_record, sample_time};
 
@@ -90,7 +91,10 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
             noise_ticks: args.noise,
             seed: args.seed,
         };
-        record::synthesize_file(&input, out)?;
+        super::interrupt::install();
+        let tx = Transaction::file(out)?;
+        record::synthesize_file(&input, tx.path())?;
+        tx.commit()?;
         println!(
             "wrote {} ({} samples every {} s)",
             out.display(),
@@ -111,6 +115,7 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(format!("identify-{stem}")));
+    super::interrupt::install();
     let (report, files) = run(data, &dir, &processing, !args.no_render)?;
     if args.json {
         println!("{}", super::to_json(&report)?);
@@ -311,8 +316,11 @@ pub fn run(
     } else {
         None
     };
-    create_dir(out_dir)?;
-    let (model, json, plot) = outputs(out_dir);
+    // A transaction, as for `wmr run`: the folder holds the previous complete identification
+    // or this one, never a mix.
+    let tx = Transaction::folder(out_dir)?;
+    let dir = tx.path().to_path_buf();
+    let (model, json, plot) = outputs(&dir);
     output::write_atomically(&model, |w| {
         w.write_all(model_toml(&fit, &data.display().to_string()).as_bytes())
     })?;
@@ -333,9 +341,14 @@ pub fn run(
         let style = crate::plot::Style::for_size(800, 300);
         let mut r = crate::render::Renderer::new(&ctx, 800, 600, style.title_px)?;
         let img = r.render(&ctx, &fig.scene())?;
-        create_dir(&out_dir.join("plots"))?;
+        create_dir(&dir.join("plots"))?;
         output::png::write(&plot, &img)?;
         files.push(plot);
     }
+    tx.commit()?;
+    let files = files
+        .into_iter()
+        .map(|f| f.strip_prefix(&dir).map_or(f.clone(), |r| out_dir.join(r)))
+        .collect();
     Ok((report, files))
 }

@@ -1,0 +1,550 @@
+//! A run is a transaction: everything a run writes goes into a staging folder (or file) beside
+//! its destination, and only a complete run replaces the previous one, in one step.
+//!
+//! - **Atomic replace.** On Linux the staging folder and the old run swap names with
+//!   `renameat2(RENAME_EXCHANGE)`; the old run, now under the staging name, is then deleted.
+//!   Where the exchange is not available, the old run is first renamed to `.NAME.wmr-old-PID`
+//!   and the new one renamed into place; a later run that finds the destination missing and an
+//!   `-old-` folder puts the old run back (the recovery rule). Interrupted at any moment, the
+//!   destination holds the previous complete run or the new complete run, never a mix.
+//! - **One writer.** An advisory lock on `.NAME.wmr-lock` beside the destination is taken
+//!   before any work; a second run into the same destination exits at once, naming the process
+//!   that holds it. The lock file is removed when the run ends.
+//! - **Leftovers.** Holding the lock, a run removes what killed runs left beside its
+//!   destination (`.NAME.wmr-staging-*`, `.NAME.wmr-old-*`).
+//! - **Only wmr's own folders.** Every run folder holds `.wmr-run`, the list of what wmr wrote
+//!   there. A destination folder that holds anything else (or has no `.wmr-run` and is not
+//!   empty) is never modified or deleted: the run is refused before it starts.
+//! - **Signals.** [`abandon_all`] removes every staging folder and lock of this process, for a
+//!   signal handler that then exits; a commit in progress finishes first.
+//!
+//! This module moves and deletes files; it does not know what a run contains.
+
+use std::collections::BTreeSet;
+use std::fs;
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+use super::WriteError;
+
+/// The file in every run folder that lists what wmr wrote there.
+pub const MARKER: &str = ".wmr-run";
+
+/// Most entries a run folder may hold for wmr to check it before replacing it.
+const MAX_ENTRIES: usize = 1_000_000;
+
+/// Why a run could not start or end.
+#[derive(Debug, thiserror::Error)]
+pub enum TransactionError {
+    #[error(
+        "{} is being written by another wmr run (process {pid}); wait for it to finish or choose another --out",
+        path.display()
+    )]
+    Busy { path: PathBuf, pid: String },
+    #[error(
+        "{} holds `{}`, which wmr did not write; wmr only replaces its own run folders: choose another --out, or remove the folder",
+        path.display(),
+        foreign
+    )]
+    Foreign { path: PathBuf, foreign: String },
+    #[error("{} exists and is not a {want}", path.display())]
+    WrongKind { path: PathBuf, want: &'static str },
+    #[error("{} is a symbolic link; give the path it points to", path.display())]
+    Symlink { path: PathBuf },
+    #[error(transparent)]
+    Write(#[from] WriteError),
+}
+
+impl TransactionError {
+    /// Busy and write failures happen while running (1); a destination wmr must not touch is
+    /// bad usage (2).
+    pub fn is_usage(&self) -> bool {
+        matches!(
+            self,
+            Self::Foreign { .. } | Self::WrongKind { .. } | Self::Symlink { .. }
+        )
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Kind {
+    Folder,
+    File,
+}
+
+/// What this process is writing, for [`abandon_all`]: (staging path, lock path).
+static ACTIVE: Mutex<Vec<(PathBuf, PathBuf)>> = Mutex::new(Vec::new());
+
+fn active() -> std::sync::MutexGuard<'static, Vec<(PathBuf, PathBuf)>> {
+    // A panic while holding the list leaves it usable: it only holds paths.
+    ACTIVE.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Removes every staging path and lock of this process (after a commit in progress finishes)
+/// and returns the destinations' lock paths. For a signal handler that exits next.
+pub fn abandon_all() -> usize {
+    let list = active();
+    for (staging, lock) in list.iter() {
+        for _ in 0..3 {
+            if remove_any(staging).is_ok() {
+                break;
+            }
+        }
+        let _ = fs::remove_file(lock);
+    }
+    list.len()
+}
+
+fn remove_any(path: &Path) -> std::io::Result<()> {
+    match fs::symlink_metadata(path) {
+        Ok(m) if m.is_dir() => fs::remove_dir_all(path),
+        Ok(_) => fs::remove_file(path),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(e),
+    }
+}
+
+/// The advisory lock beside a destination; released and removed on drop.
+struct Lock {
+    path: PathBuf,
+    file: Option<fs::File>,
+}
+
+impl Lock {
+    /// Takes the lock or says who holds it. The file is removed by its holder on release, so
+    /// after locking, the path must still name the locked file (else another run removed and
+    /// recreated it in between: try again).
+    fn take(path: PathBuf) -> Result<Self, TransactionError> {
+        let w = |e| WriteError::new(&path, e);
+        for _ in 0..100 {
+            let mut file = fs::OpenOptions::new()
+                .read(true)
+                .write(true)
+                .create(true)
+                .truncate(false)
+                .open(&path)
+                .map_err(w)?;
+            match file.try_lock() {
+                Ok(()) => {}
+                Err(fs::TryLockError::WouldBlock) => {
+                    let mut pid = String::new();
+                    let _ = file.read_to_string(&mut pid);
+                    let pid = pid.trim();
+                    return Err(TransactionError::Busy {
+                        path: path.with_file_name(dest_name(&path)),
+                        pid: if pid.is_empty() { "unknown".into() } else { pid.into() },
+                    });
+                }
+                Err(fs::TryLockError::Error(e)) => return Err(w(e).into()),
+            }
+            if same_file(&file, &path) {
+                file.set_len(0).map_err(w)?;
+                write!(file, "{}", std::process::id()).map_err(w)?;
+                return Ok(Self {
+                    path,
+                    file: Some(file),
+                });
+            }
+        }
+        Err(WriteError::new(&path, std::io::Error::other("the lock file keeps changing")).into())
+    }
+}
+
+#[cfg(unix)]
+fn same_file(file: &fs::File, path: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (file.metadata(), fs::metadata(path)) {
+        (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
+        _ => false,
+    }
+}
+
+#[cfg(not(unix))]
+fn same_file(_file: &fs::File, path: &Path) -> bool {
+    path.exists()
+}
+
+impl Drop for Lock {
+    fn drop(&mut self) {
+        // Remove while still holding the lock, so a waiting run re-checks the path.
+        let _ = fs::remove_file(&self.path);
+        self.file = None;
+    }
+}
+
+/// The destination's name, from a hidden sibling `.NAME.wmr-...`.
+fn dest_name(sibling: &Path) -> String {
+    let n = sibling
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let n = n.strip_prefix('.').unwrap_or(&n);
+    n.split(".wmr-").next().unwrap_or(n).to_string()
+}
+
+/// A run in progress: a staging folder (or file) that becomes the destination on
+/// [`Transaction::commit`], and is removed if the transaction is dropped.
+pub struct Transaction {
+    target: PathBuf,
+    staging: PathBuf,
+    write_path: PathBuf,
+    kind: Kind,
+    lock: Option<Lock>,
+}
+
+impl Transaction {
+    /// Starts a run into folder `target` (created with its parents when missing).
+    pub fn folder(target: &Path) -> Result<Self, TransactionError> {
+        Self::begin(target, Kind::Folder)
+    }
+
+    /// Starts writing file `target`.
+    pub fn file(target: &Path) -> Result<Self, TransactionError> {
+        Self::begin(target, Kind::File)
+    }
+
+    fn begin(target: &Path, kind: Kind) -> Result<Self, TransactionError> {
+        let (parent, name) = split(target)?;
+        let lock = Lock::take(parent.join(format!(".{name}.wmr-lock")))?;
+        let target = parent.join(&name);
+        recover(&parent, &name, &target)?;
+        check_destination(&target, kind)?;
+        // A file is staged inside a staging folder too, so its own temporary files (and
+        // anything else of the run) go with the folder.
+        let staging = parent.join(format!(".{name}.wmr-staging-{}", std::process::id()));
+        fs::create_dir(&staging).map_err(|e| WriteError::new(&staging, e))?;
+        active().push((staging.clone(), lock.path.clone()));
+        let write_path = match kind {
+            Kind::Folder => staging.clone(),
+            Kind::File => staging.join(&name),
+        };
+        Ok(Self {
+            target,
+            staging,
+            write_path,
+            kind,
+            lock: Some(lock),
+        })
+    }
+
+    /// Where to write: the staging folder (or the staging file, inside a staging folder).
+    pub fn path(&self) -> &Path {
+        &self.write_path
+    }
+
+    /// The destination.
+    pub fn target(&self) -> &Path {
+        &self.target
+    }
+
+    /// Replaces the destination with what was written, in one step.
+    pub fn commit(mut self) -> Result<(), WriteError> {
+        if self.kind == Kind::Folder {
+            write_marker(&self.staging)?;
+        }
+        let old = {
+            // A signal handler waits for the renames (it takes the same list).
+            let _guard = active();
+            let old = swap_into_place(&self.write_path, &self.target, self.kind)?;
+            sync_dir(self.target.parent().unwrap_or(Path::new(".")));
+            old
+        };
+        if let Some(old) = old {
+            let _ = remove_any(&old);
+        }
+        if self.kind == Kind::File {
+            let _ = remove_any(&self.staging);
+        }
+        self.finish();
+        Ok(())
+    }
+
+    fn finish(&mut self) {
+        let mut list = active();
+        list.retain(|(s, _)| s != &self.staging);
+        drop(list);
+        self.lock = None;
+    }
+}
+
+impl Drop for Transaction {
+    fn drop(&mut self) {
+        if self.lock.is_some() {
+            let _ = remove_any(&self.staging);
+            self.finish();
+        }
+    }
+}
+
+/// The canonical parent (created) and the final name of `target`.
+fn split(target: &Path) -> Result<(PathBuf, String), TransactionError> {
+    let name = target
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .filter(|n| !n.is_empty() && n != "." && n != "..")
+        .ok_or_else(|| TransactionError::WrongKind {
+            path: target.to_path_buf(),
+            want: "folder name (give a path that ends in a name)",
+        })?;
+    let parent = target
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    fs::create_dir_all(parent).map_err(|e| WriteError::new(target, e))?;
+    let parent = fs::canonicalize(parent).map_err(|e| WriteError::new(target, e))?;
+    Ok((parent, name))
+}
+
+/// Removes what killed runs left beside `target`, putting back an old run that a two-rename
+/// replace had moved aside when the new one did not land.
+fn recover(parent: &Path, name: &str, target: &Path) -> Result<(), TransactionError> {
+    let Ok(entries) = fs::read_dir(parent) else {
+        return Ok(());
+    };
+    let staging = format!(".{name}.wmr-staging-");
+    let old = format!(".{name}.wmr-old-");
+    for e in entries.flatten() {
+        let n = e.file_name().to_string_lossy().into_owned();
+        if n.starts_with(&old) && fs::symlink_metadata(target).is_err() {
+            fs::rename(e.path(), target).map_err(|err| WriteError::new(target, err))?;
+        } else if n.starts_with(&staging) || n.starts_with(&old) {
+            remove_any(&e.path()).map_err(|err| WriteError::new(e.path(), err))?;
+        }
+    }
+    Ok(())
+}
+
+/// Refuses a destination that is not wmr's to replace.
+fn check_destination(target: &Path, kind: Kind) -> Result<(), TransactionError> {
+    let meta = match fs::symlink_metadata(target) {
+        Ok(m) => m,
+        Err(_) => return Ok(()),
+    };
+    let path = target.to_path_buf();
+    if meta.file_type().is_symlink() {
+        return Err(TransactionError::Symlink { path });
+    }
+    match kind {
+        Kind::File if meta.is_file() => Ok(()),
+        Kind::File => Err(TransactionError::WrongKind { path, want: "file" }),
+        Kind::Folder if !meta.is_dir() => Err(TransactionError::WrongKind {
+            path,
+            want: "folder",
+        }),
+        Kind::Folder => match first_foreign(target) {
+            Some(foreign) => Err(TransactionError::Foreign { path, foreign }),
+            None => Ok(()),
+        },
+    }
+}
+
+/// The first entry of run folder `dir` that its `.wmr-run` does not list (everything, when it
+/// has none); None when the folder is empty or all wmr's.
+fn first_foreign(dir: &Path) -> Option<String> {
+    let listed: BTreeSet<String> = fs::read_to_string(dir.join(MARKER))
+        .ok()
+        .and_then(|t| serde_json::from_str::<Marker>(&t).ok())
+        .map(|m| m.entries.into_iter().collect())
+        .unwrap_or_default();
+    let mut seen = 0usize;
+    let mut stack = vec![PathBuf::new()];
+    while let Some(rel) = stack.pop() {
+        let Ok(entries) = fs::read_dir(dir.join(&rel)) else {
+            return Some(rel.display().to_string());
+        };
+        for e in entries.flatten() {
+            seen += 1;
+            let r = rel.join(e.file_name());
+            let key = r.to_string_lossy().replace('\\', "/");
+            if seen > MAX_ENTRIES || (key != MARKER && !listed.contains(&key)) {
+                return Some(key);
+            }
+            if e.file_type().is_ok_and(|t| t.is_dir()) {
+                stack.push(r);
+            }
+        }
+    }
+    None
+}
+
+#[derive(serde::Serialize, serde::Deserialize)]
+struct Marker {
+    wmr_version: String,
+    /// Every file and folder wmr wrote, relative, '/'-separated.
+    entries: Vec<String>,
+}
+
+fn write_marker(dir: &Path) -> Result<(), WriteError> {
+    let mut entries = Vec::new();
+    let mut stack = vec![PathBuf::new()];
+    while let Some(rel) = stack.pop() {
+        let rd = fs::read_dir(dir.join(&rel)).map_err(|e| WriteError::new(dir.join(&rel), e))?;
+        for e in rd.flatten() {
+            let r = rel.join(e.file_name());
+            if e.file_type().is_ok_and(|t| t.is_dir()) {
+                stack.push(r.clone());
+            }
+            entries.push(r.to_string_lossy().replace('\\', "/"));
+        }
+    }
+    entries.sort();
+    let marker = Marker {
+        wmr_version: env!("CARGO_PKG_VERSION").into(),
+        entries,
+    };
+    let text = serde_json::to_string_pretty(&marker)
+        .map_err(|e| WriteError::new(dir.join(MARKER), std::io::Error::other(e)))?;
+    super::write_atomically(&dir.join(MARKER), |w| w.write_all(text.as_bytes()))
+}
+
+/// Puts `staging` at `target`; returns where the previous run now is, to delete.
+fn swap_into_place(
+    staging: &Path,
+    target: &Path,
+    kind: Kind,
+) -> Result<Option<PathBuf>, WriteError> {
+    let w = |e| WriteError::new(target, e);
+    let exists = fs::symlink_metadata(target).is_ok();
+    if !exists || kind == Kind::File {
+        fs::rename(staging, target).map_err(w)?;
+        return Ok(None);
+    }
+    #[cfg(target_os = "linux")]
+    {
+        use rustix::fs::{CWD, RenameFlags, renameat_with};
+        if renameat_with(CWD, staging, CWD, target, RenameFlags::EXCHANGE).is_ok() {
+            return Ok(Some(staging.to_path_buf()));
+        }
+    }
+    let name = dest_name(staging);
+    let old = target.with_file_name(format!(".{name}.wmr-old-{}", std::process::id()));
+    fs::rename(target, &old).map_err(w)?;
+    if let Err(e) = fs::rename(staging, target) {
+        let _ = fs::rename(&old, target);
+        return Err(w(e));
+    }
+    Ok(Some(old))
+}
+
+fn sync_dir(dir: &Path) {
+    // Durability of the renames; not every platform can open a folder to sync it.
+    if let Ok(d) = fs::File::open(dir) {
+        let _ = d.sync_all();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_committed_run_replaces_the_previous_one_whole() {
+        let tmp = tempfile::tempdir().unwrap();
+        let out = tmp.path().join("run");
+        let t = Transaction::folder(&out).unwrap();
+        fs::write(t.path().join("a.txt"), "1").unwrap();
+        fs::create_dir(t.path().join("frames")).unwrap();
+        fs::write(t.path().join("frames/f.png"), "x").unwrap();
+        t.commit().unwrap();
+        assert_eq!(fs::read_to_string(out.join("a.txt")).unwrap(), "1");
+        let t = Transaction::folder(&out).unwrap();
+        fs::write(t.path().join("b.txt"), "2").unwrap();
+        // Until the commit the old run is intact.
+        assert!(out.join("frames/f.png").exists());
+        t.commit().unwrap();
+        assert!(!out.join("a.txt").exists() && !out.join("frames").exists());
+        assert_eq!(fs::read_to_string(out.join("b.txt")).unwrap(), "2");
+        let names: Vec<String> = fs::read_dir(tmp.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        assert_eq!(names, ["run"], "nothing left beside the run");
+    }
+
+    #[test]
+    fn a_dropped_run_leaves_the_previous_one_and_no_staging() {
+        let tmp = tempfile::tempdir().unwrap();
+        let out = tmp.path().join("run");
+        let t = Transaction::folder(&out).unwrap();
+        fs::write(t.path().join("a.txt"), "1").unwrap();
+        t.commit().unwrap();
+        {
+            let t = Transaction::folder(&out).unwrap();
+            fs::write(t.path().join("half.txt"), "x").unwrap();
+        }
+        assert!(out.join("a.txt").exists() && !out.join("half.txt").exists());
+        assert_eq!(fs::read_dir(tmp.path()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn a_second_writer_is_refused_naming_the_first() {
+        let tmp = tempfile::tempdir().unwrap();
+        let out = tmp.path().join("run");
+        let _first = Transaction::folder(&out).unwrap();
+        match Transaction::folder(&out) {
+            Err(TransactionError::Busy { pid, .. }) => {
+                assert_eq!(pid, std::process::id().to_string())
+            }
+            other => panic!("expected Busy, got {:?}", other.err()),
+        }
+    }
+
+    #[test]
+    fn foreign_folders_are_never_replaced() {
+        let tmp = tempfile::tempdir().unwrap();
+        let out = tmp.path().join("mine");
+        fs::create_dir(&out).unwrap();
+        fs::write(out.join("thesis.tex"), "precious").unwrap();
+        let e = Transaction::folder(&out).err().unwrap();
+        assert!(e.is_usage() && e.to_string().contains("thesis.tex"), "{e}");
+        // A wmr run folder with a file added by hand is not wmr's alone either.
+        let run = tmp.path().join("run");
+        Transaction::folder(&run).unwrap().commit().unwrap();
+        fs::write(run.join("notes.txt"), "mine").unwrap();
+        let e = Transaction::folder(&run).err().unwrap();
+        assert!(e.to_string().contains("notes.txt"), "{e}");
+        assert!(out.join("thesis.tex").exists() && run.join("notes.txt").exists());
+        // An empty folder is fine.
+        let empty = tmp.path().join("empty");
+        fs::create_dir(&empty).unwrap();
+        Transaction::folder(&empty).unwrap().commit().unwrap();
+        assert!(empty.join(MARKER).exists());
+    }
+
+    #[test]
+    fn leftovers_of_killed_runs_are_removed_and_a_moved_aside_run_restored() {
+        let tmp = tempfile::tempdir().unwrap();
+        let out = tmp.path().join("run");
+        let t = Transaction::folder(&out).unwrap();
+        fs::write(t.path().join("a.txt"), "1").unwrap();
+        t.commit().unwrap();
+        // A kill between the two renames of the fallback replace.
+        fs::rename(&out, tmp.path().join(".run.wmr-old-999999")).unwrap();
+        fs::create_dir(tmp.path().join(".run.wmr-staging-999998")).unwrap();
+        fs::write(tmp.path().join(".run.wmr-lock"), "999999").unwrap();
+        let t = Transaction::folder(&out).unwrap();
+        assert_eq!(fs::read_to_string(out.join("a.txt")).unwrap(), "1");
+        drop(t);
+        let mut names: Vec<String> = fs::read_dir(tmp.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        assert_eq!(names, ["run"]);
+    }
+
+    #[test]
+    fn files_are_replaced_whole_and_folders_refused_for_them() {
+        let tmp = tempfile::tempdir().unwrap();
+        let out = tmp.path().join("data.csv");
+        let t = Transaction::file(&out).unwrap();
+        fs::write(t.path(), "a,b\n").unwrap();
+        t.commit().unwrap();
+        assert_eq!(fs::read_to_string(&out).unwrap(), "a,b\n");
+        let dir = tmp.path().join("d");
+        fs::create_dir(&dir).unwrap();
+        assert!(Transaction::file(&dir).err().unwrap().is_usage());
+        assert_eq!(fs::read_dir(tmp.path()).unwrap().count(), 2);
+    }
+}
