@@ -102,8 +102,7 @@ fn main() {
     );
 
     // The matplotlib baseline, same machine, same run.
-    let script =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/baselines/lecture_frames.py");
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/baselines/lecture_frames.py");
     let out = tempfile::tempdir().expect("temp dir");
     let t = Instant::now();
     let status = Command::new("python3")

@@ -38,6 +38,12 @@ pub enum Error {
         data: PathBuf,
         reason: IdentifyError,
     },
+    /// SIGINT or SIGTERM stopped the command before it committed anything.
+    #[error(
+        "interrupted by {}; nothing of this run was kept, the output keeps its previous run",
+        crate::cmd::interrupt::signal_name(*.0)
+    )]
+    Interrupted(i32),
     /// A worker thread panicked or an invariant broke: a bug in wmr, not in the input.
     #[error("internal error: {0}")]
     Internal(String),
@@ -75,6 +81,7 @@ impl Error {
                 }
             }
             Self::Write(_) | Self::Simulation(_) | Self::Render(_) | Self::Internal(_) => 1,
+            Self::Interrupted(sig) => 128 + sig,
         }
     }
 }

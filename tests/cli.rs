@@ -75,7 +75,13 @@ fn run_without_arguments_runs_the_lecture_example_into_out_name() {
     names.sort();
     assert_eq!(
         names,
-        [".wmr-run", "frames", "plots", "summary.json", "trajectory.csv"]
+        [
+            ".wmr-run",
+            "frames",
+            "plots",
+            "summary.json",
+            "trajectory.csv"
+        ]
     );
     let mut plots: Vec<_> = std::fs::read_dir(dir.join("plots"))
         .unwrap()

@@ -1,9 +1,15 @@
-//! SIGINT and SIGTERM stop a run cleanly: the staging folders of this process are removed (a
-//! commit in progress finishes first, see [`crate::output::transaction`]), so the output folder
-//! keeps its previous complete run; then the process exits 130 (SIGINT) or 143 (SIGTERM) with
-//! one line saying so.
+//! SIGINT and SIGTERM stop a run cleanly: the handler marks the process interrupted, the frame
+//! writers stop taking frames, and the command returns [`Error::Interrupted`] instead of
+//! committing, so the dropped transaction removes its staging folder and the output folder
+//! keeps its previous complete run; `main` exits 130 (SIGINT) or 143 (SIGTERM) with one line
+//! saying so. Should the command not return within a few seconds (a long simulation step), the
+//! handler removes the staging folders itself and exits.
 
 use std::sync::Once;
+use std::time::Duration;
+
+use crate::Error;
+use crate::output::transaction;
 
 use signal_hook::consts::{SIGINT, SIGTERM};
 use signal_hook::iterator::Signals;
@@ -17,13 +23,29 @@ pub fn install() {
         };
         std::thread::spawn(move || {
             if let Some(sig) = signals.forever().next() {
-                crate::output::transaction::abandon_all();
-                let name = if sig == SIGINT { "SIGINT" } else { "SIGTERM" };
-                eprintln!(
-                    "wmr: interrupted by {name}; nothing of this run was kept, the output keeps its previous run"
-                );
+                transaction::interrupt(sig);
+                std::thread::sleep(Duration::from_secs(10));
+                transaction::abandon_all();
+                eprintln!("error: {}", Error::Interrupted(sig));
                 std::process::exit(128 + sig);
             }
         });
     });
+}
+
+/// The error to return once the process was interrupted.
+pub fn check() -> Result<(), Error> {
+    match transaction::interrupted() {
+        Some(sig) => Err(Error::Interrupted(sig)),
+        None => Ok(()),
+    }
+}
+
+/// The name of a signal the handler catches.
+pub fn signal_name(sig: i32) -> &'static str {
+    match sig {
+        SIGINT => "SIGINT",
+        SIGTERM => "SIGTERM",
+        _ => "a signal",
+    }
 }

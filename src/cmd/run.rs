@@ -185,9 +185,11 @@ pub fn run_scenario(mut scenario: Scenario, opts: &Options) -> Result<RunOutcome
         .out
         .clone()
         .unwrap_or_else(|| Path::new("out").join(&scenario.simulation.name));
+    super::interrupt::check()?;
     let tx = Transaction::folder(&target)?;
     let staging = tx.path().to_path_buf();
     let (render, mut files) = write_run(&scenario, &run, gpu.as_ref(), &staging, opts)?;
+    super::interrupt::check()?;
     tx.commit()?;
     // Name the files where they are now.
     for f in &mut files {
@@ -214,9 +216,9 @@ fn write_run(
 ) -> Result<(Option<RenderReport>, Vec<PathBuf>), Error> {
     let mut files = Vec::new();
     let render = match gpu {
-        Some(ctx) if opts.frames => Some(render_animation(
-            ctx, scenario, run, dir, opts, &mut files,
-        )?),
+        Some(ctx) if opts.frames => {
+            Some(render_animation(ctx, scenario, run, dir, opts, &mut files)?)
+        }
         _ => None,
     };
     let plots = match gpu {
@@ -266,6 +268,7 @@ fn render_plots(
     let mut renderer = Renderer::new(ctx, cfg.plot_width, cfg.plot_height, style.title_px)?;
     let mut names = Vec::new();
     for p in figures {
+        super::interrupt::check()?;
         let img = renderer.render(ctx, &p.figure.scene())?;
         let path = dir.join(format!("{}.png", p.name));
         output::png::write(&path, &img)?;
@@ -303,6 +306,7 @@ fn render_animation(
     });
     // The writers' own error, when they stopped, explains a refused frame.
     let written = sink.finish()?;
+    super::interrupt::check()?;
     match result {
         Ok(()) => {}
         Err(FrameError::Render(e)) => return Err(e.into()),

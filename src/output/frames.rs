@@ -69,8 +69,12 @@ impl FrameSink {
     }
 
     /// Hands frame `i` over; blocks while the queues are full. False once a writer has stopped
-    /// on an error, which [`FrameSink::finish`] then reports.
+    /// on an error, which [`FrameSink::finish`] then reports, or once the process was
+    /// interrupted.
     pub fn push(&self, i: usize, img: image::RgbaImage) -> bool {
+        if super::transaction::interrupted().is_some() {
+            return false;
+        }
         let img = Arc::new(img);
         if let Some((tx, _)) = &self.gif {
             // A GIF writer that stopped reports why from `finish`.

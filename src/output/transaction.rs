@@ -15,8 +15,10 @@
 //! - **Only wmr's own folders.** Every run folder holds `.wmr-run`, the list of what wmr wrote
 //!   there. A destination folder that holds anything else (or has no `.wmr-run` and is not
 //!   empty) is never modified or deleted: the run is refused before it starts.
-//! - **Signals.** [`abandon_all`] removes every staging folder and lock of this process, for a
-//!   signal handler that then exits; a commit in progress finishes first.
+//! - **Signals.** [`interrupt`] makes writers stop and the command return instead of
+//!   committing, so the staging folder goes with the dropped transaction; [`abandon_all`]
+//!   removes every staging folder and lock of this process for a handler that must exit at
+//!   once. A commit in progress finishes first.
 //!
 //! This module moves and deletes files; it does not know what a run contains.
 
@@ -25,6 +27,7 @@ use std::fs;
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
+use std::sync::atomic::{AtomicI32, Ordering};
 
 use super::WriteError;
 
@@ -73,6 +76,23 @@ enum Kind {
     File,
 }
 
+/// The signal that asked this process to stop (0: none), set by the command's signal handler.
+static INTERRUPTED: AtomicI32 = AtomicI32::new(0);
+
+/// Asks every run of this process to stop: writers refuse further work, and the command
+/// returns an error instead of committing.
+pub fn interrupt(signal: i32) {
+    INTERRUPTED.store(signal, Ordering::SeqCst);
+}
+
+/// The signal that interrupted this process, if one did.
+pub fn interrupted() -> Option<i32> {
+    match INTERRUPTED.load(Ordering::SeqCst) {
+        0 => None,
+        s => Some(s),
+    }
+}
+
 /// What this process is writing, for [`abandon_all`]: (staging path, lock path).
 static ACTIVE: Mutex<Vec<(PathBuf, PathBuf)>> = Mutex::new(Vec::new());
 
@@ -86,10 +106,21 @@ fn active() -> std::sync::MutexGuard<'static, Vec<(PathBuf, PathBuf)>> {
 pub fn abandon_all() -> usize {
     let list = active();
     for (staging, lock) in list.iter() {
-        for _ in 0..3 {
-            if remove_any(staging).is_ok() {
+        // Renamed first: writer threads still going fail on the old path instead of adding
+        // files while the tree is removed.
+        let mut dead = staging.clone().into_os_string();
+        dead.push("-abandoned");
+        let dead = PathBuf::from(dead);
+        let doomed = if fs::rename(staging, &dead).is_ok() {
+            dead
+        } else {
+            staging.clone()
+        };
+        for _ in 0..20 {
+            if remove_any(&doomed).is_ok() {
                 break;
             }
+            std::thread::sleep(std::time::Duration::from_millis(5));
         }
         let _ = fs::remove_file(lock);
     }
@@ -133,7 +164,11 @@ impl Lock {
                     let pid = pid.trim();
                     return Err(TransactionError::Busy {
                         path: path.with_file_name(dest_name(&path)),
-                        pid: if pid.is_empty() { "unknown".into() } else { pid.into() },
+                        pid: if pid.is_empty() {
+                            "unknown".into()
+                        } else {
+                            pid.into()
+                        },
                     });
                 }
                 Err(fs::TryLockError::Error(e)) => return Err(w(e).into()),
@@ -213,8 +248,9 @@ impl Transaction {
         // A file is staged inside a staging folder too, so its own temporary files (and
         // anything else of the run) go with the folder.
         let staging = parent.join(format!(".{name}.wmr-staging-{}", std::process::id()));
-        fs::create_dir(&staging).map_err(|e| WriteError::new(&staging, e))?;
+        // Listed before it exists, so a signal at any moment after this finds it.
         active().push((staging.clone(), lock.path.clone()));
+        fs::create_dir(&staging).map_err(|e| WriteError::new(&staging, e))?;
         let write_path = match kind {
             Kind::Folder => staging.clone(),
             Kind::File => staging.join(&name),

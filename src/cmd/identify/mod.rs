@@ -345,6 +345,7 @@ pub fn run(
         output::png::write(&plot, &img)?;
         files.push(plot);
     }
+    super::interrupt::check()?;
     tx.commit()?;
     let files = files
         .into_iter()
