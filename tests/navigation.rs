@@ -5,8 +5,8 @@ mod common;
 use std::path::Path;
 use std::process::{Command, Output};
 
-use wmr::control::tracking::error;
 use wmr::kinematics::Run;
+use wmr::kinematics::pose_error;
 use wmr::scenario::Scenario;
 
 fn parse(src: &str) -> Scenario {
@@ -32,7 +32,7 @@ fn value(run: &Run, seg: usize, key: &str) -> f64 {
 fn max_error(run: &Run, rows: std::ops::Range<usize>) -> f64 {
     let r = run.reference.as_ref().unwrap();
     // Position error only (the heading error has other units).
-    rows.map(|k| error(r[k], run.trajectory.pose[k]).truncate().length())
+    rows.map(|k| pose_error(r[k], run.trajectory.pose[k]).truncate().length())
         .fold(0.0, f64::max)
 }
 

@@ -1,14 +1,18 @@
 //! The controllers that drive segments: trajectory tracking, a motion profile, pure pursuit
-//! and go-to-pose, each a [`Controller`] the simulation steps like any other input.
+//! and go-to-pose, each a [`Controller`] the simulation steps like any other input. Their
+//! errors are their own types ([`super::reference::ReferenceError`], [`GoToError`]), boxed
+//! into a [`ControlError`] for the simulation. No files, no drawing.
 
 use glam::{DVec2, DVec3};
 
-use super::profile::Profile;
-use super::pure_pursuit::PurePursuit;
+use super::profile::{Profile, ProfileError, Trapezoid};
+use super::pure_pursuit::{PurePursuit, PursuitError};
 use super::reference::Reference;
 use super::tracking::{self, Gains};
-use crate::kinematics::input::{Command, ControlReport, ControlStep, Controller, SegmentInput};
-use crate::kinematics::{Pose, Robot, Twist};
+use crate::kinematics::input::{
+    Command, ControlError, ControlReport, ControlStep, Controller, InputKind, SegmentInput,
+};
+use crate::kinematics::{Pose, Robot, Twist, pose_error};
 
 /// Wheel speeds for `twist`, scaled down together when one exceeds `limit` (which keeps the
 /// direction of motion); returns the command and how far over the limit it asked (1 = at it).
@@ -86,11 +90,14 @@ impl Tracking {
 }
 
 impl Controller for Tracking {
-    fn step(&mut self, t: f64, dt: f64, pose: Pose, robot: &Robot) -> Result<ControlStep, String> {
-        let (desired, rate) = self
-            .reference
-            .eval(self.t0 + t)
-            .map_err(|e| e.to_string())?;
+    fn step(
+        &mut self,
+        t: f64,
+        dt: f64,
+        pose: Pose,
+        robot: &Robot,
+    ) -> Result<ControlStep, ControlError> {
+        let (desired, rate) = self.reference.eval(self.t0 + t)?;
         let twist = if robot.rank() == 3 {
             tracking::holonomic(pose, desired, rate, self.gains)
         } else {
@@ -98,7 +105,7 @@ impl Controller for Tracking {
         };
         let (command, over) = limited(robot, twist, self.max_wheel_speed);
         self.saturation.record(over, dt);
-        let e = tracking::error(desired, pose);
+        let e = pose_error(desired, pose);
         let d = e.truncate().length();
         self.errors = (
             self.errors.0.max(d),
@@ -113,8 +120,8 @@ impl Controller for Tracking {
         })
     }
 
-    fn key(&self) -> &'static str {
-        "reference"
+    fn kind(&self) -> InputKind {
+        InputKind::Reference
     }
 
     fn report(&self) -> ControlReport {
@@ -160,7 +167,13 @@ pub struct ProfileDrive {
 }
 
 impl Controller for ProfileDrive {
-    fn step(&mut self, t: f64, dt: f64, _pose: Pose, robot: &Robot) -> Result<ControlStep, String> {
+    fn step(
+        &mut self,
+        t: f64,
+        dt: f64,
+        _pose: Pose,
+        robot: &Robot,
+    ) -> Result<ControlStep, ControlError> {
         let s = (self.profile.position(t + dt) - self.profile.position(t)) / dt;
         let twist = match self.motion {
             Motion::Straight => Twist::new(s, 0.0, 0.0),
@@ -174,8 +187,8 @@ impl Controller for ProfileDrive {
         })
     }
 
-    fn key(&self) -> &'static str {
-        "profile"
+    fn kind(&self) -> InputKind {
+        InputKind::Profile
     }
 
     fn report(&self) -> ControlReport {
@@ -239,7 +252,13 @@ impl Pursuit {
 }
 
 impl Controller for Pursuit {
-    fn step(&mut self, t: f64, dt: f64, pose: Pose, robot: &Robot) -> Result<ControlStep, String> {
+    fn step(
+        &mut self,
+        t: f64,
+        dt: f64,
+        pose: Pose,
+        robot: &Robot,
+    ) -> Result<ControlStep, ControlError> {
         // A profiled speed never drops to zero before the goal (the robot would stall short).
         let speed = self
             .speed_profile
@@ -266,8 +285,8 @@ impl Controller for Pursuit {
         })
     }
 
-    fn key(&self) -> &'static str {
-        "pursuit"
+    fn kind(&self) -> InputKind {
+        InputKind::Pursuit
     }
 
     fn waypoints(&self) -> Vec<[f64; 2]> {
@@ -328,67 +347,80 @@ pub fn plan_path(start: Pose, goal: Pose, samples: usize) -> Vec<DVec2> {
         .collect()
 }
 
-/// Parameters of a go-to-pose segment, used once its start pose is known.
-#[derive(Clone, Debug)]
-pub struct GoToPose {
+/// What a go-to-pose segment is asked for; its path is planned once its start pose is known.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GoToInput {
     pub goal: Pose,
+    /// Pure pursuit's lookahead distance (m).
     pub lookahead: f64,
+    /// The speed profile's acceleration and deceleration (m/s^2) and cruise speed (m/s).
     pub accel: f64,
     pub decel: f64,
     pub speed: f64,
+    /// Pure pursuit's yaw-rate limit (rad/s).
     pub max_angular_speed: f64,
+    /// The segment ends within this distance of the goal (m).
     pub goal_radius: f64,
     pub max_wheel_speed: Option<f64>,
+}
+
+/// Why a go-to-pose segment could not plan its path.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GoToError {
+    /// The planned path is not one pure pursuit can follow.
+    #[error(transparent)]
+    Path(#[from] PursuitError),
+    /// No speed profile fits over the planned path.
+    #[error("the speed profile over the planned path: {0}")]
+    SpeedProfile(ProfileError),
+}
+
+/// A go-to-pose segment: pure pursuit along [`plan_path`] from wherever the segment starts,
+/// with a trapezoidal speed profile over the path's length.
+#[derive(Clone, Debug)]
+pub struct GoToPose {
+    pub input: GoToInput,
     inner: Option<Pursuit>,
 }
 
 impl GoToPose {
-    #[allow(clippy::too_many_arguments)]
-    pub fn new(
-        goal: Pose,
-        lookahead: f64,
-        accel: f64,
-        decel: f64,
-        speed: f64,
-        max_angular_speed: f64,
-        goal_radius: f64,
-        max_wheel_speed: Option<f64>,
-    ) -> Self {
-        Self {
-            goal,
-            lookahead,
-            accel,
-            decel,
-            speed,
-            max_angular_speed,
-            goal_radius,
-            max_wheel_speed,
-            inner: None,
+    pub fn new(input: GoToInput) -> Self {
+        Self { input, inner: None }
+    }
+
+    /// The follower for a segment starting at `start`.
+    fn plan(&self, start: Pose) -> Result<Pursuit, GoToError> {
+        let g = &self.input;
+        let path = plan_path(start, g.goal, 64);
+        let pp = PurePursuit::new(
+            path,
+            g.lookahead,
+            g.speed,
+            g.max_angular_speed,
+            g.goal_radius,
+        )?;
+        let profile = Trapezoid {
+            distance: pp.path_length(),
+            accel: g.accel,
+            decel: g.decel,
+            max_speed: g.speed,
         }
+        .plan()
+        .map_err(GoToError::SpeedProfile)?;
+        Ok(Pursuit::new(pp, Some(profile), g.max_wheel_speed))
     }
 }
 
 impl Controller for GoToPose {
-    fn step(&mut self, t: f64, dt: f64, pose: Pose, robot: &Robot) -> Result<ControlStep, String> {
+    fn step(
+        &mut self,
+        t: f64,
+        dt: f64,
+        pose: Pose,
+        robot: &Robot,
+    ) -> Result<ControlStep, ControlError> {
         if self.inner.is_none() {
-            let path = plan_path(pose, self.goal, 64);
-            let pp = PurePursuit::new(
-                path,
-                self.lookahead,
-                self.speed,
-                self.max_angular_speed,
-                self.goal_radius,
-            )
-            .map_err(|e| e.to_string())?;
-            let profile = super::profile::Trapezoid {
-                distance: pp.path_length(),
-                accel: self.accel,
-                decel: self.decel,
-                max_speed: self.speed,
-            }
-            .plan()
-            .map_err(|e| format!("the speed profile over the planned path: {e}"))?;
-            self.inner = Some(Pursuit::new(pp, Some(profile), self.max_wheel_speed));
+            self.inner = Some(self.plan(pose)?);
         }
         self.inner
             .as_mut()
@@ -396,8 +428,8 @@ impl Controller for GoToPose {
             .step(t, dt, pose, robot)
     }
 
-    fn key(&self) -> &'static str {
-        "goto"
+    fn kind(&self) -> InputKind {
+        InputKind::GoTo
     }
 
     fn report(&self) -> ControlReport {
@@ -410,5 +442,118 @@ impl Controller for GoToPose {
 
     fn boxed_clone(&self) -> Box<dyn Controller> {
         Box::new(self.clone())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::reference::{Formula, ReferenceError, Shape};
+    use crate::kinematics::simulate::RunError;
+    use crate::kinematics::{Integrator, SegmentPlan, Simulation};
+
+    fn run_one(controller: Box<dyn Controller>, steps: usize) -> Result<(), RunError> {
+        Simulation {
+            name: "t".into(),
+            robot: Robot::differential(0.1, 0.2).unwrap(),
+            dt: 0.5,
+            integrator: Integrator::Euler,
+            initial_pose: Pose::default(),
+            segments: vec![SegmentPlan {
+                label: None,
+                steps,
+                input: SegmentInput::Controlled(controller),
+            }],
+        }
+        .run()
+        .map(|_| ())
+    }
+
+    #[test]
+    fn a_formula_failing_mid_run_is_a_reference_error_with_its_segment_and_time() {
+        let reference = Reference::new(Shape::Formula {
+            x: Formula::parse("ln(5 - t)").unwrap(),
+            y: Formula::parse("0").unwrap(),
+            psi: Some(Formula::parse("0").unwrap()),
+            rates: None,
+        })
+        .unwrap();
+        let tracking = Tracking::new(reference, Gains::ZERO, None, 0.0);
+        let Err(e) = run_one(Box::new(tracking), 20) else {
+            panic!("ln(5 - t) is -inf at t = 5 s")
+        };
+        let message = e.to_string();
+        assert!(message.starts_with("segment 1 at t = "), "{message}");
+        assert!(
+            message.contains(": formula `ln(5 - t)` gives "),
+            "{message}"
+        );
+        let RunError::Control { error, .. } = e else {
+            panic!("{message}")
+        };
+        assert!(
+            error.downcast_ref::<ReferenceError>().is_some(),
+            "{error:?}"
+        );
+        // The message is all in the run error: nothing more in the chain.
+        assert!(
+            std::error::Error::source(&RunError::Control {
+                segment: 1,
+                t: 0.0,
+                error
+            })
+            .is_none()
+        );
+    }
+
+    #[test]
+    fn a_goal_at_the_start_pose_has_no_path_to_follow() {
+        let goto = GoToPose::new(GoToInput {
+            goal: Pose::default(),
+            lookahead: 0.5,
+            accel: 0.3,
+            decel: 0.3,
+            speed: 0.5,
+            max_angular_speed: 1.5,
+            goal_radius: 0.1,
+            max_wheel_speed: None,
+        });
+        let e = run_one(Box::new(goto), 8).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "segment 1 at t = 0 s: pure pursuit waypoints are all identical: the path has zero length"
+        );
+        let RunError::Control { error, .. } = e else {
+            unreachable!()
+        };
+        assert_eq!(
+            error.downcast_ref::<GoToError>(),
+            Some(&GoToError::Path(PursuitError::ZeroLengthPath))
+        );
+    }
+
+    #[test]
+    fn the_speed_profile_error_names_the_planned_path() {
+        let e = GoToError::SpeedProfile(ProfileError::ZeroDistance { value: 0.0 });
+        assert_eq!(
+            e.to_string(),
+            "the speed profile over the planned path: distance is 0: nothing to move"
+        );
+    }
+
+    #[test]
+    fn controllers_name_their_scenario_keys() {
+        let goto = GoToPose::new(GoToInput {
+            goal: Pose::new(1.0, 0.0, 0.0),
+            lookahead: 0.5,
+            accel: 0.3,
+            decel: 0.3,
+            speed: 0.5,
+            max_angular_speed: 1.5,
+            goal_radius: 0.1,
+            max_wheel_speed: None,
+        });
+        assert_eq!(goto.kind(), InputKind::GoTo);
+        assert_eq!(goto.kind().key(), "goto");
     }
 }

@@ -7,42 +7,26 @@
 //! Kanayama's tracking law instead: with the error in the body frame (e_x, e_y, e_psi) and the
 //! reference's forward speed v_d and yaw rate w_d,
 //! u = v_d cos(e_psi) + k_x e_x, r = w_d + v_d (k_y e_y + k_psi sin(e_psi)).
+//!
+//! The error itself is [`crate::kinematics::pose_error`], so the CSV and the plots (which must
+//! not know control) compute the same one.
 
 use glam::{DVec2, DVec3};
 
-use crate::kinematics::{Pose, Twist, jacobian};
+use crate::kinematics::{Pose, Twist, jacobian, pose_error};
 
 /// Feedback gains (k_x, k_y, k_psi). Holonomic: 1/s each. Kanayama: 1/s, 1/m^2, 1/m.
 pub type Gains = DVec3;
 
-/// Wraps an angle to (-pi, pi].
-pub fn wrap(a: f64) -> f64 {
-    let w = (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
-    if w == -std::f64::consts::PI {
-        std::f64::consts::PI
-    } else {
-        w
-    }
-}
-
-/// e = eta_d - eta with the heading error wrapped.
-pub fn error(desired: Pose, pose: Pose) -> DVec3 {
-    DVec3::new(
-        desired.x - pose.x,
-        desired.y - pose.y,
-        wrap(desired.psi - pose.psi),
-    )
-}
-
 /// The lecture's law for a holonomic robot.
 pub fn holonomic(pose: Pose, desired: Pose, rate: DVec3, k: Gains) -> Twist {
-    let e = error(desired, pose);
+    let e = pose_error(desired, pose);
     Twist::from_vec(jacobian(pose.psi).transpose() * (rate + k * e))
 }
 
 /// Kanayama's law for a robot without sideways motion.
 pub fn nonholonomic(pose: Pose, desired: Pose, rate: DVec3, k: Gains) -> Twist {
-    let e = error(desired, pose);
+    let e = pose_error(desired, pose);
     let (s, c) = pose.psi.sin_cos();
     let eb = DVec2::new(c * e.x + s * e.y, -s * e.x + c * e.y);
     // Forward speed of the reference along its own heading (negative when it backs up).
@@ -87,20 +71,5 @@ mod tests {
         );
         // v_d = 1, e_body = (0, 1), e_psi = 0: u = 1, r = 1 * (2 * 1) = 2 (turn left towards it).
         assert!((z.u - 1.0).abs() < 1e-15 && (z.r - 2.0).abs() < 1e-15 && z.v == 0.0);
-    }
-
-    #[test]
-    fn wrapping() {
-        assert!((wrap(3.0 * std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-12);
-        assert!((wrap(-0.5) + 0.5).abs() < 1e-15);
-        assert!(
-            (error(
-                Pose::new(0.0, 0.0, 0.1),
-                Pose::new(0.0, 0.0, std::f64::consts::TAU)
-            )
-            .z - 0.1)
-                .abs()
-                < 1e-12
-        );
     }
 }

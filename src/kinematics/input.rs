@@ -1,11 +1,58 @@
 //! What drives a segment, and the command it yields at each step.
 //!
 //! A segment input is evaluated once per step from the time within the segment and the current
-//! pose (zero-order hold over the step, as the lecture's MATLAB loop does). Today every input is
-//! constant; tracking controllers and motion profiles are further variants of the same enum.
+//! pose (zero-order hold over the step, as the lecture's MATLAB loop does). It is either constant
+//! (wheel speeds, motor speeds, a body twist, unicycle inputs) or a [`Controller`], evaluated at
+//! every step. The controllers themselves (trackers, profiles, path followers, the PWM model)
+//! live in `control` and `dynamics`; this module knows only the trait, so their errors reach it
+//! boxed as a [`ControlError`].
 
 use super::robot::{Robot, rpm_to_wheel_rad_s};
 use super::{Pose, Twist};
+
+/// Why a controller could not give a step: its own typed error, boxed (kinematics does not know
+/// the controllers' error types). Its `Display` is the whole message shown to the user.
+pub type ControlError = Box<dyn std::error::Error + Send + Sync>;
+
+/// Which kind of input drives a segment: one per scenario key.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum InputKind {
+    /// `wheel_speeds`: wheel angular speeds.
+    WheelSpeeds,
+    /// `motor_rpm`: motor speeds through the gear.
+    MotorRpm,
+    /// `body_velocity`: a body twist.
+    BodyVelocity,
+    /// `unicycle`: forward speed and yaw rate.
+    Unicycle,
+    /// `reference`: tracking a desired trajectory.
+    Reference,
+    /// `profile`: a trapezoidal motion profile.
+    Profile,
+    /// `pursuit`: pure pursuit along waypoints.
+    Pursuit,
+    /// `goto`: pure pursuit along a path planned to a goal pose.
+    GoTo,
+    /// `pwm`: PWM through the grey-box motor model.
+    Pwm,
+}
+
+impl InputKind {
+    /// The scenario key of this kind, as written in `summary.json`.
+    pub fn key(&self) -> &'static str {
+        match self {
+            Self::WheelSpeeds => "wheel_speeds",
+            Self::MotorRpm => "motor_rpm",
+            Self::BodyVelocity => "body_velocity",
+            Self::Unicycle => "unicycle",
+            Self::Reference => "reference",
+            Self::Profile => "profile",
+            Self::Pursuit => "pursuit",
+            Self::GoTo => "goto",
+            Self::Pwm => "pwm",
+        }
+    }
+}
 
 /// What a controller gives for one step.
 #[derive(Clone, Debug, PartialEq, Default)]
@@ -27,12 +74,19 @@ pub struct ControlReport {
 }
 
 /// A closed-loop input: evaluated at every step from the time within the segment, the step and
-/// the current pose. Implemented by the trackers, profiles and path followers in `control`.
+/// the current pose. Implemented by the trackers, profiles and path followers in `control` and
+/// the PWM model in `dynamics`.
 pub trait Controller: std::fmt::Debug + Send {
     /// The command for the step starting at `t` (seconds since the segment began).
-    fn step(&mut self, t: f64, dt: f64, pose: Pose, robot: &Robot) -> Result<ControlStep, String>;
-    /// The scenario key this controller came from.
-    fn key(&self) -> &'static str;
+    fn step(
+        &mut self,
+        t: f64,
+        dt: f64,
+        pose: Pose,
+        robot: &Robot,
+    ) -> Result<ControlStep, ControlError>;
+    /// The kind of input (scenario key) this controller came from.
+    fn kind(&self) -> InputKind;
     /// What it did, once the segment is over.
     fn report(&self) -> ControlReport;
     /// Points to mark on every frame (a path follower's waypoints).
@@ -110,14 +164,14 @@ impl SegmentInput {
         }
     }
 
-    /// The name of the scenario key this input came from.
-    pub fn key(&self) -> &'static str {
+    /// The kind of input (scenario key) this came from.
+    pub fn kind(&self) -> InputKind {
         match self {
-            Self::WheelSpeeds(_) => "wheel_speeds",
-            Self::MotorRpm(_) => "motor_rpm",
-            Self::BodyTwist(_) => "body_velocity",
-            Self::Unicycle { .. } => "unicycle",
-            Self::Controlled(c) => c.key(),
+            Self::WheelSpeeds(_) => InputKind::WheelSpeeds,
+            Self::MotorRpm(_) => InputKind::MotorRpm,
+            Self::BodyTwist(_) => InputKind::BodyVelocity,
+            Self::Unicycle { .. } => InputKind::Unicycle,
+            Self::Controlled(c) => c.kind(),
         }
     }
 }
@@ -125,6 +179,33 @@ impl SegmentInput {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn input_kinds_keep_their_scenario_keys() {
+        let robot = Robot::differential(0.1, 0.25).unwrap();
+        let inputs = [
+            SegmentInput::WheelSpeeds(vec![1.0, 1.0]),
+            SegmentInput::MotorRpm(vec![1.0, 1.0]),
+            SegmentInput::BodyTwist(Twist::default()),
+            SegmentInput::Unicycle { v: 0.0, omega: 0.0 },
+        ];
+        let keys: Vec<_> = inputs.iter().map(|i| i.kind().key()).collect();
+        assert_eq!(
+            keys,
+            ["wheel_speeds", "motor_rpm", "body_velocity", "unicycle"]
+        );
+        assert!(inputs.iter().all(|i| i.constant(&robot).is_some()));
+        let closed_loop = [
+            (InputKind::Reference, "reference"),
+            (InputKind::Profile, "profile"),
+            (InputKind::Pursuit, "pursuit"),
+            (InputKind::GoTo, "goto"),
+            (InputKind::Pwm, "pwm"),
+        ];
+        for (kind, key) in closed_loop {
+            assert_eq!(kind.key(), key);
+        }
+    }
 
     #[test]
     fn unicycle_input_on_a_differential_robot_gives_wheel_speeds() {

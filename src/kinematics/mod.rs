@@ -2,16 +2,20 @@
 //!
 //! The lecture's model: the pose eta = (x, y, psi) moves as eta_dot = J(psi) zeta, where the
 //! body twist zeta = (u, v, r) comes from the wheel speeds through zeta = W omega.
-//! This module is math only: it knows nothing of files, scenarios, drawing or the command line,
-//! so the same code steps one robot here and, later, many robots in a sweep.
+//! This module is math only: it knows nothing of control laws, dynamics, files, scenarios,
+//! drawing or the command line (nothing here imports another module of the crate), so the same
+//! code steps one robot here and, later, many robots in a sweep. Controllers plug in from above
+//! through [`input::Controller`].
 
+pub mod angle;
 pub mod input;
 pub mod integrator;
 pub mod robot;
 pub mod simulate;
 pub mod wheel;
 
-pub use input::{Command, SegmentInput};
+pub use angle::wrap_angle;
+pub use input::{Command, ControlError, InputKind, SegmentInput};
 pub use integrator::Integrator;
 pub use robot::{Robot, RobotKind};
 pub use simulate::{Run, SegmentPlan, SegmentReport, Simulation, Trajectory};
@@ -93,6 +97,16 @@ pub fn pose_rate(pose: Pose, twist: Twist) -> DVec3 {
     jacobian(pose.psi) * twist.to_vec()
 }
 
+/// The pose error e = eta_d - eta in the world frame, with the heading error wrapped to
+/// (-pi, pi].
+pub fn pose_error(desired: Pose, pose: Pose) -> DVec3 {
+    DVec3::new(
+        desired.x - pose.x,
+        desired.y - pose.y,
+        wrap_angle(desired.psi - pose.psi),
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -115,5 +129,15 @@ mod tests {
         assert!((Twist::new(0.3, 0.0, -0.2).turn_radius().unwrap() + 1.5).abs() < 1e-15);
         let (ix, iy) = Twist::new(0.3, 0.0, 0.2).icr_body().unwrap();
         assert!(ix.abs() < 1e-15 && (iy - 1.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn pose_error_wraps_the_heading() {
+        let e = pose_error(
+            Pose::new(1.0, 2.0, 0.1),
+            Pose::new(0.5, 0.5, std::f64::consts::TAU),
+        );
+        assert_eq!((e.x, e.y), (0.5, 1.5));
+        assert!((e.z - 0.1).abs() < 1e-12);
     }
 }

@@ -1,9 +1,10 @@
 //! A validated simulation and the run it produces.
 //!
 //! A run is data: times, poses, twists and wheel speeds, one sample per step. Drawing, plots and
-//! files are functions of a `Run`; nothing here knows about them.
+//! files are functions of a `Run`; nothing here knows about them, nor about the controllers it
+//! steps (only the [`super::input::Controller`] trait).
 
-use super::input::{Command, ControlReport, SegmentInput};
+use super::input::{Command, ControlError, ControlReport, InputKind, SegmentInput};
 use super::integrator::Integrator;
 use super::robot::Robot;
 use super::{Pose, Twist};
@@ -72,6 +73,9 @@ impl Trajectory {
 #[derive(Clone, Debug)]
 pub struct SegmentReport {
     pub label: Option<String>,
+    /// What drove the segment.
+    pub input: InputKind,
+    /// `input.key()`, kept while `output::summary` still reads it; use `input`.
     pub input_key: &'static str,
     pub start_time: f64,
     pub duration: f64,
@@ -102,16 +106,192 @@ pub struct Run {
 }
 
 /// A run that went wrong while stepping.
-#[derive(Debug, Clone, thiserror::Error)]
+#[derive(Debug, thiserror::Error)]
 pub enum RunError {
     #[error("the pose became non-finite at t = {t} s (step {step}); check the inputs' magnitudes")]
     NonFinitePose { t: f64, step: usize },
-    #[error("segment {segment} at t = {t} s: {message}")]
+    /// A controller failed. Its message is part of this one (and deliberately not the `source`,
+    /// which a caller printing the error chain would print a second time).
+    #[error("segment {segment} at t = {t} s: {error}")]
     Control {
         segment: usize,
         t: f64,
-        message: String,
+        error: ControlError,
     },
+}
+
+/// A row without a desired pose.
+const NO_POSE: Pose = Pose::new(f64::NAN, f64::NAN, f64::NAN);
+/// A marked point and its circle's radius (see [`Run::markers`]).
+type Marker = ([f64; 2], f64);
+/// A row without a marked point.
+const NO_MARKER: Marker = ([f64::NAN; 2], f64::NAN);
+
+/// The desired pose and marked point of every row, kept for runs with a controller.
+#[derive(Default)]
+struct Overlays {
+    /// The run has a controller: every row gets an entry (NaN where there is none).
+    enabled: bool,
+    reference: Vec<Pose>,
+    markers: Vec<Marker>,
+    any_reference: bool,
+    any_marker: bool,
+}
+
+impl Overlays {
+    /// One row's entries: a controller's, or `None` for a constant input's row.
+    fn push(&mut self, reference: Option<Pose>, marker: Option<Marker>) {
+        self.any_reference |= reference.is_some();
+        self.any_marker |= marker.is_some();
+        if self.enabled {
+            self.reference.push(reference.unwrap_or(NO_POSE));
+            self.markers.push(marker.unwrap_or(NO_MARKER));
+        }
+    }
+
+    /// The columns for a trajectory of `rows` rows, `None` where no row has an entry.
+    fn finish(mut self, rows: usize) -> (Option<Vec<Pose>>, Option<Vec<Marker>>) {
+        if self.enabled {
+            // The final row repeats the last reference and marker.
+            self.reference
+                .push(self.reference.last().copied().unwrap_or(NO_POSE));
+            self.markers
+                .push(self.markers.last().copied().unwrap_or(NO_MARKER));
+            // A controller that finished early pushed one row more than it drew: keep them aligned.
+            self.reference.truncate(rows);
+            self.markers.truncate(rows);
+            while self.reference.len() < rows {
+                self.reference.push(NO_POSE);
+                self.markers.push(NO_MARKER);
+            }
+        }
+        (
+            self.any_reference.then_some(self.reference),
+            self.any_marker.then_some(self.markers),
+        )
+    }
+}
+
+/// A run in progress: what is carried from one step, and one segment, to the next.
+struct Stepper<'a> {
+    sim: &'a Simulation,
+    traj: Trajectory,
+    overlays: Overlays,
+    pose: Pose,
+    step: usize,
+    /// The last command applied (repeated by the final row).
+    last: Command,
+}
+
+impl<'a> Stepper<'a> {
+    fn new(sim: &'a Simulation) -> Self {
+        let total = sim.total_steps();
+        let n = sim.robot.wheel_count();
+        Self {
+            sim,
+            traj: Trajectory {
+                wheel_count: n,
+                t: Vec::with_capacity(total + 1),
+                pose: Vec::with_capacity(total + 1),
+                twist: Vec::with_capacity(total + 1),
+                wheel_speeds: Vec::with_capacity((total + 1) * n),
+            },
+            overlays: Overlays {
+                enabled: sim
+                    .segments
+                    .iter()
+                    .any(|s| matches!(s.input, SegmentInput::Controlled(_))),
+                ..Overlays::default()
+            },
+            pose: sim.initial_pose,
+            step: 0,
+            last: Command::default(),
+        }
+    }
+
+    /// Steps through segment `index` (0-based) from where the last one ended.
+    fn segment(&mut self, index: usize, seg: &SegmentPlan) -> Result<SegmentReport, RunError> {
+        let (sim, first_row, start_pose) = (self.sim, self.step, self.pose);
+        let constant = seg.input.constant(&sim.robot);
+        let mut controller = match &seg.input {
+            SegmentInput::Controlled(c) => Some(c.clone()),
+            _ => None,
+        };
+        let mut first_command = None;
+        let mut ended_early = false;
+        for k in 0..seg.steps {
+            let t = self.step as f64 * sim.dt;
+            let command = match (&constant, controller.as_mut()) {
+                (Some(c), _) => {
+                    self.overlays.push(None, None);
+                    c.clone()
+                }
+                (None, Some(ctl)) => {
+                    let s = ctl
+                        .step(k as f64 * sim.dt, sim.dt, self.pose, &sim.robot)
+                        .map_err(|error| RunError::Control {
+                            segment: index + 1,
+                            t,
+                            error,
+                        })?;
+                    self.overlays.push(s.reference, s.marker);
+                    if s.done {
+                        ended_early = true;
+                        self.last = s.command;
+                        break;
+                    }
+                    s.command
+                }
+                (None, None) => unreachable!("an input is constant or controlled"),
+            };
+            first_command.get_or_insert_with(|| command.clone());
+            self.apply(t, command)?;
+        }
+        let steps = self.step - first_row;
+        let input = seg.input.kind();
+        Ok(SegmentReport {
+            label: seg.label.clone(),
+            input,
+            input_key: input.key(),
+            start_time: first_row as f64 * sim.dt,
+            duration: steps as f64 * sim.dt,
+            steps,
+            first_row,
+            start_pose,
+            end_pose: self.pose,
+            // A controller that finished at once still reports its (zero) command.
+            command: first_command.unwrap_or_else(|| self.last.clone()),
+            control: controller.as_ref().map(|c| c.report()),
+            ended_early,
+        })
+    }
+
+    /// Records the row at `t` and moves the pose over one step under `command`.
+    fn apply(&mut self, t: f64, command: Command) -> Result<(), RunError> {
+        let sim = self.sim;
+        self.traj.push(t, self.pose, &command);
+        self.pose = sim.integrator.step(self.pose, command.twist, sim.dt);
+        self.step += 1;
+        if !self.pose.is_finite() {
+            return Err(RunError::NonFinitePose { t, step: self.step });
+        }
+        self.last = command;
+        Ok(())
+    }
+
+    /// The final row (the last state, repeating the last command) and the run.
+    fn finish(mut self, segments: Vec<SegmentReport>) -> Run {
+        let sim = self.sim;
+        self.traj
+            .push(self.step as f64 * sim.dt, self.pose, &self.last);
+        let (reference, markers) = self.overlays.finish(self.traj.len());
+        Run {
+            trajectory: self.traj,
+            segments,
+            reference,
+            markers,
+        }
+    }
 }
 
 impl Simulation {
@@ -126,112 +306,14 @@ impl Simulation {
     /// Steps through every segment in order, each starting where the last ended. A controller
     /// that finishes ends its segment early; the next starts from there.
     pub fn run(&self) -> Result<Run, RunError> {
-        let total = self.total_steps();
-        let n = self.robot.wheel_count();
-        let mut traj = Trajectory {
-            wheel_count: n,
-            t: Vec::with_capacity(total + 1),
-            pose: Vec::with_capacity(total + 1),
-            twist: Vec::with_capacity(total + 1),
-            wheel_speeds: Vec::with_capacity((total + 1) * n),
-        };
-        let controlled = self
+        let mut stepper = Stepper::new(self);
+        let segments = self
             .segments
             .iter()
-            .any(|s| matches!(s.input, SegmentInput::Controlled(_)));
-        let nan = Pose::new(f64::NAN, f64::NAN, f64::NAN);
-        let mut reference: Vec<Pose> = Vec::new();
-        let mut markers: Vec<([f64; 2], f64)> = Vec::new();
-        let (mut any_reference, mut any_marker) = (false, false);
-        let mut reports = Vec::with_capacity(self.segments.len());
-        let mut pose = self.initial_pose;
-        let mut step = 0usize;
-        let mut last = Command::default();
-        for (index, seg) in self.segments.iter().enumerate() {
-            let first_row = step;
-            let start_pose = pose;
-            let constant = seg.input.constant(&self.robot);
-            let mut controller = match &seg.input {
-                SegmentInput::Controlled(c) => Some(c.clone()),
-                _ => None,
-            };
-            let mut first_command = None;
-            let mut ended_early = false;
-            for k in 0..seg.steps {
-                let t = step as f64 * self.dt;
-                let command = match (&constant, controller.as_mut()) {
-                    (Some(c), _) => c.clone(),
-                    (None, Some(ctl)) => {
-                        let s = ctl
-                            .step(k as f64 * self.dt, self.dt, pose, &self.robot)
-                            .map_err(|message| RunError::Control {
-                                segment: index + 1,
-                                t,
-                                message,
-                            })?;
-                        any_reference |= s.reference.is_some();
-                        any_marker |= s.marker.is_some();
-                        if controlled {
-                            reference.push(s.reference.unwrap_or(nan));
-                            markers.push(s.marker.unwrap_or(([f64::NAN; 2], f64::NAN)));
-                        }
-                        if s.done {
-                            ended_early = true;
-                            last = s.command;
-                            break;
-                        }
-                        s.command
-                    }
-                    (None, None) => unreachable!("an input is constant or controlled"),
-                };
-                if controlled && constant.is_some() {
-                    reference.push(nan);
-                    markers.push(([f64::NAN; 2], f64::NAN));
-                }
-                first_command.get_or_insert_with(|| command.clone());
-                traj.push(t, pose, &command);
-                pose = self.integrator.step(pose, command.twist, self.dt);
-                step += 1;
-                if !pose.is_finite() {
-                    return Err(RunError::NonFinitePose { t, step });
-                }
-                last = command;
-            }
-            // A controller that finished at once still reports its (zero) command.
-            let command = first_command.unwrap_or_else(|| last.clone());
-            reports.push(SegmentReport {
-                label: seg.label.clone(),
-                input_key: seg.input.key(),
-                start_time: first_row as f64 * self.dt,
-                duration: (step - first_row) as f64 * self.dt,
-                steps: step - first_row,
-                first_row,
-                start_pose,
-                end_pose: pose,
-                command,
-                control: controller.as_ref().map(|c| c.report()),
-                ended_early,
-            });
-        }
-        traj.push(step as f64 * self.dt, pose, &last);
-        if controlled {
-            // The final row repeats the last reference and marker.
-            reference.push(reference.last().copied().unwrap_or(nan));
-            markers.push(markers.last().copied().unwrap_or(([f64::NAN; 2], f64::NAN)));
-            // A controller that finished early pushed one row more than it drew: keep them aligned.
-            reference.truncate(traj.len());
-            markers.truncate(traj.len());
-            while reference.len() < traj.len() {
-                reference.push(nan);
-                markers.push(([f64::NAN; 2], f64::NAN));
-            }
-        }
-        Ok(Run {
-            trajectory: traj,
-            segments: reports,
-            reference: any_reference.then_some(reference),
-            markers: any_marker.then_some(markers),
-        })
+            .enumerate()
+            .map(|(index, seg)| stepper.segment(index, seg))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(stepper.finish(segments))
     }
 }
 

@@ -3,8 +3,7 @@
 
 use std::io::{self, Write};
 
-use crate::control::tracking::error;
-use crate::kinematics::{Pose, Trajectory};
+use crate::kinematics::{Pose, Trajectory, pose_error as error};
 
 /// The header: state, applied twist, then one column per wheel (rad/s).
 pub fn header(wheel_count: usize) -> String {

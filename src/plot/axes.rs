@@ -43,8 +43,6 @@ impl Style {
     }
 }
 
-/// A pixel rectangle, y down.
-
 /// What the axes should show.
 #[derive(Clone, Debug, Default)]
 pub struct AxesSpec {

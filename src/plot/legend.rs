@@ -1,4 +1,5 @@
 //! Legends: entries with swatches, placed in the corner or edge where they cover the least data.
+//! Layout in pixels over an [`AxesLayout`]; it knows nothing of runs, robots or files.
 
 use crate::draw::text::{measure_text, text_extent};
 use crate::draw::{Anchor, HAnchor, Primitive, VAnchor};
@@ -34,17 +35,46 @@ pub struct LegendEntry {
     pub swatch: Swatch,
 }
 
-/// Where a legend may go, in MATLAB's compass names, in order of preference on ties.
-pub const PLACES: [&str; 8] = [
-    "northeast",
-    "northwest",
-    "southeast",
-    "southwest",
-    "north",
-    "south",
-    "east",
-    "west",
-];
+/// Where a legend may go inside the plot area: MATLAB's compass places.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum LegendPlace {
+    NorthEast,
+    NorthWest,
+    SouthEast,
+    SouthWest,
+    North,
+    South,
+    East,
+    West,
+}
+
+impl LegendPlace {
+    /// Every place, in order of preference on ties.
+    pub const ALL: [Self; 8] = [
+        Self::NorthEast,
+        Self::NorthWest,
+        Self::SouthEast,
+        Self::SouthWest,
+        Self::North,
+        Self::South,
+        Self::East,
+        Self::West,
+    ];
+
+    /// MATLAB's name for the place (`legend('Location', ...)`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::NorthEast => "northeast",
+            Self::NorthWest => "northwest",
+            Self::SouthEast => "southeast",
+            Self::SouthWest => "southwest",
+            Self::North => "north",
+            Self::South => "south",
+            Self::East => "east",
+            Self::West => "west",
+        }
+    }
+}
 
 /// A legend's size, and its primitives once placed.
 pub struct Legend {
@@ -82,29 +112,30 @@ impl Legend {
         }
     }
 
-    /// The legend's box at a named place inside the plot area.
-    pub fn rect_at(&self, axes: &AxesLayout, place: &str) -> Rect {
+    /// The legend's box at `place` inside the plot area.
+    pub fn rect_at(&self, axes: &AxesLayout, place: LegendPlace) -> Rect {
+        use LegendPlace::*;
         let p = axes.plot;
         let inset = 0.6 * self.font_px;
         let (w, h) = self.size;
         let (cx, cy) = (0.5 * (p.x0 + p.x1), 0.5 * (p.y0 + p.y1));
         let x = match place {
-            "northwest" | "southwest" | "west" => p.x0 + inset,
-            "north" | "south" => cx - 0.5 * w,
-            _ => p.x1 - inset - w,
+            NorthWest | SouthWest | West => p.x0 + inset,
+            North | South => cx - 0.5 * w,
+            NorthEast | SouthEast | East => p.x1 - inset - w,
         };
         let y = match place {
-            "southeast" | "southwest" | "south" => p.y1 - inset - h,
-            "east" | "west" => cy - 0.5 * h,
-            _ => p.y0 + inset,
+            SouthEast | SouthWest | South => p.y1 - inset - h,
+            East | West => cy - 0.5 * h,
+            NorthEast | NorthWest | North => p.y0 + inset,
         };
         Rect::new(x, y, x + w, y + h)
     }
 
     /// The place whose box covers the fewest of `data_px` (points in pixels, densely sampled
-    /// along the data), preferring the earlier place in [`PLACES`] on ties.
-    pub fn best_place(&self, axes: &AxesLayout, data_px: &[[f32; 2]]) -> &'static str {
-        PLACES
+    /// along the data), preferring the earlier place in [`LegendPlace::ALL`] on ties.
+    pub fn best_place(&self, axes: &AxesLayout, data_px: &[[f32; 2]]) -> LegendPlace {
+        LegendPlace::ALL
             .iter()
             .map(|&place| {
                 let r = self.rect_at(axes, place);
@@ -112,9 +143,72 @@ impl Legend {
                 (covered, place)
             })
             .min_by_key(|(covered, _)| *covered)
-            .map_or("northeast", |(_, p)| p)
+            .map_or(LegendPlace::NorthEast, |(_, p)| p)
     }
 
+    /// An entry's sample between x = `sx0` and `sx1` on the row centred at `cy` (pixels).
+    fn swatch(
+        &self,
+        swatch: &Swatch,
+        (sx0, sx1, cy): (f32, f32, f32),
+        unit: f32,
+        out: &mut Vec<Primitive>,
+    ) {
+        let swatch_line =
+            |color: Rgba, width_px: f32, dash: Option<Vec<f32>>| Primitive::Polyline {
+                points: vec![[sx0, cy], [sx1, cy]],
+                width_px,
+                color,
+                dash,
+                closed: false,
+                clip: None,
+            };
+        match swatch {
+            Swatch::Line {
+                color,
+                width_px,
+                dash,
+            } => out.push(swatch_line(*color, *width_px, dash.clone())),
+            Swatch::Marker {
+                marker,
+                color,
+                width_px,
+                fill,
+                line,
+            } => {
+                if let Some(dash) = line {
+                    out.push(swatch_line(*color, *width_px, dash.clone()));
+                }
+                out.extend(super::marker::primitives(
+                    *marker,
+                    [0.5 * (sx0 + sx1), cy],
+                    0.55 * self.row_h,
+                    (0.5 * width_px).max(1.0),
+                    *color,
+                    *fill,
+                ));
+            }
+            Swatch::Patch { fill } => {
+                let hh = 0.32 * self.row_h;
+                out.push(Primitive::rect(sx0, cy - hh, sx1, cy + hh, *fill));
+                out.push(Primitive::Polyline {
+                    points: vec![
+                        [sx0, cy - hh],
+                        [sx1, cy - hh],
+                        [sx1, cy + hh],
+                        [sx0, cy + hh],
+                    ],
+                    width_px: (0.75 * unit).max(1.0),
+                    color: darker(*fill, 0.55),
+                    dash: None,
+                    closed: true,
+                    clip: None,
+                });
+            }
+        }
+    }
+
+    /// The legend drawn in `rect`: a framed white box, one row per entry.
     pub fn primitives(&self, rect: Rect, axes: &AxesLayout) -> Vec<Primitive> {
         let s = &axes.style;
         let mut out = vec![
@@ -137,58 +231,7 @@ impl Legend {
             let cy = rect.y0 + 0.6 * self.pad + self.row_h * (i as f32 + 0.5);
             let sx0 = rect.x0 + self.pad;
             let sx1 = sx0 + self.swatch_w;
-            let swatch_line =
-                |color: Rgba, width_px: f32, dash: Option<Vec<f32>>| Primitive::Polyline {
-                    points: vec![[sx0, cy], [sx1, cy]],
-                    width_px,
-                    color,
-                    dash,
-                    closed: false,
-                    clip: None,
-                };
-            match &e.swatch {
-                Swatch::Line {
-                    color,
-                    width_px,
-                    dash,
-                } => out.push(swatch_line(*color, *width_px, dash.clone())),
-                Swatch::Marker {
-                    marker,
-                    color,
-                    width_px,
-                    fill,
-                    line,
-                } => {
-                    if let Some(dash) = line {
-                        out.push(swatch_line(*color, *width_px, dash.clone()));
-                    }
-                    out.extend(super::marker::primitives(
-                        *marker,
-                        [0.5 * (sx0 + sx1), cy],
-                        0.55 * self.row_h,
-                        (0.5 * width_px).max(1.0),
-                        *color,
-                        *fill,
-                    ));
-                }
-                Swatch::Patch { fill } => {
-                    let hh = 0.32 * self.row_h;
-                    out.push(Primitive::rect(sx0, cy - hh, sx1, cy + hh, *fill));
-                    out.push(Primitive::Polyline {
-                        points: vec![
-                            [sx0, cy - hh],
-                            [sx1, cy - hh],
-                            [sx1, cy + hh],
-                            [sx0, cy + hh],
-                        ],
-                        width_px: (0.75 * s.unit).max(1.0),
-                        color: darker(*fill, 0.55),
-                        dash: None,
-                        closed: true,
-                        clip: None,
-                    });
-                }
-            }
+            self.swatch(&e.swatch, (sx0, sx1, cy), s.unit, &mut out);
             out.push(Primitive::text(
                 [sx1 + self.pad, cy],
                 self.font_px,
@@ -239,11 +282,29 @@ mod tests {
     }
 
     #[test]
+    fn places_in_matlab_order_of_preference() {
+        let names: Vec<_> = LegendPlace::ALL.iter().map(|p| p.name()).collect();
+        assert_eq!(
+            names,
+            [
+                "northeast",
+                "northwest",
+                "southeast",
+                "southwest",
+                "north",
+                "south",
+                "east",
+                "west"
+            ]
+        );
+    }
+
+    #[test]
     fn empty_plot_gets_the_matlab_default_corner() {
         let a = axes();
         let l = Legend::new(entries(), &a);
-        assert_eq!(l.best_place(&a, &[]), "northeast");
-        let r = l.rect_at(&a, "northeast");
+        assert_eq!(l.best_place(&a, &[]), LegendPlace::NorthEast);
+        let r = l.rect_at(&a, LegendPlace::NorthEast);
         assert!(r.x1 < a.plot.x1 && r.y0 > a.plot.y0 && r.x0 > 0.5 * (a.plot.x0 + a.plot.x1));
     }
 
@@ -261,7 +322,7 @@ mod tests {
             }
         }
         let place = l.best_place(&a, &pts);
-        assert_eq!(place, "northwest");
+        assert_eq!(place, LegendPlace::NorthWest);
         let r = l.rect_at(&a, place);
         assert_eq!(pts.iter().filter(|&&q| r.contains(q)).count(), 0);
     }
@@ -270,7 +331,7 @@ mod tests {
     fn legend_box_fits_its_labels() {
         let a = axes();
         let l = Legend::new(entries(), &a);
-        let r = l.rect_at(&a, "northeast");
+        let r = l.rect_at(&a, LegendPlace::NorthEast);
         let prims = l.primitives(r, &a);
         for p in &prims {
             if let Primitive::Text {

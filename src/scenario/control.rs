@@ -10,7 +10,7 @@ use glam::{DVec2, DVec3};
 use super::check::not_negative;
 use super::error::{Located, ScenarioError};
 use super::file::{GotoFile, ProfileFile, PursuitFile, ReferenceFile, S, SegmentFile};
-use crate::control::drive::{GoToPose, Motion, ProfileDrive, Pursuit, Tracking};
+use crate::control::drive::{GoToInput, GoToPose, Motion, ProfileDrive, Pursuit, Tracking};
 use crate::control::profile::Trapezoid;
 use crate::control::pure_pursuit::{PurePursuit, PursuitError};
 use crate::control::reference::{Formula, Reference, ReferenceError, Shape};
@@ -458,15 +458,16 @@ fn goto_input(
         Some(r) => not_negative(loc, r, &k("goal_radius"))?,
         None => 0.0,
     };
-    let goto = GoToPose::new(
-        Pose::new(f.x, f.y, f.psi_deg.to_radians()),
-        positive(loc, &f.lookahead, &k("lookahead"))?,
-        positive(loc, &f.accel, &k("accel"))?,
-        positive(loc, &f.decel, &k("decel"))?,
-        positive(loc, &f.speed, &k("speed"))?,
-        positive(loc, &f.max_angular_speed, &k("max_angular_speed"))?,
+    // Fields are checked in this order, so the first bad one is the one reported.
+    let goto = GoToPose::new(GoToInput {
+        goal: Pose::new(f.x, f.y, f.psi_deg.to_radians()),
+        lookahead: positive(loc, &f.lookahead, &k("lookahead"))?,
+        accel: positive(loc, &f.accel, &k("accel"))?,
+        decel: positive(loc, &f.decel, &k("decel"))?,
+        speed: positive(loc, &f.speed, &k("speed"))?,
+        max_angular_speed: positive(loc, &f.max_angular_speed, &k("max_angular_speed"))?,
         goal_radius,
-        wheel_limit(loc, robot, s, &key("max_wheel_speed"))?,
-    );
+        max_wheel_speed: wheel_limit(loc, robot, s, &key("max_wheel_speed"))?,
+    });
     Ok(SegmentInput::Controlled(Box::new(goto)))
 }

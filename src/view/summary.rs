@@ -1,12 +1,11 @@
 //! The summary plots every run gets, as figures: states, path, twist, wheel speeds and, when the
 //! run tracks a reference, the tracking error. Pure layout over a run; the renderer draws them.
 
-use crate::scenario::RenderSettings;
-use crate::view::RobotShape;
-use crate::control::tracking::wrap;
-use crate::kinematics::{Pose, Robot, RobotKind, Run, Simulation};
+use crate::kinematics::{InputKind, Pose, Robot, RobotKind, Run, Simulation, wrap_angle};
 use crate::plot::figure::{COLOR_ORDER, letter};
 use crate::plot::{Axes, Figure, Patch, Series};
+use crate::scenario::RenderSettings;
+use crate::view::RobotShape;
 
 /// A named figure: `name` is the PNG's file stem in `plots/`.
 pub struct SummaryPlot {
@@ -215,7 +214,7 @@ pub fn summary_plots(
         .segments
         .iter()
         .enumerate()
-        .find(|(_, s)| s.input_key == "profile")
+        .find(|(_, s)| s.input == InputKind::Profile)
     {
         let rows = seg.first_row..=(seg.first_row + seg.steps).min(traj.len() - 1);
         let t0 = seg.start_time;
@@ -283,7 +282,7 @@ pub fn summary_plots(
                     vec![
                         series("x_e, [m]", t, e(&|d, p| d.x - p.x), "-").with_color(COLOR_ORDER[0]),
                         series("y_e, [m]", t, e(&|d, p| d.y - p.y), "-").with_color(COLOR_ORDER[1]),
-                        series("ψ_e, [rad]", t, e(&|d, p| wrap(d.psi - p.psi)), "-")
+                        series("ψ_e, [rad]", t, e(&|d, p| wrap_angle(d.psi - p.psi)), "-")
                             .with_color(COLOR_ORDER[2]),
                     ],
                 )],
