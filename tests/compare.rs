@@ -5,14 +5,14 @@ mod common;
 use std::path::Path;
 use std::process::{Command, Output};
 
-use wmr::scenario::RenderSettings;
-use wmr::view::FramePlan;
 use wmr::compare::{Tolerances, compare_images};
 use wmr::draw::Primitive;
 use wmr::kinematics::Run;
 use wmr::render::GpuContext;
 use wmr::render::frames::render_frames;
+use wmr::scenario::RenderSettings;
 use wmr::scenario::Scenario;
+use wmr::view::FramePlan;
 
 fn wmr(dir: &Path, args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_wmr"))

@@ -2,11 +2,11 @@
 
 mod common;
 
-use wmr::scenario::RenderSettings;
 use wmr::plot::figure::COLOR_ORDER;
-use wmr::view::summary::{summary_plots, wheel_labels};
 use wmr::render::Renderer;
+use wmr::scenario::RenderSettings;
 use wmr::scenario::Scenario;
+use wmr::view::summary::{summary_plots, wheel_labels};
 
 fn rgb8(c: [f32; 4]) -> [u8; 4] {
     [

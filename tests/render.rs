@@ -2,13 +2,13 @@
 
 mod common;
 
-use wmr::scenario::RenderSettings;
-use wmr::view::FramePlan;
 use wmr::kinematics::{Integrator, Pose, Robot, Run, SegmentInput, SegmentPlan, Simulation, Twist};
-use wmr::render::frames::{Redraw, render_frames, render_frames_as};
 use wmr::render::compute::{RunGeometry, path_vertices_cpu, read_buffer};
+use wmr::render::frames::{Redraw, render_frames, render_frames_as};
 use wmr::render::{GpuContext, RenderError};
+use wmr::scenario::RenderSettings;
 use wmr::scenario::Scenario;
+use wmr::view::FramePlan;
 
 const GREEN: [u8; 4] = [0, 255, 0, 255];
 const BLUE: [u8; 4] = [0, 0, 255, 255];

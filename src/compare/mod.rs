@@ -147,15 +147,17 @@ fn flip_rgb(img: &RgbaImage) -> nv_flip::FlipImageRgb8 {
 const MARK_AA: u8 = 1;
 const MARK_DIFF: u8 = 2;
 
-/// Compares two decoded images of the same size; `name` labels the report.
-pub fn compare_images(
-    name: &str,
-    expected: &RgbaImage,
-    actual: &RgbaImage,
-    tol: &Tolerances,
-) -> (ImageReport, Vec<u8>) {
+/// The pixel-by-pixel comparison: a mark per pixel, pixels over the threshold (told apart from
+/// anti-aliasing unless `include_aa`), and the largest channel difference.
+struct PixelDiff {
+    marks: Vec<u8>,
+    diff: u64,
+    aa: u64,
+    max_channel: u8,
+}
+
+fn pixel_diff(expected: &RgbaImage, actual: &RgbaImage, tol: &Tolerances) -> PixelDiff {
     let (w, h) = expected.dimensions();
-    let total = u64::from(w) * u64::from(h);
     let max_delta = pixelmatch::max_delta(tol.threshold);
     let mut marks = vec![0u8; (w * h) as usize];
     let (mut diff, mut aa, mut max_channel) = (0u64, 0u64, 0u8);
@@ -183,77 +185,112 @@ pub fn compare_images(
             }
         }
     }
-    let (flip_mean, flip_percentiles) = if max_channel == 0 {
-        (
+    PixelDiff {
+        marks,
+        diff,
+        aa,
+        max_channel,
+    }
+}
+
+/// The FLIP error map's mean and the asked-for percentiles (all zero for identical images).
+fn flip_stats(
+    expected: &RgbaImage,
+    actual: &RgbaImage,
+    identical: bool,
+    tol: &Tolerances,
+) -> (f64, Vec<(f64, f64)>) {
+    if identical {
+        return (
             0.0,
             tol.flip_percentiles
                 .iter()
                 .map(|(p, _)| (*p, 0.0))
                 .collect(),
-        )
-    } else {
-        let map = nv_flip::flip(
-            flip_rgb(expected),
-            flip_rgb(actual),
-            nv_flip::DEFAULT_PIXELS_PER_DEGREE,
         );
-        let mut pool = nv_flip::FlipPool::from_image(&map);
-        let mean = f64::from(pool.mean());
-        let ps: Vec<(f64, f64)> = tol
-            .flip_percentiles
-            .iter()
-            .map(|(p, _)| (*p, f64::from(pool.get_percentile(*p as f32, true))))
-            .collect();
-        (mean, ps)
-    };
-    let ratio = diff as f64 / total.max(1) as f64;
+    }
+    let map = nv_flip::flip(
+        flip_rgb(expected),
+        flip_rgb(actual),
+        nv_flip::DEFAULT_PIXELS_PER_DEGREE,
+    );
+    let mut pool = nv_flip::FlipPool::from_image(&map);
+    let mean = f64::from(pool.mean());
+    let ps: Vec<(f64, f64)> = tol
+        .flip_percentiles
+        .iter()
+        .map(|(p, _)| (*p, f64::from(pool.get_percentile(*p as f32, true))))
+        .collect();
+    (mean, ps)
+}
+
+/// Why a measured comparison fails `tol`, in words; empty when it passes.
+fn failures(r: &ImageReport, tol: &Tolerances) -> Vec<String> {
     let mut failures = Vec::new();
+    let (max_channel, diff) = (r.max_channel_diff, r.diff_pixels);
     if tol.exact {
         if max_channel > 0 {
             failures.push(format!(
                 "not identical: channels differ by up to {max_channel}"
             ));
         }
-    } else {
-        let allowed = tol
-            .max_diff_pixels
-            .max((tol.max_diff_ratio * total as f64).floor() as u64);
-        if diff > allowed {
+        return failures;
+    }
+    let total = u64::from(r.width) * u64::from(r.height);
+    let allowed = tol
+        .max_diff_pixels
+        .max((tol.max_diff_ratio * total as f64).floor() as u64);
+    if diff > allowed {
+        failures.push(format!(
+            "{diff} pixels ({:.4} %) differ beyond threshold {} (allowed: {allowed})",
+            100.0 * r.diff_ratio,
+            tol.threshold
+        ));
+    }
+    if r.flip_mean > tol.flip_mean {
+        failures.push(format!("FLIP mean {:.5} > {}", r.flip_mean, tol.flip_mean));
+    }
+    for ((p, v), (_, limit)) in r.flip_percentiles.iter().zip(&tol.flip_percentiles) {
+        if v > limit {
             failures.push(format!(
-                "{diff} pixels ({:.4} %) differ beyond threshold {} (allowed: {allowed})",
-                100.0 * ratio,
-                tol.threshold
+                "FLIP {:.0}th percentile {v:.5} > {limit}",
+                100.0 * p
             ));
         }
-        if flip_mean > tol.flip_mean {
-            failures.push(format!("FLIP mean {flip_mean:.5} > {}", tol.flip_mean));
-        }
-        for ((p, v), (_, limit)) in flip_percentiles.iter().zip(&tol.flip_percentiles) {
-            if v > limit {
-                failures.push(format!(
-                    "FLIP {:.0}th percentile {v:.5} > {limit}",
-                    100.0 * p
-                ));
-            }
-        }
     }
-    let report = ImageReport {
+    failures
+}
+
+/// Compares two decoded images of the same size; `name` labels the report.
+pub fn compare_images(
+    name: &str,
+    expected: &RgbaImage,
+    actual: &RgbaImage,
+    tol: &Tolerances,
+) -> (ImageReport, Vec<u8>) {
+    let (w, h) = expected.dimensions();
+    let total = u64::from(w) * u64::from(h);
+    let px = pixel_diff(expected, actual, tol);
+    let (flip_mean, flip_percentiles) = flip_stats(expected, actual, px.max_channel == 0, tol);
+    let mut report = ImageReport {
         name: name.to_string(),
-        passed: failures.is_empty(),
-        failures,
+        passed: false,
+        failures: Vec::new(),
         width: w,
         height: h,
-        max_channel_diff: max_channel,
-        diff_pixels: diff,
-        diff_ratio: ratio,
-        aa_pixels: aa,
+        max_channel_diff: px.max_channel,
+        diff_pixels: px.diff,
+        diff_ratio: px.diff as f64 / total.max(1) as f64,
+        aa_pixels: px.aa,
         flip_mean,
         flip_percentiles,
         notes: Vec::new(),
         diff_image: None,
         strip_image: None,
     };
-    (report, marks)
+    report.failures = failures(&report, tol);
+    report.passed = report.failures.is_empty();
+    (report, px.marks)
 }
 
 /// The difference image: a faded copy of the expected one with changed pixels in red and
@@ -385,6 +422,51 @@ fn compare_pair(
     Ok(report)
 }
 
+/// Compares every PNG under `expected` with the same path under `actual`, noting the ones
+/// missing on either side (under `actual` only with [`Coverage::Same`]).
+fn compare_folders(
+    expected: &Path,
+    actual: &Path,
+    tol: &Tolerances,
+    coverage: Coverage,
+    diff_dir: Option<&Path>,
+    report: &mut Report,
+) -> Result<(), CompareError> {
+    let (exp, act) = (pngs_under(expected)?, pngs_under(actual)?);
+    if exp.is_empty() {
+        return Err(CompareError::BadInput {
+            path: expected.to_path_buf(),
+            why: "holds no PNG files".into(),
+        });
+    }
+    if act.is_empty() && coverage == Coverage::Same {
+        return Err(CompareError::BadInput {
+            path: actual.to_path_buf(),
+            why: "holds no PNG files".into(),
+        });
+    }
+    for name in &exp {
+        if act.binary_search(name).is_ok() {
+            report.images.push(compare_pair(
+                name,
+                &expected.join(name),
+                &actual.join(name),
+                tol,
+                diff_dir,
+            )?);
+        } else {
+            report.missing_in_actual.push(name.clone());
+        }
+    }
+    if coverage == Coverage::Same {
+        report.missing_in_expected = act
+            .into_iter()
+            .filter(|n| exp.binary_search(n).is_err())
+            .collect();
+    }
+    Ok(())
+}
+
 /// Compares two PNG files, or two folders of them file by file.
 pub fn compare_paths(
     expected: &Path,
@@ -421,40 +503,7 @@ pub fn compare_paths(
                 .images
                 .push(compare_pair(&name, expected, actual, tol, diff_dir)?);
         }
-        (true, true) => {
-            let (exp, act) = (pngs_under(expected)?, pngs_under(actual)?);
-            if exp.is_empty() {
-                return Err(CompareError::BadInput {
-                    path: expected.to_path_buf(),
-                    why: "holds no PNG files".into(),
-                });
-            }
-            if act.is_empty() && coverage == Coverage::Same {
-                return Err(CompareError::BadInput {
-                    path: actual.to_path_buf(),
-                    why: "holds no PNG files".into(),
-                });
-            }
-            for name in &exp {
-                if act.binary_search(name).is_ok() {
-                    report.images.push(compare_pair(
-                        name,
-                        &expected.join(name),
-                        &actual.join(name),
-                        tol,
-                        diff_dir,
-                    )?);
-                } else {
-                    report.missing_in_actual.push(name.clone());
-                }
-            }
-            if coverage == Coverage::Same {
-                report.missing_in_expected = act
-                    .into_iter()
-                    .filter(|n| exp.binary_search(n).is_err())
-                    .collect();
-            }
-        }
+        (true, true) => compare_folders(expected, actual, tol, coverage, diff_dir, &mut report)?,
         (true, false) | (false, true) => {
             let (dir, file) = if expected.is_dir() {
                 (expected, actual)

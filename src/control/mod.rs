@@ -1,6 +1,7 @@
 //! Navigation: following a desired trajectory (inverse kinematics with feedback), trapezoidal
-//! motion profiles and pure pursuit. Pure math over poses and twists, like `kinematics`; no
-//! files, no drawing.
+//! motion profiles, pure pursuit and go-to-pose, each a `kinematics` controller. Pure math over
+//! poses and twists, built on `kinematics` (never the other way round); no files, no drawing,
+//! no scenarios.
 
 pub mod drive;
 pub mod profile;

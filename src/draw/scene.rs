@@ -31,7 +31,6 @@ impl Vertex {
     }
 }
 
-
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum HAnchor {
     Left,

@@ -1,12 +1,12 @@
 //! One set of axes: data limits, the plot rectangle, ticks and labels, and the primitives that
 //! draw the frame around the data. Pure layout: text is measured with the embedded font, but
-//! nothing is drawn here.
+//! nothing is drawn here, and nothing of robots, runs, wgpu or files is known.
 
 use crate::draw::text::{measure_text, text_extent};
 use crate::draw::{Anchor, HAnchor, Primitive, Rect, VAnchor};
 
-use crate::draw::color::{BLACK, Rgba, WHITE};
 use super::ticks::{self, Ticks, format_tick};
+use crate::draw::color::{BLACK, Rgba, WHITE};
 
 /// Sizes that scale with the image, so a plot reads the same at 800 and at 1600 px.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -111,43 +111,90 @@ fn fitting_ticks(
     }
 }
 
+/// The limits before `axis equal`: explicit ones, else the data's with a margin (the same on
+/// both axes when equal), else the unit square.
+fn initial_limits(spec: &AxesSpec) -> ((f64, f64), (f64, f64)) {
+    match (spec.limits, spec.data) {
+        (Some(l), _) => ((l[0], l[1]), (l[2], l[3])),
+        (None, Some(d)) => {
+            let (x0, x1) = ticks::data_range(d[0], d[1]);
+            let (y0, y1) = ticks::data_range(d[2], d[3]);
+            let (mx, my) = if spec.equal {
+                let m = spec.margin * (x1 - x0).max(y1 - y0);
+                (m, m)
+            } else {
+                (spec.margin * (x1 - x0), spec.margin * (y1 - y0))
+            };
+            ((x0 - mx, x1 + mx), (y0 - my, y1 + my))
+        }
+        (None, None) => ((0.0, 1.0), (0.0, 1.0)),
+    }
+}
+
+/// The plot box's top, bottom and right edges inside `area`: room above for the title, below
+/// for the x tick labels and the x label, right for a tick label's overhang.
+fn fixed_edges(area: Rect, spec: &AxesSpec, style: &Style) -> (f32, f32, f32) {
+    let lm = text_extent("0", style.font_px);
+    let line_h = lm.ascent - lm.descent;
+    let top = area.y0
+        + style.pad_px
+        + spec.title.as_ref().map_or(0.5 * line_h, |_| {
+            let t = text_extent("Tg", style.title_px);
+            (t.ascent - t.descent) + style.pad_px
+        });
+    let bottom =
+        area.y1 - (style.pad_px + 2.0 * line_h + style.tick_len_px.max(0.0) * 0.5 + style.pad_px);
+    let right = area.x1 - style.pad_px - 0.6 * measure_text("0.00", style.font_px);
+    (top, bottom, right)
+}
+
+/// Width left of the plot box for the y tick labels `yt` and the y label.
+fn y_label_space(yt: &Ticks, style: &Style) -> f32 {
+    let lm = text_extent("0", style.font_px);
+    let line_h = lm.ascent - lm.descent;
+    let label_w = yt
+        .values
+        .iter()
+        .map(|&v| measure_text(&format_tick(v, yt.step), style.font_px))
+        .fold(0.0, f32::max);
+    style.pad_px + line_h + 1.5 * style.pad_px + label_w
+}
+
+type Interval = (f64, f64);
+
+/// MATLAB's `axis equal` in `plot`: with explicit limits keep them and shrink the box about
+/// its centre, else keep the box and widen the short range about its centre.
+fn equalize(
+    plot: Rect,
+    xlim: Interval,
+    ylim: Interval,
+    keep_limits: bool,
+) -> (Rect, Interval, Interval) {
+    let (xs, ys) = (xlim.1 - xlim.0, ylim.1 - ylim.0);
+    let (pw, ph) = (plot.width() as f64, plot.height() as f64);
+    let scale = (pw / xs).min(ph / ys);
+    if keep_limits {
+        let (w, h) = ((xs * scale) as f32, (ys * scale) as f32);
+        let cx = 0.5 * (plot.x0 + plot.x1);
+        let cy = 0.5 * (plot.y0 + plot.y1);
+        let shrunk = Rect::new(cx - 0.5 * w, cy - 0.5 * h, cx + 0.5 * w, cy + 0.5 * h);
+        (shrunk, xlim, ylim)
+    } else {
+        let (nx, ny) = (pw / scale, ph / scale);
+        let (cx, cy) = (0.5 * (xlim.0 + xlim.1), 0.5 * (ylim.0 + ylim.1));
+        (
+            plot,
+            (cx - 0.5 * nx, cx + 0.5 * nx),
+            (cy - 0.5 * ny, cy + 0.5 * ny),
+        )
+    }
+}
+
 impl AxesLayout {
     /// Lays out axes inside `area` (the part of the figure they may use).
     pub fn new(area: Rect, spec: &AxesSpec, style: Style) -> Self {
-        let (mut xlim, mut ylim) = match (spec.limits, spec.data) {
-            (Some(l), _) => ((l[0], l[1]), (l[2], l[3])),
-            (None, Some(d)) => {
-                let (x0, x1) = ticks::data_range(d[0], d[1]);
-                let (y0, y1) = ticks::data_range(d[2], d[3]);
-                let (mx, my) = if spec.equal {
-                    let m = spec.margin * (x1 - x0).max(y1 - y0);
-                    (m, m)
-                } else {
-                    (spec.margin * (x1 - x0), spec.margin * (y1 - y0))
-                };
-                ((x0 - mx, x1 + mx), (y0 - my, y1 + my))
-            }
-            (None, None) => ((0.0, 1.0), (0.0, 1.0)),
-        };
-        let lm = text_extent("0", style.font_px);
-        let line_h = lm.ascent - lm.descent;
-        let top = area.y0
-            + style.pad_px
-            + spec.title.as_ref().map_or(0.5 * line_h, |_| {
-                let t = text_extent("Tg", style.title_px);
-                (t.ascent - t.descent) + style.pad_px
-            });
-        let bottom = area.y1
-            - (style.pad_px + 2.0 * line_h + style.tick_len_px.max(0.0) * 0.5 + style.pad_px);
-        let right = area.x1 - style.pad_px - 0.6 * measure_text("0.00", style.font_px);
-        let y_label_space = |yt: &Ticks| {
-            let label_w = yt
-                .values
-                .iter()
-                .map(|&v| measure_text(&format_tick(v, yt.step), style.font_px))
-                .fold(0.0, f32::max);
-            style.pad_px + line_h + 1.5 * style.pad_px + label_w
-        };
+        let (mut xlim, mut ylim) = initial_limits(spec);
+        let (top, bottom, right) = fixed_edges(area, spec, &style);
         let mut left = area.x0 + 4.0 * style.font_px;
         let mut plot;
         let mut xt;
@@ -158,22 +205,7 @@ impl AxesLayout {
         loop {
             plot = Rect::new(left, top, right, bottom);
             if spec.equal {
-                let (xs, ys) = (xlim.1 - xlim.0, ylim.1 - ylim.0);
-                let (pw, ph) = (plot.width() as f64, plot.height() as f64);
-                let scale = (pw / xs).min(ph / ys);
-                if spec.limits.is_some() {
-                    // Keep the limits, shrink the box (MATLAB's axis equal with manual limits).
-                    let (w, h) = ((xs * scale) as f32, (ys * scale) as f32);
-                    let cx = 0.5 * (plot.x0 + plot.x1);
-                    let cy = 0.5 * (plot.y0 + plot.y1);
-                    plot = Rect::new(cx - 0.5 * w, cy - 0.5 * h, cx + 0.5 * w, cy + 0.5 * h);
-                } else {
-                    // Keep the box, widen the short range about its centre.
-                    let (nx, ny) = (pw / scale, ph / scale);
-                    let (cx, cy) = (0.5 * (xlim.0 + xlim.1), 0.5 * (ylim.0 + ylim.1));
-                    xlim = (cx - 0.5 * nx, cx + 0.5 * nx);
-                    ylim = (cy - 0.5 * ny, cy + 0.5 * ny);
-                }
+                (plot, xlim, ylim) = equalize(plot, xlim, ylim, spec.limits.is_some());
             }
             xt = fitting_ticks(
                 xlim.0,
@@ -191,7 +223,7 @@ impl AxesLayout {
                 &style,
                 false,
             );
-            let need = area.x0 + y_label_space(&yt);
+            let need = area.x0 + y_label_space(&yt, &style);
             pass += 1;
             if (left - need).abs() < 0.5 || pass >= 4 {
                 break;
@@ -269,16 +301,10 @@ impl AxesLayout {
             let (xs, ys) = self.tick_px();
             let w = (0.75 * s.unit).max(1.0);
             for x in xs {
-                out.push(
-                    Primitive::line(vec![[x, p.y0], [x, p.y1]], w, s.grid_color)
-                        .with_clip(p),
-                );
+                out.push(Primitive::line(vec![[x, p.y0], [x, p.y1]], w, s.grid_color).with_clip(p));
             }
             for y in ys {
-                out.push(
-                    Primitive::line(vec![[p.x0, y], [p.x1, y]], w, s.grid_color)
-                        .with_clip(p),
-                );
+                out.push(Primitive::line(vec![[p.x0, y], [p.x1, y]], w, s.grid_color).with_clip(p));
             }
         }
         out
@@ -290,8 +316,29 @@ impl AxesLayout {
         let s = &self.style;
         let mut out = Vec::new();
         let (xs, ys) = self.tick_px();
+        self.push_tick_marks(&xs, &ys, &mut out);
+        out.push(Primitive::Polyline {
+            points: vec![[p.x0, p.y0], [p.x1, p.y0], [p.x1, p.y1], [p.x0, p.y1]],
+            width_px: s.axis_line_px,
+            color: BLACK,
+            dash: None,
+            closed: true,
+            clip: None,
+        });
+        self.push_tick_labels(&xs, &ys, &mut out);
+        self.push_axis_labels(&mut out);
+        if let Some(t) = &self.title {
+            out.push(self.title_primitive(t));
+        }
+        out
+    }
+
+    /// Inward ticks on all four sides, at the tick positions `xs`, `ys` (pixels).
+    fn push_tick_marks(&self, xs: &[f32], ys: &[f32], out: &mut Vec<Primitive>) {
+        let p = self.plot;
+        let s = &self.style;
         let tl = s.tick_len_px;
-        for &x in &xs {
+        for &x in xs {
             out.push(Primitive::line(
                 vec![[x, p.y1], [x, p.y1 - tl]],
                 s.axis_line_px,
@@ -303,7 +350,7 @@ impl AxesLayout {
                 BLACK,
             ));
         }
-        for &y in &ys {
+        for &y in ys {
             out.push(Primitive::line(
                 vec![[p.x0, y], [p.x0 + tl, y]],
                 s.axis_line_px,
@@ -315,15 +362,13 @@ impl AxesLayout {
                 BLACK,
             ));
         }
-        out.push(Primitive::Polyline {
-            points: vec![[p.x0, p.y0], [p.x1, p.y0], [p.x1, p.y1], [p.x0, p.y1]],
-            width_px: s.axis_line_px,
-            color: BLACK,
-            dash: None,
-            closed: true,
-            clip: None,
-        });
-        for (v, x) in self.xticks.values.iter().zip(&xs) {
+    }
+
+    /// The tick values below the box and left of it.
+    fn push_tick_labels(&self, xs: &[f32], ys: &[f32], out: &mut Vec<Primitive>) {
+        let p = self.plot;
+        let s = &self.style;
+        for (v, x) in self.xticks.values.iter().zip(xs) {
             out.push(Primitive::text(
                 [*x, p.y1 + 0.6 * s.pad_px],
                 s.font_px,
@@ -332,7 +377,7 @@ impl AxesLayout {
                 Anchor::new(HAnchor::Center, VAnchor::Top),
             ));
         }
-        for (v, y) in self.yticks.values.iter().zip(&ys) {
+        for (v, y) in self.yticks.values.iter().zip(ys) {
             out.push(Primitive::text(
                 [p.x0 - 0.75 * s.pad_px, *y],
                 s.font_px,
@@ -341,6 +386,12 @@ impl AxesLayout {
                 Anchor::new(HAnchor::Right, VAnchor::Middle),
             ));
         }
+    }
+
+    /// The x label under the tick labels, the y label (rotated) left of them.
+    fn push_axis_labels(&self, out: &mut Vec<Primitive>) {
+        let p = self.plot;
+        let s = &self.style;
         let lm = text_extent("0", s.font_px);
         let line_h = lm.ascent - lm.descent;
         if !self.xlabel.is_empty() {
@@ -375,10 +426,6 @@ impl AxesLayout {
                 clip: None,
             });
         }
-        if let Some(t) = &self.title {
-            out.push(self.title_primitive(t));
-        }
-        out
     }
 
     /// The title alone, for frames whose title changes (it shows the time).

@@ -1,18 +1,16 @@
 //! A small plotting layer: figures of stacked axes holding line series (styles, markers) and
 //! filled polygons, auto-ranged with round ticks or equal-scaled, with a legend placed where it
 //! covers the least data. [`Figure::scene`] lays everything out as primitives; the renderer only
-//! draws them.
-
-use crate::draw::{Primitive, Scene};
+//! draws them. Generic plotting: it knows nothing of robots, runs, wgpu or files.
 
 use super::axes::{AxesLayout, AxesSpec, Style};
-use crate::draw::Rect;
-use super::line_spec::{LineSpec, LineSpecError, LineStyle, Marker};
-use crate::draw::color::{Rgba, WHITE, darker, matlab_color};
 use super::decimate;
 use super::legend::{Legend, LegendEntry, Swatch};
+use super::line_spec::{LineSpec, LineSpecError, LineStyle, Marker};
 use super::marker;
 use super::ticks;
+use crate::draw::color::{Rgba, WHITE, darker, matlab_color};
+use crate::draw::{Primitive, Rect, Scene};
 
 /// MATLAB's default colour order (R2014b on), for series given no colour.
 pub const COLOR_ORDER: [Rgba; 7] = [
@@ -42,7 +40,12 @@ pub struct Series {
 
 impl Series {
     /// A series drawn as MATLAB would draw `plot(x, y, spec)`.
-    pub fn new(label: Option<&str>, x: Vec<f64>, y: Vec<f64>, spec: &str) -> Result<Self, LineSpecError> {
+    pub fn new(
+        label: Option<&str>,
+        x: Vec<f64>,
+        y: Vec<f64>,
+        spec: &str,
+    ) -> Result<Self, LineSpecError> {
         let s = LineSpec::parse(spec)?;
         Ok(Self {
             label: label.map(str::to_string),
@@ -178,34 +181,10 @@ impl Axes {
     /// Primitives of these axes: background, patches, series, frame, legend.
     fn primitives(&self, area: Rect, style: Style, out: &mut Vec<Primitive>) {
         let layout = self.layout(area, style);
-        let clip = layout.plot;
         out.extend(layout.background());
-        let mut samples = Vec::new();
-        let mut entries = Vec::new();
+        let mut legend = LegendInputs::default();
         for p in &self.patches {
-            let pts: Vec<[f32; 2]> = p.points.iter().map(|q| layout.to_px(q[0], q[1])).collect();
-            out.push(Primitive::FillPolygon {
-                points: pts.clone(),
-                color: p.fill,
-                clip: Some(clip),
-            });
-            if let Some(edge) = p.edge {
-                out.push(Primitive::Polyline {
-                    points: pts.clone(),
-                    width_px: (0.75 * style.unit).max(1.0),
-                    color: edge,
-                    dash: None,
-                    closed: true,
-                    clip: Some(clip),
-                });
-            }
-            densify(&pts, 4.0, &mut samples);
-            if let Some(l) = &p.label {
-                entries.push(LegendEntry {
-                    label: l.clone(),
-                    swatch: Swatch::Patch { fill: p.fill },
-                });
-            }
+            draw_patch(p, &layout, out, &mut legend);
         }
         let mut next_color = 0;
         for s in &self.series {
@@ -214,82 +193,132 @@ impl Axes {
                 next_color += 1;
                 c
             });
-            let width = style.data_line_px * s.width;
-            let keep: Vec<usize> = if s.x_increases() {
-                decimate::by_columns(
-                    &s.x,
-                    &s.y,
-                    layout.xlim.0,
-                    layout.xlim.1,
-                    layout.plot.width().ceil() as usize,
-                )
-            } else {
-                (0..s.x.len().min(s.y.len())).collect()
-            };
-            let mut px: Vec<[f32; 2]> = keep
-                .iter()
-                .filter(|&&i| s.x[i].is_finite() && s.y[i].is_finite())
-                .map(|&i| layout.to_px(s.x[i], s.y[i]))
-                .collect();
-            if !s.x_increases() {
-                let k = decimate::by_distance(&px, 0.25);
-                px = k.into_iter().map(|i| px[i]).collect();
-            }
-            let dash = s.style.dash_pattern(width);
-            if s.style != LineStyle::None && px.len() > 1 {
-                out.push(Primitive::Polyline {
-                    points: px.clone(),
-                    width_px: width,
-                    color,
-                    dash: dash.clone(),
-                    closed: false,
-                    clip: Some(clip),
-                });
-            }
-            if let Some(m) = s.marker {
-                let size = 9.0 * style.unit;
-                for p in &px {
-                    for mut prim in marker::primitives(
-                        m,
-                        *p,
-                        size,
-                        (0.5 * width).max(1.0),
-                        color,
-                        s.marker_fill,
-                    ) {
-                        prim = prim.with_clip(clip);
-                        out.push(prim);
-                    }
-                }
-            }
-            densify(&px, 4.0, &mut samples);
-            if let Some(l) = &s.label {
-                let swatch = match s.marker {
-                    Some(marker) => Swatch::Marker {
-                        marker,
-                        color,
-                        width_px: width,
-                        fill: s.marker_fill,
-                        line: (s.style != LineStyle::None).then_some(dash),
-                    },
-                    None => Swatch::Line {
-                        color,
-                        width_px: width,
-                        dash,
-                    },
-                };
-                entries.push(LegendEntry {
-                    label: l.clone(),
-                    swatch,
-                });
-            }
+            draw_series(s, color, &layout, out, &mut legend);
         }
         out.extend(layout.foreground());
-        if self.legend && !entries.is_empty() {
-            let legend = Legend::new(entries, &layout);
-            let place = legend.best_place(&layout, &samples);
-            out.extend(legend.primitives(legend.rect_at(&layout, place), &layout));
+        if self.legend && !legend.entries.is_empty() {
+            let l = Legend::new(legend.entries, &layout);
+            let place = l.best_place(&layout, &legend.samples);
+            out.extend(l.primitives(l.rect_at(&layout, place), &layout));
         }
+    }
+}
+
+/// What drawing the data leaves for the legend: its entries, and the pixel points it should
+/// not cover.
+#[derive(Default)]
+struct LegendInputs {
+    entries: Vec<LegendEntry>,
+    samples: Vec<[f32; 2]>,
+}
+
+/// A filled patch with its edge, clipped to the plot.
+fn draw_patch(p: &Patch, layout: &AxesLayout, out: &mut Vec<Primitive>, legend: &mut LegendInputs) {
+    let clip = layout.plot;
+    let pts: Vec<[f32; 2]> = p.points.iter().map(|q| layout.to_px(q[0], q[1])).collect();
+    out.push(Primitive::FillPolygon {
+        points: pts.clone(),
+        color: p.fill,
+        clip: Some(clip),
+    });
+    if let Some(edge) = p.edge {
+        out.push(Primitive::Polyline {
+            points: pts.clone(),
+            width_px: (0.75 * layout.style.unit).max(1.0),
+            color: edge,
+            dash: None,
+            closed: true,
+            clip: Some(clip),
+        });
+    }
+    densify(&pts, 4.0, &mut legend.samples);
+    if let Some(l) = &p.label {
+        legend.entries.push(LegendEntry {
+            label: l.clone(),
+            swatch: Swatch::Patch { fill: p.fill },
+        });
+    }
+}
+
+/// The pixel points of a series worth drawing: one column's extremes for a curve over
+/// increasing x, else points at least a quarter pixel apart; non-finite points dropped.
+fn series_pixels(s: &Series, layout: &AxesLayout) -> Vec<[f32; 2]> {
+    let keep: Vec<usize> = if s.x_increases() {
+        decimate::by_columns(
+            &s.x,
+            &s.y,
+            layout.xlim.0,
+            layout.xlim.1,
+            layout.plot.width().ceil() as usize,
+        )
+    } else {
+        (0..s.x.len().min(s.y.len())).collect()
+    };
+    let px: Vec<[f32; 2]> = keep
+        .iter()
+        .filter(|&&i| s.x[i].is_finite() && s.y[i].is_finite())
+        .map(|&i| layout.to_px(s.x[i], s.y[i]))
+        .collect();
+    if s.x_increases() {
+        px
+    } else {
+        let k = decimate::by_distance(&px, 0.25);
+        k.into_iter().map(|i| px[i]).collect()
+    }
+}
+
+/// A series' line and markers in `color`, clipped to the plot.
+fn draw_series(
+    s: &Series,
+    color: Rgba,
+    layout: &AxesLayout,
+    out: &mut Vec<Primitive>,
+    legend: &mut LegendInputs,
+) {
+    let (clip, style) = (layout.plot, &layout.style);
+    let width = style.data_line_px * s.width;
+    let px = series_pixels(s, layout);
+    let dash = s.style.dash_pattern(width);
+    if s.style != LineStyle::None && px.len() > 1 {
+        out.push(Primitive::Polyline {
+            points: px.clone(),
+            width_px: width,
+            color,
+            dash: dash.clone(),
+            closed: false,
+            clip: Some(clip),
+        });
+    }
+    if let Some(m) = s.marker {
+        let size = 9.0 * style.unit;
+        for p in &px {
+            for prim in
+                marker::primitives(m, *p, size, (0.5 * width).max(1.0), color, s.marker_fill)
+            {
+                out.push(prim.with_clip(clip));
+            }
+        }
+    }
+    densify(&px, 4.0, &mut legend.samples);
+    if let Some(l) = &s.label {
+        let swatch = match s.marker {
+            Some(marker) => Swatch::Marker {
+                marker,
+                color,
+                width_px: width,
+                fill: s.marker_fill,
+                line: (s.style != LineStyle::None).then_some(dash),
+            },
+            None => Swatch::Line {
+                color,
+                width_px: width,
+                dash,
+            },
+        };
+        legend.entries.push(LegendEntry {
+            label: l.clone(),
+            swatch,
+        });
     }
 }
 

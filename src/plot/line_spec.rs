@@ -74,7 +74,10 @@ impl LineSpec {
             let next = chars.get(i + 1).copied();
             let mut set_style = |s: LineStyle, n: usize| -> Result<usize, LineSpecError> {
                 if style.replace(s).is_some() {
-                    return Err(LineSpecError::Twice { spec: spec.into(), what: "line styles" });
+                    return Err(LineSpecError::Twice {
+                        spec: spec.into(),
+                        what: "line styles",
+                    });
                 }
                 Ok(n)
             };
@@ -97,14 +100,23 @@ impl LineSpec {
                     };
                     if let Some(m) = m {
                         if marker.replace(m).is_some() {
-                            return Err(LineSpecError::Twice { spec: spec.into(), what: "markers" });
+                            return Err(LineSpecError::Twice {
+                                spec: spec.into(),
+                                what: "markers",
+                            });
                         }
                     } else if let Some(col) = matlab_color(&c.to_string()) {
                         if color.replace(col).is_some() {
-                            return Err(LineSpecError::Twice { spec: spec.into(), what: "colours" });
+                            return Err(LineSpecError::Twice {
+                                spec: spec.into(),
+                                what: "colours",
+                            });
                         }
                     } else {
-                        return Err(LineSpecError::Unknown { spec: spec.into(), found: c });
+                        return Err(LineSpecError::Unknown {
+                            spec: spec.into(),
+                            found: c,
+                        });
                     }
                     1
                 }
@@ -146,7 +158,12 @@ mod tests {
             (s.style, s.marker, s.color),
             (LineStyle::Dotted, Some(Marker::Cross), None)
         );
-        assert!(LineSpec::parse("bq").unwrap_err().to_string().contains("`q`"));
+        assert!(
+            LineSpec::parse("bq")
+                .unwrap_err()
+                .to_string()
+                .contains("`q`")
+        );
         assert!(LineSpec::parse("rb").is_err());
         assert!(LineSpec::parse("---").is_err());
     }

@@ -11,5 +11,5 @@ pub mod marker;
 pub mod ticks;
 
 pub use axes::{AxesLayout, AxesSpec, Style};
-pub use line_spec::{LineSpec, LineSpecError, LineStyle, Marker};
 pub use figure::{Axes, Figure, Patch, Series};
+pub use line_spec::{LineSpec, LineSpecError, LineStyle, Marker};

@@ -16,11 +16,11 @@ use std::collections::{HashMap, VecDeque};
 use super::compute::RunGeometry;
 use super::pipeline::{Draw, PendingFrame, Renderer, Target};
 use super::{GpuContext, RenderError};
-use crate::view::FramePlan;
-use crate::draw::Vertex;
-use crate::kinematics::Trajectory;
 use crate::draw::Rect;
+use crate::draw::Vertex;
 use crate::draw::color::WHITE;
+use crate::kinematics::Trajectory;
+use crate::view::FramePlan;
 
 /// Frames submitted ahead of the one being read back.
 const IN_FLIGHT: usize = 2;
@@ -239,7 +239,10 @@ impl Layers {
                 .targets
                 .entry((slot, size.0, size.1))
                 .or_insert_with(|| self.renderer.target(ctx, size.0, size.1));
-            parts.push(self.renderer.encode(ctx, &mut enc, t, origin, WHITE, &draws)?);
+            parts.push(
+                self.renderer
+                    .encode(ctx, &mut enc, t, origin, WHITE, &draws)?,
+            );
         }
         let submission = ctx.queue.submit([enc.finish()]);
         for p in &mut parts {
@@ -265,11 +268,7 @@ struct RangeIndex {
 
 impl RangeIndex {
     /// Ranges among the first `limit` items whose boxes meet `area`, adjacent ones merged.
-    fn select(
-        &self,
-        area: Rect,
-        limit: usize,
-    ) -> impl Iterator<Item = std::ops::Range<u32>> + '_ {
+    fn select(&self, area: Rect, limit: usize) -> impl Iterator<Item = std::ops::Range<u32>> + '_ {
         let mut runs: Vec<std::ops::Range<u32>> = Vec::new();
         for (r, b) in self.items.iter().take(limit) {
             if !b.meets(&area) {
@@ -283,7 +282,6 @@ impl RangeIndex {
         runs.into_iter()
     }
 }
-
 
 /// Tessellates primitives one by one, remembering where each one's vertices are.
 fn tessellate_indexed(
@@ -315,7 +313,12 @@ fn path_index(plan: &FramePlan) -> RangeIndex {
         .map(|(i, w)| {
             let (a, b) = (plan.map.apply(w[0]), plan.map.apply(w[1]));
             let i = i as u32;
-            let bounds = Rect::new(a[0].min(b[0]), a[1].min(b[1]), a[0].max(b[0]), a[1].max(b[1]));
+            let bounds = Rect::new(
+                a[0].min(b[0]),
+                a[1].min(b[1]),
+                a[0].max(b[0]),
+                a[1].max(b[1]),
+            );
             (i * per..(i + 1) * per, bounds.grown(pad))
         })
         .collect();

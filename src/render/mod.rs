@@ -2,12 +2,14 @@
 //!
 //! [`gpu::GpuContext`] picks an adapter (hardware first, Mesa's lavapipe otherwise).
 //! [`pipeline::Renderer`] draws [`crate::draw::Primitive`]s with 4x MSAA into an off-screen
-//! texture and reads the pixels back; [`animation`] adds the compute passes that place the robot
-//! and build the path for every frame of a run. All GPU work borrows a `GpuContext`, so tests
-//! hand in their own. WGSL sources live in `shaders/` and are embedded at build time.
+//! texture and reads the pixels back; [`compute`] adds the compute passes that place the robot
+//! and build the path for every frame of a run, and [`frames`] renders a run's frames with
+//! them. All GPU work borrows a `GpuContext`, so tests hand in their own. WGSL sources live in
+//! `shaders/` and are embedded at build time. It draws what `view` and `plot` lay out and knows
+//! nothing of control, dynamics or scenario files.
 
-pub mod frames;
 pub mod compute;
+pub mod frames;
 pub mod gpu;
 pub mod pipeline;
 

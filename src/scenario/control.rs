@@ -113,88 +113,89 @@ fn formula_shape(loc: &Located, r: &ReferenceFile, span: Range<usize>, key: &str
     Ok(Shape::Formula { x, y, psi, rates })
 }
 
+/// A closed shape's `period`, seconds per lap.
+fn period(loc: &Located, r: &ReferenceFile, span: Range<usize>, key: &str) -> R<f64> {
+    let k = format!("{key}.period");
+    positive(loc, need(loc, &r.period, span, &k, "seconds per lap")?, &k)
+}
+
+fn circle_shape(loc: &Located, r: &ReferenceFile, span: Range<usize>, key: &str) -> R<Shape> {
+    let k = |f: &str| format!("{key}.{f}");
+    let radius = positive(
+        loc,
+        need(loc, &r.radius, span.clone(), &k("radius"), "m")?,
+        &k("radius"),
+    )?;
+    let sign = if r.clockwise.unwrap_or(false) {
+        -1.0
+    } else {
+        1.0
+    };
+    Ok(Shape::Circle {
+        center: DVec2::from(r.center.unwrap_or([0.0, 0.0])),
+        radius,
+        omega: sign * std::f64::consts::TAU / period(loc, r, span, key)?,
+        phase: r.start_angle_deg.unwrap_or(0.0).to_radians(),
+    })
+}
+
+fn figure8_shape(loc: &Located, r: &ReferenceFile, span: Range<usize>, key: &str) -> R<Shape> {
+    let k = |f: &str| format!("{key}.{f}");
+    let size = positive(
+        loc,
+        need(loc, &r.size, span.clone(), &k("size"), "half-width in m")?,
+        &k("size"),
+    )?;
+    Ok(Shape::FigureEight {
+        center: DVec2::from(r.center.unwrap_or([0.0, 0.0])),
+        size,
+        omega: std::f64::consts::TAU / period(loc, r, span, key)?,
+    })
+}
+
+fn polyline_shape(loc: &Located, r: &ReferenceFile, span: Range<usize>, key: &str) -> R<Shape> {
+    let k = |f: &str| format!("{key}.{f}");
+    let pts = need(loc, &r.points, span.clone(), &k("points"), "[[x, y], ...]")?;
+    if pts.get_ref().len() < 2 {
+        return Err(loc.at(
+            pts.span(),
+            k("points"),
+            format!(
+                "a polyline needs at least two points, got {}",
+                pts.get_ref().len()
+            ),
+        ));
+    }
+    let speed = positive(
+        loc,
+        need(loc, &r.speed, span, &k("speed"), "m/s")?,
+        &k("speed"),
+    )?;
+    Ok(Shape::Polyline {
+        points: pts.get_ref().iter().map(|p| DVec2::from(*p)).collect(),
+        speed,
+    })
+}
+
 fn shape(loc: &Located, r: &ReferenceFile, span: Range<usize>, key: &str) -> R<Shape> {
     let k = |f: &str| format!("{key}.{f}");
     let Some(name) = &r.shape else {
         return formula_shape(loc, r, span, key);
     };
-    let center = DVec2::from(r.center.unwrap_or([0.0, 0.0]));
-    let period = |loc: &Located| -> R<f64> {
-        positive(
-            loc,
-            need(
-                loc,
-                &r.period,
-                span.clone(),
-                &k("period"),
-                "seconds per lap",
-            )?,
-            &k("period"),
-        )
-    };
-    Ok(match name.get_ref().as_str() {
-        "circle" => {
-            let radius = positive(
-                loc,
-                need(loc, &r.radius, span.clone(), &k("radius"), "m")?,
-                &k("radius"),
-            )?;
-            let sign = if r.clockwise.unwrap_or(false) {
-                -1.0
-            } else {
-                1.0
-            };
-            Shape::Circle {
-                center,
-                radius,
-                omega: sign * std::f64::consts::TAU / period(loc)?,
-                phase: r.start_angle_deg.unwrap_or(0.0).to_radians(),
-            }
-        }
-        "line" => Shape::Line {
+    match name.get_ref().as_str() {
+        "circle" => circle_shape(loc, r, span, key),
+        "line" => Ok(Shape::Line {
             start: DVec2::from(r.start.unwrap_or([0.0, 0.0])),
             velocity: DVec2::from(*need(
                 loc,
                 &r.velocity,
-                span.clone(),
+                span,
                 &k("velocity"),
                 "[vx, vy] in m/s",
             )?),
-        },
-        "figure8" => {
-            let size = positive(
-                loc,
-                need(loc, &r.size, span.clone(), &k("size"), "half-width in m")?,
-                &k("size"),
-            )?;
-            Shape::FigureEight {
-                center,
-                size,
-                omega: std::f64::consts::TAU / period(loc)?,
-            }
-        }
-        "polyline" => {
-            let pts = need(loc, &r.points, span.clone(), &k("points"), "[[x, y], ...]")?;
-            if pts.get_ref().len() < 2 {
-                return Err(loc.at(
-                    pts.span(),
-                    k("points"),
-                    format!(
-                        "a polyline needs at least two points, got {}",
-                        pts.get_ref().len()
-                    ),
-                ));
-            }
-            let speed = positive(
-                loc,
-                need(loc, &r.speed, span.clone(), &k("speed"), "m/s")?,
-                &k("speed"),
-            )?;
-            Shape::Polyline {
-                points: pts.get_ref().iter().map(|p| DVec2::from(*p)).collect(),
-                speed,
-            }
-        }
+        }),
+        "figure8" => figure8_shape(loc, r, span, key),
+        "polyline" => polyline_shape(loc, r, span, key),
         other => {
             let valid: Vec<String> = ["circle", "line", "figure8", "polyline"]
                 .iter()
@@ -202,9 +203,9 @@ fn shape(loc: &Located, r: &ReferenceFile, span: Range<usize>, key: &str) -> R<S
                 .collect();
             let hint = super::error::closest(other, &valid)
                 .map_or(String::new(), |b| format!("; did you mean `{b}`?"));
-            return Err(loc.at(name.span(), k("shape"), format!("unknown shape `{other}`{hint} (circle, line, figure8, polyline, or formulas x, y, psi)")));
+            Err(loc.at(name.span(), k("shape"), format!("unknown shape `{other}`{hint} (circle, line, figure8, polyline, or formulas x, y, psi)")))
         }
-    })
+    }
 }
 
 fn profile(

@@ -9,8 +9,8 @@ use std::sync::{Arc, Mutex};
 use super::check::{not_negative, positive};
 use super::error::{Located, ScenarioError};
 use super::file::{DynamicsFile, ModelFile, S};
-use crate::dynamics::drive::SharedState;
 use crate::dynamics::Params;
+use crate::dynamics::drive::SharedState;
 use crate::dynamics::sizing::{Sizing, SizingInput};
 use crate::kinematics::Robot;
 

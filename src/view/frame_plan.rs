@@ -1,19 +1,17 @@
 //! The lecture's animation as data: which steps become frames, the fixed axes of the whole run,
 //! the static layers under and over the data, and the robot's shape in its own frame. Pure
 //! layout: the renderer places the shape at each frame's pose (on the GPU) and draws the layers;
-//! the CPU versions here are the reference the GPU output is tested against.
+//! the CPU versions here are the reference the GPU output is tested against. It must not know
+//! `control` (controllers are seen only through `kinematics`' trait), wgpu or files.
 
-use crate::draw::{Primitive, Vertex};
-use crate::kinematics::{Run, Simulation, Trajectory};
 use crate::draw::color::Rgba;
-use crate::plot::LineStyle;
+use crate::draw::{Primitive, Rect, Vertex};
+use crate::kinematics::{Pose, Run, SegmentInput, Simulation, Trajectory};
 use crate::plot::legend::{Legend, LegendEntry, Swatch};
-use crate::draw::Rect;
-use crate::plot::{AxesLayout, AxesSpec, Style};
+use crate::plot::{AxesLayout, AxesSpec, LineStyle, Marker, Style, marker, ticks};
+use crate::scenario::RenderSettings;
 
 pub use super::robot_shape::{Affine2, RobotShape, place};
-
-use crate::scenario::RenderSettings;
 
 /// Rows of the trajectory that become frames: 0, stride, 2 stride, ... up to the last row
 /// (MATLAB's `for i = 1:stride:length(t)`).
@@ -83,178 +81,242 @@ pub fn title_for(template: &str, t: f64, decimals: usize) -> String {
     template.replace("{t}", &format!("{t:.decimals$}"))
 }
 
+/// The data extent to keep in view: every pose and every finite desired pose, grown by `reach`
+/// (the robot's outline) on each side, as [x0, x1, y0, y1].
+fn view_extent(run: &Run, reach: f64) -> [f64; 4] {
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    let reference = run.reference.iter().flatten().filter(|p| p.is_finite());
+    // The desired path belongs in view too.
+    for p in run.trajectory.pose.iter().chain(reference) {
+        x0 = x0.min(p.x - reach);
+        x1 = x1.max(p.x + reach);
+        y0 = y0.min(p.y - reach);
+        y1 = y1.max(p.y + reach);
+    }
+    [x0, x1, y0, y1]
+}
+
+/// The run's fixed axes, titled with the last frame's time (the widest title).
+fn run_axes(
+    run: &Run,
+    cfg: &RenderSettings,
+    style: Style,
+    reach: f64,
+    decimals: usize,
+) -> AxesLayout {
+    let last_t = run.trajectory.t.last().copied().unwrap_or(0.0);
+    let spec = AxesSpec {
+        data: Some(view_extent(run, reach)),
+        limits: cfg.axis,
+        margin: 0.05,
+        equal: true,
+        xlabel: format!("x, [{}]", cfg.length_unit),
+        ylabel: format!("y, [{}]", cfg.length_unit),
+        title: cfg.title.as_ref().map(|t| title_for(t, last_t, decimals)),
+        grid: true,
+    };
+    AxesLayout::new(
+        Rect::new(0.0, 0.0, cfg.width as f32, cfg.height as f32),
+        &spec,
+        style,
+    )
+}
+
+/// The per-frame geometry relative to `origin`: each frame's pose, the decimated path, and how
+/// many of its points each frame draws.
+fn frame_geometry(
+    traj: &Trajectory,
+    rows: &[usize],
+    axes: &AxesLayout,
+    origin: (f64, f64),
+) -> (Vec<[f32; 3]>, Vec<[f32; 2]>, Vec<u32>) {
+    let rel = |x: f64, y: f64| [(x - origin.0) as f32, (y - origin.1) as f32];
+    let frame_poses = rows
+        .iter()
+        .map(|&r| {
+            let p = traj.pose[r];
+            let q = rel(p.x, p.y);
+            [q[0], q[1], p.psi as f32]
+        })
+        .collect();
+    let all_px: Vec<[f32; 2]> = traj.pose.iter().map(|p| axes.to_px(p.x, p.y)).collect();
+    let (kept, path_count) = decimate_path(&all_px, rows, 0.25);
+    let path = kept
+        .iter()
+        .map(|&i| rel(traj.pose[i].x, traj.pose[i].y))
+        .collect();
+    (frame_poses, path, path_count)
+}
+
+/// The desired path, dashed and clipped to the plot, and its legend entry.
+fn reference_layer(
+    reference: &[Pose],
+    axes: &AxesLayout,
+    cfg: &RenderSettings,
+    width_px: f32,
+) -> (Primitive, LegendEntry) {
+    let dash = LineStyle::Dashed.dash_pattern(width_px);
+    let line = Primitive::Polyline {
+        points: reference
+            .iter()
+            .filter(|p| p.is_finite())
+            .map(|p| axes.to_px(p.x, p.y))
+            .collect(),
+        width_px,
+        color: cfg.reference_color,
+        dash: dash.clone(),
+        closed: false,
+        clip: Some(axes.plot),
+    };
+    let entry = LegendEntry {
+        label: "Reference".into(),
+        swatch: Swatch::Line {
+            color: cfg.reference_color,
+            width_px,
+            dash,
+        },
+    };
+    (line, entry)
+}
+
+/// Black squares at the path followers' waypoints, clipped to the plot, and their legend
+/// entry; nothing when no segment has waypoints.
+fn waypoint_layer(sim: &Simulation, axes: &AxesLayout) -> Option<(Vec<Primitive>, LegendEntry)> {
+    let waypoints: Vec<[f64; 2]> = sim
+        .segments
+        .iter()
+        .filter_map(|s| match &s.input {
+            SegmentInput::Controlled(c) => Some(c.waypoints()),
+            _ => None,
+        })
+        .flatten()
+        .collect();
+    if waypoints.is_empty() {
+        return None;
+    }
+    let style = &axes.style;
+    let (size, width_px, black) = (9.0 * style.unit, style.unit.max(1.0), [0.0, 0.0, 0.0, 1.0]);
+    let squares = waypoints
+        .iter()
+        .flat_map(|w| {
+            marker::primitives(
+                Marker::Square,
+                axes.to_px(w[0], w[1]),
+                size,
+                width_px,
+                black,
+                None,
+            )
+        })
+        .map(|p| p.with_clip(axes.plot))
+        .collect();
+    let entry = LegendEntry {
+        label: "Waypoints".into(),
+        swatch: Swatch::Marker {
+            marker: Marker::Square,
+            color: black,
+            width_px,
+            fill: None,
+            line: None,
+        },
+    };
+    Some((squares, entry))
+}
+
+/// Pixel points the legend should avoid: the whole path, the robot's extent around it, and the
+/// desired path.
+fn legend_samples(run: &Run, axes: &AxesLayout, reach: f64) -> Vec<[f32; 2]> {
+    let traj = &run.trajectory;
+    let mut samples = Vec::with_capacity(traj.len() * 5);
+    for p in &traj.pose {
+        samples.push(axes.to_px(p.x, p.y));
+        for (dx, dy) in [(reach, 0.0), (-reach, 0.0), (0.0, reach), (0.0, -reach)] {
+            samples.push(axes.to_px(p.x + dx * 0.7, p.y + dy * 0.7));
+        }
+    }
+    if let Some(reference) = &run.reference {
+        samples.extend(reference.iter().map(|p| axes.to_px(p.x, p.y)));
+    }
+    samples
+}
+
+/// The static layers: under the data (background, grid, desired path, waypoints) and over it
+/// (box, ticks, labels and the legend where the whole run covers least). A title is left out:
+/// it changes per frame.
+fn static_layers(
+    sim: &Simulation,
+    run: &Run,
+    cfg: &RenderSettings,
+    axes: &AxesLayout,
+    reach: f64,
+) -> (Vec<Primitive>, Vec<Primitive>) {
+    let style = axes.style;
+    // The renderer clears to white, the figure's colour: no full-frame rectangle to fill.
+    let mut under = axes.background();
+    let mut over: Vec<Primitive> = axes
+        .foreground()
+        .into_iter()
+        .filter(|p| !matches!(p, Primitive::Text { size_px, .. } if *size_px == style.title_px && cfg.title.is_some()))
+        .collect();
+    let mut entries = vec![
+        LegendEntry {
+            label: "MR".into(),
+            swatch: Swatch::Patch {
+                fill: cfg.body_color,
+            },
+        },
+        LegendEntry {
+            label: "Path".into(),
+            swatch: Swatch::Line {
+                color: cfg.path_color,
+                width_px: style.data_line_px,
+                dash: None,
+            },
+        },
+    ];
+    // A desired path, where the run has one: dashed, under the path.
+    if let Some(reference) = &run.reference {
+        let (line, entry) = reference_layer(reference, axes, cfg, style.data_line_px);
+        under.push(line);
+        entries.push(entry);
+    }
+    if let Some((squares, entry)) = waypoint_layer(sim, axes) {
+        under.extend(squares);
+        entries.push(entry);
+    }
+    let legend = Legend::new(entries, axes);
+    let place = legend.best_place(axes, &legend_samples(run, axes, reach));
+    over.extend(legend.primitives(legend.rect_at(axes, place), axes));
+    (under, over)
+}
+
 impl FramePlan {
     pub fn new(sim: &Simulation, run: &Run, cfg: &RenderSettings) -> Self {
         let traj = &run.trajectory;
         let robot = RobotShape::new(&sim.robot, cfg.body_length, cfg.body_width, cfg.body_color);
         let style = Style::for_size(cfg.width, cfg.height);
         let reach = robot.reach();
-        let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-        for p in &traj.pose {
-            x0 = x0.min(p.x - reach);
-            x1 = x1.max(p.x + reach);
-            y0 = y0.min(p.y - reach);
-            y1 = y1.max(p.y + reach);
-        }
-        // The desired path belongs in view too.
-        for p in run.reference.iter().flatten().filter(|p| p.is_finite()) {
-            x0 = x0.min(p.x - reach);
-            x1 = x1.max(p.x + reach);
-            y0 = y0.min(p.y - reach);
-            y1 = y1.max(p.y + reach);
-        }
         let rows = frame_rows(traj.len(), cfg.stride);
         let markers = run
             .markers
             .as_ref()
             .map(|m| rows.iter().map(|&r| m[r]).collect());
         let frame_dt = sim.dt * cfg.stride as f64;
-        let time_decimals = crate::plot::ticks::decimals_for((frame_dt * 1e9).round() / 1e9).min(6);
-        let title_sample = cfg
-            .title
-            .as_ref()
-            .map(|t| title_for(t, traj.t.last().copied().unwrap_or(0.0), time_decimals));
-        let spec = AxesSpec {
-            data: Some([x0, x1, y0, y1]),
-            limits: cfg.axis,
-            margin: 0.05,
-            equal: true,
-            xlabel: format!("x, [{}]", cfg.length_unit),
-            ylabel: format!("y, [{}]", cfg.length_unit),
-            title: title_sample,
-            grid: true,
-        };
-        let axes = AxesLayout::new(
-            Rect::new(0.0, 0.0, cfg.width as f32, cfg.height as f32),
-            &spec,
-            style,
-        );
-        let path_width_px = style.data_line_px;
+        let time_decimals = ticks::decimals_for((frame_dt * 1e9).round() / 1e9).min(6);
+        let axes = run_axes(run, cfg, style, reach, time_decimals);
         let origin = (
             0.5 * (axes.xlim.0 + axes.xlim.1),
             0.5 * (axes.ylim.0 + axes.ylim.1),
         );
         let (sx, sy) = axes.px_per_unit();
-        let c = axes.to_px(origin.0, origin.1);
         let map = Affine2 {
             m0: [sx as f32, 0.0],
             m1: [0.0, -(sy as f32)],
-            t: c,
+            t: axes.to_px(origin.0, origin.1),
         };
-        let rel = |x: f64, y: f64| [(x - origin.0) as f32, (y - origin.1) as f32];
-        let frame_poses = rows
-            .iter()
-            .map(|&r| {
-                let p = traj.pose[r];
-                let q = rel(p.x, p.y);
-                [q[0], q[1], p.psi as f32]
-            })
-            .collect();
-        let all_px: Vec<[f32; 2]> = traj.pose.iter().map(|p| axes.to_px(p.x, p.y)).collect();
-        let (kept, path_count) = decimate_path(&all_px, &rows, 0.25);
-        let path = kept
-            .iter()
-            .map(|&i| rel(traj.pose[i].x, traj.pose[i].y))
-            .collect();
+        let (frame_poses, path, path_count) = frame_geometry(traj, &rows, &axes, origin);
         let robot_local = robot.triangles(sx);
-
-        // The renderer clears to white, the figure's colour: no full-frame rectangle to fill.
-        let under = axes.background();
-        let mut over: Vec<Primitive> = axes
-            .foreground()
-            .into_iter()
-            // The title changes per frame; it is drawn with the dynamic layer.
-            .filter(|p| !matches!(p, Primitive::Text { size_px, .. } if *size_px == style.title_px && cfg.title.is_some()))
-            .collect();
-        let mut entries = vec![
-            LegendEntry {
-                label: "MR".into(),
-                swatch: Swatch::Patch {
-                    fill: cfg.body_color,
-                },
-            },
-            LegendEntry {
-                label: "Path".into(),
-                swatch: Swatch::Line {
-                    color: cfg.path_color,
-                    width_px: path_width_px,
-                    dash: None,
-                },
-            },
-        ];
-        // A desired path, where the run has one: dashed, under the path.
-        let mut under = under;
-        if let Some(reference) = &run.reference {
-            let dash = LineStyle::Dashed.dash_pattern(path_width_px);
-            under.push(Primitive::Polyline {
-                points: reference
-                    .iter()
-                    .filter(|p| p.is_finite())
-                    .map(|p| axes.to_px(p.x, p.y))
-                    .collect(),
-                width_px: path_width_px,
-                color: cfg.reference_color,
-                dash: dash.clone(),
-                closed: false,
-                clip: Some(axes.plot),
-            });
-            entries.push(LegendEntry {
-                label: "Reference".into(),
-                swatch: Swatch::Line {
-                    color: cfg.reference_color,
-                    width_px: path_width_px,
-                    dash,
-                },
-            });
-        }
-        let waypoints: Vec<[f64; 2]> = sim
-            .segments
-            .iter()
-            .filter_map(|s| match &s.input {
-                crate::kinematics::SegmentInput::Controlled(c) => Some(c.waypoints()),
-                _ => None,
-            })
-            .flatten()
-            .collect();
-        if !waypoints.is_empty() {
-            let size = 9.0 * style.unit;
-            for w in &waypoints {
-                for p in crate::plot::marker::primitives(
-                    crate::plot::Marker::Square,
-                    axes.to_px(w[0], w[1]),
-                    size,
-                    style.unit.max(1.0),
-                    [0.0, 0.0, 0.0, 1.0],
-                    None,
-                ) {
-                    under.push(p.with_clip(axes.plot));
-                }
-            }
-            entries.push(LegendEntry {
-                label: "Waypoints".into(),
-                swatch: Swatch::Marker {
-                    marker: crate::plot::Marker::Square,
-                    color: [0.0, 0.0, 0.0, 1.0],
-                    width_px: style.unit.max(1.0),
-                    fill: None,
-                    line: None,
-                },
-            });
-        }
-        let legend = Legend::new(entries, &axes);
-        // Place the legend where the whole run covers least: the path and the robot's extent.
-        let mut samples = Vec::with_capacity(traj.len() * 5);
-        for p in &traj.pose {
-            samples.push(axes.to_px(p.x, p.y));
-            for (dx, dy) in [(reach, 0.0), (-reach, 0.0), (0.0, reach), (0.0, -reach)] {
-                samples.push(axes.to_px(p.x + dx * 0.7, p.y + dy * 0.7));
-            }
-        }
-        if let Some(reference) = &run.reference {
-            samples.extend(reference.iter().map(|p| axes.to_px(p.x, p.y)));
-        }
-        let legend_place = legend.best_place(&axes, &samples);
-        over.extend(legend.primitives(legend.rect_at(&axes, legend_place), &axes));
+        let (under, over) = static_layers(sim, run, cfg, &axes, reach);
         Self {
             width: cfg.width,
             height: cfg.height,
@@ -264,7 +326,7 @@ impl FramePlan {
             robot,
             robot_local,
             path_color: cfg.path_color,
-            path_width_px,
+            path_width_px: style.data_line_px,
             rows,
             frame_poses,
             path,
@@ -305,8 +367,8 @@ impl FramePlan {
                 });
             }
             out.extend(
-                crate::plot::marker::primitives(
-                    crate::plot::Marker::Point,
+                marker::primitives(
+                    Marker::Point,
                     c,
                     10.0 * unit,
                     unit,
@@ -353,14 +415,7 @@ impl FramePlan {
         let [x, y, psi] = self.frame_poses[frame];
         (
             path,
-            place(
-                &self.robot_local,
-                x,
-                y,
-                psi,
-                &self.map,
-                self.axes.plot,
-            ),
+            place(&self.robot_local, x, y, psi, &self.map, self.axes.plot),
         )
     }
 }

@@ -2,10 +2,10 @@
 //! rolling direction at its real position, angle and radius (as in the paper's robot model
 //! figure), and a heading mark. Built in the robot's own frame, in metres.
 
+use crate::draw::color::{Rgba, darker};
 use crate::draw::scene::{tessellate_polygon, tessellate_polyline};
 use crate::draw::{Rect, Vertex};
 use crate::kinematics::Robot;
-use crate::draw::color::{Rgba, darker};
 
 const WHEEL_COLOR: Rgba = [0.2, 0.2, 0.2, 1.0];
 
@@ -115,14 +115,7 @@ impl Affine2 {
 
 /// Places robot-frame triangles at pose (x, y, psi) (relative to the map's origin) and maps
 /// them to pixels: the CPU twin of `shaders/pose_body.wgsl`.
-pub fn place(
-    local: &[Vertex],
-    x: f32,
-    y: f32,
-    psi: f32,
-    map: &Affine2,
-    clip: Rect,
-) -> Vec<Vertex> {
+pub fn place(local: &[Vertex], x: f32, y: f32, psi: f32, map: &Affine2, clip: Rect) -> Vec<Vertex> {
     let (s, c) = psi.sin_cos();
     local
         .iter()

@@ -1,7 +1,12 @@
 //! The summary plots every run gets, as figures: states, path, twist, wheel speeds and, when the
-//! run tracks a reference, the tracking error. Pure layout over a run; the renderer draws them.
+//! run has them, its first motion profile and the tracking error. Pure layout over a run; the
+//! renderer draws them. It reads runs from `kinematics` and must not know `control` (the
+//! tracking error is [`crate::kinematics::pose_error`]'s), the GPU or files.
 
-use crate::kinematics::{InputKind, Pose, Robot, RobotKind, Run, Simulation, wrap_angle};
+use crate::kinematics::simulate::SegmentReport;
+use crate::kinematics::{
+    InputKind, Pose, Robot, RobotKind, Run, Simulation, Trajectory, wrap_angle,
+};
 use crate::plot::figure::{COLOR_ORDER, letter};
 use crate::plot::{Axes, Figure, Patch, Series};
 use crate::scenario::RenderSettings;
@@ -70,6 +75,45 @@ fn robot_patches(shape: &RobotShape, pose: Pose, label: Option<&str>) -> Vec<Pat
         .collect()
 }
 
+/// What every figure of one run is drawn from.
+struct Ctx<'a> {
+    sim: &'a Simulation,
+    run: &'a Run,
+    cfg: &'a RenderSettings,
+    width: u32,
+    height: u32,
+}
+
+impl Ctx<'_> {
+    fn traj(&self) -> &Trajectory {
+        &self.run.trajectory
+    }
+
+    /// Column `f(k)` over every row of the trajectory.
+    fn col(&self, f: &dyn Fn(usize) -> f64) -> Vec<f64> {
+        (0..self.traj().len()).map(f).collect()
+    }
+
+    fn plot(&self, name: &'static str, axes: Vec<Axes>) -> SummaryPlot {
+        SummaryPlot {
+            name,
+            figure: Figure::new(self.width, self.height, axes),
+        }
+    }
+
+    /// A figure of one time axes titled `<scenario>: <what>`.
+    fn time_plot(
+        &self,
+        name: &'static str,
+        what: &str,
+        ylabel: &str,
+        series: Vec<Series>,
+    ) -> SummaryPlot {
+        let title = format!("{}: {what}", self.sim.name);
+        self.plot(name, vec![time_axes(title, ylabel, series)])
+    }
+}
+
 /// The figures for a finished run, `width` x `height` pixels each.
 pub fn summary_plots(
     sim: &Simulation,
@@ -78,45 +122,60 @@ pub fn summary_plots(
     width: u32,
     height: u32,
 ) -> Vec<SummaryPlot> {
-    let traj = &run.trajectory;
+    let cx = Ctx {
+        sim,
+        run,
+        cfg,
+        width,
+        height,
+    };
+    let mut plots = vec![states_plot(&cx), path_plot(&cx), twist_plot(&cx)];
+    plots.extend(wheels_plot(&cx));
+    plots.extend(profile_plot(&cx));
+    plots.extend(error_plot(&cx));
+    plots
+}
+
+/// The pose against time.
+fn states_plot(cx: &Ctx) -> SummaryPlot {
+    let (traj, unit) = (cx.traj(), &cx.cfg.length_unit);
     let t = &traj.t;
-    let name = &sim.name;
-    let col = |f: &dyn Fn(usize) -> f64| -> Vec<f64> { (0..traj.len()).map(f).collect() };
-    let mut plots = Vec::new();
+    cx.time_plot(
+        "states",
+        "states",
+        "η, [units]",
+        vec![
+            series(
+                &format!("x, [{unit}]"),
+                t,
+                cx.col(&|k| traj.pose[k].x),
+                "r-",
+            ),
+            series(
+                &format!("y, [{unit}]"),
+                t,
+                cx.col(&|k| traj.pose[k].y),
+                "b--",
+            ),
+            series("ψ, [rad]", t, cx.col(&|k| traj.pose[k].psi), "m-"),
+        ],
+    )
+}
 
-    plots.push(SummaryPlot {
-        name: "states",
-        figure: Figure::new(
-            width,
-            height,
-            vec![time_axes(
-                format!("{name}: states"),
-                "η, [units]",
-                vec![
-                    series(
-                        &format!("x, [{}]", cfg.length_unit),
-                        t,
-                        col(&|k| traj.pose[k].x),
-                        "r-",
-                    ),
-                    series(
-                        &format!("y, [{}]", cfg.length_unit),
-                        t,
-                        col(&|k| traj.pose[k].y),
-                        "b--",
-                    ),
-                    series("ψ, [rad]", t, col(&|k| traj.pose[k].psi), "m-"),
-                ],
-            )],
-        ),
-    });
-
-    let shape = RobotShape::new(&sim.robot, cfg.body_length, cfg.body_width, cfg.body_color);
+/// The path in the plane, with the robot drawn at its start and end and the reference, if any.
+fn path_plot(cx: &Ctx) -> SummaryPlot {
+    let (traj, cfg) = (cx.traj(), cx.cfg);
+    let shape = RobotShape::new(
+        &cx.sim.robot,
+        cfg.body_length,
+        cfg.body_width,
+        cfg.body_color,
+    );
     let (start, end) = (traj.pose[0], *traj.pose.last().expect("a run has rows"));
     let mut patches = robot_patches(&shape, start, Some("MR"));
     patches.extend(robot_patches(&shape, end, None));
     let mut path_series = Vec::new();
-    if let Some(reference) = &run.reference {
+    if let Some(reference) = &cx.run.reference {
         path_series.push(
             series(
                 "Reference",
@@ -130,8 +189,8 @@ pub fn summary_plots(
     path_series.push(
         series(
             "Path",
-            &col(&|k| traj.pose[k].x),
-            col(&|k| traj.pose[k].y),
+            &cx.col(&|k| traj.pose[k].x),
+            cx.col(&|k| traj.pose[k].y),
             "-",
         )
         .with_color(cfg.path_color),
@@ -146,148 +205,143 @@ pub fn summary_plots(
             .with_color(letter("k"))
             .filled(letter("k")),
     );
-    plots.push(SummaryPlot {
-        name: "path",
-        figure: Figure::new(
-            width,
-            height,
-            vec![Axes {
-                title: Some(format!("{name}: path")),
-                xlabel: format!("x, [{}]", cfg.length_unit),
-                ylabel: format!("y, [{}]", cfg.length_unit),
-                equal: true,
-                grid: true,
-                legend: true,
-                patches,
-                series: path_series,
-                limits: None,
-            }],
-        ),
-    });
+    cx.plot(
+        "path",
+        vec![Axes {
+            title: Some(format!("{}: path", cx.sim.name)),
+            xlabel: format!("x, [{}]", cfg.length_unit),
+            ylabel: format!("y, [{}]", cfg.length_unit),
+            equal: true,
+            grid: true,
+            legend: true,
+            patches,
+            series: path_series,
+            limits: None,
+        }],
+    )
+}
 
-    plots.push(SummaryPlot {
-        name: "twist",
-        figure: Figure::new(
-            width,
-            height,
-            vec![time_axes(
-                format!("{name}: body twist"),
-                "ζ, [units]",
-                vec![
-                    series("u, [m/s]", t, col(&|k| traj.twist[k].u), "-")
-                        .with_color(COLOR_ORDER[0]),
-                    series("v, [m/s]", t, col(&|k| traj.twist[k].v), "--")
-                        .with_color(COLOR_ORDER[1]),
-                    series("r, [rad/s]", t, col(&|k| traj.twist[k].r), "-")
-                        .with_color(COLOR_ORDER[2]),
-                ],
-            )],
-        ),
-    });
+/// The body twist against time.
+fn twist_plot(cx: &Ctx) -> SummaryPlot {
+    let traj = cx.traj();
+    let t = &traj.t;
+    cx.time_plot(
+        "twist",
+        "body twist",
+        "ζ, [units]",
+        vec![
+            series("u, [m/s]", t, cx.col(&|k| traj.twist[k].u), "-").with_color(COLOR_ORDER[0]),
+            series("v, [m/s]", t, cx.col(&|k| traj.twist[k].v), "--").with_color(COLOR_ORDER[1]),
+            series("r, [rad/s]", t, cx.col(&|k| traj.twist[k].r), "-").with_color(COLOR_ORDER[2]),
+        ],
+    )
+}
 
-    if traj.wheel_count > 0 {
-        let wheels = wheel_labels(&sim.robot)
-            .iter()
-            .enumerate()
-            .map(|(i, label)| {
-                let spec = if i % 2 == 0 { "-" } else { "--" };
-                series(label, t, col(&|k| traj.wheel_speeds_at(k)[i]), spec)
-                    .with_color(COLOR_ORDER[i % COLOR_ORDER.len()])
-            })
-            .collect();
-        plots.push(SummaryPlot {
-            name: "wheels",
-            figure: Figure::new(
-                width,
-                height,
-                vec![time_axes(
-                    format!("{name}: wheel speeds"),
-                    "ω, [rad/s]",
-                    wheels,
-                )],
-            ),
-        });
+/// The wheel speeds against time, for a robot with wheels.
+fn wheels_plot(cx: &Ctx) -> Option<SummaryPlot> {
+    let traj = cx.traj();
+    if traj.wheel_count == 0 {
+        return None;
     }
+    let wheels = wheel_labels(&cx.sim.robot)
+        .iter()
+        .enumerate()
+        .map(|(i, label)| {
+            let spec = if i % 2 == 0 { "-" } else { "--" };
+            series(
+                label,
+                &traj.t,
+                cx.col(&|k| traj.wheel_speeds_at(k)[i]),
+                spec,
+            )
+            .with_color(COLOR_ORDER[i % COLOR_ORDER.len()])
+        })
+        .collect();
+    Some(cx.time_plot("wheels", "wheel speeds", "ω, [rad/s]", wheels))
+}
 
-    // Motion profiles: position and speed against time, as the assignment plots them.
-    if let Some((i, seg)) = run
+/// Position and speed of a profiled move since its segment began: (position, speed, position
+/// label, speed label).
+fn profile_curves(
+    traj: &Trajectory,
+    seg: &SegmentReport,
+) -> (Vec<f64>, Vec<f64>, &'static str, &'static str) {
+    let rows = seg.first_row..=(seg.first_row + seg.steps).min(traj.len() - 1);
+    let rotation =
+        traj.twist[seg.first_row].u == 0.0 && traj.twist[rows.clone()].iter().any(|z| z.r != 0.0);
+    if rotation {
+        let psi0 = traj.pose[seg.first_row].psi;
+        (
+            rows.clone().map(|k| traj.pose[k].psi - psi0).collect(),
+            rows.clone().map(|k| traj.twist[k].r).collect(),
+            "rotation, [rad]",
+            "r, [rad/s]",
+        )
+    } else {
+        let mut s = 0.0;
+        let mut d = vec![0.0];
+        for k in rows.clone().skip(1) {
+            let (a, b) = (traj.pose[k - 1], traj.pose[k]);
+            s += (b.x - a.x).hypot(b.y - a.y) * traj.twist[k - 1].u.signum();
+            d.push(s);
+        }
+        (
+            d,
+            rows.clone().map(|k| traj.twist[k].u).collect(),
+            "distance, [m]",
+            "u, [m/s]",
+        )
+    }
+}
+
+/// Motion profiles: position and speed against time, as the assignment plots them (the run's
+/// first profile segment).
+fn profile_plot(cx: &Ctx) -> Option<SummaryPlot> {
+    let traj = cx.traj();
+    let (i, seg) = cx
+        .run
         .segments
         .iter()
         .enumerate()
-        .find(|(_, s)| s.input == InputKind::Profile)
-    {
-        let rows = seg.first_row..=(seg.first_row + seg.steps).min(traj.len() - 1);
-        let t0 = seg.start_time;
-        let ts: Vec<f64> = rows.clone().map(|k| traj.t[k] - t0).collect();
-        let rotation = traj.twist[seg.first_row].u == 0.0
-            && traj.twist[rows.clone()].iter().any(|z| z.r != 0.0);
-        let (pos, speed, unit, vunit): (Vec<f64>, Vec<f64>, &str, &str) = if rotation {
-            let psi0 = traj.pose[seg.first_row].psi;
-            (
-                rows.clone().map(|k| traj.pose[k].psi - psi0).collect(),
-                rows.clone().map(|k| traj.twist[k].r).collect(),
-                "rotation, [rad]",
-                "r, [rad/s]",
-            )
-        } else {
-            let mut s = 0.0;
-            let mut d = vec![0.0];
-            for k in rows.clone().skip(1) {
-                let (a, b) = (traj.pose[k - 1], traj.pose[k]);
-                s += (b.x - a.x).hypot(b.y - a.y) * traj.twist[k - 1].u.signum();
-                d.push(s);
-            }
-            (
-                d,
-                rows.clone().map(|k| traj.twist[k].u).collect(),
-                "distance, [m]",
-                "u, [m/s]",
-            )
-        };
-        let label = seg
-            .label
-            .clone()
-            .unwrap_or_else(|| format!("segment {}", i + 1));
-        plots.push(SummaryPlot {
-            name: "profile",
-            figure: Figure::new(
-                width,
-                height,
-                vec![
-                    time_axes(
-                        format!("{name}: motion profile ({label})"),
-                        unit,
-                        vec![series(unit, &ts, pos, "b-")],
-                    ),
-                    time_axes(String::new(), vunit, vec![series(vunit, &ts, speed, "r-")]),
-                ],
+        .find(|(_, s)| s.input == InputKind::Profile)?;
+    let rows = seg.first_row..=(seg.first_row + seg.steps).min(traj.len() - 1);
+    let ts: Vec<f64> = rows.map(|k| traj.t[k] - seg.start_time).collect();
+    let (pos, speed, unit, vunit) = profile_curves(traj, seg);
+    let label = seg
+        .label
+        .clone()
+        .unwrap_or_else(|| format!("segment {}", i + 1));
+    Some(cx.plot(
+        "profile",
+        vec![
+            time_axes(
+                format!("{}: motion profile ({label})", cx.sim.name),
+                unit,
+                vec![series(unit, &ts, pos, "b-")],
             ),
-        });
-    }
+            time_axes(String::new(), vunit, vec![series(vunit, &ts, speed, "r-")]),
+        ],
+    ))
+}
 
-    if let Some(reference) = &run.reference {
-        let e = |f: &dyn Fn(Pose, Pose) -> f64| -> Vec<f64> {
-            (0..traj.len())
-                .map(|k| f(reference[k], traj.pose[k]))
-                .collect()
-        };
-        plots.push(SummaryPlot {
-            name: "error",
-            figure: Figure::new(
-                width,
-                height,
-                vec![time_axes(
-                    format!("{name}: tracking error"),
-                    "η_e, [units]",
-                    vec![
-                        series("x_e, [m]", t, e(&|d, p| d.x - p.x), "-").with_color(COLOR_ORDER[0]),
-                        series("y_e, [m]", t, e(&|d, p| d.y - p.y), "-").with_color(COLOR_ORDER[1]),
-                        series("ψ_e, [rad]", t, e(&|d, p| wrap_angle(d.psi - p.psi)), "-")
-                            .with_color(COLOR_ORDER[2]),
-                    ],
-                )],
-            ),
-        });
-    }
-    plots
+/// The tracking error e = eta_d - eta against time, for a run that tracks a reference.
+fn error_plot(cx: &Ctx) -> Option<SummaryPlot> {
+    let (traj, reference) = (cx.traj(), cx.run.reference.as_ref()?);
+    let t = &traj.t;
+    let e = |f: &dyn Fn(Pose, Pose) -> f64| -> Vec<f64> {
+        (0..traj.len())
+            .map(|k| f(reference[k], traj.pose[k]))
+            .collect()
+    };
+    Some(cx.time_plot(
+        "error",
+        "tracking error",
+        "η_e, [units]",
+        vec![
+            series("x_e, [m]", t, e(&|d, p| d.x - p.x), "-").with_color(COLOR_ORDER[0]),
+            series("y_e, [m]", t, e(&|d, p| d.y - p.y), "-").with_color(COLOR_ORDER[1]),
+            series("ψ_e, [rad]", t, e(&|d, p| wrap_angle(d.psi - p.psi)), "-")
+                .with_color(COLOR_ORDER[2]),
+        ],
+    ))
 }

@@ -141,11 +141,17 @@ fn assignment_filters_on_outputs_only_bias_the_lags() {
     }
 }
 
-#[test]
-fn errors() {
+/// A noise-free record of 120 samples, as (v, w, u_l, u_r).
+fn record() -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
     let s = synthetic(TRUE, 120, 0.0, 0);
     let (v, w) = simulate(&TRUE, 0.0, 0.0, TS, &s.pwm_left, &s.pwm_right);
-    let (ul, ur) = (&s.pwm_left, &s.pwm_right);
+    (v, w, s.pwm_left, s.pwm_right)
+}
+
+#[test]
+fn malformed_records_are_refused() {
+    let (v, w, ul, ur) = record();
+    let (ul, ur) = (&ul, &ur);
     let base = IdentifyInput {
         v: &v,
         w: &w,
@@ -195,7 +201,19 @@ fn errors() {
     assert_eq!(e.to_string(), "non-finite value in w at sample 7");
     let e = identify(&IdentifyInput { ts: 0.0, ..base }).unwrap_err();
     assert_eq!(e, IdentifyError::BadSampleTime(0.0));
+}
 
+#[test]
+fn records_that_cannot_tell_the_parameters_apart_are_refused() {
+    let (v, w, ul, ur) = record();
+    let (ul, ur) = (&ul, &ur);
+    let base = IdentifyInput {
+        v: &v,
+        w: &w,
+        ul,
+        ur,
+        ts: TS,
+    };
     let c = vec![40.0; 120];
     let e = identify(&IdentifyInput {
         ul: &c,
