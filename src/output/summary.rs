@@ -171,7 +171,7 @@ pub fn build(sim: &Simulation, source: &str, run: &Run) -> Summary {
             .map(|(i, s)| SegmentJson {
                 index: i + 1,
                 label: s.label.clone(),
-                input: s.input_key,
+                input: s.input.key(),
                 start_time_s: s.start_time,
                 duration_s: s.duration,
                 steps: s.steps,

@@ -10,7 +10,7 @@ use glam::{DVec2, DVec3};
 use super::check::not_negative;
 use super::error::{Located, ScenarioError};
 use super::file::{GotoFile, ProfileFile, PursuitFile, ReferenceFile, S, SegmentFile};
-use crate::control::drive::{GoToPose, Motion, ProfileDrive, Pursuit, Tracking};
+use crate::control::drive::{GoToInput, GoToPose, Motion, ProfileDrive, Pursuit, Tracking};
 use crate::control::profile::Trapezoid;
 use crate::control::pure_pursuit::{PurePursuit, PursuitError};
 use crate::control::reference::{Formula, Reference, ReferenceError, Shape};
@@ -113,88 +113,89 @@ fn formula_shape(loc: &Located, r: &ReferenceFile, span: Range<usize>, key: &str
     Ok(Shape::Formula { x, y, psi, rates })
 }
 
+/// A closed shape's `period`, seconds per lap.
+fn period(loc: &Located, r: &ReferenceFile, span: Range<usize>, key: &str) -> R<f64> {
+    let k = format!("{key}.period");
+    positive(loc, need(loc, &r.period, span, &k, "seconds per lap")?, &k)
+}
+
+fn circle_shape(loc: &Located, r: &ReferenceFile, span: Range<usize>, key: &str) -> R<Shape> {
+    let k = |f: &str| format!("{key}.{f}");
+    let radius = positive(
+        loc,
+        need(loc, &r.radius, span.clone(), &k("radius"), "m")?,
+        &k("radius"),
+    )?;
+    let sign = if r.clockwise.unwrap_or(false) {
+        -1.0
+    } else {
+        1.0
+    };
+    Ok(Shape::Circle {
+        center: DVec2::from(r.center.unwrap_or([0.0, 0.0])),
+        radius,
+        omega: sign * std::f64::consts::TAU / period(loc, r, span, key)?,
+        phase: r.start_angle_deg.unwrap_or(0.0).to_radians(),
+    })
+}
+
+fn figure8_shape(loc: &Located, r: &ReferenceFile, span: Range<usize>, key: &str) -> R<Shape> {
+    let k = |f: &str| format!("{key}.{f}");
+    let size = positive(
+        loc,
+        need(loc, &r.size, span.clone(), &k("size"), "half-width in m")?,
+        &k("size"),
+    )?;
+    Ok(Shape::FigureEight {
+        center: DVec2::from(r.center.unwrap_or([0.0, 0.0])),
+        size,
+        omega: std::f64::consts::TAU / period(loc, r, span, key)?,
+    })
+}
+
+fn polyline_shape(loc: &Located, r: &ReferenceFile, span: Range<usize>, key: &str) -> R<Shape> {
+    let k = |f: &str| format!("{key}.{f}");
+    let pts = need(loc, &r.points, span.clone(), &k("points"), "[[x, y], ...]")?;
+    if pts.get_ref().len() < 2 {
+        return Err(loc.at(
+            pts.span(),
+            k("points"),
+            format!(
+                "a polyline needs at least two points, got {}",
+                pts.get_ref().len()
+            ),
+        ));
+    }
+    let speed = positive(
+        loc,
+        need(loc, &r.speed, span, &k("speed"), "m/s")?,
+        &k("speed"),
+    )?;
+    Ok(Shape::Polyline {
+        points: pts.get_ref().iter().map(|p| DVec2::from(*p)).collect(),
+        speed,
+    })
+}
+
 fn shape(loc: &Located, r: &ReferenceFile, span: Range<usize>, key: &str) -> R<Shape> {
     let k = |f: &str| format!("{key}.{f}");
     let Some(name) = &r.shape else {
         return formula_shape(loc, r, span, key);
     };
-    let center = DVec2::from(r.center.unwrap_or([0.0, 0.0]));
-    let period = |loc: &Located| -> R<f64> {
-        positive(
-            loc,
-            need(
-                loc,
-                &r.period,
-                span.clone(),
-                &k("period"),
-                "seconds per lap",
-            )?,
-            &k("period"),
-        )
-    };
-    Ok(match name.get_ref().as_str() {
-        "circle" => {
-            let radius = positive(
-                loc,
-                need(loc, &r.radius, span.clone(), &k("radius"), "m")?,
-                &k("radius"),
-            )?;
-            let sign = if r.clockwise.unwrap_or(false) {
-                -1.0
-            } else {
-                1.0
-            };
-            Shape::Circle {
-                center,
-                radius,
-                omega: sign * std::f64::consts::TAU / period(loc)?,
-                phase: r.start_angle_deg.unwrap_or(0.0).to_radians(),
-            }
-        }
-        "line" => Shape::Line {
+    match name.get_ref().as_str() {
+        "circle" => circle_shape(loc, r, span, key),
+        "line" => Ok(Shape::Line {
             start: DVec2::from(r.start.unwrap_or([0.0, 0.0])),
             velocity: DVec2::from(*need(
                 loc,
                 &r.velocity,
-                span.clone(),
+                span,
                 &k("velocity"),
                 "[vx, vy] in m/s",
             )?),
-        },
-        "figure8" => {
-            let size = positive(
-                loc,
-                need(loc, &r.size, span.clone(), &k("size"), "half-width in m")?,
-                &k("size"),
-            )?;
-            Shape::FigureEight {
-                center,
-                size,
-                omega: std::f64::consts::TAU / period(loc)?,
-            }
-        }
-        "polyline" => {
-            let pts = need(loc, &r.points, span.clone(), &k("points"), "[[x, y], ...]")?;
-            if pts.get_ref().len() < 2 {
-                return Err(loc.at(
-                    pts.span(),
-                    k("points"),
-                    format!(
-                        "a polyline needs at least two points, got {}",
-                        pts.get_ref().len()
-                    ),
-                ));
-            }
-            let speed = positive(
-                loc,
-                need(loc, &r.speed, span.clone(), &k("speed"), "m/s")?,
-                &k("speed"),
-            )?;
-            Shape::Polyline {
-                points: pts.get_ref().iter().map(|p| DVec2::from(*p)).collect(),
-                speed,
-            }
-        }
+        }),
+        "figure8" => figure8_shape(loc, r, span, key),
+        "polyline" => polyline_shape(loc, r, span, key),
         other => {
             let valid: Vec<String> = ["circle", "line", "figure8", "polyline"]
                 .iter()
@@ -202,9 +203,9 @@ fn shape(loc: &Located, r: &ReferenceFile, span: Range<usize>, key: &str) -> R<S
                 .collect();
             let hint = super::error::closest(other, &valid)
                 .map_or(String::new(), |b| format!("; did you mean `{b}`?"));
-            return Err(loc.at(name.span(), k("shape"), format!("unknown shape `{other}`{hint} (circle, line, figure8, polyline, or formulas x, y, psi)")));
+            Err(loc.at(name.span(), k("shape"), format!("unknown shape `{other}`{hint} (circle, line, figure8, polyline, or formulas x, y, psi)")))
         }
-    })
+    }
 }
 
 fn profile(
@@ -458,15 +459,16 @@ fn goto_input(
         Some(r) => not_negative(loc, r, &k("goal_radius"))?,
         None => 0.0,
     };
-    let goto = GoToPose::new(
-        Pose::new(f.x, f.y, f.psi_deg.to_radians()),
-        positive(loc, &f.lookahead, &k("lookahead"))?,
-        positive(loc, &f.accel, &k("accel"))?,
-        positive(loc, &f.decel, &k("decel"))?,
-        positive(loc, &f.speed, &k("speed"))?,
-        positive(loc, &f.max_angular_speed, &k("max_angular_speed"))?,
+    // Fields are checked in this order, so the first bad one is the one reported.
+    let goto = GoToPose::new(GoToInput {
+        goal: Pose::new(f.x, f.y, f.psi_deg.to_radians()),
+        lookahead: positive(loc, &f.lookahead, &k("lookahead"))?,
+        accel: positive(loc, &f.accel, &k("accel"))?,
+        decel: positive(loc, &f.decel, &k("decel"))?,
+        speed: positive(loc, &f.speed, &k("speed"))?,
+        max_angular_speed: positive(loc, &f.max_angular_speed, &k("max_angular_speed"))?,
         goal_radius,
-        wheel_limit(loc, robot, s, &key("max_wheel_speed"))?,
-    );
+        max_wheel_speed: wheel_limit(loc, robot, s, &key("max_wheel_speed"))?,
+    });
     Ok(SegmentInput::Controlled(Box::new(goto)))
 }
