@@ -246,7 +246,16 @@ fn infeasible_twists_and_wheel_inputs_on_wheelless_robots() {
 
 #[test]
 fn output_name_must_be_a_plain_folder_name() {
-    for bad in ["../up", "a/b", "", ".hidden"] {
+    for bad in [
+        "../up",
+        "a/b",
+        "",
+        ".hidden",
+        "a\\nb",
+        "a b",
+        "a\\u0000b",
+        "x\\\\y",
+    ] {
         let src = format!("name = \"{bad}\"\n{GOOD_ROBOT}{GOOD_SIM}{GOOD_SEG}");
         expect(&src, Some(1), "name", "cannot name the output folder");
     }

@@ -1,29 +1,28 @@
-//! Checks and builds the closed-loop segment inputs: `reference`, `profile`, `pursuit`, `goto`.
+//! Checks and builds the closed-loop segment inputs: `profile`, `pursuit`, `goto`, and
+//! `reference` through [`super::reference`].
 //!
 //! Given a segment's table, the robot and `dt`; it must not know the other inputs, the segment
 //! list or how the controllers run.
 
 use std::ops::Range;
 
-use glam::{DVec2, DVec3};
-
-use super::check::not_negative;
+use super::check::{finite, not_negative};
 use super::error::{Located, ScenarioError};
-use super::file::{GotoFile, ProfileFile, PursuitFile, ReferenceFile, S, SegmentFile};
-use crate::control::drive::{GoToPose, Motion, ProfileDrive, Pursuit, Tracking};
+use super::file::{GotoFile, ProfileFile, PursuitFile, S, SegmentFile};
+use crate::control::drive::{GoToPose, Motion, ProfileDrive, Pursuit};
 use crate::control::profile::Trapezoid;
 use crate::control::pure_pursuit::{PurePursuit, PursuitError};
-use crate::control::reference::{Formula, Reference, ReferenceError, Shape};
 use crate::kinematics::{Pose, Robot, SegmentInput, Twist};
 
 type R<T> = Result<T, ScenarioError>;
 
 /// [`super::check::positive`], for quantities whose unit the key's documentation gives.
-fn positive(loc: &Located, v: &S<f64>, key: &str) -> R<f64> {
+pub(super) fn positive(loc: &Located, v: &S<f64>, key: &str) -> R<f64> {
     super::check::positive(loc, v, key, "")
 }
 
-fn need<'a, T>(
+/// A key the input requires; `what` says what it holds.
+pub(super) fn need<'a, T>(
     loc: &Located,
     v: &'a Option<T>,
     span: Range<usize>,
@@ -40,10 +39,6 @@ fn need<'a, T>(
             ),
         )
     })
-}
-
-fn formula(loc: &Located, v: &S<String>, key: &str) -> R<Formula> {
-    Formula::parse(v.get_ref()).map_err(|e| loc.at(v.span(), key, e.to_string()))
 }
 
 /// The robot must be able to turn and drive forward (every kind can; a rank-1 custom robot may not).
@@ -69,7 +64,13 @@ pub(super) fn check_reach(
     Ok(())
 }
 
-fn wheel_limit(loc: &Located, robot: &Robot, s: &SegmentFile, key: &str) -> R<Option<f64>> {
+/// The optional `max_wheel_speed`, positive, on a robot with wheels.
+pub(super) fn wheel_limit(
+    loc: &Located,
+    robot: &Robot,
+    s: &SegmentFile,
+    key: &str,
+) -> R<Option<f64>> {
     match &s.max_wheel_speed {
         None => Ok(None),
         Some(v) if robot.wheel_count() == 0 => Err(loc.at(
@@ -79,132 +80,6 @@ fn wheel_limit(loc: &Located, robot: &Robot, s: &SegmentFile, key: &str) -> R<Op
         )),
         Some(v) => positive(loc, v, key).map(Some),
     }
-}
-
-/// A reference given as formulas x(t), y(t) and optionally psi(t) and all three rates.
-fn formula_shape(loc: &Located, r: &ReferenceFile, span: Range<usize>, key: &str) -> R<Shape> {
-    let k = |f: &str| format!("{key}.{f}");
-    let x = formula(
-        loc,
-        need(
-            loc,
-            &r.x,
-            span.clone(),
-            &k("x"),
-            "a formula in t, or give `shape`",
-        )?,
-        &k("x"),
-    )?;
-    let y = formula(
-        loc,
-        need(loc, &r.y, span.clone(), &k("y"), "a formula in t")?,
-        &k("y"),
-    )?;
-    let psi = r
-        .psi
-        .as_ref()
-        .map(|p| formula(loc, p, &k("psi")))
-        .transpose()?;
-    let rates = match (&r.x_dot, &r.y_dot, &r.psi_dot) {
-            (None, None, None) => None,
-            (Some(a), Some(b), Some(c)) if psi.is_some() => Some([formula(loc, a, &k("x_dot"))?, formula(loc, b, &k("y_dot"))?, formula(loc, c, &k("psi_dot"))?]),
-            _ => return Err(loc.at(span, key, "give all of psi, x_dot, y_dot and psi_dot, or no rates (they are then taken numerically)")),
-        };
-    Ok(Shape::Formula { x, y, psi, rates })
-}
-
-fn shape(loc: &Located, r: &ReferenceFile, span: Range<usize>, key: &str) -> R<Shape> {
-    let k = |f: &str| format!("{key}.{f}");
-    let Some(name) = &r.shape else {
-        return formula_shape(loc, r, span, key);
-    };
-    let center = DVec2::from(r.center.unwrap_or([0.0, 0.0]));
-    let period = |loc: &Located| -> R<f64> {
-        positive(
-            loc,
-            need(
-                loc,
-                &r.period,
-                span.clone(),
-                &k("period"),
-                "seconds per lap",
-            )?,
-            &k("period"),
-        )
-    };
-    Ok(match name.get_ref().as_str() {
-        "circle" => {
-            let radius = positive(
-                loc,
-                need(loc, &r.radius, span.clone(), &k("radius"), "m")?,
-                &k("radius"),
-            )?;
-            let sign = if r.clockwise.unwrap_or(false) {
-                -1.0
-            } else {
-                1.0
-            };
-            Shape::Circle {
-                center,
-                radius,
-                omega: sign * std::f64::consts::TAU / period(loc)?,
-                phase: r.start_angle_deg.unwrap_or(0.0).to_radians(),
-            }
-        }
-        "line" => Shape::Line {
-            start: DVec2::from(r.start.unwrap_or([0.0, 0.0])),
-            velocity: DVec2::from(*need(
-                loc,
-                &r.velocity,
-                span.clone(),
-                &k("velocity"),
-                "[vx, vy] in m/s",
-            )?),
-        },
-        "figure8" => {
-            let size = positive(
-                loc,
-                need(loc, &r.size, span.clone(), &k("size"), "half-width in m")?,
-                &k("size"),
-            )?;
-            Shape::FigureEight {
-                center,
-                size,
-                omega: std::f64::consts::TAU / period(loc)?,
-            }
-        }
-        "polyline" => {
-            let pts = need(loc, &r.points, span.clone(), &k("points"), "[[x, y], ...]")?;
-            if pts.get_ref().len() < 2 {
-                return Err(loc.at(
-                    pts.span(),
-                    k("points"),
-                    format!(
-                        "a polyline needs at least two points, got {}",
-                        pts.get_ref().len()
-                    ),
-                ));
-            }
-            let speed = positive(
-                loc,
-                need(loc, &r.speed, span.clone(), &k("speed"), "m/s")?,
-                &k("speed"),
-            )?;
-            Shape::Polyline {
-                points: pts.get_ref().iter().map(|p| DVec2::from(*p)).collect(),
-                speed,
-            }
-        }
-        other => {
-            let valid: Vec<String> = ["circle", "line", "figure8", "polyline"]
-                .iter()
-                .map(|s| s.to_string())
-                .collect();
-            let hint = super::error::closest(other, &valid)
-                .map_or(String::new(), |b| format!("; did you mean `{b}`?"));
-            return Err(loc.at(name.span(), k("shape"), format!("unknown shape `{other}`{hint} (circle, line, figure8, polyline, or formulas x, y, psi)")));
-        }
-    })
 }
 
 fn profile(
@@ -226,8 +101,15 @@ fn profile(
             ));
         }
     };
+    let which = if p.distance.is_some() {
+        "distance"
+    } else if p.rotation_deg.is_some() {
+        "rotation_deg"
+    } else {
+        "rotation_rad"
+    };
     let t = Trapezoid {
-        distance: *distance.get_ref() * scale,
+        distance: finite(loc, distance, &k(which))? * scale,
         accel: positive(loc, &p.accel, &k("accel"))? * scale,
         decel: positive(loc, &p.decel, &k("decel"))?.abs() * scale,
         max_speed: positive(loc, &p.max_speed, &k("max_speed"))? * scale,
@@ -252,7 +134,7 @@ pub fn resolve(
 ) -> R<(SegmentInput, Option<usize>)> {
     let key = |f: &str| format!("segment[{index}].{f}");
     if let Some(r) = &s.reference {
-        let input = reference_input(loc, robot, dt, s, r, steps, &key)?;
+        let input = super::reference::input(loc, robot, dt, s, r, steps, &key)?;
         return Ok((input, None));
     }
     if let Some(p) = &s.profile {
@@ -263,68 +145,6 @@ pub fn resolve(
     }
     let g = s.goto.as_ref().expect("one closed-loop input is present");
     Ok((goto_input(loc, robot, s, g, &key)?, None))
-}
-
-/// A reference to track, evaluated over the whole segment up front.
-fn reference_input(
-    loc: &Located,
-    robot: &Robot,
-    dt: f64,
-    s: &SegmentFile,
-    r: &S<ReferenceFile>,
-    steps: Option<usize>,
-    key: &dyn Fn(&str) -> String,
-) -> R<SegmentInput> {
-    let sh = shape(loc, r.get_ref(), r.span(), &key("reference"))?;
-    let gains = match &s.gain {
-        None => DVec3::ZERO,
-        Some(g) => {
-            let v = DVec3::from(*g.get_ref());
-            if !v.is_finite() || v.min_element() < 0.0 {
-                return Err(loc.at(
-                    g.span(),
-                    key("gain"),
-                    "gains must be finite and not negative",
-                ));
-            }
-            v
-        }
-    };
-    let limit = wheel_limit(loc, robot, s, &key("max_wheel_speed"))?;
-    let mut reference =
-        Reference::new(sh).map_err(|e| loc.at(r.span(), key("reference"), e.to_string()))?;
-    // Evaluate the whole segment now: a formula that gives NaN is bad input, not a crash later.
-    let n = steps.unwrap_or(0);
-    let stride = (n / 20_000).max(1);
-    for k in (0..=n).step_by(stride) {
-        if let Err(e) = reference.eval(k as f64 * dt) {
-            let r_file = r.get_ref();
-            let span = match &e {
-                ReferenceError::NotFinite { formula, .. }
-                | ReferenceError::Eval { formula, .. } => [
-                    &r_file.x,
-                    &r_file.y,
-                    &r_file.psi,
-                    &r_file.x_dot,
-                    &r_file.y_dot,
-                    &r_file.psi_dot,
-                ]
-                .into_iter()
-                .flatten()
-                .find(|f| f.get_ref() == formula)
-                .map_or(r.span(), S::span),
-                _ => r.span(),
-            };
-            return Err(loc.at(span, key("reference"), e.to_string()));
-        }
-    }
-    let tracking = Tracking::new(
-        Reference::new(reference.shape.clone()).expect("checked above"),
-        gains,
-        limit,
-        0.0,
-    );
-    Ok(SegmentInput::Controlled(Box::new(tracking)))
 }
 
 /// A trapezoidal profile, straight or in place, and the steps it takes.
@@ -370,13 +190,11 @@ fn pursuit_input(
         &key("pursuit"),
         Twist::new(1.0, 0.0, 1.0),
     )?;
-    let wps: Vec<DVec2> = f
-        .waypoints
-        .get_ref()
-        .iter()
-        .map(|w| DVec2::from(*w))
-        .collect();
-    let goal_radius = f.goal_radius.as_ref().map_or(0.0, |g| *g.get_ref());
+    let wps = super::reference::points(loc, &f.waypoints, &k("waypoints"))?;
+    let goal_radius = match &f.goal_radius {
+        Some(r) => not_negative(loc, r, &k("goal_radius"))?,
+        None => 0.0,
+    };
     let pp = PurePursuit::new(
         wps,
         *f.lookahead.get_ref(),
@@ -451,15 +269,16 @@ fn goto_input(
         &key("goto"),
         Twist::new(1.0, 0.0, 1.0),
     )?;
-    if ![f.x, f.y, f.psi_deg].iter().all(|v| v.is_finite()) {
-        return Err(loc.at(g.span(), key("goto"), "the goal pose must be finite"));
-    }
     let goal_radius = match &f.goal_radius {
         Some(r) => not_negative(loc, r, &k("goal_radius"))?,
         None => 0.0,
     };
     let goto = GoToPose::new(
-        Pose::new(f.x, f.y, f.psi_deg.to_radians()),
+        Pose::new(
+            finite(loc, &f.x, &k("x"))?,
+            finite(loc, &f.y, &k("y"))?,
+            finite(loc, &f.psi_deg, &k("psi_deg"))?.to_radians(),
+        ),
         positive(loc, &f.lookahead, &k("lookahead"))?,
         positive(loc, &f.accel, &k("accel"))?,
         positive(loc, &f.decel, &k("decel"))?,

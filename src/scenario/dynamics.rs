@@ -6,7 +6,7 @@
 use std::cell::Cell;
 use std::sync::{Arc, Mutex};
 
-use super::check::{not_negative, positive};
+use super::check::{finite, not_negative, positive};
 use super::error::{Located, ScenarioError};
 use super::file::{DynamicsFile, ModelFile, S};
 use crate::dynamics::Params;
@@ -108,18 +108,24 @@ fn sizing(loc: &Located, d: &S<DynamicsFile>, robot: &Robot) -> Result<Sizing, S
 /// `[dynamics.model]`: p1..p6 and the initial (v0, w0), all finite.
 fn model(loc: &Located, m: &S<ModelFile>) -> Result<PwmModel, ScenarioError> {
     let v = m.get_ref();
-    let p = [v.p1, v.p2, v.p3, v.p4, v.p5, v.p6];
-    if !p.iter().chain([&v.v0, &v.w0]).all(|x| x.is_finite()) {
-        return Err(loc.at(
-            m.span(),
-            "dynamics.model",
-            "p1..p6, v0 and w0 must be finite",
-        ));
+    let mut p = [0.0; 6];
+    for (i, (x, name)) in [&v.p1, &v.p2, &v.p3, &v.p4, &v.p5, &v.p6]
+        .into_iter()
+        .zip(["p1", "p2", "p3", "p4", "p5", "p6"])
+        .enumerate()
+    {
+        p[i] = finite(loc, x, &format!("dynamics.model.{name}"))?;
     }
+    let initial = |x: &Option<S<f64>>, name: &str| {
+        x.as_ref().map_or(Ok(0.0), |x| {
+            finite(loc, x, &format!("dynamics.model.{name}"))
+        })
+    };
+    let (v0, w0) = (initial(&v.v0, "v0")?, initial(&v.w0, "w0")?);
     Ok(PwmModel {
         params: Params(p),
-        initial: (v.v0, v.w0),
-        state: Arc::new(Mutex::new((v.v0, v.w0))),
+        initial: (v0, w0),
+        state: Arc::new(Mutex::new((v0, w0))),
         first_seen: Cell::new(false),
     })
 }

@@ -64,7 +64,7 @@ impl Located<'_> {
                     .next()
                     .unwrap_or("")
                     .trim_end();
-                (Some(line), Some(column), Some(text.to_string()))
+                (Some(line), Some(column), Some(excerpt(text, column)))
             }
             _ => (None, None, None),
         };
@@ -117,6 +117,27 @@ impl Located<'_> {
             span.filter(|r| !(key.is_some() && message.starts_with("missing") && r.start == 0));
         self.error(span, key, message)
     }
+}
+
+/// The most characters of a source line shown under an error.
+const SHOWN: usize = 160;
+
+/// `line` as shown under an error: a window of [`SHOWN`] characters around `column` (from 1)
+/// when it is longer, marked with "..." where it was cut.
+fn excerpt(line: &str, column: usize) -> String {
+    let len = line.chars().count();
+    if len <= SHOWN {
+        return line.to_string();
+    }
+    let start = column.saturating_sub(1 + SHOWN / 4).min(len - SHOWN);
+    let mut out: String = line.chars().skip(start).take(SHOWN).collect();
+    if start > 0 {
+        out.insert_str(0, "...");
+    }
+    if start + SHOWN < len {
+        out.push_str("...");
+    }
+    out
 }
 
 /// `unknown field `x`, expected one of `a`, `b`` -> ("field", "x", ["a", "b"]).
@@ -182,5 +203,26 @@ mod tests {
         let e = l.at(11..12, "bb", "bad");
         assert_eq!((e.line, e.column), (Some(2), Some(6)));
         assert_eq!(e.to_string(), "f.toml:2:6: key `bb`: bad\n    2 | bb = 2");
+    }
+
+    #[test]
+    fn long_source_lines_are_cut_around_the_column() {
+        let line = format!("x = \"{}\"", "t+".repeat(1000));
+        let l = Located {
+            file: "f.toml",
+            src: &line,
+        };
+        let shown = l.at(0..1, "x", "bad").source_line.unwrap();
+        assert!(
+            shown.starts_with("x = \"t+") && shown.ends_with("..."),
+            "{shown}"
+        );
+        assert_eq!(shown.chars().count(), SHOWN + 3);
+        let shown = l.at(1000..1001, "x", "bad").source_line.unwrap();
+        assert!(
+            shown.starts_with("...") && shown.ends_with("..."),
+            "{shown}"
+        );
+        assert_eq!(excerpt("short", 3), "short");
     }
 }

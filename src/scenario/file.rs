@@ -1,7 +1,9 @@
 //! The scenario file as written: serde structs that mirror the TOML keys one to one.
 //!
 //! Nothing here is checked beyond TOML types and key names (`deny_unknown_fields`); values
-//! that must be checked keep their source span so an error can point at the line.
+//! that must be checked keep their source span so an error can point at the line. Fixed-length
+//! arrays are read as lists and their length checked by the resolvers (serde would silently
+//! drop extra elements of a Rust array).
 
 use serde::Deserialize;
 use toml::Spanned;
@@ -39,27 +41,25 @@ pub struct DynamicsFile {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ModelFile {
-    pub p1: f64,
-    pub p2: f64,
-    pub p3: f64,
-    pub p4: f64,
-    pub p5: f64,
-    pub p6: f64,
-    #[serde(default)]
-    pub v0: f64,
-    #[serde(default)]
-    pub w0: f64,
+    pub p1: S<f64>,
+    pub p2: S<f64>,
+    pub p3: S<f64>,
+    pub p4: S<f64>,
+    pub p5: S<f64>,
+    pub p6: S<f64>,
+    pub v0: Option<S<f64>>,
+    pub w0: Option<S<f64>>,
 }
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RenderFile {
     /// [width, height] in pixels.
-    pub size: Option<S<[u32; 2]>>,
+    pub size: Option<S<Vec<u32>>>,
     /// [width, height] of the summary plots in pixels.
-    pub plot_size: Option<S<[u32; 2]>>,
+    pub plot_size: Option<S<Vec<u32>>>,
     /// [xmin, xmax, ymin, ymax] in metres.
-    pub axis: Option<S<[f64; 4]>>,
+    pub axis: Option<S<Vec<f64>>>,
     /// Draw every n-th step.
     pub stride: Option<S<i64>>,
     pub body: Option<S<BodyFile>>,
@@ -98,7 +98,7 @@ pub struct RobotFile {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WheelFile {
-    pub name: Option<String>,
+    pub name: Option<S<String>>,
     pub radius: S<f64>,
     pub x: S<f64>,
     pub y: S<f64>,
@@ -120,12 +120,9 @@ pub struct SimFile {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PoseFile {
-    #[serde(default)]
-    pub x: f64,
-    #[serde(default)]
-    pub y: f64,
-    #[serde(default)]
-    pub psi_deg: f64,
+    pub x: Option<S<f64>>,
+    pub y: Option<S<f64>>,
+    pub psi_deg: Option<S<f64>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -136,18 +133,18 @@ pub struct SegmentFile {
     pub duration: Option<S<f64>>,
     pub wheel_speeds: Option<S<Vec<f64>>>,
     pub motor_rpm: Option<S<Vec<f64>>>,
-    pub body_velocity: Option<S<[f64; 3]>>,
-    pub unicycle: Option<S<[f64; 2]>>,
+    pub body_velocity: Option<S<Vec<f64>>>,
+    pub unicycle: Option<S<Vec<f64>>>,
     pub reference: Option<S<ReferenceFile>>,
     pub profile: Option<S<ProfileFile>>,
     pub pursuit: Option<S<PursuitFile>>,
     pub goto: Option<S<GotoFile>>,
     /// Feedback gains (k_x, k_y, k_psi) for a reference.
-    pub gain: Option<S<[f64; 3]>>,
+    pub gain: Option<S<Vec<f64>>>,
     /// Wheel speed limit in rad/s for reference, pursuit and go-to-pose segments.
     pub max_wheel_speed: Option<S<f64>>,
     /// PWM inputs [left, right] in percent, through `[dynamics.model]`.
-    pub pwm: Option<S<[f64; 2]>>,
+    pub pwm: Option<S<Vec<f64>>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -155,16 +152,16 @@ pub struct SegmentFile {
 pub struct ReferenceFile {
     /// circle | line | figure8 | polyline; absent: formulas x, y (and psi).
     pub shape: Option<S<String>>,
-    pub center: Option<[f64; 2]>,
+    pub center: Option<S<Vec<f64>>>,
     pub radius: Option<S<f64>>,
     /// Seconds per lap (circle, figure eight).
     pub period: Option<S<f64>>,
-    pub start_angle_deg: Option<f64>,
-    pub clockwise: Option<bool>,
+    pub start_angle_deg: Option<S<f64>>,
+    pub clockwise: Option<S<bool>>,
     pub size: Option<S<f64>>,
-    pub start: Option<[f64; 2]>,
-    pub velocity: Option<[f64; 2]>,
-    pub points: Option<S<Vec<[f64; 2]>>>,
+    pub start: Option<S<Vec<f64>>>,
+    pub velocity: Option<S<Vec<f64>>>,
+    pub points: Option<S<Vec<S<Vec<f64>>>>>,
     pub speed: Option<S<f64>>,
     pub x: Option<S<String>>,
     pub y: Option<S<String>>,
@@ -191,7 +188,7 @@ pub struct ProfileFile {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PursuitFile {
-    pub waypoints: S<Vec<[f64; 2]>>,
+    pub waypoints: S<Vec<S<Vec<f64>>>>,
     pub lookahead: S<f64>,
     pub speed: S<f64>,
     pub max_angular_speed: S<f64>,
@@ -204,9 +201,9 @@ pub struct PursuitFile {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GotoFile {
-    pub x: f64,
-    pub y: f64,
-    pub psi_deg: f64,
+    pub x: S<f64>,
+    pub y: S<f64>,
+    pub psi_deg: S<f64>,
     pub lookahead: S<f64>,
     pub speed: S<f64>,
     pub accel: S<f64>,

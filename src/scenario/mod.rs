@@ -12,6 +12,7 @@ mod control;
 mod dynamics;
 pub mod error;
 pub mod file;
+mod reference;
 mod render;
 mod robot;
 mod segment;
@@ -139,7 +140,12 @@ fn resolve(
     })
 }
 
-/// The `name` key, which names the output folder; `default_name` when absent.
+/// The longest `name` accepted, in characters.
+pub const MAX_NAME: usize = 100;
+
+/// The `name` key, which names the output folder (`out/<name>`); `default_name` when absent.
+/// It must be 1 to [`MAX_NAME`] ASCII letters, digits, '-', '_' and '.', not starting with '.',
+/// so it is one plain folder name on every system.
 fn output_name(
     loc: &Located,
     name: Option<&S<String>>,
@@ -149,10 +155,24 @@ fn output_name(
         return Ok(default_name.to_string());
     };
     let v = n.get_ref();
-    if v.is_empty() || v.contains(['/', '\\']) || v == "." || v == ".." || v.starts_with('.') {
-        return Err(loc.at(n.span(), "name", format!(
-            "`{v}` cannot name the output folder: use letters, digits, '-' and '_' (no '/', no leading '.')"
-        )));
+    let plain = |c: char| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.');
+    let len = v.chars().count();
+    if (1..=MAX_NAME).contains(&len) && v.chars().all(plain) && !v.starts_with('.') {
+        return Ok(v.clone());
     }
-    Ok(v.clone())
+    // Quote what was given with its control characters escaped, and not all of a long one.
+    let shown: String = v
+        .chars()
+        .take(40)
+        .collect::<String>()
+        .escape_debug()
+        .to_string();
+    let shown = if len > 40 {
+        format!("{shown}...")
+    } else {
+        shown
+    };
+    Err(loc.at(n.span(), "name", format!(
+        "`{shown}` ({len} characters) cannot name the output folder: use 1 to {MAX_NAME} ASCII letters, digits, '-', '_' and '.', not starting with '.' (no '/', '\\', spaces or control characters)"
+    )))
 }

@@ -4,13 +4,16 @@
 //! This is scenario data, not drawing: it must not know the animation, the plots or the GPU
 //! that consume it.
 
-use super::check::positive;
+use super::check::{exact, positive};
 use super::error::{Located, ScenarioError};
 use super::file::{RenderFile, S};
 use crate::draw::color::{Rgba, matlab_color};
 
 /// The largest frame side accepted, in pixels (within every adapter's texture limit).
 pub const MAX_SIDE: u32 = 8192;
+
+/// The longest title accepted, in characters (a title is one line over the frame).
+pub const MAX_TITLE: usize = 200;
 
 /// How frames are drawn: the scenario's `[render]` table, checked.
 #[derive(Clone, Debug, PartialEq)]
@@ -66,7 +69,8 @@ pub(super) fn resolve(loc: &Located, r: &RenderFile) -> Result<RenderSettings, S
         (cfg.plot_width, cfg.plot_height) = s;
     }
     if let Some(a) = &r.axis {
-        let [x0, x1, y0, y1] = *a.get_ref();
+        let [x0, x1, y0, y1] =
+            exact::<f64, 4>(loc, a, "render.axis", "numbers [xmin, xmax, ymin, ymax]")?;
         if ![x0, x1, y0, y1].iter().all(|v| v.is_finite()) || x1 <= x0 || y1 <= y0 {
             return Err(loc.at(a.span(), "render.axis", format!(
                 "[xmin, xmax, ymin, ymax] must be finite with xmin < xmax and ymin < ymax (got [{x0}, {x1}, {y0}, {y1}])"
@@ -76,11 +80,14 @@ pub(super) fn resolve(loc: &Located, r: &RenderFile) -> Result<RenderSettings, S
     }
     if let Some(st) = &r.stride {
         let v = *st.get_ref();
-        if v < 1 {
+        if !(1..=super::MAX_STEPS as i64).contains(&v) {
             return Err(loc.at(
                 st.span(),
                 "render.stride",
-                format!("must be a whole number of steps, at least 1 (got {v})"),
+                format!(
+                    "must be a whole number of steps, at least 1 and at most {} (got {v})",
+                    super::MAX_STEPS
+                ),
             ));
         }
         cfg.stride = v as usize;
@@ -91,11 +98,19 @@ pub(super) fn resolve(loc: &Located, r: &RenderFile) -> Result<RenderSettings, S
         cfg.body_width = positive(loc, &b.width, "render.body.width", "m")?;
     }
     if let Some(t) = &r.title {
-        cfg.title = Some(t.get_ref().clone());
+        let v = t.get_ref();
+        if v.chars().count() > MAX_TITLE || v.chars().any(char::is_control) {
+            return Err(loc.at(
+                t.span(),
+                "render.title",
+                format!("a title is one line of at most {MAX_TITLE} characters, without control characters such as newlines"),
+            ));
+        }
+        cfg.title = Some(v.clone());
     }
     if let Some(u) = &r.length_unit {
         let v = u.get_ref().trim();
-        if v.is_empty() || v.len() > 16 {
+        if v.is_empty() || v.len() > 16 || v.chars().any(char::is_control) {
             return Err(loc.at(
                 u.span(),
                 "render.length_unit",
@@ -118,11 +133,11 @@ pub(super) fn resolve(loc: &Located, r: &RenderFile) -> Result<RenderSettings, S
 /// A `[width, height]` in pixels, each side 16 to [`MAX_SIDE`].
 fn size(
     loc: &Located,
-    v: &Option<S<[u32; 2]>>,
+    v: &Option<S<Vec<u32>>>,
     key: &str,
 ) -> Result<Option<(u32, u32)>, ScenarioError> {
     let Some(size) = v else { return Ok(None) };
-    let [w, h] = *size.get_ref();
+    let [w, h] = exact::<u32, 2>(loc, size, key, "numbers [width, height] in px")?;
     if !(16..=MAX_SIDE).contains(&w) || !(16..=MAX_SIDE).contains(&h) {
         return Err(loc.at(
             size.span(),

@@ -13,6 +13,13 @@ use crate::kinematics::{Robot, RobotKind, Wheel};
 
 type R<T> = Result<T, ScenarioError>;
 
+/// The most wheels a `custom` robot may list: every step stores a speed per wheel, so this
+/// keeps the memory and CSV cost of [`super::MAX_STEPS`] steps bounded.
+pub const MAX_WHEELS: usize = 16;
+
+/// The longest wheel name accepted, in characters (names label plots and the summary).
+const MAX_WHEEL_NAME: usize = 32;
+
 /// The keys each robot kind takes, besides `kind`.
 fn keys_for(kind: RobotKind) -> &'static [&'static str] {
     match kind {
@@ -182,6 +189,16 @@ fn custom_wheels(loc: &Located, r: &RobotFile, robot_span: Range<usize>) -> R<Ve
         Some(w) => return Err(loc.at(w.span(), "robot.wheel", "the wheel table is empty, so A has rank 0: list at least one [[robot.wheel]]")),
         None => return Err(loc.at(robot_span, "robot.wheel", "a `custom` robot lists its wheels as [[robot.wheel]] tables (radius, x, y, mount_angle_deg, roller_angle_deg); with none, A has rank 0")),
     };
+    if list.len() > MAX_WHEELS {
+        return Err(loc.at(
+            r.wheel.as_ref().map_or(robot_span, S::span),
+            "robot.wheel",
+            format!(
+                "a custom robot may have at most {MAX_WHEELS} wheels, but {} are listed",
+                list.len()
+            ),
+        ));
+    }
     list.iter()
         .enumerate()
         .map(|(i, w)| custom_wheel(loc, i + 1, w.get_ref()))
@@ -201,8 +218,23 @@ fn custom_wheel(loc: &Located, index: usize, w: &WheelFile) -> R<Wheel> {
     {
         return Err(loc.at(v.span(), k("roller_angle_deg"), "a roller at +-90 degrees to the wheel's rolling direction makes tan(phi) infinite: such a wheel constrains nothing"));
     }
+    let name = match &w.name {
+        None => format!("w{index}"),
+        Some(n) => {
+            let v = n.get_ref();
+            let len = v.chars().count();
+            if !(1..=MAX_WHEEL_NAME).contains(&len) || v.chars().any(char::is_control) {
+                return Err(loc.at(
+                    n.span(),
+                    k("name"),
+                    format!("a wheel name is 1 to {MAX_WHEEL_NAME} characters, without control characters such as newlines"),
+                ));
+            }
+            v.clone()
+        }
+    };
     Ok(Wheel {
-        name: w.name.clone().unwrap_or_else(|| format!("w{index}")),
+        name,
         radius: positive(loc, &w.radius, &k("radius"), "m")?,
         x: finite(loc, &w.x, &k("x"))?,
         y: finite(loc, &w.y, &k("y"))?,

@@ -7,7 +7,7 @@
 
 use std::ops::Range;
 
-use super::check::{positive, round_sig};
+use super::check::{all_finite, numbers, positive, round_sig};
 use super::control;
 use super::dynamics::PwmModel;
 use super::error::{Located, ScenarioError};
@@ -182,6 +182,11 @@ fn steps(cx: &SegmentContext, seg: &Seg, k: &str) -> R<Option<usize>> {
         Some(d) => {
             let duration = positive(cx.loc, d, &seg.key("duration"), "s")?;
             let exact = duration / dt;
+            if exact > MAX_STEPS as f64 {
+                return Err(cx.loc.at(d.span(), seg.key("duration"), format!(
+                    "{duration:?} s asks for about {exact:.3e} steps of dt = {dt:?} s, over the limit of {MAX_STEPS} for the whole run; raise dt or shorten the segment"
+                )));
+            }
             let steps = exact.round();
             if steps < 1.0 || (steps * dt - duration).abs() > 1e-9 * duration.max(1.0) {
                 let nearest = round_sig(steps.max(1.0) * dt);
@@ -238,9 +243,18 @@ fn pwm(cx: &SegmentContext, seg: &Seg, span: Range<usize>) -> R<SegmentInput> {
             "PWM inputs need the grey-box model: add [dynamics.model] with p1..p6",
         ));
     };
-    let pwm = *seg.file.pwm.as_ref().expect("present").get_ref();
-    if !pwm.iter().all(|v| v.is_finite()) {
-        return Err(loc.at(span, seg.key("pwm"), "values must be finite"));
+    let pwm = numbers::<2>(
+        loc,
+        seg.file.pwm.as_ref().expect("present"),
+        &seg.key("pwm"),
+        "[left, right] in percent",
+    )?;
+    if let Some(v) = pwm.iter().find(|v| v.abs() > 100.0) {
+        return Err(loc.at(
+            span,
+            seg.key("pwm"),
+            format!("PWM is a duty cycle in percent: each value must be -100 to 100 (got {v})"),
+        ));
     }
     // The model's (v, w) drive the robot as a unicycle: it must turn and go forward.
     control::check_reach(
@@ -280,14 +294,17 @@ fn open_loop(cx: &SegmentContext, seg: &Seg, k: &str, span: Range<usize>) -> R<S
             None,
         ),
         "body_velocity" => {
-            let [u, v, r] = *s.body_velocity.as_ref().unwrap().get_ref();
-            check_finite(loc, seg, &[u, v, r], span.clone(), k)?;
+            let [u, v, r] = numbers(
+                loc,
+                s.body_velocity.as_ref().unwrap(),
+                &seg.key(k),
+                "[u, v, r]",
+            )?;
             let t = Twist::new(u, v, r);
             (SegmentInput::BodyTwist(t), Some(t))
         }
         _ => {
-            let [v, omega] = *s.unicycle.as_ref().unwrap().get_ref();
-            check_finite(loc, seg, &[v, omega], span.clone(), k)?;
+            let [v, omega] = numbers(loc, s.unicycle.as_ref().unwrap(), &seg.key(k), "[v, omega]")?;
             (
                 SegmentInput::Unicycle { v, omega },
                 Some(Twist::new(v, 0.0, omega)),
@@ -298,13 +315,6 @@ fn open_loop(cx: &SegmentContext, seg: &Seg, k: &str, span: Range<usize>) -> R<S
         check_twist(cx, seg, twist, span, k)?;
     }
     Ok(input)
-}
-
-fn check_finite(loc: &Located, seg: &Seg, vals: &[f64], span: Range<usize>, k: &str) -> R<()> {
-    match vals.iter().find(|v| !v.is_finite()) {
-        Some(v) => Err(loc.at(span, seg.key(k), format!("values must be finite (got {v})"))),
-        None => Ok(()),
-    }
 }
 
 /// One finite value per wheel of the robot.
@@ -338,7 +348,7 @@ fn wheel_list(cx: &SegmentContext, seg: &Seg, v: &S<Vec<f64>>, k: &str, unit: &s
             ),
         ));
     }
-    check_finite(cx.loc, seg, v.get_ref(), v.span(), k)?;
+    all_finite(cx.loc, v.get_ref(), v.span(), &seg.key(k))?;
     Ok(v.get_ref().clone())
 }
 

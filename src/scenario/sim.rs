@@ -2,7 +2,7 @@
 //!
 //! It must not know the robot or the segments (they are checked against `dt` elsewhere).
 
-use super::check::positive;
+use super::check::{finite, positive};
 use super::error::{Located, ScenarioError};
 use super::file::{S, SimFile};
 use crate::kinematics::{Integrator, Pose};
@@ -20,18 +20,22 @@ pub(super) struct SimSettings {
 pub(super) fn resolve(loc: &Located, spanned: &S<SimFile>) -> Result<SimSettings, ScenarioError> {
     let sim = spanned.get_ref();
     let dt = positive(loc, &sim.dt, "sim.dt", "s")?;
-    let initial_pose = sim.initial_pose.as_ref().map_or(Pose::default(), |p| {
-        let p = p.get_ref();
-        Pose::new(p.x, p.y, p.psi_deg.to_radians())
-    });
-    if !initial_pose.is_finite() {
-        let span = sim.initial_pose.as_ref().map(|p| p.span());
-        return Err(loc.error(
-            span,
-            Some("sim.initial_pose".into()),
-            "the initial pose must be finite",
-        ));
-    }
+    let initial_pose = match &sim.initial_pose {
+        None => Pose::default(),
+        Some(p) => {
+            let p = p.get_ref();
+            let value = |v: &Option<S<f64>>, k: &str| {
+                v.as_ref().map_or(Ok(0.0), |v| {
+                    finite(loc, v, &format!("sim.initial_pose.{k}"))
+                })
+            };
+            Pose::new(
+                value(&p.x, "x")?,
+                value(&p.y, "y")?,
+                value(&p.psi_deg, "psi_deg")?.to_radians(),
+            )
+        }
+    };
     Ok(SimSettings {
         dt,
         integrator: sim.integrator,
