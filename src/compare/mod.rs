@@ -3,16 +3,18 @@
 //! edge pixels told apart (pixelmatch), and the mean and percentiles of NVIDIA's FLIP error map.
 //! Writes difference images, a JSON report and a markdown summary. Knows nothing of robots.
 
+pub mod input;
 pub mod pixelmatch;
 pub mod report;
 
 use std::path::{Path, PathBuf};
 
-use image::{ImageDecoder, RgbaImage};
+use image::RgbaImage;
 use serde::Serialize;
 
-/// Largest image accepted, in pixels (a 16384 x 16384 image is 1 GiB as RGBA).
-pub const MAX_PIXELS: u64 = 100_000_000;
+pub use input::{
+    MAX_FILE_BYTES, MAX_FOLDER_DEPTH, MAX_FOLDER_FILES, MAX_PIXELS, MAX_SIDE, load_png,
+};
 
 /// Tolerances. The defaults pass a re-render on the same adapter and faint anti-aliasing
 /// noise, and fail a moved robot, a changed colour or a missing legend.
@@ -92,42 +94,6 @@ pub struct ImageReport {
     /// Difference image and expected | actual | difference strip, when written.
     pub diff_image: Option<String>,
     pub strip_image: Option<String>,
-}
-
-/// A decoded PNG as 8-bit RGBA, with a note when it had to be converted.
-pub fn load_png(path: &Path) -> Result<(RgbaImage, Option<String>), CompareError> {
-    let bad = |why: String| CompareError::BadInput {
-        path: path.to_path_buf(),
-        why,
-    };
-    let bytes = std::fs::read(path).map_err(|e| bad(format!("cannot read: {e}")))?;
-    const PNG: &[u8] = b"\x89PNG\r\n\x1a\n";
-    if !bytes.starts_with(PNG) {
-        let what = if bytes.starts_with(&[0xFF, 0xD8, 0xFF]) {
-            "a JPEG file".to_string()
-        } else if bytes.starts_with(b"GIF8") {
-            "a GIF file".to_string()
-        } else if bytes.is_empty() {
-            "an empty file".to_string()
-        } else {
-            "not a PNG (no PNG signature)".to_string()
-        };
-        return Err(bad(format!("{what}; wmr compare reads PNG files only")));
-    }
-    let decoder = image::codecs::png::PngDecoder::new(std::io::Cursor::new(&bytes))
-        .map_err(|e| bad(format!("not a valid PNG: {e}")))?;
-    let (w, h) = decoder.dimensions();
-    if u64::from(w) * u64::from(h) > MAX_PIXELS {
-        return Err(bad(format!(
-            "{w}x{h} is larger than the {MAX_PIXELS}-pixel limit"
-        )));
-    }
-    let color = decoder.color_type();
-    let img = image::DynamicImage::from_decoder(decoder)
-        .map_err(|e| bad(format!("cannot decode (truncated or corrupt PNG?): {e}")))?;
-    let note = (color != image::ColorType::Rgba8)
-        .then(|| format!("{} converted from {color:?} to 8-bit RGBA", path.display()));
-    Ok((img.into_rgba8(), note))
 }
 
 fn flip_rgb(img: &RgbaImage) -> nv_flip::FlipImageRgb8 {
@@ -310,32 +276,6 @@ pub enum Coverage {
     ExpectedOnly,
 }
 
-fn pngs_under(root: &Path) -> Result<Vec<String>, CompareError> {
-    let mut out = Vec::new();
-    let mut stack = vec![root.to_path_buf()];
-    while let Some(dir) = stack.pop() {
-        let entries = std::fs::read_dir(&dir).map_err(|e| CompareError::BadInput {
-            path: dir.clone(),
-            why: format!("cannot read folder: {e}"),
-        })?;
-        for e in entries.flatten() {
-            let p = e.path();
-            if p.is_dir() {
-                stack.push(p);
-            } else if p.extension().is_some_and(|x| x.eq_ignore_ascii_case("png")) {
-                let rel = p
-                    .strip_prefix(root)
-                    .unwrap_or(&p)
-                    .to_string_lossy()
-                    .replace('\\', "/");
-                out.push(rel);
-            }
-        }
-    }
-    out.sort();
-    Ok(out)
-}
-
 fn write_png(path: &Path, img: &RgbaImage) -> Result<(), CompareError> {
     let w = |source| CompareError::Write {
         path: path.to_path_buf(),
@@ -390,16 +330,7 @@ pub fn compare_paths(
     coverage: Coverage,
     diff_dir: Option<&Path>,
 ) -> Result<Report, CompareError> {
-    let missing = |p: &Path| CompareError::BadInput {
-        path: p.to_path_buf(),
-        why: "no such file or folder".into(),
-    };
-    if !expected.exists() {
-        return Err(missing(expected));
-    }
-    if !actual.exists() {
-        return Err(missing(actual));
-    }
+    let (expected_is_dir, actual_is_dir) = (input::is_folder(expected)?, input::is_folder(actual)?);
     let mut report = Report {
         expected: expected.display().to_string(),
         actual: actual.display().to_string(),
@@ -409,7 +340,7 @@ pub fn compare_paths(
         missing_in_actual: Vec::new(),
         missing_in_expected: Vec::new(),
     };
-    match (expected.is_dir(), actual.is_dir()) {
+    match (expected_is_dir, actual_is_dir) {
         (false, false) => {
             let name = expected
                 .file_name()
@@ -419,7 +350,11 @@ pub fn compare_paths(
                 .push(compare_pair(&name, expected, actual, tol, diff_dir)?);
         }
         (true, true) => {
-            let (exp, act) = (pngs_under(expected)?, pngs_under(actual)?);
+            let limits = input::FolderLimits::default();
+            let (exp, act) = (
+                input::pngs_under(expected, limits)?,
+                input::pngs_under(actual, limits)?,
+            );
             if exp.is_empty() {
                 return Err(CompareError::BadInput {
                     path: expected.to_path_buf(),
@@ -453,7 +388,7 @@ pub fn compare_paths(
             }
         }
         (true, false) | (false, true) => {
-            let (dir, file) = if expected.is_dir() {
+            let (dir, file) = if expected_is_dir {
                 (expected, actual)
             } else {
                 (actual, expected)

@@ -66,7 +66,10 @@ pub enum IdentifyError {
     /// An output does not vary, so it cannot be normalised or fitted.
     #[error("output {series} is constant over the whole record: nothing to fit")]
     ConstantOutput { series: &'static str },
-    /// The optimiser ended on parameters whose simulation is not finite.
+    /// An output's spread overflows (absurd values, e.g. from a far too large wheel radius).
+    #[error("output {series} is too large to fit: its standard deviation is {std}")]
+    OutputOverflow { series: &'static str, std: f64 },
+    /// The optimiser ended on non-finite parameters, or ones whose simulation is not finite.
     #[error("identification failed: the fitted model diverges ({termination})")]
     Diverged { termination: String },
 }
@@ -288,7 +291,10 @@ fn check_record(data: &IdentifyInput) -> Result<(f64, f64), IdentifyError> {
     check_inputs(ul, ur)?;
     let (std_v, std_w) = (std_dev(v), std_dev(w));
     for (series, s) in [("v", std_v), ("w", std_w)] {
-        if !(s > 0.0 && s.is_finite()) {
+        if !s.is_finite() {
+            return Err(IdentifyError::OutputOverflow { series, std: s });
+        }
+        if s <= 0.0 {
             return Err(IdentifyError::ConstantOutput { series });
         }
     }
@@ -351,7 +357,7 @@ pub fn identify(data: &IdentifyInput) -> Result<Fit, IdentifyError> {
     let params = Params([x[0], x[1], x[2], x[3], x[4], x[5]]);
     let termination = format!("{:?}", report.termination);
     let (v_hat, w_hat) = simulate(&params, x[6], x[7], ts, ul, ur);
-    if v_hat.iter().chain(&w_hat).any(|e| !e.is_finite()) {
+    if x.iter().chain(&v_hat).chain(&w_hat).any(|e| !e.is_finite()) {
         return Err(IdentifyError::Diverged { termination });
     }
     Ok(Fit {

@@ -22,6 +22,86 @@ pub struct Synthetic {
     pub pwm_left: Vec<f64>,
     /// Right PWM (percent), held from each sample to the next.
     pub pwm_right: Vec<f64>,
+    /// Simulated speed (m/s) at each sample.
+    pub v: Vec<f64>,
+    /// Simulated yaw rate (rad/s) at each sample.
+    pub w: Vec<f64>,
+}
+
+/// Largest |v| (m/s) and |w| (rad/s) a usable synthetic record reaches: beyond them the model
+/// diverges (no wheeled robot moves at a thousand km/s).
+pub const MAX_SYNTHETIC_SPEED: f64 = 1e6;
+
+/// Largest |count| (ticks) a usable synthetic record reaches: 2^53, beyond which counts are no
+/// longer whole numbers in a CSV of doubles.
+pub const MAX_SYNTHETIC_COUNT: f64 = 9_007_199_254_740_992.0;
+
+/// Why a synthetic record is unusable ([`check_synthetic`]).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SynthesisError {
+    /// The sample times overflow (`k * ts` is not finite).
+    #[error("the sample times overflow: t = {t} at sample {sample} (--sample-time is too large)")]
+    TimeOverflow { sample: usize, t: f64 },
+    /// The model's speed or yaw rate becomes non-finite or absurd.
+    #[error(
+        "the model diverges: {series} reaches {value:.3e} {unit} at t = {t} s \
+         (the limit is {MAX_SYNTHETIC_SPEED:e} {unit})"
+    )]
+    Diverges {
+        series: &'static str,
+        unit: &'static str,
+        value: f64,
+        t: f64,
+    },
+    /// The encoder counts become non-finite or too large to be whole numbers.
+    #[error(
+        "the encoder counts overflow: {series} reaches {value:.3e} ticks at t = {t} s \
+         (the limit is 2^53; check --wheel-radius, --ticks-per-rev and --noise)"
+    )]
+    CountsOverflow {
+        series: &'static str,
+        value: f64,
+        t: f64,
+    },
+}
+
+/// Refuses a synthetic record with non-finite or absurd values: times that overflow, a
+/// diverging model ([`MAX_SYNTHETIC_SPEED`]) or counts beyond [`MAX_SYNTHETIC_COUNT`]. The first
+/// offending sample in time is reported.
+pub fn check_synthetic(s: &Synthetic) -> Result<(), SynthesisError> {
+    if let Some(sample) = s.t.iter().position(|t| !t.is_finite()) {
+        return Err(SynthesisError::TimeOverflow {
+            sample,
+            t: s.t[sample],
+        });
+    }
+    let beyond = |x: &[f64], limit: f64| x.iter().position(|e| e.is_nan() || e.abs() > limit);
+    let speeds = [("v", "m/s", &s.v), ("w", "rad/s", &s.w)];
+    let counts = [("enc_left", &s.counts_left), ("enc_right", &s.counts_right)];
+    let first_speed = speeds
+        .iter()
+        .filter_map(|(series, unit, x)| Some((beyond(x, MAX_SYNTHETIC_SPEED)?, *series, *unit, x)))
+        .min_by_key(|(k, ..)| *k);
+    let first_count = counts
+        .iter()
+        .filter_map(|(series, x)| Some((beyond(x, MAX_SYNTHETIC_COUNT)?, *series, x)))
+        .min_by_key(|(k, ..)| *k);
+    match (first_speed, first_count) {
+        (Some((k, series, unit, x)), c) if c.is_none_or(|c| k <= c.0) => {
+            Err(SynthesisError::Diverges {
+                series,
+                unit,
+                value: x[k],
+                t: s.t[k],
+            })
+        }
+        (_, Some((k, series, x))) => Err(SynthesisError::CountsOverflow {
+            series,
+            value: x[k],
+            t: s.t[k],
+        }),
+        _ => Ok(()),
+    }
 }
 
 /// Duration of each level of [`PWM_SCHEDULE`] (s).
@@ -145,6 +225,8 @@ pub fn synthesize(input: &SynthesisInput) -> Synthetic {
         counts_right,
         pwm_left,
         pwm_right,
+        v,
+        w,
     }
 }
 
@@ -153,6 +235,30 @@ mod tests {
     use super::*;
     use crate::dynamics::fixtures::{L, N, R, TICKS, TRUE, TS, synthetic};
     use crate::dynamics::signal::std_dev;
+
+    #[test]
+    fn diverging_models_and_overflowing_counts_are_caught() {
+        assert_eq!(check_synthetic(&synthetic(TRUE, N, 1.0, 1)), Ok(()));
+        let mut p = TRUE;
+        p.0[1] = 50.0;
+        match check_synthetic(&synthetic(p, N, 0.0, 1)) {
+            Err(SynthesisError::Diverges {
+                series, t, value, ..
+            }) => {
+                assert_eq!(series, "v");
+                assert!(
+                    t > 0.0 && t < 1.0 && value.abs() > MAX_SYNTHETIC_SPEED,
+                    "{t} {value}"
+                );
+            }
+            other => panic!("{other:?}"),
+        }
+        let e = check_synthetic(&synthetic(TRUE, N, 1e300, 1)).unwrap_err();
+        assert!(
+            matches!(e, SynthesisError::CountsOverflow { t: 0.0, .. }),
+            "{e}"
+        );
+    }
 
     #[test]
     fn synthesize_noise_free_counts_match_wheel_motion() {

@@ -13,7 +13,7 @@ use super::{Verdict, non_negative, positive};
 use crate::Error;
 use crate::dynamics::{self, Fit, IdentifyInput, Params, SynthesisInput};
 use crate::output::{self, create_dir};
-use record::{MIN_RECORD_SAMPLES, Record, bad, read_record, sample_time};
+use record::{MAX_RECORD_SAMPLES, MIN_RECORD_SAMPLES, Record, bad, read_record, sample_time};
 
 /// `wmr identify DATA.csv [...]` or `wmr identify --synthesize PARAMS --out data.csv [...]`.
 #[derive(clap::Args, Debug, Clone)]
@@ -35,13 +35,13 @@ pub struct Args {
     /// Distance between the wheels L, m.
     #[arg(long, default_value_t = 0.13, value_parser = positive)]
     pub wheel_distance: f64,
-    /// Median filter window (0: off).
-    #[arg(long, default_value_t = 3)]
+    /// Median filter window (0: off; at most 10000, and shorter than the record).
+    #[arg(long, default_value_t = 3, value_parser = window)]
     pub median: usize,
-    /// Moving-average window (0: off).
-    #[arg(long, default_value_t = 12)]
+    /// Moving-average window (0: off; at most 10000, and shorter than the record).
+    #[arg(long, default_value_t = 12, value_parser = window)]
     pub average: usize,
-    /// Samples of a synthetic record.
+    /// Samples of a synthetic record (20 to 10000000).
     #[arg(long, default_value_t = 750, value_parser = at_least_min_samples)]
     pub samples: usize,
     /// Sample time of a synthetic record, s.
@@ -60,15 +60,48 @@ pub struct Args {
     pub no_render: bool,
 }
 
+/// Longest filter window `--median` and `--average` accept.
+pub const MAX_WINDOW: usize = 10_000;
+
+fn whole_number(s: &str) -> Result<usize, String> {
+    s.parse().map_err(|_| {
+        if !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit()) {
+            format!("`{s}` is far too large")
+        } else {
+            format!("`{s}` is not a whole number")
+        }
+    })
+}
+
 fn at_least_min_samples(s: &str) -> Result<usize, String> {
-    let n: usize = s
-        .parse()
-        .map_err(|_| format!("`{s}` is not a whole number"))?;
-    if n >= MIN_RECORD_SAMPLES {
-        Ok(n)
-    } else {
-        Err(format!("must be at least {MIN_RECORD_SAMPLES} (got {n})"))
+    let n = whole_number(s)?;
+    if !(MIN_RECORD_SAMPLES..=MAX_RECORD_SAMPLES).contains(&n) {
+        return Err(format!(
+            "must be {MIN_RECORD_SAMPLES} to {MAX_RECORD_SAMPLES} (got {n})"
+        ));
     }
+    Ok(n)
+}
+
+fn window(s: &str) -> Result<usize, String> {
+    let n = whole_number(s)?;
+    if n > MAX_WINDOW {
+        return Err(format!("must be at most {MAX_WINDOW} samples (got {n})"));
+    }
+    Ok(n)
+}
+
+/// Refuses filter windows that are not shorter than the record (they would average it away).
+fn check_windows(data: &Path, samples: usize, p: &Processing) -> Result<(), Error> {
+    for (flag, n) in [("--median", p.median), ("--average", p.average)] {
+        if n >= samples {
+            return Err(Error::Usage(format!(
+                "{flag} {n} is not shorter than the record: {} has {samples} samples",
+                data.display()
+            )));
+        }
+    }
+    Ok(())
 }
 
 pub fn execute(args: &Args) -> Result<Verdict, Error> {
@@ -90,7 +123,7 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
             noise_ticks: args.noise,
             seed: args.seed,
         };
-        record::synthesize_file(&input, out)?;
+        record::synthesize_file(&input, params, out)?;
         println!(
             "wrote {} ({} samples every {} s)",
             out.display(),
@@ -224,6 +257,7 @@ pub fn identify_file(
         )
         .into());
     }
+    check_windows(data, rec.t.len(), p)?;
     let ts = sample_time(data, &rec.t)?;
     // Constant raw inputs say so plainly, before filtering smears their first samples.
     let identify_error = |reason| Error::Identify {

@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::dynamics::{self, Params, SynthesisInput};
-use crate::output::{self, WriteError};
+use crate::output;
 
 /// The CSV columns `wmr identify` reads and `--synthesize` writes.
 pub const COLUMNS: [&str; 5] = ["t", "enc_left", "enc_right", "pwm_left", "pwm_right"];
@@ -41,12 +41,73 @@ pub struct Record {
     pub pwm_right: Vec<f64>,
 }
 
-/// Reads a record: a header naming the five columns (in any order), then one sample a line.
+/// Most samples a record may have (and `--synthesize` may write).
+pub const MAX_RECORD_SAMPLES: usize = 10_000_000;
+
+/// Largest record file read, in bytes (1 GiB: ten million samples of a synthetic record).
+pub const MAX_RECORD_BYTES: u64 = 1 << 30;
+
+/// Largest parameter file `--synthesize` reads, in bytes.
+pub const MAX_PARAMS_BYTES: u64 = 1 << 20;
+
+/// Opens a regular file of at most `limit` bytes, refusing folders, FIFOs, devices and larger
+/// files before anything is read; the reader stops one byte past `limit` however the file grows.
+pub(crate) fn open_bounded(
+    path: &Path,
+    what: &str,
+    limit: u64,
+) -> Result<std::io::Take<std::fs::File>, RecordError> {
+    let meta = std::fs::metadata(path).map_err(|e| bad(path, None, format!("cannot read: {e}")))?;
+    if !meta.is_file() {
+        return Err(bad(
+            path,
+            None,
+            format!(
+                "is {}, not {what}",
+                crate::compare::input::kind_of(&meta.file_type())
+            ),
+        ));
+    }
+    if meta.len() > limit {
+        return Err(bad(
+            path,
+            None,
+            format!(
+                "is {} bytes, over the {} MiB limit for {what}",
+                meta.len(),
+                limit >> 20
+            ),
+        ));
+    }
+    let file =
+        std::fs::File::open(path).map_err(|e| bad(path, None, format!("cannot read: {e}")))?;
+    Ok(std::io::Read::take(file, limit + 1))
+}
+
+/// At most `max` characters of a cell or header, escaped, for an error message on one line.
+fn quoted(s: &str) -> String {
+    const MAX: usize = 40;
+    let mut out: String = s.chars().take(MAX).flat_map(char::escape_debug).collect();
+    if s.chars().nth(MAX).is_some() {
+        out.push_str("...");
+    }
+    out
+}
+
+/// Reads a record: a header naming the five columns (in any order), then one sample a line;
+/// at most [`MAX_RECORD_BYTES`] and [`MAX_RECORD_SAMPLES`].
 pub fn read_record(path: &Path) -> Result<Record, RecordError> {
-    let mut rdr = csv::ReaderBuilder::new()
+    let file = open_bounded(path, "an encoder record (CSV)", MAX_RECORD_BYTES)?;
+    let rdr = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
-        .from_path(path)
-        .map_err(|e| bad(path, None, format!("cannot read: {e}")))?;
+        .from_reader(file);
+    read_rows(rdr, path, MAX_RECORD_SAMPLES, MAX_RECORD_BYTES)
+}
+
+fn column_indices<R: std::io::Read>(
+    rdr: &mut csv::Reader<R>,
+    path: &Path,
+) -> Result<[usize; 5], RecordError> {
     let headers = rdr
         .headers()
         .map_err(|e| bad(path, Some(1), format!("bad header: {e}")))?
@@ -54,17 +115,29 @@ pub fn read_record(path: &Path) -> Result<Record, RecordError> {
     let mut idx = [0usize; 5];
     for (i, name) in COLUMNS.iter().enumerate() {
         idx[i] = headers.iter().position(|h| h == *name).ok_or_else(|| {
+            let found: Vec<String> = headers.iter().take(10).map(quoted).collect();
             bad(
                 path,
                 Some(1),
                 format!(
-                    "the header must name the columns {} (missing `{name}`; found: {})",
+                    "the header must name the columns {} (missing `{name}`; found: {}{})",
                     COLUMNS.join(","),
-                    headers.iter().collect::<Vec<_>>().join(",")
+                    found.join(","),
+                    if headers.len() > 10 { ",..." } else { "" }
                 ),
             )
         })?;
     }
+    Ok(idx)
+}
+
+fn read_rows<R: std::io::Read>(
+    mut rdr: csv::Reader<R>,
+    path: &Path,
+    max_rows: usize,
+    max_bytes: u64,
+) -> Result<Record, RecordError> {
+    let idx = column_indices(&mut rdr, path)?;
     let mut rec = Record::default();
     for row in rdr.records() {
         let row = row.map_err(|e| {
@@ -75,6 +148,13 @@ pub fn read_record(path: &Path) -> Result<Record, RecordError> {
             )
         })?;
         let line = row.position().map(|p| p.line());
+        if rec.t.len() == max_rows {
+            return Err(bad(
+                path,
+                line,
+                format!("more than {max_rows} samples, the limit for a record"),
+            ));
+        }
         let mut vals = [0.0; 5];
         for (i, &j) in idx.iter().enumerate() {
             let cell = row.get(j).unwrap_or("");
@@ -82,7 +162,11 @@ pub fn read_record(path: &Path) -> Result<Record, RecordError> {
                 bad(
                     path,
                     line,
-                    format!("`{cell}` in column `{}` is not a number", COLUMNS[i]),
+                    format!(
+                        "`{}` in column `{}` is not a number",
+                        quoted(cell),
+                        COLUMNS[i]
+                    ),
                 )
             })?;
             if !vals[i].is_finite() {
@@ -107,6 +191,16 @@ pub fn read_record(path: &Path) -> Result<Record, RecordError> {
         rec.enc_right.push(vals[2]);
         rec.pwm_left.push(vals[3]);
         rec.pwm_right.push(vals[4]);
+    }
+    if rdr.position().byte() > max_bytes {
+        return Err(bad(
+            path,
+            None,
+            format!(
+                "grew past the {} MiB limit while being read",
+                max_bytes >> 20
+            ),
+        ));
     }
     Ok(rec)
 }
@@ -144,7 +238,8 @@ pub fn sample_time(path: &Path, t: &[f64]) -> Result<f64, RecordError> {
 /// Parameters from `p1,p2,p3,p4,p5,p6` or a TOML file with `[dynamics.model]`.
 pub fn parse_params(arg: &str) -> Result<Params, crate::Error> {
     let path = Path::new(arg);
-    if path.exists() {
+    // Anything at that path is meant as a parameter file (a folder or a FIFO is refused).
+    if std::fs::symlink_metadata(path).is_ok() {
         #[derive(serde::Deserialize)]
         struct F {
             dynamics: D,
@@ -162,8 +257,15 @@ pub fn parse_params(arg: &str) -> Result<Params, crate::Error> {
             p5: f64,
             p6: f64,
         }
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| bad(path, None, format!("cannot read: {e}")))?;
+        let mut text = String::new();
+        std::io::Read::read_to_string(
+            &mut open_bounded(path, "a parameter file (TOML)", MAX_PARAMS_BYTES)?,
+            &mut text,
+        )
+        .map_err(|e| bad(path, None, format!("cannot read: {e}")))?;
+        if text.len() as u64 > MAX_PARAMS_BYTES {
+            return Err(bad(path, None, "grew past the 1 MiB limit while being read").into());
+        }
         let f: F = toml::from_str(&text).map_err(|e| {
             bad(
                 path,
@@ -185,9 +287,18 @@ pub fn parse_params(arg: &str) -> Result<Params, crate::Error> {
     }
 }
 
-/// Writes a synthetic record (`input.samples` samples) to `out`.
-pub fn synthesize_file(input: &SynthesisInput, out: &Path) -> Result<(), WriteError> {
+/// Writes a synthetic record (`input.samples` samples) to `out`, or refuses, writing nothing,
+/// when the record would hold non-finite or absurd values (a diverging model, say); `arg` is
+/// the `--synthesize` argument, for the message.
+pub fn synthesize_file(input: &SynthesisInput, arg: &str, out: &Path) -> Result<(), crate::Error> {
     let syn = dynamics::synthesize(input);
+    dynamics::synthesis::check_synthetic(&syn).map_err(|e| {
+        crate::Error::Usage(format!(
+            "--synthesize {}: {e}; {} not written",
+            quoted(arg),
+            out.display()
+        ))
+    })?;
     output::write_atomically(out, |w| {
         writeln!(w, "{}", COLUMNS.join(","))?;
         for k in 0..syn.t.len() {
@@ -202,5 +313,44 @@ pub fn synthesize_file(input: &SynthesisInput, out: &Path) -> Result<(), WriteEr
             )?;
         }
         Ok(())
-    })
+    })?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rows(text: &str, max_rows: usize, max_bytes: u64) -> Result<Record, RecordError> {
+        let rdr = csv::ReaderBuilder::new()
+            .trim(csv::Trim::All)
+            .from_reader(text.as_bytes());
+        read_rows(rdr, Path::new("r.csv"), max_rows, max_bytes)
+    }
+
+    #[test]
+    fn the_sample_and_byte_limits_hold_while_reading() {
+        let mut text = format!("{}\n", COLUMNS.join(","));
+        for k in 0..5 {
+            text.push_str(&format!("{k},0,0,1,2\n"));
+        }
+        assert_eq!(rows(&text, 5, 1 << 20).unwrap().t.len(), 5);
+        let e = rows(&text, 4, 1 << 20).unwrap_err();
+        assert_eq!(e.line, Some(6));
+        assert!(e.message.contains("more than 4 samples"), "{e}");
+        let e = rows(&text, 5, 20).unwrap_err();
+        assert!(e.message.contains("grew past"), "{e}");
+    }
+
+    #[test]
+    fn messages_quote_cells_on_one_short_line() {
+        let long = "x".repeat(1000);
+        let text = format!("{}\n0,\"a\nb\",0,1,2\n1,{long},0,1,2\n", COLUMNS.join(","));
+        let e = rows(&text, 10, 1 << 20).unwrap_err().to_string();
+        assert!(e.contains("`a\\nb`") && !e.contains('\n'), "{e}");
+        let text = format!("{}\n0,0,0,1,2\n1,{long},0,1,2\n", COLUMNS.join(","));
+        let e = rows(&text, 10, 1 << 20).unwrap_err().to_string();
+        assert!(e.len() < 200 && e.contains("..."), "{e}");
+        assert!(quoted("\u{0}\r").contains("\\0"));
+    }
 }

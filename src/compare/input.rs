@@ -1,0 +1,317 @@
+//! Reading what `wmr compare` is given, within bounds: a PNG file is read only if it is a regular
+//! file of at most [`MAX_FILE_BYTES`] (and never more than that is read, however the file
+//! grows), and decoded only once its header declares at most [`MAX_SIDE`] pixels a side and
+//! [`MAX_PIXELS`] in all, and a size its bytes can hold. A folder is listed to at most
+//! [`MAX_FOLDER_DEPTH`] levels and [`MAX_FOLDER_FILES`] PNG files. Every refusal is a
+//! [`CompareError::BadInput`] naming the path.
+
+use std::io::Read;
+use std::path::{Path, PathBuf};
+
+use image::{ImageFormat, ImageReader, Limits, RgbaImage};
+
+use super::CompareError;
+
+/// Largest PNG file read, in bytes (256 MiB).
+pub const MAX_FILE_BYTES: u64 = 256 << 20;
+/// Largest image side accepted, in pixels (a strip of two 8192-pixel renders fits).
+pub const MAX_SIDE: u32 = 32_768;
+/// Largest image accepted, in pixels (400 MB as 8-bit RGBA).
+pub const MAX_PIXELS: u64 = 100_000_000;
+/// Most the PNG decoder may allocate at once, in bytes (a 100-Mpx 16-bit RGBA image is 800 MB).
+pub const MAX_DECODE_BYTES: u64 = 1 << 30;
+/// Deepest folder nesting a folder comparison descends into.
+pub const MAX_FOLDER_DEPTH: usize = 32;
+/// Most PNG files a compared folder may hold.
+pub const MAX_FOLDER_FILES: usize = 100_000;
+/// Most folder entries (of any kind) a folder comparison looks at.
+pub const MAX_FOLDER_ENTRIES: usize = 1_000_000;
+
+/// The best deflate can do: 258 bytes from 2 bits. A PNG whose file is smaller than its pixel
+/// data divided by this is truncated or lying about its size.
+const DEFLATE_MAX_RATIO: u64 = 1032;
+
+fn bad(path: &Path, why: impl Into<String>) -> CompareError {
+    CompareError::BadInput {
+        path: path.to_path_buf(),
+        why: why.into(),
+    }
+}
+
+/// What a file system entry that is not a regular file is, in words.
+pub(crate) fn kind_of(ft: &std::fs::FileType) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if ft.is_fifo() {
+            return "a FIFO (named pipe)";
+        }
+        if ft.is_char_device() {
+            return "a character device";
+        }
+        if ft.is_block_device() {
+            return "a block device";
+        }
+        if ft.is_socket() {
+            return "a socket";
+        }
+    }
+    if ft.is_dir() {
+        "a folder"
+    } else {
+        "not a regular file"
+    }
+}
+
+/// Reads at most `limit` bytes; `None` when there are more.
+pub(crate) fn read_at_most(
+    r: impl Read,
+    limit: u64,
+    hint: u64,
+) -> std::io::Result<Option<Vec<u8>>> {
+    let mut bytes = Vec::with_capacity(hint.min(limit) as usize);
+    r.take(limit.saturating_add(1)).read_to_end(&mut bytes)?;
+    Ok((bytes.len() as u64 <= limit).then_some(bytes))
+}
+
+/// The bytes of a regular file of at most [`MAX_FILE_BYTES`].
+fn read_png_bytes(path: &Path) -> Result<Vec<u8>, CompareError> {
+    let meta = std::fs::metadata(path).map_err(|e| bad(path, format!("cannot read: {e}")))?;
+    if !meta.is_file() {
+        return Err(bad(
+            path,
+            format!(
+                "is {}, not a PNG file; wmr compare reads PNG files only",
+                kind_of(&meta.file_type())
+            ),
+        ));
+    }
+    let too_big = |size: String| {
+        bad(
+            path,
+            format!(
+                "is {size} bytes, over the {} MiB limit for a PNG",
+                MAX_FILE_BYTES >> 20
+            ),
+        )
+    };
+    if meta.len() > MAX_FILE_BYTES {
+        return Err(too_big(meta.len().to_string()));
+    }
+    let file = std::fs::File::open(path).map_err(|e| bad(path, format!("cannot read: {e}")))?;
+    read_at_most(file, MAX_FILE_BYTES, meta.len())
+        .map_err(|e| bad(path, format!("cannot read: {e}")))?
+        .ok_or_else(|| too_big("more than ".to_string() + &MAX_FILE_BYTES.to_string()))
+}
+
+/// Refuses what the IHDR chunk declares before anything is allocated for it: a zero or too
+/// large size, or more pixel data than the file's bytes could hold even at deflate's best.
+fn check_header(path: &Path, bytes: &[u8]) -> Result<(), CompareError> {
+    // Signature (8), chunk length (4), "IHDR", width, height, bit depth, colour type.
+    if bytes.len() < 26 || &bytes[12..16] != b"IHDR" {
+        return Err(bad(
+            path,
+            "not a valid PNG: the first chunk is not a complete IHDR (truncated or corrupt)",
+        ));
+    }
+    let be = |i: usize| u32::from_be_bytes([bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]]);
+    let (w, h) = (be(16), be(20));
+    if w == 0 || h == 0 {
+        return Err(bad(
+            path,
+            format!("declares a {w}x{h} image: nothing to compare"),
+        ));
+    }
+    if w > MAX_SIDE || h > MAX_SIDE || u64::from(w) * u64::from(h) > MAX_PIXELS {
+        return Err(bad(
+            path,
+            format!(
+                "{w}x{h} is larger than the limit ({MAX_SIDE} pixels a side, {MAX_PIXELS} pixels in all)"
+            ),
+        ));
+    }
+    let channels: u64 = match bytes[25] {
+        2 => 3,
+        4 => 2,
+        6 => 4,
+        _ => 1,
+    };
+    let bits = u64::from(bytes[24].max(1)) * channels;
+    let pixel_bytes = u64::from(h) * (u64::from(w) * bits).div_ceil(8);
+    if pixel_bytes > (bytes.len() as u64).saturating_mul(DEFLATE_MAX_RATIO) {
+        return Err(bad(
+            path,
+            format!(
+                "declares {w}x{h} pixels, more than its {} bytes can hold (truncated or corrupt PNG)",
+                bytes.len()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// A decoded PNG as 8-bit RGBA, with a note when it had to be converted.
+pub fn load_png(path: &Path) -> Result<(RgbaImage, Option<String>), CompareError> {
+    let bytes = read_png_bytes(path)?;
+    const PNG: &[u8] = b"\x89PNG\r\n\x1a\n";
+    if !bytes.starts_with(PNG) {
+        let what = if bytes.starts_with(&[0xFF, 0xD8, 0xFF]) {
+            "a JPEG file"
+        } else if bytes.starts_with(b"GIF8") {
+            "a GIF file"
+        } else if bytes.is_empty() {
+            "an empty file"
+        } else {
+            "not a PNG (no PNG signature)"
+        };
+        return Err(bad(
+            path,
+            format!("{what}; wmr compare reads PNG files only"),
+        ));
+    }
+    check_header(path, &bytes)?;
+    let mut limits = Limits::default();
+    limits.max_image_width = Some(MAX_SIDE);
+    limits.max_image_height = Some(MAX_SIDE);
+    limits.max_alloc = Some(MAX_DECODE_BYTES);
+    let mut reader = ImageReader::with_format(std::io::Cursor::new(&bytes), ImageFormat::Png);
+    reader.limits(limits);
+    let img = reader.decode().map_err(|e| match e {
+        image::ImageError::Limits(e) => bad(path, format!("too large to decode: {e}")),
+        e => bad(
+            path,
+            format!("cannot decode (truncated or corrupt PNG?): {e}"),
+        ),
+    })?;
+    let color = img.color();
+    let note = (color != image::ColorType::Rgba8)
+        .then(|| format!("{} converted from {color:?} to 8-bit RGBA", path.display()));
+    Ok((img.into_rgba8(), note))
+}
+
+/// How far [`pngs_under`] may go.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct FolderLimits {
+    pub depth: usize,
+    pub files: usize,
+    pub entries: usize,
+}
+
+impl Default for FolderLimits {
+    fn default() -> Self {
+        Self {
+            depth: MAX_FOLDER_DEPTH,
+            files: MAX_FOLDER_FILES,
+            entries: MAX_FOLDER_ENTRIES,
+        }
+    }
+}
+
+/// The PNG files under `root`, as sorted '/'-separated relative paths. Folders are descended
+/// into; symbolic links are listed as files when their name ends in `.png` and never followed
+/// as folders, so a link loop cannot make the walk endless.
+pub(crate) fn pngs_under(root: &Path, limits: FolderLimits) -> Result<Vec<String>, CompareError> {
+    let mut out = Vec::new();
+    let mut seen = 0usize;
+    let mut stack: Vec<(PathBuf, usize)> = vec![(root.to_path_buf(), 0)];
+    while let Some((dir, depth)) = stack.pop() {
+        let entries =
+            std::fs::read_dir(&dir).map_err(|e| bad(&dir, format!("cannot read folder: {e}")))?;
+        for e in entries.flatten() {
+            seen += 1;
+            if seen > limits.entries {
+                return Err(bad(
+                    root,
+                    format!("holds more than {} entries, the limit", limits.entries),
+                ));
+            }
+            let p = e.path();
+            if e.file_type().is_ok_and(|t| t.is_dir()) {
+                if depth + 1 > limits.depth {
+                    return Err(bad(
+                        &p,
+                        format!(
+                            "is nested more than {} folders deep in {}, the limit",
+                            limits.depth,
+                            root.display()
+                        ),
+                    ));
+                }
+                stack.push((p, depth + 1));
+            } else if p.extension().is_some_and(|x| x.eq_ignore_ascii_case("png")) {
+                if out.len() == limits.files {
+                    return Err(bad(
+                        root,
+                        format!("holds more than {} PNG files, the limit", limits.files),
+                    ));
+                }
+                let rel = p.strip_prefix(root).unwrap_or(&p);
+                out.push(rel.to_string_lossy().replace('\\', "/"));
+            }
+        }
+    }
+    out.sort();
+    Ok(out)
+}
+
+/// Whether `path` is a folder (following links), refusing what does not exist or cannot be
+/// looked at (a link loop, say).
+pub(crate) fn is_folder(path: &Path) -> Result<bool, CompareError> {
+    match std::fs::metadata(path) {
+        Ok(m) => Ok(m.is_dir()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            Err(bad(path, "no such file or folder"))
+        }
+        Err(e) => Err(bad(path, format!("cannot read: {e}"))),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reads_stop_at_the_limit() {
+        // An endless stream (as /dev/zero) is cut off one byte past the limit.
+        assert_eq!(
+            read_at_most(std::io::repeat(0), 1000, u64::MAX).unwrap(),
+            None
+        );
+        let ok = read_at_most(&[1u8, 2, 3][..], 3, 0).unwrap();
+        assert_eq!(ok, Some(vec![1, 2, 3]));
+    }
+
+    #[test]
+    fn folder_listing_is_bounded() {
+        let t = tempfile::tempdir().unwrap();
+        for i in 0..5 {
+            std::fs::write(t.path().join(format!("{i}.png")), b"").unwrap();
+        }
+        std::fs::create_dir_all(t.path().join("a/b/c")).unwrap();
+        std::fs::write(t.path().join("a/b/c/deep.png"), b"").unwrap();
+        let all = pngs_under(t.path(), FolderLimits::default()).unwrap();
+        assert_eq!(all.len(), 6);
+        assert_eq!(all[5], "a/b/c/deep.png");
+        let few = FolderLimits {
+            files: 4,
+            ..FolderLimits::default()
+        };
+        let e = pngs_under(t.path(), few).unwrap_err().to_string();
+        assert!(e.contains("more than 4 PNG files"), "{e}");
+        let shallow = FolderLimits {
+            depth: 2,
+            ..FolderLimits::default()
+        };
+        let e = pngs_under(t.path(), shallow).unwrap_err().to_string();
+        assert!(
+            e.contains("more than 2 folders deep") && e.contains("a/b/c"),
+            "{e}"
+        );
+        let narrow = FolderLimits {
+            entries: 3,
+            ..FolderLimits::default()
+        };
+        let e = pngs_under(t.path(), narrow).unwrap_err().to_string();
+        assert!(e.contains("more than 3 entries"), "{e}");
+    }
+}
