@@ -3,10 +3,10 @@
 //! errors are their own types ([`super::reference::ReferenceError`], [`GoToError`]), boxed
 //! into a [`ControlError`] for the simulation. No files, no drawing.
 
-use glam::{DVec2, DVec3};
+use glam::DVec3;
 
-use super::profile::{Profile, ProfileError, Trapezoid};
-use super::pure_pursuit::{PurePursuit, PursuitError};
+use super::profile::Profile;
+use super::pure_pursuit::PurePursuit;
 use super::reference::Reference;
 use super::tracking::{self, Gains};
 use crate::kinematics::input::{
@@ -16,7 +16,7 @@ use crate::kinematics::{Pose, Robot, Twist, pose_error};
 
 /// Wheel speeds for `twist`, scaled down together when one exceeds `limit` (which keeps the
 /// direction of motion); returns the command and how far over the limit it asked (1 = at it).
-fn limited(robot: &Robot, twist: Twist, limit: Option<f64>) -> (Command, f64) {
+pub(super) fn limited(robot: &Robot, twist: Twist, limit: Option<f64>) -> (Command, f64) {
     let mut c = SegmentInput::twist_command(robot, twist);
     let Some(limit) = limit else { return (c, 0.0) };
     let peak = c.wheel_speeds.iter().fold(0.0f64, |m, w| m.max(w.abs()));
@@ -325,129 +325,10 @@ impl Controller for Pursuit {
     }
 }
 
-/// A path from `start` to `goal` that leaves along the start heading and arrives along the
-/// goal heading: a cubic Hermite curve with tangents as long as the distance, sampled at
-/// `samples` points.
-pub fn plan_path(start: Pose, goal: Pose, samples: usize) -> Vec<DVec2> {
-    let (p0, p1) = (DVec2::new(start.x, start.y), DVec2::new(goal.x, goal.y));
-    let d = (p1 - p0).length();
-    let (m0, m1) = (
-        d * DVec2::new(start.psi.cos(), start.psi.sin()),
-        d * DVec2::new(goal.psi.cos(), goal.psi.sin()),
-    );
-    (0..samples)
-        .map(|i| {
-            let s = i as f64 / (samples - 1) as f64;
-            let (s2, s3) = (s * s, s * s * s);
-            p0 * (2.0 * s3 - 3.0 * s2 + 1.0)
-                + m0 * (s3 - 2.0 * s2 + s)
-                + p1 * (-2.0 * s3 + 3.0 * s2)
-                + m1 * (s3 - s2)
-        })
-        .collect()
-}
-
-/// What a go-to-pose segment is asked for; its path is planned once its start pose is known.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct GoToInput {
-    pub goal: Pose,
-    /// Pure pursuit's lookahead distance (m).
-    pub lookahead: f64,
-    /// The speed profile's acceleration and deceleration (m/s^2) and cruise speed (m/s).
-    pub accel: f64,
-    pub decel: f64,
-    pub speed: f64,
-    /// Pure pursuit's yaw-rate limit (rad/s).
-    pub max_angular_speed: f64,
-    /// The segment ends within this distance of the goal (m).
-    pub goal_radius: f64,
-    pub max_wheel_speed: Option<f64>,
-}
-
-/// Why a go-to-pose segment could not plan its path.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum GoToError {
-    /// The planned path is not one pure pursuit can follow.
-    #[error(transparent)]
-    Path(#[from] PursuitError),
-    /// No speed profile fits over the planned path.
-    #[error("the speed profile over the planned path: {0}")]
-    SpeedProfile(ProfileError),
-}
-
-/// A go-to-pose segment: pure pursuit along [`plan_path`] from wherever the segment starts,
-/// with a trapezoidal speed profile over the path's length.
-#[derive(Clone, Debug)]
-pub struct GoToPose {
-    pub input: GoToInput,
-    inner: Option<Pursuit>,
-}
-
-impl GoToPose {
-    pub fn new(input: GoToInput) -> Self {
-        Self { input, inner: None }
-    }
-
-    /// The follower for a segment starting at `start`.
-    fn plan(&self, start: Pose) -> Result<Pursuit, GoToError> {
-        let g = &self.input;
-        let path = plan_path(start, g.goal, 64);
-        let pp = PurePursuit::new(
-            path,
-            g.lookahead,
-            g.speed,
-            g.max_angular_speed,
-            g.goal_radius,
-        )?;
-        let profile = Trapezoid {
-            distance: pp.path_length(),
-            accel: g.accel,
-            decel: g.decel,
-            max_speed: g.speed,
-        }
-        .plan()
-        .map_err(GoToError::SpeedProfile)?;
-        Ok(Pursuit::new(pp, Some(profile), g.max_wheel_speed))
-    }
-}
-
-impl Controller for GoToPose {
-    fn step(
-        &mut self,
-        t: f64,
-        dt: f64,
-        pose: Pose,
-        robot: &Robot,
-    ) -> Result<ControlStep, ControlError> {
-        if self.inner.is_none() {
-            self.inner = Some(self.plan(pose)?);
-        }
-        self.inner
-            .as_mut()
-            .expect("planned above")
-            .step(t, dt, pose, robot)
-    }
-
-    fn kind(&self) -> InputKind {
-        InputKind::GoTo
-    }
-
-    fn report(&self) -> ControlReport {
-        let mut r = self.inner.as_ref().map(Pursuit::report).unwrap_or_default();
-        if let Some(p) = self.inner.as_ref().and_then(|i| i.speed_profile) {
-            r.notes.push(format!("speed profile: {}", p.describe()));
-        }
-        r
-    }
-
-    fn boxed_clone(&self) -> Box<dyn Controller> {
-        Box::new(self.clone())
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::control::goto::{GoToInput, GoToPose};
     use crate::control::reference::{Formula, ReferenceError, Shape};
     use crate::kinematics::simulate::RunError;
     use crate::kinematics::{Integrator, SegmentPlan, Simulation};
@@ -503,41 +384,6 @@ mod tests {
                 error
             })
             .is_none()
-        );
-    }
-
-    #[test]
-    fn a_goal_at_the_start_pose_has_no_path_to_follow() {
-        let goto = GoToPose::new(GoToInput {
-            goal: Pose::default(),
-            lookahead: 0.5,
-            accel: 0.3,
-            decel: 0.3,
-            speed: 0.5,
-            max_angular_speed: 1.5,
-            goal_radius: 0.1,
-            max_wheel_speed: None,
-        });
-        let e = run_one(Box::new(goto), 8).unwrap_err();
-        assert_eq!(
-            e.to_string(),
-            "segment 1 at t = 0 s: pure pursuit waypoints are all identical: the path has zero length"
-        );
-        let RunError::Control { error, .. } = e else {
-            unreachable!()
-        };
-        assert_eq!(
-            error.downcast_ref::<GoToError>(),
-            Some(&GoToError::Path(PursuitError::ZeroLengthPath))
-        );
-    }
-
-    #[test]
-    fn the_speed_profile_error_names_the_planned_path() {
-        let e = GoToError::SpeedProfile(ProfileError::ZeroDistance { value: 0.0 });
-        assert_eq!(
-            e.to_string(),
-            "the speed profile over the planned path: distance is 0: nothing to move"
         );
     }
 

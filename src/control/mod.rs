@@ -4,6 +4,7 @@
 //! no scenarios.
 
 pub mod drive;
+pub mod goto;
 pub mod profile;
 pub mod pure_pursuit;
 pub mod reference;
