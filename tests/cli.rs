@@ -418,3 +418,38 @@ fn integrator_flag_overrides_the_scenario() {
     let drift = ((ex - cx).hypot(ey - cy) - r).abs();
     assert!(drift > 1e-4, "{drift}");
 }
+
+/// A long run round the same circle hundreds of times: its path, thinned before layout and
+/// capped in pixels, stays within the adapter's buffer limits (it once asked for a vertex
+/// buffer of over a gigabyte), and the frames' path likewise.
+#[test]
+fn a_long_many_lap_run_draws_within_the_buffer_limits() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(
+        tmp.path().join("laps.toml"),
+        "name = \"laps\"\n[robot]\nkind = \"unicycle\"\n[sim]\ndt = 0.001\n\
+         [[segment]]\nduration = 1500.0\nunicycle = [1.0, 1.0]\n\
+         [render]\nsize = [200, 200]\nplot_size = [400, 300]\nstride = 300000\n",
+    )
+    .unwrap();
+    let o = wmr(tmp.path(), &["run", "laps.toml", "--out", "o", "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = image::open(tmp.path().join("o/plots/path.png"))
+        .unwrap()
+        .to_rgba8();
+    // The circle is drawn: blue path pixels (MATLAB 'b') exist.
+    let blue = img
+        .pixels()
+        .filter(|p| p[2] > 200 && p[0] < 80 && p[1] < 80)
+        .count();
+    assert!(blue > 100, "{blue} path pixels");
+    assert_eq!(
+        std::fs::read_dir(tmp.path().join("o/frames"))
+            .unwrap()
+            .count(),
+        6
+    );
+}

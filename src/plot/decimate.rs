@@ -57,9 +57,92 @@ pub fn by_distance(px: &[[f32; 2]], tol: f32) -> Vec<usize> {
     keep
 }
 
+/// Series up to this many points are kept whole by [`thin`].
+pub const THIN_ABOVE: usize = 1 << 16;
+
+/// Most points [`by_distance_capped`] keeps: a polyline's geometry stays far below every
+/// adapter's buffer limits however long the run.
+pub const MAX_CURVE_POINTS: usize = 1 << 16;
+
+/// Points of a long series worth keeping before any layout exists, so a figure of a
+/// million-step run holds tens of thousands of points, not millions (memory stays bounded).
+/// Series of up to [`THIN_ABOVE`] points are kept whole; a series over increasing x keeps each
+/// of `THIN_ABOVE / 4` columns' first, lowest, highest and last points (finer than any plot's
+/// pixels, so the drawn picture is the same); any other curve keeps points at least 1 / 65536
+/// of its extent's diagonal apart, capped at [`MAX_CURVE_POINTS`].
+pub fn thin(x: &[f64], y: &[f64]) -> Vec<usize> {
+    let n = x.len().min(y.len());
+    if n <= THIN_ABOVE {
+        return (0..n).collect();
+    }
+    let finite = |i: &usize| x[*i].is_finite() && y[*i].is_finite();
+    if x[..n].windows(2).all(|w| w[0] <= w[1]) && x[0].is_finite() && x[n - 1].is_finite() {
+        return by_columns(x, y, x[0], x[n - 1], THIN_ABOVE / 4);
+    }
+    let pts: Vec<usize> = (0..n).filter(finite).collect();
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for &i in &pts {
+        (x0, x1, y0, y1) = (x0.min(x[i]), x1.max(x[i]), y0.min(y[i]), y1.max(y[i]));
+    }
+    let diag = (x1 - x0).hypot(y1 - y0);
+    if pts.is_empty() || !(diag > 0.0) {
+        return pts.into_iter().take(1).collect();
+    }
+    // Kept points, as data-unit distances scaled so the extent is 65536 "pixels" across.
+    let scale = 65536.0 / diag;
+    let px: Vec<[f32; 2]> = pts
+        .iter()
+        .map(|&i| [((x[i] - x0) * scale) as f32, ((y[i] - y0) * scale) as f32])
+        .collect();
+    by_distance_capped(&px, 1.0)
+        .into_iter()
+        .map(|k| pts[k])
+        .collect()
+}
+
+/// [`by_distance`] with the tolerance doubled until at most [`MAX_CURVE_POINTS`] points remain
+/// (a path that revisits the same pixels many times would otherwise keep millions).
+pub fn by_distance_capped(px: &[[f32; 2]], tol: f32) -> Vec<usize> {
+    let mut tol = tol;
+    loop {
+        let keep = by_distance(px, tol);
+        if keep.len() <= MAX_CURVE_POINTS || !tol.is_finite() {
+            return keep;
+        }
+        tol *= 2.0;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn short_series_are_kept_whole_and_long_ones_thinned_keeping_extremes() {
+        let x: Vec<f64> = (0..1000).map(f64::from).collect();
+        assert_eq!(thin(&x, &x), (0..1000).collect::<Vec<_>>());
+        let n = 2_000_000;
+        let t: Vec<f64> = (0..n).map(|i| i as f64 * 1e-3).collect();
+        let mut y: Vec<f64> = t.iter().map(|t| (t * 91.0).sin()).collect();
+        y[1_234_567] = 9.0;
+        let keep = thin(&t, &y);
+        assert!(keep.len() <= THIN_ABOVE + 2, "{}", keep.len());
+        assert!(keep.contains(&1_234_567) && keep[0] == 0 && *keep.last().unwrap() == n - 1);
+    }
+
+    #[test]
+    fn a_path_round_the_same_circle_a_thousand_times_is_capped() {
+        // 2 M points, 1000 laps of the unit circle: distance alone would keep them all.
+        let n = 2_000_000;
+        let a: Vec<f64> = (0..n)
+            .map(|i| i as f64 * std::f64::consts::TAU * 1e-3 / 2.0)
+            .collect();
+        let (x, y): (Vec<f64>, Vec<f64>) = a.iter().map(|a| (a.cos(), a.sin())).unzip();
+        let keep = thin(&x, &y);
+        assert!(keep.len() <= MAX_CURVE_POINTS, "{}", keep.len());
+        assert!(keep.len() > 1000, "still a circle: {}", keep.len());
+        assert_eq!(*keep.last().unwrap(), n - 1);
+    }
 
     #[test]
     fn a_million_points_become_a_few_per_column_and_keep_every_extreme() {

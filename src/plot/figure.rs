@@ -262,7 +262,7 @@ fn series_pixels(s: &Series, layout: &AxesLayout) -> Vec<[f32; 2]> {
     if s.x_increases() {
         px
     } else {
-        let k = decimate::by_distance(&px, 0.25);
+        let k = decimate::by_distance_capped(&px, 0.25);
         k.into_iter().map(|i| px[i]).collect()
     }
 }

@@ -130,6 +130,8 @@ impl Layers {
         // Static layers, and the glyphs every title will need, once.
         let (under, under_index) = tessellate_indexed(&mut renderer, &plan.under)?;
         let (over, over_index) = tessellate_indexed(&mut renderer, &plan.over)?;
+        let bytes = (under.len().max(over.len()) * std::mem::size_of::<Vertex>()) as u64;
+        super::check_buffer(ctx, "static layers", bytes)?;
         let mut overlay_capacity = 0;
         if let Some(tpl) = &plan.title {
             let mut probe = Vec::new();
@@ -152,6 +154,12 @@ impl Layers {
         let over = Renderer::vertex_buffer(&ctx.device, "over", &over, none);
         let overlay_capacity = overlay_capacity.max(1);
         let overlay = overlay_buffer(&ctx.device, overlay_capacity);
+        let vertex = std::mem::size_of::<Vertex>() as u64;
+        let segments = plan.path.len().saturating_sub(1) as u64;
+        let per = u64::from(super::compute::PATH_VERTS_PER_SEGMENT);
+        super::check_buffer(ctx, "path", segments * per * vertex)?;
+        super::check_buffer(ctx, "robot", plan.robot_local.len() as u64 * vertex)?;
+        super::check_buffer(ctx, "frame poses", plan.frame_poses.len() as u64 * 12)?;
         let mut enc = ctx.device.create_command_encoder(&Default::default());
         let geometry = RunGeometry::new(ctx, plan, &mut enc);
         ctx.queue.submit([enc.finish()]);

@@ -37,6 +37,24 @@ pub const SHADERS: &[(&str, &str)] = &[
     ("pose_path.wgsl", with_common!("pose_path.wgsl")),
 ];
 
+/// Refuses a buffer of `bytes` that the adapter cannot hold (as vertex or storage buffer),
+/// instead of letting wgpu fail validation.
+pub(crate) fn check_buffer(
+    ctx: &GpuContext,
+    what: &'static str,
+    bytes: u64,
+) -> Result<(), RenderError> {
+    let limits = ctx.device.limits();
+    let limit = limits
+        .max_buffer_size
+        .min(u64::from(limits.max_storage_buffer_binding_size));
+    if bytes > limit {
+        Err(RenderError::BufferTooLarge { what, bytes, limit })
+    } else {
+        Ok(())
+    }
+}
+
 pub(crate) fn shader(name: &str) -> &'static str {
     SHADERS
         .iter()
@@ -63,6 +81,14 @@ pub enum RenderError {
     Validation(String),
     #[error("reading pixels back from the GPU failed: {0}")]
     Readback(String),
+    #[error(
+        "the {what} needs a {bytes}-byte GPU buffer, over this adapter's limit of {limit} bytes (a shorter run, or for frames a larger [render] stride)"
+    )]
+    BufferTooLarge {
+        what: &'static str,
+        bytes: u64,
+        limit: u64,
+    },
     #[error("image size {width} x {height} exceeds this adapter's limit of {limit} px")]
     TooLarge { width: u32, height: u32, limit: u32 },
 }

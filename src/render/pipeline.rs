@@ -474,6 +474,11 @@ impl Renderer {
         let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let mut verts = Vec::new();
         self.tessellate(&scene.items, &mut verts)?;
+        super::check_buffer(
+            ctx,
+            "figure",
+            (verts.len() * std::mem::size_of::<Vertex>()) as u64,
+        )?;
         self.upload_atlas(&ctx.queue);
         let vbuf = Self::vertex_buffer(&ctx.device, "scene", &verts, wgpu::BufferUsages::empty());
         if self.full.is_none() {

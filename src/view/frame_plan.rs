@@ -8,10 +8,13 @@ use crate::draw::color::Rgba;
 use crate::draw::{Primitive, Rect, Vertex};
 use crate::kinematics::{Pose, Run, SegmentInput, Simulation, Trajectory};
 use crate::plot::legend::{Legend, LegendEntry, Swatch};
-use crate::plot::{AxesLayout, AxesSpec, LineStyle, Marker, Style, marker, ticks};
+use crate::plot::{AxesLayout, AxesSpec, LineStyle, Marker, Style, decimate, marker, ticks};
 use crate::scenario::RenderSettings;
 
 pub use super::robot_shape::{Affine2, RobotShape, place};
+
+/// Most points of a run's path the frames draw (each becomes 24 vertices of 48 bytes: 144 MiB).
+pub const MAX_PATH_POINTS: usize = 1 << 17;
 
 /// Rows of the trajectory that become frames: 0, stride, 2 stride, ... up to the last row
 /// (MATLAB's `for i = 1:stride:length(t)`).
@@ -140,7 +143,16 @@ fn frame_geometry(
         })
         .collect();
     let all_px: Vec<[f32; 2]> = traj.pose.iter().map(|p| axes.to_px(p.x, p.y)).collect();
-    let (kept, path_count) = decimate_path(&all_px, rows, 0.25);
+    // A path that revisits the same pixels many times keeps fewer points, so its geometry
+    // stays within every adapter's buffer limits.
+    let mut tol = 0.25;
+    let (kept, path_count) = loop {
+        let (kept, counts) = decimate_path(&all_px, rows, tol);
+        if kept.len() <= MAX_PATH_POINTS || kept.len() <= rows.len() || !tol.is_finite() {
+            break (kept, counts);
+        }
+        tol *= 2.0;
+    };
     let path = kept
         .iter()
         .map(|&i| rel(traj.pose[i].x, traj.pose[i].y))
@@ -156,12 +168,18 @@ fn reference_layer(
     width_px: f32,
 ) -> (Primitive, LegendEntry) {
     let dash = LineStyle::Dashed.dash_pattern(width_px);
+    let mut points: Vec<[f32; 2]> = reference
+        .iter()
+        .filter(|p| p.is_finite())
+        .map(|p| axes.to_px(p.x, p.y))
+        .collect();
+    // A long run's reference is thinned like its path, so its geometry stays bounded.
+    if points.len() > decimate::THIN_ABOVE {
+        let keep = decimate::by_distance_capped(&points, 0.25);
+        points = keep.into_iter().map(|i| points[i]).collect();
+    }
     let line = Primitive::Polyline {
-        points: reference
-            .iter()
-            .filter(|p| p.is_finite())
-            .map(|p| axes.to_px(p.x, p.y))
-            .collect(),
+        points,
         width_px,
         color: cfg.reference_color,
         dash: dash.clone(),
@@ -227,15 +245,24 @@ fn waypoint_layer(sim: &Simulation, axes: &AxesLayout) -> Option<(Vec<Primitive>
 /// desired path.
 fn legend_samples(run: &Run, axes: &AxesLayout, reach: f64) -> Vec<[f32; 2]> {
     let traj = &run.trajectory;
-    let mut samples = Vec::with_capacity(traj.len() * 5);
-    for p in &traj.pose {
+    // Every row of a run of ordinary length; a long run's rows evenly sampled, so the samples
+    // stay bounded (the legend still sees the whole run's extent).
+    let every = traj.len().div_ceil(decimate::THIN_ABOVE).max(1);
+    let mut samples = Vec::with_capacity(traj.len().div_ceil(every) * 5);
+    for p in traj.pose.iter().step_by(every) {
         samples.push(axes.to_px(p.x, p.y));
         for (dx, dy) in [(reach, 0.0), (-reach, 0.0), (0.0, reach), (0.0, -reach)] {
             samples.push(axes.to_px(p.x + dx * 0.7, p.y + dy * 0.7));
         }
     }
     if let Some(reference) = &run.reference {
-        samples.extend(reference.iter().map(|p| axes.to_px(p.x, p.y)));
+        let every = reference.len().div_ceil(decimate::THIN_ABOVE).max(1);
+        samples.extend(
+            reference
+                .iter()
+                .step_by(every)
+                .map(|p| axes.to_px(p.x, p.y)),
+        );
     }
     samples
 }

@@ -8,7 +8,7 @@ use crate::kinematics::{
     InputKind, Pose, Robot, RobotKind, Run, Simulation, Trajectory, wrap_angle,
 };
 use crate::plot::figure::{COLOR_ORDER, letter};
-use crate::plot::{Axes, Figure, Patch, Series};
+use crate::plot::{Axes, Figure, Patch, Series, decimate};
 use crate::scenario::RenderSettings;
 use crate::view::RobotShape;
 
@@ -18,8 +18,19 @@ pub struct SummaryPlot {
     pub figure: Figure,
 }
 
+/// A series of the run, thinned before layout when it is long (see [`decimate::thin`]), so the
+/// figures of a five-million-step run hold tens of thousands of points.
 fn series(label: &str, x: &[f64], y: Vec<f64>, spec: &str) -> Series {
-    Series::new(Some(label), x.to_vec(), y, spec).expect("built-in line specs are valid")
+    let keep = decimate::thin(x, &y);
+    let (x, y) = if keep.len() == x.len() && keep.len() == y.len() {
+        (x.to_vec(), y)
+    } else {
+        (
+            keep.iter().map(|&i| x[i]).collect(),
+            keep.iter().map(|&i| y[i]).collect(),
+        )
+    };
+    Series::new(Some(label), x, y, spec).expect("built-in line specs are valid")
 }
 
 fn time_axes(title: String, ylabel: &str, series: Vec<Series>) -> Axes {
