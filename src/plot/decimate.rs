@@ -85,7 +85,7 @@ pub fn thin(x: &[f64], y: &[f64]) -> Vec<usize> {
         (x0, x1, y0, y1) = (x0.min(x[i]), x1.max(x[i]), y0.min(y[i]), y1.max(y[i]));
     }
     let diag = (x1 - x0).hypot(y1 - y0);
-    if pts.is_empty() || !(diag > 0.0) {
+    if pts.is_empty() || diag.is_nan() || diag <= 0.0 {
         return pts.into_iter().take(1).collect();
     }
     // Kept points, as data-unit distances scaled so the extent is 65536 "pixels" across.

@@ -47,7 +47,7 @@ pub(crate) fn check_buffer(
     let limits = ctx.device.limits();
     let limit = limits
         .max_buffer_size
-        .min(u64::from(limits.max_storage_buffer_binding_size));
+        .min(limits.max_storage_buffer_binding_size);
     if bytes > limit {
         Err(RenderError::BufferTooLarge { what, bytes, limit })
     } else {
