@@ -40,10 +40,10 @@ fn code(text: &str) -> String {
 fn only_render_uses_wgpu() {
     let bad: Vec<String> = sources()
         .into_iter()
-        .filter(|(path, text)| !path.starts_with("render/") && code(text).contains("wgpu"))
+        .filter(|(path, text)| !path.starts_with("render/") && text.contains("wgpu"))
         .map(|(path, _)| path)
         .collect();
-    assert!(bad.is_empty(), "use wgpu outside src/render/: {bad:?}");
+    assert!(bad.is_empty(), "mention wgpu outside src/render/: {bad:?}");
 }
 
 /// Modules (by folder or file under src/) and the crate modules they must not import.

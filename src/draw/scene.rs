@@ -1,4 +1,4 @@
-//! Backend-independent scene description and CPU tessellation (no wgpu here, so this
+//! Backend-independent scene description and CPU tessellation (no GPU here, so this
 //! module and its tests run without a GPU).
 
 use super::Rect;

@@ -1,4 +1,4 @@
-//! Text measurement and glyph atlas (CPU side, no wgpu). Font: DejaVu Sans (Bitstream
+//! Text measurement and glyph atlas (CPU side, no GPU). Font: DejaVu Sans (Bitstream
 //! Vera licence, see assets/DejaVuSans-LICENSE.txt), embedded with include_bytes!.
 use crate::draw::scene::{Anchor, HAnchor, VAnchor, Vertex};
 use std::collections::HashMap;

@@ -1,6 +1,6 @@
 //! One set of axes: data limits, the plot rectangle, ticks and labels, and the primitives that
 //! draw the frame around the data. Pure layout: text is measured with the embedded font, but
-//! nothing is drawn here, and nothing of robots, runs, wgpu or files is known.
+//! nothing is drawn here, and nothing of robots, runs, the GPU or files is known.
 
 use crate::draw::text::{measure_text, text_extent};
 use crate::draw::{Anchor, HAnchor, Primitive, Rect, VAnchor};

@@ -1,7 +1,7 @@
 //! A small plotting layer: figures of stacked axes holding line series (styles, markers) and
 //! filled polygons, auto-ranged with round ticks or equal-scaled, with a legend placed where it
 //! covers the least data. [`Figure::scene`] lays everything out as primitives; the renderer only
-//! draws them. Generic plotting: it knows nothing of robots, runs, wgpu or files.
+//! draws them. Generic plotting: it knows nothing of robots, runs, the GPU or files.
 
 use super::axes::{AxesLayout, AxesSpec, Style};
 use super::decimate;

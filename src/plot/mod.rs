@@ -1,6 +1,6 @@
 //! Plot layout: data-to-pixel scales, round ticks, axes decorations, legends and MATLAB line
 //! specs, producing [`crate::draw::Primitive`]s. Pure code, tested without a GPU; it knows
-//! nothing of wgpu or files.
+//! nothing of the GPU or files.
 
 pub mod axes;
 pub mod decimate;

@@ -2,7 +2,7 @@
 //! the static layers under and over the data, and the robot's shape in its own frame. Pure
 //! layout: the renderer places the shape at each frame's pose (on the GPU) and draws the layers;
 //! the CPU versions here are the reference the GPU output is tested against. It must not know
-//! `control` (controllers are seen only through `kinematics`' trait), wgpu or files.
+//! `control` (controllers are seen only through `kinematics`' trait), the GPU or files.
 
 use crate::draw::color::Rgba;
 use crate::draw::{Primitive, Rect, Vertex};

@@ -1,7 +1,7 @@
 //! wmr's own pictures, as layout: the animation's frame plan and the robot's shape, the summary
 //! figures of a run, and the identification figure. Everything here is pure data built from a
 //! finished run (or a fit) through the generic [`crate::plot`] layer and the [`crate::draw`]
-//! vocabulary; it knows nothing of wgpu, files or the command line, and never feeds back into
+//! vocabulary; it knows nothing of the GPU, files or the command line, and never feeds back into
 //! the simulation. [`crate::render`] turns what it builds into pixels.
 
 pub mod frame_plan;
