@@ -381,3 +381,79 @@ fn random_flag_values_never_panic_identify_or_compare() {
         "exit codes 0, 1, 2: {codes:?}"
     );
 }
+
+/// `wmr run` with random combinations of its flags (valueless ones included, so contradictory
+/// pairs such as `--no-render --gif` come up) and random values: never a panic, one error line
+/// on refusal, nothing left beside the output folder, and a refused run writes nothing.
+#[test]
+fn random_run_flags_never_panic_or_leave_files() {
+    let t = tempfile::tempdir().unwrap();
+    let p = t.path();
+    std::fs::create_dir(p.join("golden")).unwrap();
+    let switches = [
+        "--no-render",
+        "--plots-only",
+        "--gif",
+        "-q",
+        "-v",
+        "--exact",
+        "--json",
+        "--include-aa",
+    ];
+    let valued: [(&str, &[&str]); 6] = [
+        (
+            "--integrator",
+            &["euler", "rk4", "exact", "verlet", "", "EULER"],
+        ),
+        ("--threshold", FLOATS),
+        ("--max-diff-pixels", WHOLE),
+        ("--flip-mean", FLOATS),
+        ("--check", &["golden", "missing", "", "/dev/null"]),
+        ("--out", &["o", "o/sub", "", ".", "/dev/null/x"]),
+    ];
+    let scenarios = [
+        "lecture10-straight",
+        "lecture10-spin",
+        "no-such-scenario",
+        "",
+    ];
+    let mut rng = StdRng::seed_from_u64(29);
+    let mut codes = [0usize; 3];
+    // Numbers only (--no-render is added to every run), so rounds stay cheap.
+    for _ in 0..rounds().div_ceil(10) {
+        let mut a = args(&["run", pick(&mut rng, &scenarios)]);
+        for _ in 0..rng.random_range(0..3) {
+            a.push(pick(&mut rng, &switches).to_string());
+        }
+        for _ in 0..rng.random_range(0..3) {
+            let (flag, pool) = valued[rng.random_range(0..valued.len())];
+            let value = pick(&mut rng, pool);
+            push_flag(&mut rng, &mut a, flag, value);
+        }
+        if !a.iter().any(|x| x.starts_with("--out")) {
+            a.extend(args(&["--out", "o"]));
+        }
+        a.push("--no-render".into());
+        let o = wmr(p, &a);
+        let code = check(&a, &o, "run flags");
+        codes[code as usize] += 1;
+        let mut left: Vec<String> = std::fs::read_dir(p)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n != "golden")
+            .collect();
+        left.sort();
+        if code == 2 {
+            assert!(left.is_empty(), "{a:?}: a refusal wrote {left:?}");
+        }
+        assert!(
+            left.iter().all(|n| n == "o"),
+            "{a:?}: left {left:?} beside the output"
+        );
+        let _ = std::fs::remove_dir_all(p.join("o"));
+    }
+    assert!(
+        codes[0] > 0 && codes[2] > 0,
+        "both runs and refusals: {codes:?}"
+    );
+}
