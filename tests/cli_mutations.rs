@@ -65,8 +65,11 @@ fn check(args: &[String], o: &Output, what: &str) -> i32 {
     if code == 2 || (code == 1 && !err.is_empty()) {
         // clap adds its usage hints after a blank line; the message itself is one line.
         let message = err.split("\n\n").next().unwrap_or("");
+        // clap's own usage errors may list the possible values on a second line.
+        let from_clap = err.contains("For more information, try '--help'");
         assert!(
-            message.starts_with("error: ") && message.trim_end().lines().count() == 1,
+            message.starts_with("error: ")
+                && (from_clap || message.trim_end().lines().count() == 1),
             "{what}: wmr {args:?} exited {code} without one error line:\n{err}"
         );
     }
