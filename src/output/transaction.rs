@@ -55,6 +55,12 @@ pub enum TransactionError {
     WrongKind { path: PathBuf, want: &'static str },
     #[error("{} is a symbolic link; give the path it points to", path.display())]
     Symlink { path: PathBuf },
+    #[error(
+        "`{}` does not end in a name: give the output a folder of its own, e.g. `{}`",
+        path.display(),
+        path.join("run").display()
+    )]
+    NoName { path: PathBuf },
     #[error(transparent)]
     Write(#[from] WriteError),
 }
@@ -65,7 +71,10 @@ impl TransactionError {
     pub fn is_usage(&self) -> bool {
         matches!(
             self,
-            Self::Foreign { .. } | Self::WrongKind { .. } | Self::Symlink { .. }
+            Self::Foreign { .. }
+                | Self::WrongKind { .. }
+                | Self::Symlink { .. }
+                | Self::NoName { .. }
         )
     }
 }
@@ -319,9 +328,8 @@ fn split(target: &Path) -> Result<(PathBuf, String), TransactionError> {
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .filter(|n| !n.is_empty() && n != "." && n != "..")
-        .ok_or_else(|| TransactionError::WrongKind {
+        .ok_or_else(|| TransactionError::NoName {
             path: target.to_path_buf(),
-            want: "folder name (give a path that ends in a name)",
         })?;
     let parent = target
         .parent()
