@@ -16,11 +16,12 @@ use wmr::cmd::{self, Verdict};
 )]
 struct Cli {
     #[command(subcommand)]
-    command: Command,
+    command: WmrCommand,
 }
 
+/// The subcommands (named apart from `kinematics::Command`, what a robot is told each step).
 #[derive(Subcommand)]
-enum Command {
+enum WmrCommand {
     /// Simulate a scenario and write trajectory.csv and summary.json.
     Run(cmd::run::Args),
     /// Compare two PNG files, or two folders of them file by file: exit 0 when all match,
@@ -37,11 +38,11 @@ enum Command {
 
 fn main() -> ExitCode {
     let result = match Cli::parse().command {
-        Command::Run(a) => cmd::run::execute(&a),
-        Command::Compare(a) => cmd::compare::execute(&a),
-        Command::Model(a) => cmd::model::execute(&a),
-        Command::List(a) => cmd::list::execute(&a),
-        Command::Identify(a) => cmd::identify::execute(&a),
+        WmrCommand::Run(a) => cmd::run::execute(&a),
+        WmrCommand::Compare(a) => cmd::compare::execute(&a),
+        WmrCommand::Model(a) => cmd::model::execute(&a),
+        WmrCommand::List(a) => cmd::list::execute(&a),
+        WmrCommand::Identify(a) => cmd::identify::execute(&a),
     };
     match result {
         Ok(Verdict::Pass) => ExitCode::SUCCESS,
