@@ -1,9 +1,11 @@
 //! wmr: a headless simulator for wheeled mobile robots.
 //!
-//! The crate is layered: [`kinematics`] is pure math over poses and twists; [`scenario`] turns a
-//! TOML file into a validated [`kinematics::Simulation`]; [`output`] writes a finished run as
-//! files; [`app`] strings them together for the command line. Later layers (rendering, plots,
-//! controllers) consume a [`kinematics::Run`] as data.
+//! The crate is layered (ARCHITECTURE.md has the map): [`kinematics`] is pure math over poses
+//! and twists, with [`control`] and [`dynamics`] as controllers on top; [`scenario`] turns a
+//! TOML file into a validated model; [`view`] lays out a finished [`kinematics::Run`] as
+//! pictures through [`plot`] and the [`draw`] vocabulary; [`render`] (the only GPU code) turns
+//! them into pixels; [`output`] writes a run as a transaction; [`compare`] checks images; [`cmd`]
+//! strings them together for the command line.
 #![forbid(unsafe_code)]
 // Errors carry their file, line, key and source line for the user; they are built once, on the
 // way out of a failed command, so their size costs nothing worth boxing for.
