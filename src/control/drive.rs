@@ -1,6 +1,6 @@
 //! The controllers that drive segments: trajectory tracking, a motion profile, pure pursuit
 //! and go-to-pose, each a [`Controller`] the simulation steps like any other input. Their
-//! errors are their own types ([`super::reference::ReferenceError`], [`GoToError`]), boxed
+//! errors are their own types ([`super::reference::ReferenceError`], [`super::goto::GoToError`]), boxed
 //! into a [`ControlError`] for the simulation. No files, no drawing.
 
 use glam::DVec3;
