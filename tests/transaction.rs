@@ -332,6 +332,16 @@ fn flags_that_contradict_or_point_nowhere_are_refused_before_any_work() {
         assert!(stderr(&o).starts_with("error:"), "{}", stderr(&o));
     }
     assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 0);
+    // Frames that would fill a disk are refused before the run, naming the key.
+    std::fs::write(
+        tmp.path().join("long.toml"),
+        "[robot]\nkind = \"unicycle\"\n[sim]\ndt = 0.001\n[[segment]]\nduration = 200.0\nunicycle = [0.1, 0.0]\n",
+    )
+    .unwrap();
+    let o = wmr(tmp.path(), &["run", "long.toml", "--out", "o"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("render.stride") && stderr(&o).contains("stride = 3"));
+    assert!(!tmp.path().join("o").exists());
 }
 
 /// A re-run that fills the disk fails with exit 1 and leaves the previous run whole. Needs a

@@ -175,6 +175,9 @@ pub fn run_scenario(mut scenario: Scenario, opts: &Options) -> Result<RunOutcome
     if let Some(i) = opts.integrator {
         scenario.simulation.integrator = i;
     }
+    if opts.frames {
+        check_frame_count(&scenario)?;
+    }
     let run = scenario.simulation.run()?;
     let gpu = if opts.frames || opts.plots {
         Some(GpuContext::new()?)
@@ -204,6 +207,26 @@ pub fn run_scenario(mut scenario: Scenario, opts: &Options) -> Result<RunOutcome
         files,
         render,
     })
+}
+
+/// Most frames one run may draw: 100,000 frames of 800 x 800 are about 4 GB of PNG.
+pub const MAX_FRAMES: usize = 100_000;
+
+/// Refuses, before anything runs, a run whose frames would fill a disk (a typo in `dt` with
+/// the default stride of 1, say); `--plots-only` and `--no-render` are not limited.
+fn check_frame_count(scenario: &Scenario) -> Result<(), Error> {
+    let rows = scenario.simulation.total_steps() + 1;
+    let stride = scenario.render.stride.max(1);
+    let frames = rows.div_ceil(stride);
+    if frames > MAX_FRAMES {
+        return Err(Error::Usage(format!(
+            "{}: key `render.stride`: {} steps at stride {stride} make {frames} frames, over the limit of {MAX_FRAMES}; use stride = {} or more, or --plots-only",
+            scenario.source,
+            rows - 1,
+            rows.div_ceil(MAX_FRAMES)
+        )));
+    }
+    Ok(())
 }
 
 /// Writes everything of a run into `dir`: frames, plots, `trajectory.csv`, `summary.json`.
