@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use super::{Verdict, unit_interval};
 use crate::Error;
-use crate::compare::{Coverage, Report, Tolerances, compare_paths};
+use crate::compare::{Alpha, Coverage, Report, Tolerances, compare_paths};
 use crate::output;
 
 /// `wmr compare EXPECTED ACTUAL [tolerances]`.
@@ -26,6 +26,10 @@ pub struct CheckArgs {
     /// Count anti-aliased edge pixels as differences too.
     #[arg(long)]
     pub include_aa: bool,
+    /// What semi-transparent pixels are blended against before comparing: pixelmatch's
+    /// checkerboard (a transparent pixel differs from an opaque one) or plain white.
+    #[arg(long, value_enum, default_value_t = AlphaArg::Checkerboard)]
+    pub alpha: AlphaArg,
     /// Pixels over the threshold that still pass.
     #[arg(long, default_value_t = 0)]
     pub max_diff_pixels: u64,
@@ -52,6 +56,22 @@ pub struct CheckArgs {
     pub report: Option<PathBuf>,
 }
 
+/// `--alpha`, as the command line names the blends.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum AlphaArg {
+    Checkerboard,
+    White,
+}
+
+impl From<AlphaArg> for Alpha {
+    fn from(a: AlphaArg) -> Self {
+        match a {
+            AlphaArg::Checkerboard => Alpha::Checkerboard,
+            AlphaArg::White => Alpha::White,
+        }
+    }
+}
+
 fn percentile_limit(s: &str) -> Result<(f64, f64), String> {
     let (p, l) = s
         .split_once(':')
@@ -74,6 +94,7 @@ impl CheckArgs {
         Tolerances {
             threshold: self.threshold,
             include_aa: self.include_aa,
+            alpha: self.alpha.into(),
             max_diff_pixels: self.max_diff_pixels,
             max_diff_ratio: self.max_diff_ratio,
             flip_mean: self.flip_mean,

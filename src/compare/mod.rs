@@ -12,6 +12,9 @@ use std::path::{Path, PathBuf};
 use image::RgbaImage;
 use serde::Serialize;
 
+pub use pixelmatch::Alpha;
+use pixelmatch::{Counts, Pixels};
+
 pub use input::{
     MAX_FILE_BYTES, MAX_FOLDER_DEPTH, MAX_FOLDER_FILES, MAX_PIXELS, MAX_SIDE, load_png,
 };
@@ -24,6 +27,8 @@ pub struct Tolerances {
     pub threshold: f64,
     /// Count anti-aliased pixels as differences (pixelmatch's includeAA).
     pub include_aa: bool,
+    /// What semi-transparent pixels are blended against (pixelmatch's `checkerboard`).
+    pub alpha: Alpha,
     /// Pixels over the threshold that are still a pass.
     pub max_diff_pixels: u64,
     /// The same as a fraction of all pixels; the larger allowance of the two applies.
@@ -41,11 +46,23 @@ impl Default for Tolerances {
         Self {
             threshold: 0.1,
             include_aa: false,
+            alpha: Alpha::Checkerboard,
             max_diff_pixels: 0,
             max_diff_ratio: 0.0,
             flip_mean: 0.01,
             flip_percentiles: Vec::new(),
             exact: false,
+        }
+    }
+}
+
+impl Tolerances {
+    /// The options of pixelmatch's count.
+    pub fn pixelmatch(&self) -> pixelmatch::Options {
+        pixelmatch::Options {
+            threshold: self.threshold,
+            include_aa: self.include_aa,
+            alpha: self.alpha,
         }
     }
 }
@@ -109,53 +126,24 @@ fn flip_rgb(img: &RgbaImage) -> nv_flip::FlipImageRgb8 {
     nv_flip::FlipImageRgb8::with_data(img.width(), img.height(), &data)
 }
 
-/// Per-pixel classification for the difference image (0: same or within the threshold).
-const MARK_AA: u8 = 1;
-const MARK_DIFF: u8 = 2;
-
-/// The pixel-by-pixel comparison: a mark per pixel, pixels over the threshold (told apart from
-/// anti-aliasing unless `include_aa`), and the largest channel difference.
-struct PixelDiff {
-    marks: Vec<u8>,
-    diff: u64,
-    aa: u64,
-    max_channel: u8,
+/// The pixel-by-pixel comparison: a mark per pixel (pixelmatch's classification), the pixels
+/// over the threshold told apart from anti-aliasing, and the largest channel difference.
+fn pixel_diff(expected: &RgbaImage, actual: &RgbaImage, tol: &Tolerances) -> (Counts, Vec<u8>) {
+    let mut marks = vec![pixelmatch::MARK_SAME; expected.as_raw().len() / 4];
+    let counts = pixelmatch::count(
+        &pixels(expected),
+        &pixels(actual),
+        &tol.pixelmatch(),
+        Some(&mut marks),
+    );
+    (counts, marks)
 }
 
-fn pixel_diff(expected: &RgbaImage, actual: &RgbaImage, tol: &Tolerances) -> PixelDiff {
-    let (w, h) = expected.dimensions();
-    let max_delta = pixelmatch::max_delta(tol.threshold);
-    let mut marks = vec![0u8; (w * h) as usize];
-    let (mut diff, mut aa, mut max_channel) = (0u64, 0u64, 0u8);
-    for y in 0..h {
-        for x in 0..w {
-            let (p, q) = (expected.get_pixel(x, y).0, actual.get_pixel(x, y).0);
-            if p == q {
-                continue;
-            }
-            for c in 0..4 {
-                max_channel = max_channel.max(p[c].abs_diff(q[c]));
-            }
-            let delta = pixelmatch::color_delta(expected, actual, x, y, x, y, false);
-            if delta.abs() > max_delta {
-                let is_aa = !tol.include_aa
-                    && (pixelmatch::antialiased(expected, actual, x, y)
-                        || pixelmatch::antialiased(actual, expected, x, y));
-                if is_aa {
-                    aa += 1;
-                    marks[(y * w + x) as usize] = MARK_AA;
-                } else {
-                    diff += 1;
-                    marks[(y * w + x) as usize] = MARK_DIFF;
-                }
-            }
-        }
-    }
-    PixelDiff {
-        marks,
-        diff,
-        aa,
-        max_channel,
+fn pixels(img: &RgbaImage) -> Pixels<'_> {
+    Pixels {
+        data: img.as_raw(),
+        width: img.width() as usize,
+        height: img.height() as usize,
     }
 }
 
@@ -236,7 +224,7 @@ pub fn compare_images(
 ) -> (ImageReport, Vec<u8>) {
     let (w, h) = expected.dimensions();
     let total = u64::from(w) * u64::from(h);
-    let px = pixel_diff(expected, actual, tol);
+    let (px, marks) = pixel_diff(expected, actual, tol);
     let (flip_mean, flip_percentiles) = flip_stats(expected, actual, px.max_channel == 0, tol);
     let mut report = ImageReport {
         name: name.to_string(),
@@ -256,28 +244,15 @@ pub fn compare_images(
     };
     report.failures = failures(&report, tol);
     report.passed = report.failures.is_empty();
-    (report, px.marks)
+    (report, marks)
 }
 
-/// The difference image: a faded copy of the expected one with changed pixels in red and
-/// anti-aliasing differences in yellow.
+/// The difference image as pixelmatch draws it by default: pixels over the threshold red,
+/// anti-aliasing yellow, the rest the expected image's brightness faded to 10 %.
 pub fn diff_image(expected: &RgbaImage, marks: &[u8]) -> RgbaImage {
-    let w = expected.width();
-    RgbaImage::from_fn(w, expected.height(), |x, y| {
-        match marks[(y * w + x) as usize] {
-            MARK_DIFF => image::Rgba([255, 0, 0, 255]),
-            MARK_AA => image::Rgba([255, 200, 0, 255]),
-            _ => {
-                let p = expected.get_pixel(x, y).0;
-                let grey =
-                    (0.299 * f64::from(p[0]) + 0.587 * f64::from(p[1]) + 0.114 * f64::from(p[2]))
-                        * f64::from(p[3])
-                        / 255.0;
-                let v = (255.0 - 0.15 * (255.0 - grey)).round() as u8;
-                image::Rgba([v, v, v, 255])
-            }
-        }
-    })
+    let mut out = RgbaImage::new(expected.width(), expected.height());
+    pixelmatch::draw_diff(&pixels(expected), marks, &mut out);
+    out
 }
 
 /// expected | actual | difference, side by side.
