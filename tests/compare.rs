@@ -119,7 +119,8 @@ fn what_a_user_cares_about_fails_and_a_rerender_passes_exactly() {
     assert!(touched > 1000);
     let (r, _) = compare_images("noisy", &reference, &noisy, &Tolerances::default());
     assert!(r.passed, "faint noise failed: {r:?}");
-    assert!(r.flip_mean > 0.0 && r.flip_mean < 0.01);
+    let mean = r.flip_mean.expect("FLIP decides a pass on pixels");
+    assert!(mean > 0.0 && mean < 0.01);
     assert!(!compare_images("noisy", &reference, &noisy, &exact).0.passed);
 }
 
@@ -394,4 +395,76 @@ fn run_check_renders_and_compares_in_one_step() {
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stdout).contains("FAIL plots/states.png"));
     assert!(t.path().join("d/plots/states.diff.png").exists());
+}
+
+/// Many pairs compare on all cores, reported in name order with what each pair alone gives;
+/// FLIP is computed only where the pixel count has not already failed the image (or with
+/// --flip-always); a pair that cannot be compared is refused, naming the first such file.
+#[test]
+fn folders_compare_in_parallel_in_name_order() {
+    let t = tempfile::tempdir().unwrap();
+    let (a, b) = (t.path().join("a"), t.path().join("b"));
+    let base = solid(24, 24, [240, 240, 240, 255]);
+    for i in 0..40u32 {
+        let name = format!("f{i:03}.png");
+        save(&base, &a.join(&name));
+        let mut other = base.clone();
+        // Every third differs a lot, every third faintly (passes on pixels), the rest not.
+        match i % 3 {
+            0 => other.put_pixel(i % 24, 5, image::Rgba([0, 0, 0, 255])),
+            1 => other.put_pixel(i % 24, 5, image::Rgba([236, 240, 240, 255])),
+            _ => {}
+        }
+        save(&other, &b.join(&name));
+    }
+    let json = |extra: &[&str]| {
+        let mut args = vec!["compare", "a", "b", "--json"];
+        args.extend_from_slice(extra);
+        let o = wmr(t.path(), &args);
+        assert_eq!(o.status.code(), Some(1));
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
+    };
+    let j = json(&[]);
+    let images = j["images"].as_array().unwrap();
+    assert_eq!(images.len(), 40);
+    for (i, img) in images.iter().enumerate() {
+        assert_eq!(img["name"], format!("f{i:03}.png"));
+        let single = wmr(
+            t.path(),
+            &[
+                "compare",
+                &format!("a/f{i:03}.png"),
+                &format!("b/f{i:03}.png"),
+                "--json",
+            ],
+        );
+        let single: serde_json::Value = serde_json::from_slice(&single.stdout).unwrap();
+        assert_eq!(img, &single["images"][0], "{i}");
+        match i % 3 {
+            0 => {
+                assert_eq!(img["diff_pixels"], 1);
+                assert!(img["flip_mean"].is_null(), "{img}");
+            }
+            1 => {
+                assert_eq!(img["diff_pixels"], 0);
+                assert!(img["flip_mean"].as_f64().unwrap() > 0.0, "{img}");
+            }
+            _ => assert_eq!(img["flip_mean"], 0.0),
+        }
+    }
+    let always = json(&["--flip-always"]);
+    assert!(always["images"][0]["flip_mean"].as_f64().unwrap() > 0.0);
+    assert_eq!(always["images"][1], images[1]);
+    // A truncated file in the middle is refused (exit 2), named, and nothing is printed.
+    let good = std::fs::read(b.join("f020.png")).unwrap();
+    std::fs::write(b.join("f020.png"), &good[..good.len() / 2]).unwrap();
+    std::fs::write(b.join("f030.png"), b"not a png").unwrap();
+    let o = wmr(t.path(), &["compare", "a", "b"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("f020.png") && !err.contains("f030.png"),
+        "{err}"
+    );
+    assert!(o.stdout.is_empty());
 }

@@ -45,6 +45,10 @@ pub struct CheckArgs {
     /// Require identical pixels (ignores the other limits).
     #[arg(long)]
     pub exact: bool,
+    /// Compute FLIP for every image that differs, even one the pixel count has already failed
+    /// (slower; by default FLIP is computed only where it can change the verdict).
+    #[arg(long)]
+    pub flip_always: bool,
     /// Write a difference image and an expected | actual | difference strip per failing image.
     #[arg(long)]
     pub diff_dir: Option<PathBuf>,
@@ -100,6 +104,7 @@ impl CheckArgs {
             flip_mean: self.flip_mean,
             flip_percentiles: self.flip_percentile.clone(),
             exact: self.exact,
+            flip_always: self.flip_always,
         }
     }
 
@@ -114,6 +119,7 @@ impl CheckArgs {
             diff_dir: self.diff_dir.clone(),
             report_md: self.report.clone(),
         };
+        // Printed once the whole comparison is done, so a refusal prints nothing on stdout.
         let report = compare(expected, actual, &self.tolerances(), coverage, &outs)?;
         if self.json {
             println!("{}", super::to_json(&report)?);

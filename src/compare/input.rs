@@ -8,7 +8,8 @@
 use std::io::Read;
 use std::path::{Path, PathBuf};
 
-use image::{ImageFormat, ImageReader, Limits, RgbaImage};
+use image::codecs::png::PngDecoder;
+use image::{ColorType, ImageDecoder, Limits, RgbaImage};
 
 use super::CompareError;
 
@@ -75,7 +76,7 @@ pub(crate) fn read_at_most(
 }
 
 /// The bytes of a regular file of at most [`MAX_FILE_BYTES`].
-fn read_png_bytes(path: &Path) -> Result<Vec<u8>, CompareError> {
+pub(crate) fn read_png_bytes(path: &Path) -> Result<Vec<u8>, CompareError> {
     let meta = std::fs::metadata(path).map_err(|e| bad(path, format!("cannot read: {e}")))?;
     if !meta.is_file() {
         return Err(bad(
@@ -153,40 +154,94 @@ fn check_header(path: &Path, bytes: &[u8]) -> Result<(), CompareError> {
 /// A decoded PNG as 8-bit RGBA, with a note when it had to be converted.
 pub fn load_png(path: &Path) -> Result<(RgbaImage, Option<String>), CompareError> {
     let bytes = read_png_bytes(path)?;
+    let (img, from) = decode_png(path, &bytes)?;
+    Ok((img, from.map(|c| conversion_note(path, c))))
+}
+
+/// The note for a PNG that was not 8-bit RGBA.
+pub(crate) fn conversion_note(path: &Path, from: ColorType) -> String {
+    format!("{} converted from {from:?} to 8-bit RGBA", path.display())
+}
+
+/// Refuses what is not a PNG, naming what it is when it can tell.
+fn check_signature(path: &Path, bytes: &[u8]) -> Result<(), CompareError> {
     const PNG: &[u8] = b"\x89PNG\r\n\x1a\n";
-    if !bytes.starts_with(PNG) {
-        let what = if bytes.starts_with(&[0xFF, 0xD8, 0xFF]) {
-            "a JPEG file"
-        } else if bytes.starts_with(b"GIF8") {
-            "a GIF file"
-        } else if bytes.is_empty() {
-            "an empty file"
-        } else {
-            "not a PNG (no PNG signature)"
-        };
-        return Err(bad(
-            path,
-            format!("{what}; wmr compare reads PNG files only"),
-        ));
+    if bytes.starts_with(PNG) {
+        return Ok(());
     }
-    check_header(path, &bytes)?;
+    let what = if bytes.starts_with(&[0xFF, 0xD8, 0xFF]) {
+        "a JPEG file"
+    } else if bytes.starts_with(b"GIF8") {
+        "a GIF file"
+    } else if bytes.is_empty() {
+        "an empty file"
+    } else {
+        "not a PNG (no PNG signature)"
+    };
+    Err(bad(
+        path,
+        format!("{what}; wmr compare reads PNG files only"),
+    ))
+}
+
+/// Widens `n` pixels of `channels` bytes each (1 grey, 2 grey + alpha, 3 RGB), packed at the
+/// start of `buf`, to RGBA8 in place, from the last pixel back so nothing is read after it is
+/// overwritten.
+fn widen_to_rgba(buf: &mut [u8], n: usize, channels: usize) {
+    for i in (0..n).rev() {
+        let s = i * channels;
+        let p = match channels {
+            1 => [buf[s], buf[s], buf[s], 255],
+            2 => [buf[s], buf[s], buf[s], buf[s + 1]],
+            _ => [buf[s], buf[s + 1], buf[s + 2], 255],
+        };
+        buf[4 * i..4 * i + 4].copy_from_slice(&p);
+    }
+}
+
+/// Decodes the bytes of the PNG at `path` to 8-bit RGBA: 8-bit PNGs straight into the RGBA
+/// buffer (no second copy), 16-bit ones through `image`'s conversion. Also returns the PNG's
+/// own colour type when it was not 8-bit RGBA.
+pub(crate) fn decode_png(
+    path: &Path,
+    bytes: &[u8],
+) -> Result<(RgbaImage, Option<ColorType>), CompareError> {
+    check_signature(path, bytes)?;
+    check_header(path, bytes)?;
     let mut limits = Limits::default();
     limits.max_image_width = Some(MAX_SIDE);
     limits.max_image_height = Some(MAX_SIDE);
     limits.max_alloc = Some(MAX_DECODE_BYTES);
-    let mut reader = ImageReader::with_format(std::io::Cursor::new(&bytes), ImageFormat::Png);
-    reader.limits(limits);
-    let img = reader.decode().map_err(|e| match e {
+    let failed = |e: image::ImageError| match e {
         image::ImageError::Limits(e) => bad(path, format!("too large to decode: {e}")),
         e => bad(
             path,
             format!("cannot decode (truncated or corrupt PNG?): {e}"),
         ),
-    })?;
-    let color = img.color();
-    let note = (color != image::ColorType::Rgba8)
-        .then(|| format!("{} converted from {color:?} to 8-bit RGBA", path.display()));
-    Ok((img.into_rgba8(), note))
+    };
+    let mut dec =
+        PngDecoder::with_limits(std::io::Cursor::new(bytes), limits.clone()).map_err(failed)?;
+    dec.set_limits(limits).map_err(failed)?;
+    let ((w, h), color) = (dec.dimensions(), dec.color_type());
+    let from = (color != ColorType::Rgba8).then_some(color);
+    let channels = match color {
+        ColorType::Rgba8 => 4,
+        ColorType::Rgb8 => 3,
+        ColorType::La8 => 2,
+        ColorType::L8 => 1,
+        _ => {
+            let img = image::DynamicImage::from_decoder(dec).map_err(failed)?;
+            return Ok((img.into_rgba8(), from));
+        }
+    };
+    let n = w as usize * h as usize;
+    let mut buf = vec![0u8; 4 * n];
+    dec.read_image(&mut buf[..channels * n]).map_err(failed)?;
+    if channels < 4 {
+        widen_to_rgba(&mut buf, n, channels);
+    }
+    let img = RgbaImage::from_raw(w, h, buf).expect("the buffer holds w x h RGBA pixels");
+    Ok((img, from))
 }
 
 /// How far [`pngs_under`] may go.
@@ -269,6 +324,19 @@ pub(crate) fn is_folder(path: &Path) -> Result<bool, CompareError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn grey_and_rgb_widen_to_rgba_in_place() {
+        let mut grey = vec![10, 20, 0, 0, 0, 0, 0, 0];
+        widen_to_rgba(&mut grey, 2, 1);
+        assert_eq!(grey, [10, 10, 10, 255, 20, 20, 20, 255]);
+        let mut ga = vec![10, 1, 20, 2, 0, 0, 0, 0];
+        widen_to_rgba(&mut ga, 2, 2);
+        assert_eq!(ga, [10, 10, 10, 1, 20, 20, 20, 2]);
+        let mut rgb = vec![1, 2, 3, 4, 5, 6, 0, 0];
+        widen_to_rgba(&mut rgb, 2, 3);
+        assert_eq!(rgb, [1, 2, 3, 255, 4, 5, 6, 255]);
+    }
 
     #[test]
     fn reads_stop_at_the_limit() {

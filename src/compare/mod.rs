@@ -3,11 +3,14 @@
 //! edge pixels told apart (pixelmatch), and the mean and percentiles of NVIDIA's FLIP error map.
 //! Writes difference images, a JSON report and a markdown summary. Knows nothing of robots.
 
+pub mod flip;
 pub mod input;
+pub mod parallel;
+mod paths;
 pub mod pixelmatch;
 pub mod report;
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use image::RgbaImage;
 use serde::Serialize;
@@ -18,6 +21,7 @@ use pixelmatch::{Counts, Pixels};
 pub use input::{
     MAX_FILE_BYTES, MAX_FOLDER_DEPTH, MAX_FOLDER_FILES, MAX_PIXELS, MAX_SIDE, load_png,
 };
+pub use paths::compare_paths;
 
 /// Tolerances. The defaults pass a re-render on the same adapter and faint anti-aliasing
 /// noise, and fail a moved robot, a changed colour or a missing legend.
@@ -39,6 +43,9 @@ pub struct Tolerances {
     pub flip_percentiles: Vec<(f64, f64)>,
     /// Every pixel identical; the other limits are ignored.
     pub exact: bool,
+    /// Compute FLIP for every image that differs, even one whose pixel count (or `exact`)
+    /// has already failed it; otherwise FLIP is computed only where it can change the verdict.
+    pub flip_always: bool,
 }
 
 impl Default for Tolerances {
@@ -52,6 +59,7 @@ impl Default for Tolerances {
             flip_mean: 0.01,
             flip_percentiles: Vec::new(),
             exact: false,
+            flip_always: false,
         }
     }
 }
@@ -104,7 +112,10 @@ pub struct ImageReport {
     pub diff_ratio: f64,
     /// Pixels that differ but were judged anti-aliasing (not counted unless include_aa).
     pub aa_pixels: u64,
-    pub flip_mean: f64,
+    /// The FLIP mean; `None` where it was not needed: the pixel count (or `exact`) had already
+    /// failed the image and `flip_always` was off.
+    pub flip_mean: Option<f64>,
+    /// (percentile, FLIP value at it) for each asked-for percentile; empty without a mean.
     pub flip_percentiles: Vec<(f64, f64)>,
     /// How the inputs were converted (16-bit or grey PNGs are compared as 8-bit RGBA).
     pub notes: Vec<String>,
@@ -113,28 +124,19 @@ pub struct ImageReport {
     pub strip_image: Option<String>,
 }
 
-fn flip_rgb(img: &RgbaImage) -> nv_flip::FlipImageRgb8 {
-    // FLIP has no alpha: composite over white, as the images are seen.
-    let data: Vec<u8> = img
-        .pixels()
-        .flat_map(|p| {
-            let a = u16::from(p.0[3]);
-            let c = |v: u8| ((u16::from(v) * a + 255 * (255 - a) + 127) / 255) as u8;
-            [c(p.0[0]), c(p.0[1]), c(p.0[2])]
-        })
-        .collect();
-    nv_flip::FlipImageRgb8::with_data(img.width(), img.height(), &data)
-}
-
-/// The pixel-by-pixel comparison: a mark per pixel (pixelmatch's classification), the pixels
-/// over the threshold told apart from anti-aliasing, and the largest channel difference.
-fn pixel_diff(expected: &RgbaImage, actual: &RgbaImage, tol: &Tolerances) -> (Counts, Vec<u8>) {
-    let mut marks = vec![pixelmatch::MARK_SAME; expected.as_raw().len() / 4];
+/// The pixel-by-pixel comparison (pixelmatch's count), with a mark per pixel when `marks`.
+fn pixel_diff(
+    expected: &RgbaImage,
+    actual: &RgbaImage,
+    tol: &Tolerances,
+    marks: bool,
+) -> (Counts, Option<Vec<u8>>) {
+    let mut marks = marks.then(|| vec![pixelmatch::MARK_SAME; expected.as_raw().len() / 4]);
     let counts = pixelmatch::count(
         &pixels(expected),
         &pixels(actual),
         &tol.pixelmatch(),
-        Some(&mut marks),
+        marks.as_deref_mut(),
     );
     (counts, marks)
 }
@@ -147,62 +149,40 @@ fn pixels(img: &RgbaImage) -> Pixels<'_> {
     }
 }
 
-/// The FLIP error map's mean and the asked-for percentiles (all zero for identical images).
-fn flip_stats(
-    expected: &RgbaImage,
-    actual: &RgbaImage,
-    identical: bool,
-    tol: &Tolerances,
-) -> (f64, Vec<(f64, f64)>) {
-    if identical {
-        return (
-            0.0,
-            tol.flip_percentiles
-                .iter()
-                .map(|(p, _)| (*p, 0.0))
-                .collect(),
-        );
-    }
-    let map = nv_flip::flip(
-        flip_rgb(expected),
-        flip_rgb(actual),
-        nv_flip::DEFAULT_PIXELS_PER_DEGREE,
-    );
-    let mut pool = nv_flip::FlipPool::from_image(&map);
-    let mean = f64::from(pool.mean());
-    let ps: Vec<(f64, f64)> = tol
-        .flip_percentiles
-        .iter()
-        .map(|(p, _)| (*p, f64::from(pool.get_percentile(*p as f32, true))))
-        .collect();
-    (mean, ps)
-}
-
-/// Why a measured comparison fails `tol`, in words; empty when it passes.
-fn failures(r: &ImageReport, tol: &Tolerances) -> Vec<String> {
-    let mut failures = Vec::new();
+/// Why the pixel comparison fails `tol`, in words; empty when it passes.
+fn pixel_failures(r: &ImageReport, tol: &Tolerances) -> Vec<String> {
     let (max_channel, diff) = (r.max_channel_diff, r.diff_pixels);
     if tol.exact {
-        if max_channel > 0 {
-            failures.push(format!(
+        return if max_channel > 0 {
+            vec![format!(
                 "not identical: channels differ by up to {max_channel}"
-            ));
-        }
-        return failures;
+            )]
+        } else {
+            Vec::new()
+        };
     }
     let total = u64::from(r.width) * u64::from(r.height);
     let allowed = tol
         .max_diff_pixels
         .max((tol.max_diff_ratio * total as f64).floor() as u64);
     if diff > allowed {
-        failures.push(format!(
+        return vec![format!(
             "{diff} pixels ({:.4} %) differ beyond threshold {} (allowed: {allowed})",
             100.0 * r.diff_ratio,
             tol.threshold
-        ));
+        )];
     }
-    if r.flip_mean > tol.flip_mean {
-        failures.push(format!("FLIP mean {:.5} > {}", r.flip_mean, tol.flip_mean));
+    Vec::new()
+}
+
+/// Why the FLIP numbers fail `tol` (none with `exact`, which asks for identical pixels only).
+fn flip_failures(r: &ImageReport, tol: &Tolerances) -> Vec<String> {
+    let Some(mean) = r.flip_mean.filter(|_| !tol.exact) else {
+        return Vec::new();
+    };
+    let mut failures = Vec::new();
+    if mean > tol.flip_mean {
+        failures.push(format!("FLIP mean {mean:.5} > {}", tol.flip_mean));
     }
     for ((p, v), (_, limit)) in r.flip_percentiles.iter().zip(&tol.flip_percentiles) {
         if v > limit {
@@ -215,17 +195,53 @@ fn failures(r: &ImageReport, tol: &Tolerances) -> Vec<String> {
     failures
 }
 
-/// Compares two decoded images of the same size; `name` labels the report.
+/// Fills in the FLIP mean and percentiles where they are needed (see
+/// [`Tolerances::flip_always`]): zero for identical images, and over the changed pixels' box
+/// otherwise.
+fn measure_flip(
+    r: &mut ImageReport,
+    expected: &RgbaImage,
+    actual: &RgbaImage,
+    changed: Option<[usize; 4]>,
+    tol: &Tolerances,
+) {
+    let ps: Vec<f64> = tol.flip_percentiles.iter().map(|(p, _)| *p).collect();
+    let values = match changed {
+        None => vec![0.0; ps.len()],
+        Some(_) if !r.failures.is_empty() && !tol.flip_always => return,
+        Some(changed) => {
+            let (mean, values) = flip::stats(expected, actual, changed, &ps);
+            r.flip_mean = Some(mean);
+            values
+        }
+    };
+    r.flip_mean.get_or_insert(0.0);
+    r.flip_percentiles = ps.into_iter().zip(values).collect();
+}
+
+/// Compares two decoded images of the same size; `name` labels the report. Also returns the
+/// per-pixel marks for [`diff_image`].
 pub fn compare_images(
     name: &str,
     expected: &RgbaImage,
     actual: &RgbaImage,
     tol: &Tolerances,
 ) -> (ImageReport, Vec<u8>) {
+    let (report, marks) = measure(name, expected, actual, tol, true);
+    (report, marks.unwrap_or_default())
+}
+
+/// [`compare_images`], with the marks only when asked for.
+fn measure(
+    name: &str,
+    expected: &RgbaImage,
+    actual: &RgbaImage,
+    tol: &Tolerances,
+    want_marks: bool,
+) -> (ImageReport, Option<Vec<u8>>) {
     let (w, h) = expected.dimensions();
     let total = u64::from(w) * u64::from(h);
-    let (px, marks) = pixel_diff(expected, actual, tol);
-    let (flip_mean, flip_percentiles) = flip_stats(expected, actual, px.max_channel == 0, tol);
+    let (px, marks) = pixel_diff(expected, actual, tol, want_marks);
     let mut report = ImageReport {
         name: name.to_string(),
         passed: false,
@@ -236,13 +252,16 @@ pub fn compare_images(
         diff_pixels: px.diff,
         diff_ratio: px.diff as f64 / total.max(1) as f64,
         aa_pixels: px.aa,
-        flip_mean,
-        flip_percentiles,
+        flip_mean: None,
+        flip_percentiles: Vec::new(),
         notes: Vec::new(),
         diff_image: None,
         strip_image: None,
     };
-    report.failures = failures(&report, tol);
+    report.failures = pixel_failures(&report, tol);
+    measure_flip(&mut report, expected, actual, px.changed, tol);
+    let flip = flip_failures(&report, tol);
+    report.failures.extend(flip);
     report.passed = report.failures.is_empty();
     (report, marks)
 }
@@ -286,148 +305,4 @@ pub enum Coverage {
     Same,
     /// Every expected file is in the actual folder; extra actual files are fine (`--check`).
     ExpectedOnly,
-}
-
-fn write_png(path: &Path, img: &RgbaImage) -> Result<(), CompareError> {
-    let w = |source| CompareError::Write {
-        path: path.to_path_buf(),
-        source,
-    };
-    if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir).map_err(w)?;
-    }
-    crate::output::png::write(path, img).map_err(|e| w(e.source))
-}
-
-/// Compares one pair of files; writes diff images into `diff_dir` when they differ.
-fn compare_pair(
-    name: &str,
-    expected: &Path,
-    actual: &Path,
-    tol: &Tolerances,
-    diff_dir: Option<&Path>,
-) -> Result<ImageReport, CompareError> {
-    let (e, en) = load_png(expected)?;
-    let (a, an) = load_png(actual)?;
-    if e.dimensions() != a.dimensions() {
-        return Err(CompareError::SizeMismatch {
-            expected: expected.to_path_buf(),
-            actual: actual.to_path_buf(),
-            ew: e.width(),
-            eh: e.height(),
-            aw: a.width(),
-            ah: a.height(),
-        });
-    }
-    let (mut report, marks) = compare_images(name, &e, &a, tol);
-    report.notes.extend(en.into_iter().chain(an));
-    if let (Some(dir), false) = (diff_dir, report.passed) {
-        let d = diff_image(&e, &marks);
-        let stem = name.trim_end_matches(".png").trim_end_matches(".PNG");
-        let diff_rel = format!("{stem}.diff.png");
-        let strip_rel = format!("{stem}.strip.png");
-        write_png(&dir.join(&diff_rel), &d)?;
-        write_png(&dir.join(&strip_rel), &strip(&e, &a, &d))?;
-        report.diff_image = Some(diff_rel);
-        report.strip_image = Some(strip_rel);
-    }
-    Ok(report)
-}
-
-/// Compares every PNG under `expected` with the same path under `actual`, noting the ones
-/// missing on either side (under `actual` only with [`Coverage::Same`]).
-fn compare_folders(
-    expected: &Path,
-    actual: &Path,
-    tol: &Tolerances,
-    coverage: Coverage,
-    diff_dir: Option<&Path>,
-    report: &mut Report,
-) -> Result<(), CompareError> {
-    let limits = input::FolderLimits::default();
-    let (exp, act) = (
-        input::pngs_under(expected, limits)?,
-        input::pngs_under(actual, limits)?,
-    );
-    if exp.is_empty() {
-        return Err(CompareError::BadInput {
-            path: expected.to_path_buf(),
-            why: "holds no PNG files".into(),
-        });
-    }
-    if act.is_empty() && coverage == Coverage::Same {
-        return Err(CompareError::BadInput {
-            path: actual.to_path_buf(),
-            why: "holds no PNG files".into(),
-        });
-    }
-    for name in &exp {
-        if act.binary_search(name).is_ok() {
-            report.images.push(compare_pair(
-                name,
-                &expected.join(name),
-                &actual.join(name),
-                tol,
-                diff_dir,
-            )?);
-        } else {
-            report.missing_in_actual.push(name.clone());
-        }
-    }
-    if coverage == Coverage::Same {
-        report.missing_in_expected = act
-            .into_iter()
-            .filter(|n| exp.binary_search(n).is_err())
-            .collect();
-    }
-    Ok(())
-}
-
-/// Compares two PNG files, or two folders of them file by file.
-pub fn compare_paths(
-    expected: &Path,
-    actual: &Path,
-    tol: &Tolerances,
-    coverage: Coverage,
-    diff_dir: Option<&Path>,
-) -> Result<Report, CompareError> {
-    let (expected_is_dir, actual_is_dir) = (input::is_folder(expected)?, input::is_folder(actual)?);
-    let mut report = Report {
-        expected: expected.display().to_string(),
-        actual: actual.display().to_string(),
-        tolerances: tol.clone(),
-        passed: true,
-        images: Vec::new(),
-        missing_in_actual: Vec::new(),
-        missing_in_expected: Vec::new(),
-    };
-    match (expected_is_dir, actual_is_dir) {
-        (false, false) => {
-            let name = expected
-                .file_name()
-                .map_or_else(|| "image.png".into(), |n| n.to_string_lossy().into_owned());
-            report
-                .images
-                .push(compare_pair(&name, expected, actual, tol, diff_dir)?);
-        }
-        (true, true) => compare_folders(expected, actual, tol, coverage, diff_dir, &mut report)?,
-        (true, false) | (false, true) => {
-            let (dir, file) = if expected_is_dir {
-                (expected, actual)
-            } else {
-                (actual, expected)
-            };
-            return Err(CompareError::BadInput {
-                path: file.to_path_buf(),
-                why: format!(
-                    "is a file but {} is a folder: compare two files or two folders",
-                    dir.display()
-                ),
-            });
-        }
-    }
-    report.passed = report.images.iter().all(|i| i.passed)
-        && report.missing_in_actual.is_empty()
-        && report.missing_in_expected.is_empty();
-    Ok(report)
 }

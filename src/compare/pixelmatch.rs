@@ -214,6 +214,10 @@ pub fn count(a: &Pixels, b: &Pixels, opts: &Options, mut marks: Option<&mut [u8]
     let max_delta = max_delta(opts.threshold);
     let w = a.width;
     for y in 0..a.height {
+        let row = 4 * y * w..4 * (y + 1) * w;
+        if a.data[row.clone()] == b.data[row] {
+            continue;
+        }
         for x in 0..w {
             let i = y * w + x;
             let (p, q) = (a.at(i), b.at(i));

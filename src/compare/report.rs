@@ -3,29 +3,36 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::Report;
+use super::{ImageReport, Report};
 
-/// One line per image and per missing file, then the verdict.
-pub fn text(r: &Report) -> String {
+/// How the FLIP mean reads in a report: its value, or why it was not computed.
+fn flip_mean(i: &ImageReport) -> String {
+    i.flip_mean
+        .map_or_else(|| "not needed".to_string(), |m| format!("{m:.5}"))
+}
+
+/// One image's line of the text report.
+pub fn image_line(i: &ImageReport) -> String {
+    format!(
+        "{} {}: max channel diff {}, {} pixels over threshold ({:.4} %), {} anti-aliased, FLIP mean {}{}\n",
+        if i.passed { "PASS" } else { "FAIL" },
+        i.name,
+        i.max_channel_diff,
+        i.diff_pixels,
+        100.0 * i.diff_ratio,
+        i.aa_pixels,
+        flip_mean(i),
+        if i.failures.is_empty() {
+            String::new()
+        } else {
+            format!(" -- {}", i.failures.join("; "))
+        }
+    )
+}
+
+/// What the text report says after the images' lines: the missing files and the verdict.
+pub fn tail(r: &Report) -> String {
     let mut s = String::new();
-    for i in &r.images {
-        let _ = writeln!(
-            s,
-            "{} {}: max channel diff {}, {} pixels over threshold ({:.4} %), {} anti-aliased, FLIP mean {:.5}{}",
-            if i.passed { "PASS" } else { "FAIL" },
-            i.name,
-            i.max_channel_diff,
-            i.diff_pixels,
-            100.0 * i.diff_ratio,
-            i.aa_pixels,
-            i.flip_mean,
-            if i.failures.is_empty() {
-                String::new()
-            } else {
-                format!(" -- {}", i.failures.join("; "))
-            }
-        );
-    }
     for m in &r.missing_in_actual {
         let _ = writeln!(s, "FAIL {m}: missing from {}", r.actual);
     }
@@ -46,6 +53,13 @@ pub fn text(r: &Report) -> String {
         r.images.iter().filter(|i| i.passed).count(),
         failed
     );
+    s
+}
+
+/// One line per image and per missing file, then the verdict.
+pub fn text(r: &Report) -> String {
+    let mut s: String = r.images.iter().map(image_line).collect();
+    s.push_str(&tail(r));
     s
 }
 
@@ -82,14 +96,14 @@ pub fn markdown(r: &Report, report_path: &Path, diff_dir: Option<&Path>) -> Stri
         };
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} ({:.4} %) | {} | {:.5} | {} |",
+            "| {} | {} | {} | {} ({:.4} %) | {} | {} | {} |",
             i.name,
             if i.passed { "pass" } else { "**FAIL**" },
             i.max_channel_diff,
             i.diff_pixels,
             100.0 * i.diff_ratio,
             i.aa_pixels,
-            i.flip_mean,
+            flip_mean(i),
             diff
         );
     }
