@@ -3,7 +3,11 @@
 //! matplotlib script `benches/baselines/lecture_frames.py` when numpy and matplotlib are
 //! installed.
 //! Prints frames per second for each and their ratio, split into render + read-back and PNG
-//! encoding. Run with `cargo bench --bench lecture_frames`. Timings are the best of three.
+//! encoding; then the whole process, `wmr run lecture10-spiral --out TMP -q` (frames and the
+//! four summary plots, cold start included), against the matplotlib script and, when `octave`
+//! and `xvfb-run` are installed, the same scene's Octave script `lecture_frames.m`, as wall
+//! times and ratios. Run with `cargo bench --bench lecture_frames` (`-- --process` for the
+//! whole-process part alone). wmr's timings are the best of three; the baselines run once.
 
 use std::path::Path;
 use std::process::Command;
@@ -26,7 +30,7 @@ fn best_of<F: FnMut()>(n: usize, mut f: F) -> f64 {
         .fold(f64::MAX, f64::min)
 }
 
-fn main() {
+fn in_process() {
     let scenario = Scenario::from_path_or_builtin("lecture10-spiral").expect("built-in scenario");
     let run = scenario.simulation.run().expect("simulation");
     let plan = FramePlan::new(&scenario.simulation, &run, &scenario.render);
@@ -101,35 +105,98 @@ fn main() {
         fps(total_s)
     );
 
-    // The matplotlib baseline, same machine, same run.
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/baselines/lecture_frames.py");
+    if let Some((m, mpl_s)) = matplotlib() {
+        let mpl_fps = m as f64 / mpl_s;
+        println!("matplotlib: {m} frames in {mpl_s:.3} s ({mpl_fps:.1} frames/s)");
+        println!(
+            "ratio, frames per second, wmr end to end / matplotlib: {:.1}x",
+            fps(total_s) / mpl_fps
+        );
+        println!(
+            "ratio, frames per second, wmr render + read-back / matplotlib: {:.1}x",
+            fps(render_s) / mpl_fps
+        );
+    }
+}
+
+fn baselines() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/baselines")
+}
+
+/// Runs `cmd` with the output folder appended and stride 5; (frames written, wall seconds).
+fn baseline(mut cmd: Command) -> Option<(usize, f64)> {
     let out = tempfile::tempdir().expect("temp dir");
+    cmd.arg(out.path()).arg("5");
+    cmd.stdout(std::process::Stdio::null());
     let t = Instant::now();
-    let status = Command::new("python3")
-        .arg(&script)
-        .arg(out.path())
-        .arg("5")
-        .status();
-    let mpl_s = t.elapsed().as_secs_f64();
-    match status {
-        Ok(s) if s.success() => {
-            let m = std::fs::read_dir(out.path())
-                .map(|d| d.count())
-                .unwrap_or(0);
-            let mpl_fps = m as f64 / mpl_s;
-            println!("matplotlib: {m} frames in {mpl_s:.3} s ({mpl_fps:.1} frames/s)");
-            println!(
-                "ratio, frames per second, wmr end to end / matplotlib: {:.1}x",
-                fps(total_s) / mpl_fps
-            );
-            println!(
-                "ratio, frames per second, wmr render + read-back / matplotlib: {:.1}x",
-                fps(render_s) / mpl_fps
-            );
-        }
-        _ => println!(
+    let status = cmd.status();
+    let s = t.elapsed().as_secs_f64();
+    let m = std::fs::read_dir(out.path()).map_or(0, |d| d.count());
+    matches!(status, Ok(st) if st.success() && m > 0).then_some((m, s))
+}
+
+/// The matplotlib script, once.
+fn matplotlib() -> Option<(usize, f64)> {
+    let script = baselines().join("lecture_frames.py");
+    let mut cmd = Command::new("python3");
+    cmd.arg(&script);
+    let r = baseline(cmd);
+    if r.is_none() {
+        println!(
             "matplotlib baseline not run: `pip install numpy matplotlib` to include it ({})",
             script.display()
-        ),
+        );
     }
+    r
+}
+
+/// The Octave script under a virtual X server, once.
+fn octave() -> Option<(usize, f64)> {
+    let script = baselines().join("lecture_frames.m");
+    let mut cmd = Command::new("xvfb-run");
+    cmd.args(["-a", "octave", "--no-gui"]).arg(&script);
+    cmd.stderr(std::process::Stdio::null());
+    let r = baseline(cmd);
+    if r.is_none() {
+        println!(
+            "Octave baseline not run: `apt-get install octave xvfb xauth fonts-freefont-otf` \
+             to include it ({})",
+            script.display()
+        );
+    }
+    r
+}
+
+/// `wmr run lecture10-spiral --out TMP -q` as a whole process, best of three, against the
+/// baselines' whole processes.
+fn whole_process() {
+    let exe = env!("CARGO_BIN_EXE_wmr");
+    let mut frames = 0;
+    let wmr_s = best_of(3, || {
+        let out = tempfile::tempdir().expect("temp dir");
+        let dest = out.path().join("run");
+        let status = Command::new(exe)
+            .args(["run", "lecture10-spiral", "-q", "--out"])
+            .arg(&dest)
+            .status()
+            .expect("running wmr");
+        assert!(status.success(), "wmr run failed");
+        frames = std::fs::read_dir(dest.join("frames")).map_or(0, |d| d.count());
+    });
+    println!("wmr run lecture10-spiral (whole process, {frames} frames + 4 plots): {wmr_s:.3} s");
+    for (name, r) in [("matplotlib", matplotlib()), ("Octave", octave())] {
+        if let Some((m, s)) = r {
+            println!(
+                "{name} (whole process, {m} frames): {s:.3} s; ratio {name} / wmr: {:.1}x",
+                s / wmr_s
+            );
+        }
+    }
+}
+
+fn main() {
+    if !std::env::args().any(|a| a == "--process") {
+        in_process();
+    }
+    whole_process();
 }
