@@ -17,7 +17,7 @@ use crate::output::{self, create_dir};
 use crate::render::frames::{FrameError, render_frames};
 use crate::render::{GpuContext, Renderer};
 use crate::scenario::{Scenario, builtin};
-use crate::view::{FramePlan, summary_plots};
+use crate::view::{FramePlan, SummaryPlot, summary_plots};
 
 /// `wmr run [SCENARIO] [--out DIR] ...`.
 #[derive(clap::Args, Debug, Clone)]
@@ -215,16 +215,42 @@ fn write_run(
     opts: &Options,
 ) -> Result<(Option<RenderReport>, Vec<PathBuf>), Error> {
     let mut files = Vec::new();
-    let render = match gpu {
-        Some(ctx) if opts.frames => {
-            Some(render_animation(ctx, scenario, run, dir, opts, &mut files)?)
-        }
-        _ => None,
-    };
-    let plots = match gpu {
-        Some(ctx) if opts.plots => render_plots(ctx, scenario, run, dir, &mut files)?,
-        _ => Vec::new(),
-    };
+    // The plots are drawn on a thread of their own while the frames are drawn and encoded: the
+    // GPU (on a software rasterizer, the CPU) takes their passes between the frames'.
+    let (render, plots) = std::thread::scope(|s| {
+        let cfg = &scenario.render;
+        let figures = match gpu {
+            Some(_) if opts.plots => summary_plots(
+                &scenario.simulation,
+                run,
+                cfg,
+                cfg.plot_width,
+                cfg.plot_height,
+            ),
+            _ => Vec::new(),
+        };
+        let plots = s.spawn(move || {
+            let mut plot_files = Vec::new();
+            let names = match gpu {
+                Some(ctx) if opts.plots => render_plots(ctx, figures, cfg, dir, &mut plot_files),
+                _ => Ok(Vec::new()),
+            };
+            names.map(|n| (n, plot_files))
+        });
+        let render = match gpu {
+            Some(ctx) if opts.frames => {
+                render_animation(ctx, scenario, run, dir, opts, &mut files).map(Some)
+            }
+            _ => Ok(None),
+        };
+        let plots = plots
+            .join()
+            .unwrap_or_else(|_| Err(Error::Internal("the plot thread panicked".into())));
+        (render, plots)
+    });
+    let render = render?;
+    let (plots, plot_files) = plots?;
+    files.extend(plot_files);
     let csv_path = dir.join("trajectory.csv");
     output::write_atomically(&csv_path, |w| {
         output::csv::write(w, &run.trajectory, run.reference.as_deref())
@@ -249,19 +275,11 @@ fn write_run(
 /// Draws the summary plots into `DIR/plots/`; returns their paths relative to `DIR`.
 fn render_plots(
     ctx: &GpuContext,
-    scenario: &Scenario,
-    run: &Run,
+    figures: Vec<SummaryPlot>,
+    cfg: &crate::scenario::RenderSettings,
     out_dir: &Path,
     files: &mut Vec<PathBuf>,
 ) -> Result<Vec<String>, Error> {
-    let cfg = &scenario.render;
-    let figures = summary_plots(
-        &scenario.simulation,
-        run,
-        cfg,
-        cfg.plot_width,
-        cfg.plot_height,
-    );
     let dir = out_dir.join("plots");
     create_dir(&dir)?;
     let style = crate::plot::Style::for_size(cfg.plot_width, cfg.plot_height);
