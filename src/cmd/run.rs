@@ -14,7 +14,7 @@ use crate::output::frames::{FrameSink, FrameSinkConfig};
 use crate::output::summary::{self, RenderReport};
 use crate::output::transaction::Transaction;
 use crate::output::{self, create_dir};
-use crate::render::frames::{FrameError, render_frames};
+use crate::render::frames::{FrameError, Redraw, render_frames_reusing};
 use crate::render::{GpuContext, Renderer};
 use crate::scenario::{Scenario, builtin};
 use crate::view::{FramePlan, SummaryPlot, summary_plots};
@@ -319,9 +319,14 @@ fn render_animation(
         gif: opts.gif.then(|| (gif_path.clone(), delay_cs)),
         progress: opts.progress.then(|| sim.name.clone()),
     })?;
-    let result = render_frames(ctx, &plan, &run.trajectory, |i, img| {
-        if sink.push(i, img) { Ok(()) } else { Err(()) }
-    });
+    let result = render_frames_reusing(
+        ctx,
+        &plan,
+        &run.trajectory,
+        Redraw::Changed,
+        || sink.spare(),
+        |i, img| if sink.push(i, img) { Ok(()) } else { Err(()) },
+    );
     // The writers' own error, when they stopped, explains a refused frame.
     let written = sink.finish()?;
     super::interrupt::check()?;

@@ -6,7 +6,7 @@
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::sync::mpsc::SyncSender;
+use std::sync::mpsc::{Receiver, Sender, SyncSender};
 use std::thread::JoinHandle;
 
 use super::png::PngPool;
@@ -42,6 +42,8 @@ type GifWriter = (
 /// Takes rendered frames in order and writes them.
 pub struct FrameSink {
     dir: PathBuf,
+    /// Images the writers are done with, to be filled again (see [`FrameSink::spare`]).
+    spare: Receiver<image::RgbaImage>,
     count: usize,
     pool: PngPool,
     gif: Option<GifWriter>,
@@ -59,13 +61,24 @@ impl FrameSink {
             .as_ref()
             .filter(|_| std::io::stderr().is_terminal())
             .map(|label| progress_bar(label, cfg.count));
+        let (spare_tx, spare) = std::sync::mpsc::channel();
         Ok(Self {
             dir: cfg.dir.clone(),
+            spare,
             count: cfg.count,
-            pool: PngPool::new(workers, QUEUE),
-            gif: cfg.gif.as_ref().map(|(p, d)| gif_writer(p.clone(), *d)),
+            pool: PngPool::recycling(workers, QUEUE, Some(spare_tx.clone())),
+            gif: cfg
+                .gif
+                .as_ref()
+                .map(|(p, d)| gif_writer(p.clone(), *d, spare_tx)),
             bar,
         })
+    }
+
+    /// An image a writer is done with, if any: the next frame can be drawn into it instead of
+    /// a new one. At most the frames in flight exist at once, however long the run.
+    pub fn spare(&self) -> Option<image::RgbaImage> {
+        self.spare.try_recv().ok()
     }
 
     /// Hands frame `i` over; blocks while the queues are full. False once a writer has stopped
@@ -118,7 +131,7 @@ fn progress_bar(label: &str, n: usize) -> indicatif::ProgressBar {
 }
 
 /// A thread that streams frames into the GIF at `path` and renames it into place at the end.
-fn gif_writer(path: PathBuf, delay_cs: u16) -> GifWriter {
+fn gif_writer(path: PathBuf, delay_cs: u16, spare: Sender<image::RgbaImage>) -> GifWriter {
     let (tx, rx) = std::sync::mpsc::sync_channel::<Arc<image::RgbaImage>>(QUEUE);
     let handle = std::thread::spawn(move || -> Result<(), WriteError> {
         let Ok(first) = rx.recv() else { return Ok(()) };
@@ -128,8 +141,10 @@ fn gif_writer(path: PathBuf, delay_cs: u16) -> GifWriter {
             let mut stream =
                 super::gif::GifStream::new(&mut file, &first, delay_cs).map_err(gif_err)?;
             stream.push(&first).map_err(gif_err)?;
+            super::png::give_back(Some(&spare), first);
             for img in rx {
                 stream.push(&img).map_err(gif_err)?;
+                super::png::give_back(Some(&spare), img);
             }
         } // dropping the stream writes the GIF trailer
         file.commit()

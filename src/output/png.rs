@@ -3,7 +3,7 @@
 //! long the run.
 
 use std::path::{Path, PathBuf};
-use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
+use std::sync::mpsc::{Receiver, Sender, SyncSender, sync_channel};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 
@@ -42,11 +42,22 @@ pub struct PngPool {
 
 impl PngPool {
     pub fn new(workers: usize, capacity: usize) -> Self {
+        Self::recycling(workers, capacity, None)
+    }
+
+    /// [`PngPool::new`] whose workers send each image they were the last to hold to `spare`,
+    /// for the renderer to fill again.
+    pub fn recycling(
+        workers: usize,
+        capacity: usize,
+        spare: Option<Sender<image::RgbaImage>>,
+    ) -> Self {
         let (tx, rx) = sync_channel::<Job>(capacity);
         let rx: Arc<Mutex<Receiver<Job>>> = Arc::new(Mutex::new(rx));
         let workers = (0..workers.max(1))
             .map(|i| {
                 let rx = rx.clone();
+                let spare = spare.clone();
                 std::thread::Builder::new()
                     .name(format!("png-{i}"))
                     .spawn(move || {
@@ -61,6 +72,7 @@ impl PngPool {
                             };
                             write(&path, &img)?;
                             written += 1;
+                            give_back(spare.as_ref(), img);
                         }
                     })
                     .expect("spawning a PNG worker thread")
@@ -95,5 +107,13 @@ impl PngPool {
             }
         }
         first_err.map_or(Ok(total), Err)
+    }
+}
+
+/// Sends `img` to `spare` when no one else holds it any more.
+pub fn give_back(spare: Option<&Sender<image::RgbaImage>>, img: Arc<image::RgbaImage>) {
+    if let (Some(tx), Some(img)) = (spare, Arc::into_inner(img)) {
+        // A renderer that has finished no longer takes images back.
+        let _ = tx.send(img);
     }
 }

@@ -63,6 +63,19 @@ pub fn render_frames_as<E>(
     plan: &FramePlan,
     traj: &Trajectory,
     redraw: Redraw,
+    sink: impl FnMut(usize, image::RgbaImage) -> Result<(), E>,
+) -> Result<(), FrameError<E>> {
+    render_frames_reusing(ctx, plan, traj, redraw, || None, sink)
+}
+
+/// [`render_frames_as`] that fills images `spare` hands back (frames the sink is done with)
+/// before it allocates new ones: no fresh pages to fault in for every frame.
+pub fn render_frames_reusing<E>(
+    ctx: &GpuContext,
+    plan: &FramePlan,
+    traj: &Trajectory,
+    redraw: Redraw,
+    mut spare: impl FnMut() -> Option<image::RgbaImage>,
     mut sink: impl FnMut(usize, image::RgbaImage) -> Result<(), E>,
 ) -> Result<(), FrameError<E>> {
     let mut layers = Layers::new(ctx, plan)?;
@@ -75,11 +88,13 @@ pub fn render_frames_as<E>(
                       canvas: &mut image::RgbaImage|
      -> Result<(), FrameError<E>> {
         for part in parts {
-            let (ox, oy) = part.origin;
-            let img = part.wait(&ctx.device)?;
-            image::imageops::replace(canvas, &img, i64::from(ox), i64::from(oy));
+            part.wait_into(&ctx.device, canvas)?;
         }
-        sink(frame, canvas.clone()).map_err(FrameError::Sink)
+        let mut out = spare()
+            .filter(|img| img.dimensions() == canvas.dimensions())
+            .unwrap_or_else(|| image::RgbaImage::new(w, h));
+        out.copy_from_slice(canvas);
+        sink(frame, out).map_err(FrameError::Sink)
     };
     for frame in 0..plan.rows.len() {
         let rects = if frame == 0 || redraw == Redraw::Whole {

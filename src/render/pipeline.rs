@@ -74,6 +74,45 @@ impl PendingFrame {
 
     /// Waits for the GPU, then returns the pixels (RGBA, rows top to bottom, no padding).
     pub fn wait(self, device: &wgpu::Device) -> Result<image::RgbaImage, RenderError> {
+        let (w, h) = (self.width, self.height);
+        let mut pixels = Vec::new();
+        self.wait_with(device, |view, padded_bpr| {
+            pixels = strip_padding(view, w, h, padded_bpr);
+        })?;
+        image::RgbaImage::from_raw(w, h, pixels)
+            .ok_or_else(|| RenderError::Readback("read-back size mismatch".into()))
+    }
+
+    /// Waits for the GPU, then copies the pixels into `canvas` at [`PendingFrame::origin`]
+    /// (which must hold them), with no image of their own in between.
+    pub fn wait_into(
+        self,
+        device: &wgpu::Device,
+        canvas: &mut image::RgbaImage,
+    ) -> Result<(), RenderError> {
+        let (ox, oy) = (self.origin.0 as usize, self.origin.1 as usize);
+        let (w, h) = (self.width as usize, self.height as usize);
+        let stride = canvas.width() as usize * 4;
+        if ox + w > canvas.width() as usize || oy + h > canvas.height() as usize {
+            return Err(RenderError::Readback("rectangle outside the frame".into()));
+        }
+        let dst: &mut [u8] = canvas;
+        self.wait_with(device, |view, padded_bpr| {
+            for y in 0..h {
+                let src = y * padded_bpr as usize;
+                let at = (oy + y) * stride + ox * 4;
+                dst[at..at + w * 4].copy_from_slice(&view[src..src + w * 4]);
+            }
+        })
+    }
+
+    /// Waits for the GPU, hands the mapped rows (and their padded length) to `read`, then
+    /// returns the buffer to its pool.
+    fn wait_with(
+        self,
+        device: &wgpu::Device,
+        read: impl FnOnce(&[u8], u32),
+    ) -> Result<(), RenderError> {
         device
             .poll(wgpu::PollType::Wait {
                 submission_index: self.submission.clone(),
@@ -84,20 +123,19 @@ impl PendingFrame {
             .recv()
             .map_err(|e| RenderError::Readback(e.to_string()))?
             .map_err(|e| RenderError::Readback(e.to_string()))?;
-        let pixels = {
+        {
             let view = self
                 .buffer
                 .get_mapped_range(..)
                 .map_err(|e| RenderError::Readback(format!("{e:?}")))?;
-            strip_padding(&view, self.width, self.height, self.padded_bpr)
-        };
+            read(&view, self.padded_bpr);
+        }
         self.buffer.unmap();
         self.pool
             .lock()
             .map_err(|_| RenderError::Readback("buffer pool poisoned".into()))?
             .push(self.buffer);
-        image::RgbaImage::from_raw(self.width, self.height, pixels)
-            .ok_or_else(|| RenderError::Readback("read-back size mismatch".into()))
+        Ok(())
     }
 }
 
