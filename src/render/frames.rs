@@ -25,6 +25,14 @@ use crate::view::FramePlan;
 /// Frames submitted ahead of the one being read back.
 const IN_FLIGHT: usize = 2;
 
+/// Rectangles are grown to a multiple of this many pixels, so a few target sizes serve a whole
+/// run (32 rasterizes a quarter fewer pixels than 64 for the lecture's robot).
+const SNAP: u32 = 32;
+
+/// Render targets kept by size; beyond that many sizes the map starts again (a target still in
+/// flight stays alive until its commands are done).
+const MAX_TARGETS: usize = 16;
+
 /// A failure while rendering frames: the GPU's, or the sink's.
 #[derive(Debug)]
 pub enum FrameError<E> {
@@ -258,6 +266,11 @@ impl Layers {
                 buffer: &self.overlay,
                 vertices: 0..self.overlay_vertices.len() as u32,
             });
+            if self.targets.len() >= MAX_TARGETS
+                && !self.targets.contains_key(&(slot, size.0, size.1))
+            {
+                self.targets.clear();
+            }
             let t = self
                 .targets
                 .entry((slot, size.0, size.1))
@@ -417,15 +430,15 @@ fn text_box(p: &crate::draw::Primitive) -> Option<Rect> {
     Some(Rect::new(x0, y0, x0 + ext.width, pos[1] + off[1] - ext.descent).grown(3.0))
 }
 
-/// Whole pixels covering `r` inside the image, grown to a multiple of 64 px so a few target
-/// sizes serve a whole run: (origin, size).
+/// Whole pixels covering `r` inside the image, grown to a multiple of [`SNAP`] px so a few
+/// target sizes serve a whole run: (origin, size).
 fn snap(r: Rect, w: u32, h: u32) -> ((u32, u32), (u32, u32)) {
     let x0 = r.x0.floor().clamp(0.0, w as f32) as u32;
     let y0 = r.y0.floor().clamp(0.0, h as f32) as u32;
     let x1 = (r.x1.ceil().clamp(0.0, w as f32) as u32).max(x0 + 1);
     let y1 = (r.y1.ceil().clamp(0.0, h as f32) as u32).max(y0 + 1);
-    let tw = (x1 - x0).div_ceil(64).saturating_mul(64).min(w);
-    let th = (y1 - y0).div_ceil(64).saturating_mul(64).min(h);
+    let tw = (x1 - x0).div_ceil(SNAP).saturating_mul(SNAP).min(w);
+    let th = (y1 - y0).div_ceil(SNAP).saturating_mul(SNAP).min(h);
     ((x0.min(w - tw), y0.min(h - th)), (tw, th))
 }
 
