@@ -14,7 +14,7 @@
 use std::collections::{HashMap, VecDeque};
 
 use super::compute::RunGeometry;
-use super::pipeline::{Draw, PendingFrame, Renderer, Target};
+use super::pipeline::{Draw, PendingFrame, Region, Renderer, Target};
 use super::{GpuContext, RenderError};
 use crate::draw::Rect;
 use crate::draw::Vertex;
@@ -233,9 +233,8 @@ impl Layers {
         }
         // New glyphs (a character the probe did not cover) go up before this frame's pass.
         self.renderer.upload_atlas(&ctx.queue);
-        let mut parts = Vec::with_capacity(rects.len());
         let segments = (plan.path_count[frame] as usize).saturating_sub(1);
-        for &(slot, r) in rects {
+        let region = |r: Rect| {
             let (origin, size) = snap(r, plan.width, plan.height);
             let area = Rect::new(
                 origin.0 as f32,
@@ -246,39 +245,73 @@ impl Layers {
             // Only geometry that reaches the rectangle: the software rasterizer pays for every
             // vertex it is given, drawn or not.
             let mut draws = Vec::new();
+            let under = &self.under;
             draws.extend(self.under_index.select(area, usize::MAX).map(|v| Draw {
-                buffer: &self.under,
+                buffer: under,
                 vertices: v,
             }));
+            let path = &self.geometry.path;
             draws.extend(self.path_index.select(area, segments).map(|v| Draw {
-                buffer: &self.geometry.path,
+                buffer: path,
                 vertices: v,
             }));
             draws.push(Draw {
                 buffer: &self.geometry.robot,
                 vertices: 0..self.geometry.robot_vertices,
             });
+            let over = &self.over;
             draws.extend(self.over_index.select(area, usize::MAX).map(|v| Draw {
-                buffer: &self.over,
+                buffer: over,
                 vertices: v,
             }));
             draws.push(Draw {
                 buffer: &self.overlay,
                 vertices: 0..self.overlay_vertices.len() as u32,
             });
-            if self.targets.len() >= MAX_TARGETS
-                && !self.targets.contains_key(&(slot, size.0, size.1))
-            {
-                self.targets.clear();
+            Region {
+                origin,
+                row: 0,
+                width: size.0,
+                height: size.1,
+                draws,
             }
-            let t = self
-                .targets
-                .entry((slot, size.0, size.1))
-                .or_insert_with(|| self.renderer.target(ctx, size.0, size.1));
+        };
+        let regions: Vec<Region<'_>> = rects.iter().map(|&(_, r)| region(r)).collect();
+        let mut parts = Vec::with_capacity(1);
+        if let [a, b] = &regions[..] {
+            // Two rectangles (the robot's and the title's) share one pass, one above the
+            // other in a stacked target: a software rasterizer pays for every pass.
+            let size = (a.width.max(b.width), a.height + b.height);
+            let regions = [
+                Region {
+                    row: 0,
+                    draws: a.draws.clone(),
+                    ..*a
+                },
+                Region {
+                    row: a.height,
+                    draws: b.draws.clone(),
+                    ..*b
+                },
+            ];
+            let t = target(&mut self.targets, &self.renderer, ctx, (2, size.0, size.1));
             parts.push(
                 self.renderer
-                    .encode(ctx, &mut enc, t, origin, WHITE, &draws)?,
+                    .encode_regions(ctx, &mut enc, t, WHITE, &regions)?,
             );
+        } else {
+            for r in &regions {
+                let t = target(
+                    &mut self.targets,
+                    &self.renderer,
+                    ctx,
+                    (0, r.width, r.height),
+                );
+                parts.push(
+                    self.renderer
+                        .encode(ctx, &mut enc, t, r.origin, WHITE, &r.draws)?,
+                );
+            }
         }
         let submission = ctx.queue.submit([enc.finish()]);
         for p in &mut parts {
@@ -286,6 +319,23 @@ impl Layers {
         }
         Ok(parts)
     }
+}
+
+/// The target of `key` (regions, width, height), made on first use; past [`MAX_TARGETS`]
+/// sizes the map starts again (a target still in flight stays alive until its commands are
+/// done).
+fn target<'a>(
+    targets: &'a mut HashMap<(u8, u32, u32), Target>,
+    renderer: &Renderer,
+    ctx: &GpuContext,
+    key: (u8, u32, u32),
+) -> &'a Target {
+    if targets.len() >= MAX_TARGETS && !targets.contains_key(&key) {
+        targets.clear();
+    }
+    targets
+        .entry(key)
+        .or_insert_with(|| renderer.stacked_target(ctx, key.1, key.2, usize::from(key.0.max(1))))
 }
 
 fn overlay_buffer(device: &wgpu::Device, capacity: usize) -> wgpu::Buffer {

@@ -22,7 +22,7 @@ pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 pub const SAMPLE_COUNT: u32 = 4;
 
 mod setup;
-use setup::{atlas_texture, bind_layout, scene_pipeline};
+use setup::{atlas_texture, bind_layout, globals, scene_pipeline};
 
 /// Bytes per row of a readback buffer: width * 4 rounded up to 256.
 pub fn padded_bytes_per_row(width: u32) -> u32 {
@@ -40,7 +40,18 @@ pub fn strip_padding(data: &[u8], width: u32, height: u32, padded_bpr: u32) -> V
     out
 }
 
+/// What one pass draws into some rows of a stacked target: the rectangle of the image at
+/// `origin`, `width` x `height`, in the rows from `row`.
+pub struct Region<'a> {
+    pub origin: (u32, u32),
+    pub row: u32,
+    pub width: u32,
+    pub height: u32,
+    pub draws: Vec<Draw<'a>>,
+}
+
 /// A range of vertices in a buffer, drawn in order.
+#[derive(Clone)]
 pub struct Draw<'a> {
     pub buffer: &'a wgpu::Buffer,
     pub vertices: Range<u32>,
@@ -56,6 +67,8 @@ pub struct PendingFrame {
     pub origin: (u32, u32),
     pub width: u32,
     pub height: u32,
+    /// Rectangles of a stacked target: (origin in the image, first row, width, height).
+    regions: Vec<((u32, u32), u32, u32, u32)>,
     padded_bpr: u32,
     submission: Option<wgpu::SubmissionIndex>,
     mapped: mpsc::Receiver<Result<(), wgpu::BufferAsyncError>>,
@@ -90,18 +103,23 @@ impl PendingFrame {
         device: &wgpu::Device,
         canvas: &mut image::RgbaImage,
     ) -> Result<(), RenderError> {
-        let (ox, oy) = (self.origin.0 as usize, self.origin.1 as usize);
-        let (w, h) = (self.width as usize, self.height as usize);
         let stride = canvas.width() as usize * 4;
-        if ox + w > canvas.width() as usize || oy + h > canvas.height() as usize {
+        let fits = |&((ox, oy), _, w, h): &((u32, u32), u32, u32, u32)| {
+            ox + w <= canvas.width() && oy + h <= canvas.height()
+        };
+        if !self.regions.iter().all(fits) {
             return Err(RenderError::Readback("rectangle outside the frame".into()));
         }
+        let regions = self.regions.clone();
         let dst: &mut [u8] = canvas;
         self.wait_with(device, |view, padded_bpr| {
-            for y in 0..h {
-                let src = y * padded_bpr as usize;
-                let at = (oy + y) * stride + ox * 4;
-                dst[at..at + w * 4].copy_from_slice(&view[src..src + w * 4]);
+            for ((ox, oy), row0, w, h) in regions {
+                let (ox, oy, w) = (ox as usize, oy as usize, w as usize * 4);
+                for y in 0..h as usize {
+                    let src = (row0 as usize + y) * padded_bpr as usize;
+                    let at = (oy + y) * stride + ox * 4;
+                    dst[at..at + w].copy_from_slice(&view[src..src + w]);
+                }
             }
         })
     }
@@ -144,8 +162,8 @@ impl PendingFrame {
 pub struct Target {
     pub width: u32,
     pub height: u32,
-    globals: wgpu::Buffer,
-    bind_group: wgpu::BindGroup,
+    /// One uniform and bind group per rectangle the target holds (see [`Region`]).
+    globals: Vec<(wgpu::Buffer, wgpu::BindGroup)>,
     msaa_view: wgpu::TextureView,
     resolve: wgpu::Texture,
     resolve_view: wgpu::TextureView,
@@ -220,32 +238,22 @@ impl Renderer {
 
     /// A target of `width` x `height` pixels (a whole image or a rectangle of one).
     pub fn target(&self, ctx: &GpuContext, width: u32, height: u32) -> Target {
+        self.stacked_target(ctx, width, height, 1)
+    }
+
+    /// A target for `regions` rectangles drawn in one pass (see [`Renderer::encode_regions`]).
+    pub fn stacked_target(
+        &self,
+        ctx: &GpuContext,
+        width: u32,
+        height: u32,
+        regions: usize,
+    ) -> Target {
         let device = &ctx.device;
         let (width, height) = (width.clamp(1, self.limit), height.clamp(1, self.limit));
-        let globals = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("globals"),
-            size: 16,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("scene"),
-            layout: &self.bind_layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: globals.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::TextureView(&self.atlas_view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: wgpu::BindingResource::Sampler(&self.sampler),
-                },
-            ],
-        });
+        let globals = (0..regions.max(1))
+            .map(|_| globals(device, &self.bind_layout, &self.atlas_view, &self.sampler))
+            .collect();
         let size = wgpu::Extent3d {
             width,
             height,
@@ -273,7 +281,6 @@ impl Renderer {
             width,
             height,
             globals,
-            bind_group,
             msaa_view: msaa.create_view(&Default::default()),
             resolve_view: resolve.create_view(&Default::default()),
             resolve,
@@ -411,18 +418,44 @@ impl Renderer {
         background: [f32; 4],
         draws: &[Draw<'_>],
     ) -> Result<PendingFrame, RenderError> {
+        let region = Region {
+            origin,
+            row: 0,
+            width: target.width,
+            height: target.height,
+            draws: draws.to_vec(),
+        };
+        self.encode_regions(ctx, enc, target, background, &[region])
+    }
+
+    /// Encodes one pass that draws each region into its own rows of `target` (a
+    /// [`Renderer::stacked_target`] with room for them, one above the other), and one read-back
+    /// of the whole target.
+    pub fn encode_regions(
+        &self,
+        ctx: &GpuContext,
+        enc: &mut wgpu::CommandEncoder,
+        target: &Target,
+        background: [f32; 4],
+        regions: &[Region<'_>],
+    ) -> Result<PendingFrame, RenderError> {
         let device = &ctx.device;
         let t = target;
-        ctx.queue.write_buffer(
-            &t.globals,
-            0,
-            bytemuck::cast_slice(&[
-                t.width as f32,
-                t.height as f32,
-                origin.0 as f32,
-                origin.1 as f32,
-            ]),
-        );
+        if regions.len() > t.globals.len()
+            || regions
+                .iter()
+                .any(|r| r.width > t.width || r.row + r.height > t.height)
+        {
+            return Err(RenderError::Readback(
+                "regions do not fit the target".into(),
+            ));
+        }
+        for (r, (globals, _)) in regions.iter().zip(&t.globals) {
+            let (ox, oy) = (r.origin.0 as f32, r.origin.1 as f32 - r.row as f32);
+            let uniform = [t.width as f32, t.height as f32, ox, oy];
+            ctx.queue
+                .write_buffer(globals, 0, bytemuck::cast_slice(&uniform));
+        }
         let readback = t
             .pool
             .lock()
@@ -460,13 +493,18 @@ impl Renderer {
                 multiview_mask: None,
             });
             pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, &t.bind_group, &[]);
-            for d in draws {
-                if d.vertices.is_empty() {
-                    continue;
+            for (r, (_, bind_group)) in regions.iter().zip(&t.globals) {
+                pass.set_bind_group(0, bind_group, &[]);
+                if regions.len() > 1 {
+                    pass.set_scissor_rect(0, r.row, r.width, r.height);
                 }
-                pass.set_vertex_buffer(0, d.buffer.slice(..));
-                pass.draw(d.vertices.clone(), 0..1);
+                for d in &r.draws {
+                    if d.vertices.is_empty() {
+                        continue;
+                    }
+                    pass.set_vertex_buffer(0, d.buffer.slice(..));
+                    pass.draw(d.vertices.clone(), 0..1);
+                }
             }
         }
         enc.copy_texture_to_buffer(
@@ -494,9 +532,13 @@ impl Renderer {
         Ok(PendingFrame {
             buffer: readback,
             pool: t.pool.clone(),
-            origin,
+            origin: regions[0].origin,
             width: t.width,
             height: t.height,
+            regions: regions
+                .iter()
+                .map(|r| (r.origin, r.row, r.width, r.height))
+                .collect(),
             padded_bpr: t.padded_bpr,
             submission: None,
             mapped: rx,
