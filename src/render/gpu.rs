@@ -48,22 +48,39 @@ impl GpuContext {
     }
 
     async fn new_async() -> Result<Self, RenderError> {
-        let desc = wgpu::InstanceDescriptor::new_without_display_handle().with_env();
-        let backends = desc.backends;
-        let instance = wgpu::Instance::new(desc);
-        let mut adapters = instance.enumerate_adapters(backends).await;
+        let backends = wgpu::InstanceDescriptor::new_without_display_handle()
+            .with_env()
+            .backends;
+        // GL (EGL) is slow to open: on a thread of its own, while the other backends open.
+        let (gl, rest) = (
+            backends & wgpu::Backends::GL,
+            backends & !wgpu::Backends::GL,
+        );
+        let gl = (!gl.is_empty()).then(|| std::thread::spawn(move || open_instance(gl)));
+        let mut opened = vec![open_instance(rest)];
+        if let Some(gl) = gl {
+            opened.push(
+                gl.join()
+                    .map_err(|_| RenderError::NoAdapter("opening GL panicked".into()))?,
+            );
+        }
+        let mut adapters: Vec<(usize, wgpu::Adapter)> = opened
+            .iter()
+            .enumerate()
+            .flat_map(|(i, (_, a))| a.iter().map(move |a| (i, a.clone())))
+            .collect();
         if adapters.is_empty() {
             return Err(RenderError::NoAdapter(format!(
                 "backends {backends:?} offer none"
             )));
         }
-        adapters.sort_by_key(|a| adapter_rank(&a.get_info()));
-        let adapter = match std::env::var("WGPU_ADAPTER_NAME") {
+        adapters.sort_by_key(|(_, a)| adapter_rank(&a.get_info()));
+        let (which, adapter) = match std::env::var("WGPU_ADAPTER_NAME") {
             Ok(wanted) if !wanted.is_empty() => {
                 let w = wanted.to_lowercase();
                 match adapters
                     .iter()
-                    .position(|a| a.get_info().name.to_lowercase().contains(&w))
+                    .position(|(_, a)| a.get_info().name.to_lowercase().contains(&w))
                 {
                     Some(i) => adapters.swap_remove(i),
                     None => {
@@ -71,7 +88,7 @@ impl GpuContext {
                             wanted,
                             available: adapters
                                 .iter()
-                                .map(|a| describe_adapter(&a.get_info()))
+                                .map(|(_, a)| describe_adapter(&a.get_info()))
                                 .collect(),
                         });
                     }
@@ -79,6 +96,11 @@ impl GpuContext {
             }
             _ => adapters.swap_remove(0),
         };
+        let instance = opened
+            .swap_remove(which)
+            .0
+            .ok_or_else(|| RenderError::NoAdapter("an adapter without its instance".into()))?;
+        drop(opened);
         let info = adapter.get_info();
         let (device, queue) = adapter
             .request_device(&wgpu::DeviceDescriptor {
@@ -111,4 +133,16 @@ impl GpuContext {
     pub fn max_side(&self) -> u32 {
         self.device.limits().max_texture_dimension_2d
     }
+}
+
+/// An instance of `backends` (none when empty) and its adapters.
+fn open_instance(backends: wgpu::Backends) -> (Option<wgpu::Instance>, Vec<wgpu::Adapter>) {
+    if backends.is_empty() {
+        return (None, Vec::new());
+    }
+    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle().with_env();
+    desc.backends = backends;
+    let instance = wgpu::Instance::new(desc);
+    let adapters = pollster::block_on(instance.enumerate_adapters(backends));
+    (Some(instance), adapters)
 }
