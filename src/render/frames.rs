@@ -14,7 +14,7 @@
 use std::collections::{HashMap, VecDeque};
 
 use super::compute::RunGeometry;
-use super::pipeline::{Draw, PendingFrame, Renderer, Target};
+use super::pipeline::{Draw, PendingFrame, Region, Renderer, Target};
 use super::{GpuContext, RenderError};
 use crate::draw::Rect;
 use crate::draw::Vertex;
@@ -24,6 +24,14 @@ use crate::view::FramePlan;
 
 /// Frames submitted ahead of the one being read back.
 const IN_FLIGHT: usize = 2;
+
+/// Rectangles are grown to a multiple of this many pixels, so a few target sizes serve a whole
+/// run (32 rasterizes a quarter fewer pixels than 64 for the lecture's robot).
+const SNAP: u32 = 32;
+
+/// Render targets kept by size; beyond that many sizes the map starts again (a target still in
+/// flight stays alive until its commands are done).
+const MAX_TARGETS: usize = 16;
 
 /// A failure while rendering frames: the GPU's, or the sink's.
 #[derive(Debug)]
@@ -63,6 +71,19 @@ pub fn render_frames_as<E>(
     plan: &FramePlan,
     traj: &Trajectory,
     redraw: Redraw,
+    sink: impl FnMut(usize, image::RgbaImage) -> Result<(), E>,
+) -> Result<(), FrameError<E>> {
+    render_frames_reusing(ctx, plan, traj, redraw, || None, sink)
+}
+
+/// [`render_frames_as`] that fills images `spare` hands back (frames the sink is done with)
+/// before it allocates new ones: no fresh pages to fault in for every frame.
+pub fn render_frames_reusing<E>(
+    ctx: &GpuContext,
+    plan: &FramePlan,
+    traj: &Trajectory,
+    redraw: Redraw,
+    mut spare: impl FnMut() -> Option<image::RgbaImage>,
     mut sink: impl FnMut(usize, image::RgbaImage) -> Result<(), E>,
 ) -> Result<(), FrameError<E>> {
     let mut layers = Layers::new(ctx, plan)?;
@@ -75,11 +96,13 @@ pub fn render_frames_as<E>(
                       canvas: &mut image::RgbaImage|
      -> Result<(), FrameError<E>> {
         for part in parts {
-            let (ox, oy) = part.origin;
-            let img = part.wait(&ctx.device)?;
-            image::imageops::replace(canvas, &img, i64::from(ox), i64::from(oy));
+            part.wait_into(&ctx.device, canvas)?;
         }
-        sink(frame, canvas.clone()).map_err(FrameError::Sink)
+        let mut out = spare()
+            .filter(|img| img.dimensions() == canvas.dimensions())
+            .unwrap_or_else(|| image::RgbaImage::new(w, h));
+        out.copy_from_slice(canvas);
+        sink(frame, out).map_err(FrameError::Sink)
     };
     for frame in 0..plan.rows.len() {
         let rects = if frame == 0 || redraw == Redraw::Whole {
@@ -210,9 +233,8 @@ impl Layers {
         }
         // New glyphs (a character the probe did not cover) go up before this frame's pass.
         self.renderer.upload_atlas(&ctx.queue);
-        let mut parts = Vec::with_capacity(rects.len());
         let segments = (plan.path_count[frame] as usize).saturating_sub(1);
-        for &(slot, r) in rects {
+        let region = |r: Rect| {
             let (origin, size) = snap(r, plan.width, plan.height);
             let area = Rect::new(
                 origin.0 as f32,
@@ -223,34 +245,73 @@ impl Layers {
             // Only geometry that reaches the rectangle: the software rasterizer pays for every
             // vertex it is given, drawn or not.
             let mut draws = Vec::new();
+            let under = &self.under;
             draws.extend(self.under_index.select(area, usize::MAX).map(|v| Draw {
-                buffer: &self.under,
+                buffer: under,
                 vertices: v,
             }));
+            let path = &self.geometry.path;
             draws.extend(self.path_index.select(area, segments).map(|v| Draw {
-                buffer: &self.geometry.path,
+                buffer: path,
                 vertices: v,
             }));
             draws.push(Draw {
                 buffer: &self.geometry.robot,
                 vertices: 0..self.geometry.robot_vertices,
             });
+            let over = &self.over;
             draws.extend(self.over_index.select(area, usize::MAX).map(|v| Draw {
-                buffer: &self.over,
+                buffer: over,
                 vertices: v,
             }));
             draws.push(Draw {
                 buffer: &self.overlay,
                 vertices: 0..self.overlay_vertices.len() as u32,
             });
-            let t = self
-                .targets
-                .entry((slot, size.0, size.1))
-                .or_insert_with(|| self.renderer.target(ctx, size.0, size.1));
+            Region {
+                origin,
+                row: 0,
+                width: size.0,
+                height: size.1,
+                draws,
+            }
+        };
+        let regions: Vec<Region<'_>> = rects.iter().map(|&(_, r)| region(r)).collect();
+        let mut parts = Vec::with_capacity(1);
+        if let [a, b] = &regions[..] {
+            // Two rectangles (the robot's and the title's) share one pass, one above the
+            // other in a stacked target: a software rasterizer pays for every pass.
+            let size = (a.width.max(b.width), a.height + b.height);
+            let regions = [
+                Region {
+                    row: 0,
+                    draws: a.draws.clone(),
+                    ..*a
+                },
+                Region {
+                    row: a.height,
+                    draws: b.draws.clone(),
+                    ..*b
+                },
+            ];
+            let t = target(&mut self.targets, &self.renderer, ctx, (2, size.0, size.1));
             parts.push(
                 self.renderer
-                    .encode(ctx, &mut enc, t, origin, WHITE, &draws)?,
+                    .encode_regions(ctx, &mut enc, t, WHITE, &regions)?,
             );
+        } else {
+            for r in &regions {
+                let t = target(
+                    &mut self.targets,
+                    &self.renderer,
+                    ctx,
+                    (0, r.width, r.height),
+                );
+                parts.push(
+                    self.renderer
+                        .encode(ctx, &mut enc, t, r.origin, WHITE, &r.draws)?,
+                );
+            }
         }
         let submission = ctx.queue.submit([enc.finish()]);
         for p in &mut parts {
@@ -258,6 +319,23 @@ impl Layers {
         }
         Ok(parts)
     }
+}
+
+/// The target of `key` (regions, width, height), made on first use; past [`MAX_TARGETS`]
+/// sizes the map starts again (a target still in flight stays alive until its commands are
+/// done).
+fn target<'a>(
+    targets: &'a mut HashMap<(u8, u32, u32), Target>,
+    renderer: &Renderer,
+    ctx: &GpuContext,
+    key: (u8, u32, u32),
+) -> &'a Target {
+    if targets.len() >= MAX_TARGETS && !targets.contains_key(&key) {
+        targets.clear();
+    }
+    targets
+        .entry(key)
+        .or_insert_with(|| renderer.stacked_target(ctx, key.1, key.2, usize::from(key.0.max(1))))
 }
 
 fn overlay_buffer(device: &wgpu::Device, capacity: usize) -> wgpu::Buffer {
@@ -402,15 +480,15 @@ fn text_box(p: &crate::draw::Primitive) -> Option<Rect> {
     Some(Rect::new(x0, y0, x0 + ext.width, pos[1] + off[1] - ext.descent).grown(3.0))
 }
 
-/// Whole pixels covering `r` inside the image, grown to a multiple of 64 px so a few target
-/// sizes serve a whole run: (origin, size).
+/// Whole pixels covering `r` inside the image, grown to a multiple of [`SNAP`] px so a few
+/// target sizes serve a whole run: (origin, size).
 fn snap(r: Rect, w: u32, h: u32) -> ((u32, u32), (u32, u32)) {
     let x0 = r.x0.floor().clamp(0.0, w as f32) as u32;
     let y0 = r.y0.floor().clamp(0.0, h as f32) as u32;
     let x1 = (r.x1.ceil().clamp(0.0, w as f32) as u32).max(x0 + 1);
     let y1 = (r.y1.ceil().clamp(0.0, h as f32) as u32).max(y0 + 1);
-    let tw = (x1 - x0).div_ceil(64).saturating_mul(64).min(w);
-    let th = (y1 - y0).div_ceil(64).saturating_mul(64).min(h);
+    let tw = (x1 - x0).div_ceil(SNAP).saturating_mul(SNAP).min(w);
+    let th = (y1 - y0).div_ceil(SNAP).saturating_mul(SNAP).min(h);
     ((x0.min(w - tw), y0.min(h - th)), (tw, th))
 }
 
