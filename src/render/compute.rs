@@ -13,12 +13,13 @@ const WORKGROUP: u32 = 64;
 const MAX_GROUPS_X: u32 = 65535;
 
 /// Size of the compute uniforms, as `shaders/common.wgsl` declares them (checked by a test).
-pub const PARAMS_WGSL_SIZE: usize = std::mem::size_of::<Params>();
+pub const PARAMS_WGSL_SIZE: usize = std::mem::size_of::<PassUniforms>();
 
-/// Uniforms shared by both shaders (the layout of `Params` in `shaders/common.wgsl`).
+/// Uniforms of both compute passes (the layout of `Params` in `shaders/common.wgsl`; named
+/// apart from `dynamics::Params`, the grey-box model's parameters).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
-struct Params {
+struct PassUniforms {
     m0: [f32; 2],
     m1: [f32; 2],
     t: [f32; 2],
@@ -31,7 +32,7 @@ struct Params {
     clip: [f32; 4],
 }
 
-impl Params {
+impl PassUniforms {
     fn new(map: &Affine2, clip: [f32; 4]) -> Self {
         Self {
             m0: map.m0,
@@ -115,7 +116,7 @@ pub struct RunGeometry {
     body_pipeline: wgpu::ComputePipeline,
     body_params: wgpu::Buffer,
     body_bind: wgpu::BindGroup,
-    body_template: Params,
+    body_template: PassUniforms,
     pub robot: wgpu::Buffer,
     pub robot_vertices: u32,
     pub path: wgpu::Buffer,
@@ -139,7 +140,7 @@ impl RunGeometry {
         );
         let segments = (plan.path.len() as u32).saturating_sub(1);
         let path = output(device, "path vertices", segments * PATH_VERTS_PER_SEGMENT);
-        let mut pp = Params::new(&plan.map, clip);
+        let mut pp = PassUniforms::new(&plan.map, clip);
         pp.k = segments;
         pp.n_poses = plan.path.len() as u32;
         pp.line_width_px = plan.path_width_px;
@@ -173,7 +174,7 @@ impl RunGeometry {
         );
         let robot_vertices = plan.robot_local.len() as u32;
         let robot = output(device, "robot vertices", robot_vertices);
-        let mut bp = Params::new(&plan.map, clip);
+        let mut bp = PassUniforms::new(&plan.map, clip);
         bp.n_vertices = robot_vertices;
         bp.n_poses = plan.frame_poses.len() as u32;
         let body_params = buffer(device, "robot params", bytemuck::bytes_of(&bp), uniform);
