@@ -6,9 +6,11 @@
 //! writes nothing, and every run finishes within a time bound. `WMR_FUZZ_ROUNDS` sets the
 //! rounds (200 by default, a few seconds).
 
+mod common;
+
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
+use std::process::Output;
+use std::time::Duration;
 
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
@@ -27,24 +29,7 @@ fn rounds() -> usize {
 }
 
 fn wmr(dir: &Path, args: &[String]) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_wmr"))
-        .args(args)
-        .current_dir(dir)
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("the wmr binary runs");
-    let start = Instant::now();
-    while child.try_wait().unwrap().is_none() {
-        if start.elapsed() > TIME_BOUND {
-            child.kill().unwrap();
-            child.wait().unwrap();
-            panic!("wmr {args:?} took more than {TIME_BOUND:?}");
-        }
-        std::thread::sleep(Duration::from_millis(2));
-    }
-    child.wait_with_output().unwrap()
+    common::wmr_within(dir, args, TIME_BOUND)
 }
 
 /// The property every run must have; returns the exit code.

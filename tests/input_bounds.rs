@@ -3,31 +3,13 @@
 //! range, a diverging synthetic model). Each refusal exits 2, names the path or flag on one
 //! `error:` line, finishes fast and writes nothing.
 
-use std::path::Path;
-use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
+mod common;
 
-/// Runs the binary in `dir`, killing it (and failing) if it takes over `limit`.
-fn wmr_within(dir: &Path, args: &[&str], limit: Duration) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_wmr"))
-        .args(args)
-        .current_dir(dir)
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("the wmr binary runs");
-    let start = Instant::now();
-    while child.try_wait().unwrap().is_none() {
-        if start.elapsed() > limit {
-            child.kill().unwrap();
-            child.wait().unwrap();
-            panic!("wmr {args:?} took more than {limit:?}");
-        }
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    child.wait_with_output().unwrap()
-}
+use std::path::Path;
+use std::process::Command;
+
+use common::wmr_within;
+use std::time::{Duration, Instant};
 
 /// Asserts `args` exit 2 within a few seconds with one `error:` line holding every fragment.
 fn refused(dir: &Path, args: &[&str], fragments: &[&str]) {
