@@ -2,9 +2,10 @@
 //! 800 x 800, axis [-1 3 -1 3]) rendered by wmr, and in the same run the project's own
 //! matplotlib script `benches/baselines/lecture_frames.py` when numpy and matplotlib are
 //! installed.
-//! Prints frames per second for each and their ratio, split into render + read-back and PNG
-//! encoding; then the whole process, `wmr run lecture10-spiral --out TMP -q` (frames and the
-//! four summary plots, cold start included), against the matplotlib script and, when `octave`
+//! Prints frames per second for each renderer (the embedded CPU renderer, and the GPU one
+//! when there is an adapter) and their ratio to matplotlib, split into render and PNG
+//! encoding; then the whole process, `wmr run lecture10-spiral --renderer cpu|gpu --out TMP
+//! -q` (frames and the four summary plots, cold start included), against the matplotlib script and, when `octave`
 //! and `xvfb-run` are installed, the same scene's Octave script `lecture_frames.m`, as wall
 //! times and ratios. Run with `cargo bench --bench lecture_frames` (`-- --process` for the
 //! whole-process part alone). wmr's timings are the best of three; the baselines run once.
@@ -14,6 +15,8 @@ use std::process::Command;
 use std::sync::Arc;
 use std::time::Instant;
 
+use image::RgbaImage;
+use wmr::kinematics::Trajectory;
 use wmr::output::png::PngPool;
 use wmr::render::GpuContext;
 use wmr::render::frames::render_frames;
@@ -30,36 +33,73 @@ fn best_of<F: FnMut()>(n: usize, mut f: F) -> f64 {
         .fold(f64::MAX, f64::min)
 }
 
+/// A renderer under test: draws every frame of `plan` into the sink, in order.
+type FrameRenderer<'a> =
+    Box<dyn Fn(&FramePlan, &Trajectory, &mut dyn FnMut(usize, RgbaImage)) + 'a>;
+
 fn in_process() {
     let scenario = Scenario::from_path_or_builtin("lecture10-spiral").expect("built-in scenario");
     let run = scenario.simulation.run().expect("simulation");
     let plan = FramePlan::new(&scenario.simulation, &run, &scenario.render);
     let n = plan.rows.len();
-    let ctx = GpuContext::new().expect("a GPU adapter (apt-get install mesa-vulkan-drivers)");
-    println!("adapter: {}", ctx.adapter_description());
     println!("scene: {} frames of {} x {} px", n, plan.width, plan.height);
-    let workers = std::thread::available_parallelism()
-        .map_or(2, |n| n.get())
-        .clamp(1, 4);
+    let cores = std::thread::available_parallelism().map_or(2, |n| n.get());
+    let mut renderers: Vec<(String, FrameRenderer)> = Vec::new();
+    let cpu: FrameRenderer = Box::new(move |plan, traj, sink| {
+        wmr::raster::frames::render_frames::<()>(
+            plan,
+            traj,
+            cores,
+            || None,
+            |i, img| {
+                sink(i, img);
+                Ok(())
+            },
+        )
+        .unwrap_or_else(|_| panic!("CPU render"));
+    });
+    renderers.push((format!("CPU renderer ({cores} threads)"), cpu));
+    match GpuContext::new() {
+        Ok(ctx) => {
+            let name = format!("GPU renderer ({})", ctx.adapter_description());
+            let gpu: FrameRenderer = Box::new(move |plan, traj, sink| {
+                render_frames::<()>(&ctx, plan, traj, |i, img| {
+                    sink(i, img);
+                    Ok(())
+                })
+                .unwrap_or_else(|_| panic!("GPU render"));
+            });
+            renderers.push((name, gpu));
+        }
+        Err(e) => println!("GPU renderer not measured: {e}"),
+    }
+    let mpl = matplotlib();
+    for (name, render) in &renderers {
+        println!("{name}:");
+        measure(&plan, &run.trajectory, render, cores, mpl);
+    }
+}
 
-    // 1. Render + read-back only (frames dropped as they arrive).
+/// Render alone, PNG encoding alone and both together (as `wmr run` does) for one renderer.
+fn measure(
+    plan: &FramePlan,
+    traj: &Trajectory,
+    render: &FrameRenderer,
+    workers: usize,
+    mpl: Option<(usize, f64)>,
+) {
+    let n = plan.rows.len();
+    // 1. Render (and read-back) only, frames dropped as they arrive.
     let render_s = best_of(3, || {
         let mut checksum = 0u64;
-        render_frames::<()>(&ctx, &plan, &run.trajectory, |_, img| {
+        render(plan, traj, &mut |_, img| {
             checksum = checksum.wrapping_add(u64::from(img.as_raw()[img.as_raw().len() / 2]));
-            Ok(())
-        })
-        .unwrap_or_else(|_| panic!("render"));
+        });
         std::hint::black_box(checksum);
     });
-
     // 2. PNG encoding alone, on the worker pool the CLI uses.
     let mut frames = Vec::with_capacity(n);
-    render_frames::<()>(&ctx, &plan, &run.trajectory, |_, img| {
-        frames.push(Arc::new(img));
-        Ok(())
-    })
-    .unwrap_or_else(|_| panic!("render"));
+    render(plan, traj, &mut |_, img| frames.push(Arc::new(img)));
     let dir = tempfile::tempdir().expect("temp dir");
     let png_s = best_of(3, || {
         let pool = PngPool::new(workers, 4);
@@ -73,48 +113,36 @@ fn in_process() {
         .map(|e| e.expect("entry").metadata().expect("size").len())
         .sum();
     drop(frames);
-
-    // 3. End to end, as `wmr run` does it (render while the workers encode).
+    // 3. End to end: render while the workers encode.
     let total_s = best_of(3, || {
         let out = tempfile::tempdir().expect("temp dir");
         let pool = PngPool::new(workers, 4);
-        render_frames::<()>(&ctx, &plan, &run.trajectory, |i, img| {
-            if pool.submit(out.path().join(format!("f{i:04}.png")), Arc::new(img)) {
-                Ok(())
-            } else {
-                Err(())
-            }
-        })
-        .unwrap_or_else(|_| panic!("render"));
+        render(plan, traj, &mut |i, img| {
+            assert!(pool.submit(out.path().join(format!("f{i:04}.png")), Arc::new(img)));
+        });
         pool.finish().expect("png");
     });
-
     let fps = |s: f64| n as f64 / s;
     println!(
-        "wmr render + read-back: {render_s:.3} s ({:.1} frames/s, {:.2} ms/frame)",
+        "  render: {render_s:.3} s ({:.1} frames/s, {:.2} ms/frame)",
         fps(render_s),
         1e3 * render_s / n as f64
     );
     println!(
-        "wmr PNG encoding ({workers} workers): {png_s:.3} s ({:.1} frames/s), {:.1} KiB a frame",
+        "  PNG encoding ({workers} workers): {png_s:.3} s ({:.1} frames/s), {:.1} KiB a frame",
         fps(png_s),
         bytes as f64 / n as f64 / 1024.0
     );
     println!(
-        "wmr end to end: {total_s:.3} s ({:.1} frames/s)",
+        "  end to end: {total_s:.3} s ({:.1} frames/s)",
         fps(total_s)
     );
-
-    if let Some((m, mpl_s)) = matplotlib() {
+    if let Some((m, mpl_s)) = mpl {
         let mpl_fps = m as f64 / mpl_s;
-        println!("matplotlib: {m} frames in {mpl_s:.3} s ({mpl_fps:.1} frames/s)");
+        println!("  matplotlib: {m} frames in {mpl_s:.3} s ({mpl_fps:.1} frames/s)");
         println!(
-            "ratio, frames per second, wmr end to end / matplotlib: {:.1}x",
+            "  ratio, frames per second, end to end / matplotlib: {:.1}x",
             fps(total_s) / mpl_fps
-        );
-        println!(
-            "ratio, frames per second, wmr render + read-back / matplotlib: {:.1}x",
-            fps(render_s) / mpl_fps
         );
     }
 }
@@ -171,25 +199,46 @@ fn octave() -> Option<(usize, f64)> {
 /// baselines' whole processes.
 fn whole_process() {
     let exe = env!("CARGO_BIN_EXE_wmr");
-    let mut frames = 0;
-    let wmr_s = best_of(3, || {
-        let out = tempfile::tempdir().expect("temp dir");
-        let dest = out.path().join("run");
-        let status = Command::new(exe)
-            .args(["run", "lecture10-spiral", "-q", "--out"])
-            .arg(&dest)
-            .status()
-            .expect("running wmr");
-        assert!(status.success(), "wmr run failed");
-        frames = std::fs::read_dir(dest.join("frames")).map_or(0, |d| d.count());
-    });
-    println!("wmr run lecture10-spiral (whole process, {frames} frames + 4 plots): {wmr_s:.3} s");
+    let mut times = Vec::new();
+    for renderer in ["cpu", "gpu"] {
+        let mut frames = 0;
+        let mut ok = true;
+        let s = best_of(3, || {
+            let out = tempfile::tempdir().expect("temp dir");
+            let dest = out.path().join("run");
+            let status = Command::new(exe)
+                .args([
+                    "run",
+                    "lecture10-spiral",
+                    "-q",
+                    "--renderer",
+                    renderer,
+                    "--out",
+                ])
+                .arg(&dest)
+                .stderr(std::process::Stdio::null())
+                .status()
+                .expect("running wmr");
+            ok &= status.success();
+            frames = std::fs::read_dir(dest.join("frames")).map_or(0, |d| d.count());
+        });
+        if ok {
+            println!(
+                "wmr run lecture10-spiral --renderer {renderer} (whole process, {frames} frames + 4 plots): {s:.3} s"
+            );
+            times.push((renderer, s));
+        } else {
+            println!("wmr run --renderer {renderer} failed (no adapter?): not measured");
+        }
+    }
     for (name, r) in [("matplotlib", matplotlib()), ("Octave", octave())] {
         if let Some((m, s)) = r {
-            println!(
-                "{name} (whole process, {m} frames): {s:.3} s; ratio {name} / wmr: {:.1}x",
-                s / wmr_s
-            );
+            for (renderer, wmr_s) in &times {
+                println!(
+                    "{name} (whole process, {m} frames): {s:.3} s; ratio {name} / wmr --renderer {renderer}: {:.1}x",
+                    s / wmr_s
+                );
+            }
         }
     }
 }

@@ -28,6 +28,8 @@ pub enum Error {
     #[error(transparent)]
     Render(#[from] crate::render::RenderError),
     #[error(transparent)]
+    Raster(#[from] crate::raster::RasterError),
+    #[error(transparent)]
     Compare(#[from] crate::compare::CompareError),
     /// An encoder record or parameter file that cannot be used.
     #[error(transparent)]
@@ -80,7 +82,11 @@ impl Error {
                     1
                 }
             }
-            Self::Write(_) | Self::Simulation(_) | Self::Render(_) | Self::Internal(_) => 1,
+            Self::Write(_)
+            | Self::Simulation(_)
+            | Self::Render(_)
+            | Self::Raster(_)
+            | Self::Internal(_) => 1,
             Self::Interrupted(sig) => 128 + sig,
         }
     }

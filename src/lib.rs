@@ -3,8 +3,8 @@
 //! The crate is layered (ARCHITECTURE.md has the map): [`kinematics`] is pure math over poses
 //! and twists, with [`control`] and [`dynamics`] as controllers on top; [`scenario`] turns a
 //! TOML file into a validated model; [`view`] lays out a finished [`kinematics::Run`] as
-//! pictures through [`plot`] and the [`draw`] vocabulary; [`render`] (the only GPU code) turns
-//! them into pixels; [`output`] writes a run as a transaction; [`compare`] checks images; [`cmd`]
+//! pictures through [`plot`] and the [`draw`] vocabulary; [`render`] (the only GPU code) or [`raster`] (the
+//! embedded CPU renderer) turns them into pixels; [`output`] writes a run as a transaction; [`compare`] checks images; [`cmd`]
 //! strings them together for the command line.
 #![forbid(unsafe_code)]
 // Errors carry their file, line, key and source line for the user; they are built once, on the
@@ -20,6 +20,7 @@ pub mod error;
 pub mod kinematics;
 pub mod output;
 pub mod plot;
+pub mod raster;
 pub mod render;
 pub mod scenario;
 pub mod view;

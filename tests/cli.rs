@@ -19,9 +19,6 @@ fn stderr(o: &Output) -> String {
 
 #[test]
 fn run_without_arguments_runs_the_lecture_example_into_out_name() {
-    if common::gpu().is_none() {
-        return;
-    }
     let tmp = tempfile::tempdir().unwrap();
     let o = wmr(tmp.path(), &["run"]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -103,9 +100,6 @@ fn run_without_arguments_runs_the_lecture_example_into_out_name() {
 
 #[test]
 fn gif_has_every_frame_at_real_time() {
-    if common::gpu().is_none() {
-        return;
-    }
     let tmp = tempfile::tempdir().unwrap();
     // The lecture's spin: 314 steps of 0.1 s, every 5th drawn: 63 frames, 0.5 s apart.
     let o = wmr(
@@ -153,33 +147,47 @@ fn an_unknown_adapter_exits_1_and_writes_nothing_and_verbose_names_the_adapter()
         stderr(&o)
     );
     assert!(!tmp.path().join("a").exists());
-    if common::gpu().is_none() {
-        return;
+    // --verbose names the renderer summary.json records; the CPU renderer is always there.
+    let renderers: &[&str] = if common::gpu().is_some() {
+        &["cpu", "gpu"]
+    } else {
+        &["cpu"]
+    };
+    for r in renderers {
+        let out = format!("v-{r}");
+        let o = wmr(
+            tmp.path(),
+            &[
+                "run",
+                "lecture10-body-twist",
+                "--out",
+                &out,
+                "--verbose",
+                "--renderer",
+                r,
+            ],
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        let err = stderr(&o);
+        let line = err
+            .lines()
+            .find(|l| l.starts_with("renderer: "))
+            .unwrap_or_else(|| panic!("{err}"));
+        let json: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(tmp.path().join(&out).join("summary.json")).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(
+            line.trim_start_matches("renderer: "),
+            json["render"]["adapter"].as_str().unwrap()
+        );
+        assert_eq!(json["renderer"], *r);
+        assert_eq!(json["render"]["renderer"], *r);
     }
-    let o = wmr(
-        tmp.path(),
-        &["run", "lecture10-body-twist", "--out", "v", "--verbose"],
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
-    let err = stderr(&o);
-    let line = err
-        .lines()
-        .find(|l| l.starts_with("adapter: "))
-        .unwrap_or_else(|| panic!("{err}"));
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(tmp.path().join("v/summary.json")).unwrap())
-            .unwrap();
-    assert_eq!(
-        line.trim_start_matches("adapter: "),
-        json["render"]["adapter"].as_str().unwrap()
-    );
 }
 
 #[test]
 fn plots_only_draws_plots_but_no_frames() {
-    if common::gpu().is_none() {
-        return;
-    }
     let tmp = tempfile::tempdir().unwrap();
     let o = wmr(
         tmp.path(),
@@ -424,9 +432,6 @@ fn integrator_flag_overrides_the_scenario() {
 /// buffer of over a gigabyte), and the frames' path likewise.
 #[test]
 fn a_long_many_lap_run_draws_within_the_buffer_limits() {
-    if common::gpu().is_none() {
-        return;
-    }
     let tmp = tempfile::tempdir().unwrap();
     std::fs::write(
         tmp.path().join("laps.toml"),

@@ -328,9 +328,6 @@ fn sixteen_bit_and_grey_pngs_compare_by_their_8_bit_colours() {
 
 #[test]
 fn run_check_renders_and_compares_in_one_step() {
-    if common::gpu().is_none() {
-        return;
-    }
     let t = tempfile::tempdir().unwrap();
     // References from a first run (its plots), then a check against them passes ...
     assert!(

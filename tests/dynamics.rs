@@ -132,12 +132,9 @@ fn identify_recovers_synthetic_parameters_and_writes_a_usable_model() {
         Some("t,enc_left,enc_right,pwm_left,pwm_right")
     );
     assert_eq!(csv.lines().count(), 751);
-    let render = common::gpu().is_some();
-    let mut args = vec!["identify", "data.csv", "--out", "id", "--json"];
-    if !render {
-        args.push("--no-render");
-    }
-    let o = wmr(t.path(), &args);
+    // The CPU renderer draws the plot wherever there is no GPU.
+    let render = true;
+    let o = wmr(t.path(), &["identify", "data.csv", "--out", "id", "--json"]);
     assert!(o.status.success(), "{}", err(&o));
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let p: Vec<f64> = j["parameters"]

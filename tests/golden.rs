@@ -1,9 +1,12 @@
 //! Golden images: the first, middle and last frames and the summary plots of every built-in
-//! scenario, small, compared with `tests/golden/<scenario>/` through `wmr compare`'s code.
-//! One test per scenario. `UPDATE_GOLDEN=1 cargo test --test golden` rewrites every
-//! scenario's references, `UPDATE_GOLDEN=mecanum-square,omni3-drift` just those; a failure
-//! writes the actual images and difference images into `tests/failures/<scenario>/`
-//! (gitignored) and names that folder.
+//! scenario, small, per renderer: `tests/golden/cpu/<scenario>/` drawn by the embedded CPU
+//! renderer and compared exactly (it gives the same bytes on every machine), and
+//! `tests/golden/gpu/<scenario>/` drawn on a GPU adapter and compared through `wmr compare`'s
+//! tolerances (skipped without an adapter). One test per scenario and renderer.
+//! `UPDATE_GOLDEN=1 cargo test --test golden` rewrites every scenario's references,
+//! `UPDATE_GOLDEN=mecanum-square,omni3-drift` just those; a failure writes the actual images
+//! and difference images into `tests/failures/<renderer>/<scenario>/` (gitignored) and names
+//! that folder.
 
 mod common;
 
@@ -11,14 +14,20 @@ use std::path::{Path, PathBuf};
 
 use wmr::cmd::run::{Options, run_scenario};
 use wmr::compare::{Coverage, Tolerances, compare_paths};
-use wmr::scenario::{Scenario, builtin};
+use wmr::scenario::{RendererChoice, Scenario, builtin};
 
-/// The references were made with Mesa lavapipe (llvmpipe, LLVM 15, Mesa 22.3), the adapter
-/// CI has. On lavapipe a re-render is identical, so the defaults (no pixel over the 0.1
-/// threshold outside anti-aliased edges, FLIP mean at most 0.01) leave room only for
-/// another adapter's edge anti-aliasing.
-fn tolerances() -> Tolerances {
-    Tolerances::default()
+/// The GPU references were made with Mesa lavapipe (llvmpipe, LLVM 15, Mesa 22.3), the
+/// adapter CI has. On lavapipe a re-render is identical, so the defaults (no pixel over the
+/// 0.1 threshold outside anti-aliased edges, FLIP mean at most 0.01) leave room only for
+/// another adapter's edge anti-aliasing. The CPU references must match exactly.
+fn tolerances(renderer: RendererChoice) -> Tolerances {
+    match renderer {
+        RendererChoice::Cpu => Tolerances {
+            exact: true,
+            ..Tolerances::default()
+        },
+        _ => Tolerances::default(),
+    }
 }
 
 const FRAME_SIZE: u32 = 240;
@@ -29,12 +38,13 @@ fn root() -> PathBuf {
 }
 
 /// Renders `name` small into `out` and returns the files that make its golden set.
-fn render(name: &str, out: &Path) -> Vec<String> {
+fn render(name: &str, renderer: RendererChoice, out: &Path) -> Vec<String> {
     let mut s = Scenario::from_path_or_builtin(name).unwrap();
     (s.render.width, s.render.height) = (FRAME_SIZE, FRAME_SIZE);
     (s.render.plot_width, s.render.plot_height) = PLOT_SIZE;
     let opts = Options {
         out: Some(out.to_path_buf()),
+        renderer: Some(renderer),
         ..Options::default()
     };
     let outcome = run_scenario(s, &opts).unwrap_or_else(|e| panic!("{name}: {e:#}"));
@@ -65,11 +75,13 @@ fn update_selects(value: &str, name: &str) -> bool {
 
 /// Renders scenario `name` and compares it with `tests/golden/<name>/`, or rewrites those
 /// references when asked to.
-fn check_golden(name: &str) {
-    let Some(_ctx) = common::gpu() else { return };
+fn check_golden(name: &str, renderer: RendererChoice) {
+    if renderer == RendererChoice::Gpu && common::gpu().is_none() {
+        return;
+    }
     let tmp = tempfile::tempdir().unwrap();
-    let files = render(name, tmp.path());
-    let golden = root().join("golden").join(name);
+    let files = render(name, renderer, tmp.path());
+    let golden = root().join("golden").join(renderer.name()).join(name);
     if update_requested(name) {
         let _ = std::fs::remove_dir_all(&golden);
         for f in &files {
@@ -83,12 +95,12 @@ fn check_golden(name: &str) {
         golden.exists(),
         "{name}: no golden images; run UPDATE_GOLDEN={name} cargo test --test golden"
     );
-    let failed_dir = root().join("failures").join(name);
+    let failed_dir = root().join("failures").join(renderer.name()).join(name);
     let _ = std::fs::remove_dir_all(&failed_dir);
     let report = compare_paths(
         &golden,
         tmp.path(),
-        &tolerances(),
+        &tolerances(renderer),
         Coverage::ExpectedOnly,
         Some(&failed_dir.join("diff")),
     )
@@ -124,12 +136,22 @@ fn check_golden(name: &str) {
 /// One test per built-in scenario, so a failure names its scenario.
 macro_rules! golden_tests {
     ($($test:ident => $name:literal,)*) => {
-        $(
-            #[test]
-            fn $test() {
-                check_golden($name);
-            }
-        )*
+        mod cpu {
+            $(
+                #[test]
+                fn $test() {
+                    super::check_golden($name, wmr::scenario::RendererChoice::Cpu);
+                }
+            )*
+        }
+        mod gpu {
+            $(
+                #[test]
+                fn $test() {
+                    super::check_golden($name, wmr::scenario::RendererChoice::Gpu);
+                }
+            )*
+        }
 
         /// Every built-in scenario has its test above, and every test a scenario.
         #[test]

@@ -206,10 +206,19 @@ fn wmr(dir: &Path, args: &[&str]) -> Output {
 #[test]
 fn tracking_runs_write_reference_and_error_columns_and_the_error_plot() {
     let t = tempfile::tempdir().unwrap();
-    let plots = common::gpu().is_some();
-    let mut args = vec!["run", "lecture10-tracking", "--out", "o", "-q"];
-    args.push(if plots { "--plots-only" } else { "--no-render" });
-    let o = wmr(t.path(), &args);
+    // The CPU renderer draws the plots wherever there is no GPU.
+    let plots = true;
+    let o = wmr(
+        t.path(),
+        &[
+            "run",
+            "lecture10-tracking",
+            "--out",
+            "o",
+            "-q",
+            "--plots-only",
+        ],
+    );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let csv = std::fs::read_to_string(t.path().join("o/trajectory.csv")).unwrap();
     assert_eq!(
@@ -316,7 +325,12 @@ fn bad_navigation_input_is_refused_with_location() {
 
 #[test]
 fn frames_show_waypoints_and_the_lookahead_point() {
-    let Some(ctx) = common::gpu() else { return };
+    for renderer in common::TestRenderer::all() {
+        waypoints_and_lookahead_point_drawn_by(&renderer);
+    }
+}
+
+fn waypoints_and_lookahead_point_drawn_by(renderer: &common::TestRenderer) {
     let s = Scenario::from_path_or_builtin("diff-waypoints").unwrap();
     let r = s.simulation.run().unwrap();
     let cfg = wmr::scenario::RenderSettings {
@@ -324,12 +338,7 @@ fn frames_show_waypoints_and_the_lookahead_point() {
         ..s.render.clone()
     };
     let plan = wmr::view::FramePlan::new(&s.simulation, &r, &cfg);
-    let mut frames = Vec::new();
-    wmr::render::frames::render_frames::<()>(&ctx, &plan, &r.trajectory, |_, img| {
-        frames.push(img);
-        Ok(())
-    })
-    .unwrap_or_else(|_| panic!("render"));
+    let frames = renderer.frames(&plan, &r.trajectory);
     let img = &frames[2];
     let ([lx, ly], radius) = plan.markers.as_ref().unwrap()[2];
     let c = plan.axes.to_px(lx, ly);

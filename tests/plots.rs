@@ -3,7 +3,6 @@
 mod common;
 
 use wmr::plot::figure::COLOR_ORDER;
-use wmr::render::Renderer;
 use wmr::scenario::RenderSettings;
 use wmr::scenario::Scenario;
 use wmr::view::summary::{summary_plots, wheel_labels};
@@ -53,16 +52,20 @@ fn every_run_gets_its_plots_and_wheel_names() {
 
 #[test]
 fn rendered_plots_show_their_curves_inside_the_axes_only() {
-    let Some(ctx) = common::gpu() else { return };
+    for renderer in common::TestRenderer::all() {
+        plots_show_their_curves_inside_the_axes_only(&renderer);
+    }
+}
+
+fn plots_show_their_curves_inside_the_axes_only(renderer: &common::TestRenderer) {
     let s = Scenario::from_path_or_builtin("lecture10-spiral").unwrap();
     let run = s.simulation.run().unwrap();
     let traj = &run.trajectory;
     for (w, h) in [(800u32, 600u32), (1600, 1200)] {
         let plots = summary_plots(&s.simulation, &run, &RenderSettings::default(), w, h);
         let style = wmr::plot::Style::for_size(w, h);
-        let mut renderer = Renderer::new(&ctx, w, h, style.title_px).unwrap();
         for p in &plots {
-            let img = renderer.render(&ctx, &p.figure.scene()).unwrap();
+            let img = renderer.scene(&p.figure.scene(), style.title_px);
             assert_eq!(img.dimensions(), (w, h));
             let layout = &p.figure.layouts()[0];
             let plot = layout.plot;

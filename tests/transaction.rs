@@ -107,9 +107,6 @@ fn signal(child: &Child, name: &str) {
 
 #[test]
 fn interrupted_runs_leave_the_previous_or_the_new_run_whole() {
-    if common::gpu().is_none() {
-        return;
-    }
     let tmp = tempfile::tempdir().unwrap();
     let parent = tmp.path().join("out");
     let out = parent.join("run");
@@ -174,9 +171,6 @@ fn interrupted_runs_leave_the_previous_or_the_new_run_whole() {
 
 #[test]
 fn a_second_run_into_the_same_folder_is_refused_naming_the_first() {
-    if common::gpu().is_none() {
-        return;
-    }
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("run");
     let out_s = out.to_str().unwrap();
@@ -221,9 +215,6 @@ fn a_second_run_into_the_same_folder_is_refused_naming_the_first() {
 
 #[test]
 fn stale_outputs_of_earlier_runs_are_gone() {
-    if common::gpu().is_none() {
-        return;
-    }
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("run");
     let out_s = out.to_str().unwrap();
@@ -348,9 +339,6 @@ fn flags_that_contradict_or_point_nowhere_are_refused_before_any_work() {
 /// small tmpfs, which only root can mount: skipped otherwise.
 #[test]
 fn a_full_disk_keeps_the_previous_run() {
-    if common::gpu().is_none() {
-        return;
-    }
     let tmp = tempfile::tempdir().unwrap();
     let mnt = tmp.path().join("small");
     std::fs::create_dir(&mnt).unwrap();

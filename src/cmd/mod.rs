@@ -9,6 +9,7 @@ pub mod identify;
 pub mod interrupt;
 pub mod list;
 pub mod model;
+pub mod painter;
 pub mod run;
 
 /// How a command that checks something ended when it did not fail.

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 
 use super::Verdict;
 use super::compare::CheckArgs;
+use super::painter::Painter;
 use crate::Error;
 use crate::compare::Coverage;
 use crate::kinematics::{Integrator, Run};
@@ -14,9 +15,7 @@ use crate::output::frames::{FrameSink, FrameSinkConfig};
 use crate::output::summary::{self, RenderReport};
 use crate::output::transaction::Transaction;
 use crate::output::{self, create_dir};
-use crate::render::frames::{FrameError, Redraw, render_frames_reusing};
-use crate::render::{GpuContext, Renderer};
-use crate::scenario::{Scenario, builtin};
+use crate::scenario::{RendererChoice, Scenario, builtin};
 use crate::view::{FramePlan, SummaryPlot, summary_plots};
 
 /// `wmr run [SCENARIO] [--out DIR] ...`.
@@ -42,9 +41,14 @@ pub struct Args {
     /// Also write animation.gif (frame delay = stride * dt, real time).
     #[arg(long, conflicts_with_all = ["no_render", "plots_only"])]
     pub gif: bool,
-    /// Print the GPU adapter used.
+    /// Print the renderer (and GPU adapter) used.
     #[arg(long, short)]
     pub verbose: bool,
+    /// Which renderer draws: a hardware GPU when there is one and the embedded CPU renderer
+    /// otherwise (auto), a GPU adapter including software drivers such as lavapipe (gpu), or
+    /// the CPU renderer, the same bytes on every machine (cpu). Overrides `[render] renderer`.
+    #[arg(long, value_enum)]
+    pub renderer: Option<RendererChoice>,
     /// Compare what was drawn with the references in GOLDEN_DIR (same relative paths, e.g.
     /// frames/frame_0000.png, plots/path.png); exit 1 when any differs.
     #[arg(long, value_name = "GOLDEN_DIR")]
@@ -94,12 +98,18 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
         plots: !args.no_render,
         gif: args.gif,
         progress: !args.quiet,
+        renderer: args.renderer,
     };
     let outcome = run(&opts)?;
-    if args.verbose
-        && let Some(r) = &outcome.render
+    if !args.quiet
+        && let Some(why) = &outcome.renderer_fallback
     {
-        eprintln!("adapter: {}", r.adapter);
+        eprintln!("note: no hardware GPU ({why}): drawing with the embedded CPU renderer");
+    }
+    if args.verbose
+        && let Some(r) = &outcome.renderer
+    {
+        eprintln!("renderer: {r}");
     }
     if !args.quiet {
         print!("{}", describe_run(&outcome));
@@ -129,6 +139,8 @@ pub struct Options {
     pub gif: bool,
     /// Show a progress bar on stderr (only when it is a terminal).
     pub progress: bool,
+    /// Overrides the scenario's `[render] renderer`.
+    pub renderer: Option<RendererChoice>,
 }
 
 impl Default for Options {
@@ -141,6 +153,7 @@ impl Default for Options {
             plots: true,
             gif: false,
             progress: false,
+            renderer: None,
         }
     }
 }
@@ -152,6 +165,10 @@ pub struct RunOutcome {
     pub out_dir: PathBuf,
     pub files: Vec<PathBuf>,
     pub render: Option<RenderReport>,
+    /// The renderer that drew the pictures, in words (none when nothing was drawn).
+    pub renderer: Option<String>,
+    /// Why `auto` drew with the CPU renderer, when it did.
+    pub renderer_fallback: Option<String>,
 }
 
 /// A scenario by file path or built-in name (`None`: the default one).
@@ -179,10 +196,12 @@ pub fn run_scenario(mut scenario: Scenario, opts: &Options) -> Result<RunOutcome
         check_frame_count(&scenario)?;
     }
     let run = scenario.simulation.run()?;
-    let gpu = if opts.frames || opts.plots {
-        Some(GpuContext::new()?)
+    let (painter, renderer_fallback) = if opts.frames || opts.plots {
+        let choice = opts.renderer.unwrap_or(scenario.render.renderer);
+        let opened = Painter::open(choice)?;
+        (Some(opened.painter), opened.fallback)
     } else {
-        None
+        (None, None)
     };
     let target = opts
         .out
@@ -191,7 +210,7 @@ pub fn run_scenario(mut scenario: Scenario, opts: &Options) -> Result<RunOutcome
     super::interrupt::check()?;
     let tx = Transaction::folder(&target)?;
     let staging = tx.path().to_path_buf();
-    let (render, mut files) = write_run(&scenario, &run, gpu.as_ref(), &staging, opts)?;
+    let (render, mut files) = write_run(&scenario, &run, painter.as_ref(), &staging, opts)?;
     super::interrupt::check()?;
     tx.commit()?;
     // Name the files where they are now.
@@ -206,6 +225,8 @@ pub fn run_scenario(mut scenario: Scenario, opts: &Options) -> Result<RunOutcome
         out_dir: target,
         files,
         render,
+        renderer: painter.as_ref().map(Painter::description),
+        renderer_fallback,
     })
 }
 
@@ -233,7 +254,7 @@ fn check_frame_count(scenario: &Scenario) -> Result<(), Error> {
 fn write_run(
     scenario: &Scenario,
     run: &Run,
-    gpu: Option<&GpuContext>,
+    painter: Option<&Painter>,
     dir: &Path,
     opts: &Options,
 ) -> Result<(Option<RenderReport>, Vec<PathBuf>), Error> {
@@ -242,7 +263,7 @@ fn write_run(
     // GPU (on a software rasterizer, the CPU) takes their passes between the frames'.
     let (render, plots) = std::thread::scope(|s| {
         let cfg = &scenario.render;
-        let figures = match gpu {
+        let figures = match painter {
             Some(_) if opts.plots => summary_plots(
                 &scenario.simulation,
                 run,
@@ -254,15 +275,15 @@ fn write_run(
         };
         let plots = s.spawn(move || {
             let mut plot_files = Vec::new();
-            let names = match gpu {
-                Some(ctx) if opts.plots => render_plots(ctx, figures, cfg, dir, &mut plot_files),
+            let names = match painter {
+                Some(p) if opts.plots => render_plots(p, figures, cfg, dir, &mut plot_files),
                 _ => Ok(Vec::new()),
             };
             names.map(|n| (n, plot_files))
         });
-        let render = match gpu {
-            Some(ctx) if opts.frames => {
-                render_animation(ctx, scenario, run, dir, opts, &mut files).map(Some)
+        let render = match painter {
+            Some(p) if opts.frames => {
+                render_animation(p, scenario, run, dir, opts, &mut files).map(Some)
             }
             _ => Ok(None),
         };
@@ -283,7 +304,8 @@ fn write_run(
     let doc = summary::Document {
         summary: &summary,
         render: render.as_ref(),
-        adapter: gpu.map(GpuContext::adapter_description),
+        renderer: painter.map(Painter::kind),
+        adapter: painter.map(Painter::description),
         plots: &plots,
         motor_sizing: scenario.sizing.as_ref(),
     };
@@ -297,7 +319,7 @@ fn write_run(
 
 /// Draws the summary plots into `DIR/plots/`; returns their paths relative to `DIR`.
 fn render_plots(
-    ctx: &GpuContext,
+    painter: &Painter,
     figures: Vec<SummaryPlot>,
     cfg: &crate::scenario::RenderSettings,
     out_dir: &Path,
@@ -306,11 +328,11 @@ fn render_plots(
     let dir = out_dir.join("plots");
     create_dir(&dir)?;
     let style = crate::plot::Style::for_size(cfg.plot_width, cfg.plot_height);
-    let mut renderer = Renderer::new(ctx, cfg.plot_width, cfg.plot_height, style.title_px)?;
+    let mut drawer = painter.scenes(cfg.plot_width, cfg.plot_height, style.title_px)?;
     let mut names = Vec::new();
     for p in figures {
         super::interrupt::check()?;
-        let img = renderer.render(ctx, &p.figure.scene())?;
+        let img = drawer.draw(&p.figure.scene())?;
         let path = dir.join(format!("{}.png", p.name));
         output::png::write(&path, &img)?;
         names.push(format!("plots/{}.png", p.name));
@@ -321,7 +343,7 @@ fn render_plots(
 
 /// Draws every frame into `DIR/frames/` (and `DIR/animation.gif`).
 fn render_animation(
-    ctx: &GpuContext,
+    painter: &Painter,
     scenario: &Scenario,
     run: &Run,
     out_dir: &Path,
@@ -342,32 +364,27 @@ fn render_animation(
         gif: opts.gif.then(|| (gif_path.clone(), delay_cs)),
         progress: opts.progress.then(|| sim.name.clone()),
     })?;
-    let result = render_frames_reusing(
-        ctx,
+    let result = painter.frames(
         &plan,
         &run.trajectory,
-        Redraw::Changed,
         || sink.spare(),
         |i, img| if sink.push(i, img) { Ok(()) } else { Err(()) },
     );
     // The writers' own error, when they stopped, explains a refused frame.
     let written = sink.finish()?;
     super::interrupt::check()?;
-    match result {
-        Ok(()) => {}
-        Err(FrameError::Render(e)) => return Err(e.into()),
-        Err(FrameError::Sink(())) => {
-            return Err(Error::Internal(
-                "the frame writers stopped without an error".into(),
-            ));
-        }
+    if !result? {
+        return Err(Error::Internal(
+            "the frame writers stopped without an error".into(),
+        ));
     }
     if opts.gif {
         files.push(gif_path);
     }
     files.push(frame_dir);
     Ok(RenderReport {
-        adapter: ctx.adapter_description(),
+        renderer: painter.kind().into(),
+        adapter: painter.description(),
         frames: written,
         size_px: [plan.width, plan.height],
         stride: cfg.stride,

@@ -59,6 +59,16 @@ impl Rect {
         )
     }
 
+    /// The part both cover (empty, x1 <= x0 or y1 <= y0, when they do not overlap).
+    pub fn intersection(self, o: Rect) -> Rect {
+        Rect::new(
+            self.x0.max(o.x0),
+            self.y0.max(o.y0),
+            self.x1.min(o.x1),
+            self.y1.min(o.y1),
+        )
+    }
+
     /// Grown by `pad` on every side.
     pub fn grown(self, pad: f32) -> Rect {
         Rect::new(self.x0 - pad, self.y0 - pad, self.x1 + pad, self.y1 + pad)

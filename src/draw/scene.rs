@@ -135,6 +135,44 @@ impl Primitive {
         }
     }
 
+    /// A box holding every pixel the primitive may touch (anti-aliasing and rounding
+    /// included), inside its clip; `None` when it has no finite extent.
+    pub fn bounds(&self) -> Option<Rect> {
+        let b = match self {
+            Primitive::FillPolygon { points, .. } => {
+                Rect::bounding(points.iter().copied())?.grown(1.0)
+            }
+            Primitive::Polyline {
+                points, width_px, ..
+            } => Rect::bounding(points.iter().copied())?.grown(0.5 * width_px.max(0.0) + 1.0),
+            Primitive::Text {
+                pos,
+                size_px,
+                text,
+                anchor,
+                rotate_90,
+                ..
+            } => {
+                let ext = super::text::text_extent(text, *size_px);
+                let off = super::text::anchor_offset(&ext, *anchor);
+                // Glyph bitmaps may reach a little past the advance and the line box.
+                let pad = 0.25 * size_px + 2.0;
+                let (lx0, lx1) = (off[0] - pad, off[0] + ext.width + pad);
+                let (ly0, ly1) = (off[1] - ext.ascent - pad, off[1] - ext.descent + pad);
+                let corners = [(lx0, ly0), (lx1, ly0), (lx0, ly1), (lx1, ly1)]
+                    .map(|(x, y)| super::text::text_to_px(*pos, *rotate_90, x, y));
+                Rect::bounding(corners)?
+            }
+        };
+        if ![b.x0, b.y0, b.x1, b.y1].iter().all(|v| v.is_finite()) {
+            return None;
+        }
+        Some(match self.clip() {
+            Some(c) => b.intersection(c),
+            None => b,
+        })
+    }
+
     pub fn with_clip(mut self, c: Rect) -> Primitive {
         match &mut self {
             Primitive::FillPolygon { clip, .. }

@@ -139,7 +139,7 @@ impl GlyphAtlas {
         if let Some(e) = self.map.get(&key) {
             return Some(*e);
         }
-        let (m, bitmap) = font().rasterize(c, key.1 as f32 / 4.0);
+        let (m, bitmap) = font().rasterize(c, raster_size(size_px).1);
         let (w, h) = (m.width as u32, m.height as u32);
         // 1 px gutter between glyphs so linear filtering never bleeds
         if self.shelf_x + w + 1 > self.width {
@@ -173,6 +173,60 @@ impl GlyphAtlas {
     }
 }
 
+/// The size glyphs of `size_px` are rasterized at (a quarter-pixel grid, so near sizes share
+/// bitmaps), and its cache key.
+pub fn raster_size(size_px: f32) -> (u32, f32) {
+    let key = size_key(size_px);
+    (key, key as f32 / 4.0)
+}
+
+/// One glyph's bitmap placed in a line of text: the top-left corner of its `w` x `h` bitmap
+/// in whole pixels, in the text's own frame (x along the text, y down, origin at the
+/// anchor point rounded to whole pixels).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlacedGlyph {
+    pub c: char,
+    pub x0: f32,
+    pub y0: f32,
+}
+
+/// Where each glyph of `text` goes, given each glyph's bitmap (`w`, `h`, `xmin`, `ymin`, in
+/// fontdue's convention): the one placement rule both renderers share, so a glyph's texels map
+/// 1:1 to pixels on the GPU and on the CPU alike. Glyphs with an empty bitmap are left out.
+pub fn place_glyphs(
+    size_px: f32,
+    text: &str,
+    anchor: Anchor,
+    mut bitmap: impl FnMut(char) -> Option<(u32, u32, i32, i32)>,
+) -> Vec<PlacedGlyph> {
+    let ext = text_extent(text, size_px);
+    let off = anchor_offset(&ext, anchor);
+    let (pens, _) = pen_positions(text, size_px);
+    pens.into_iter()
+        .filter_map(|(c, pen)| {
+            let (w, h, xmin, ymin) = bitmap(c)?;
+            if w == 0 || h == 0 {
+                return None;
+            }
+            Some(PlacedGlyph {
+                c,
+                x0: (off[0] + pen).round() + xmin as f32,
+                y0: off[1].round() - (ymin as f32 + h as f32),
+            })
+        })
+        .collect()
+}
+
+/// Maps a point of a text's own frame to pixels: the anchor `pos` rounded to whole pixels,
+/// and for `rotate_90` turned counter-clockwise (text runs upwards, glyph tops point to -x).
+pub fn text_to_px(pos: [f32; 2], rotate_90: bool, lx: f32, ly: f32) -> [f32; 2] {
+    if rotate_90 {
+        [pos[0].round() + ly, pos[1].round() - lx]
+    } else {
+        [pos[0].round() + lx, pos[1].round() + ly]
+    }
+}
+
 /// Lay out a single line of text into textured quads (6 vertices per visible glyph).
 /// The string origin is snapped to whole pixels so glyph texels map 1:1 to pixels.
 #[allow(clippy::too_many_arguments)]
@@ -186,57 +240,32 @@ pub fn layout_text(
     rotate_90: bool,
     out: &mut Vec<Vertex>,
 ) {
-    let ext = text_extent(text, size_px);
-    let off = anchor_offset(&ext, anchor);
-    let (pens, _) = pen_positions(text, size_px);
     let (aw, ah) = (atlas.width as f32, atlas.height as f32);
-    // local frame: x along the text, y down; origin = left end of baseline
-    let to_px = |lx: f32, ly: f32| -> [f32; 2] {
-        if rotate_90 {
-            // counter-clockwise: text runs upwards, glyph tops point to -x
-            [pos[0].round() + ly, pos[1].round() - lx]
-        } else {
-            [pos[0].round() + lx, pos[1].round() + ly]
-        }
-    };
-    for (c, pen) in pens {
-        let Some(g) = atlas.glyph(c, size_px) else {
-            continue;
-        };
-        if g.w == 0 || g.h == 0 {
-            continue;
-        }
-        let x0 = (off[0] + pen).round() + g.xmin as f32;
-        let y0 = off[1].round() - (g.ymin as f32 + g.h as f32);
+    let mut entries = HashMap::new();
+    let placed = place_glyphs(size_px, text, anchor, |c| {
+        let g = atlas.glyph(c, size_px)?;
+        entries.insert(c, g);
+        Some((g.w, g.h, g.xmin, g.ymin))
+    });
+    let to_px = |lx: f32, ly: f32| text_to_px(pos, rotate_90, lx, ly);
+    for p in placed {
+        let g = entries[&p.c];
+        let (x0, y0) = (p.x0, p.y0);
         let (x1, y1) = (x0 + g.w as f32, y0 + g.h as f32);
         let u0 = g.x as f32 / aw;
         let v0 = g.y as f32 / ah;
         let u1 = (g.x + g.w) as f32 / aw;
         let v1 = (g.y + g.h) as f32 / ah;
-        let tl = Vertex {
-            pos: to_px(x0, y0),
-            uv: [u0, v0],
+        let vertex = |pos, uv| Vertex {
+            pos,
+            uv,
             color,
             clip: crate::draw::scene::NO_CLIP,
         };
-        let tr = Vertex {
-            pos: to_px(x1, y0),
-            uv: [u1, v0],
-            color,
-            clip: crate::draw::scene::NO_CLIP,
-        };
-        let bl = Vertex {
-            pos: to_px(x0, y1),
-            uv: [u0, v1],
-            color,
-            clip: crate::draw::scene::NO_CLIP,
-        };
-        let br = Vertex {
-            pos: to_px(x1, y1),
-            uv: [u1, v1],
-            color,
-            clip: crate::draw::scene::NO_CLIP,
-        };
+        let tl = vertex(to_px(x0, y0), [u0, v0]);
+        let tr = vertex(to_px(x1, y0), [u1, v0]);
+        let bl = vertex(to_px(x0, y1), [u0, v1]);
+        let br = vertex(to_px(x1, y1), [u1, v1]);
         out.extend_from_slice(&[tl, bl, tr, tr, bl, br]);
     }
 }

@@ -56,6 +56,9 @@ pub struct AtomicFile {
     path: std::path::PathBuf,
     tmp: std::path::PathBuf,
     writer: Option<BufWriter<fs::File>>,
+    /// Sync the file before the rename (off inside a transaction's staging folder, which
+    /// its commit syncs once for all its files).
+    sync: bool,
 }
 
 impl AtomicFile {
@@ -74,7 +77,17 @@ impl AtomicFile {
             path: path.to_path_buf(),
             tmp,
             writer: Some(BufWriter::new(file)),
+            sync: true,
         })
+    }
+
+    /// [`AtomicFile::create`] for a file inside a transaction's staging folder: not synced on
+    /// its own, as [`transaction::Transaction::commit`] syncs the whole folder before it is
+    /// put in place (one flush instead of one per frame).
+    pub fn create_in_staging(path: &Path) -> Result<Self, WriteError> {
+        let mut f = Self::create(path)?;
+        f.sync = false;
+        Ok(f)
     }
 
     pub fn writer(&mut self) -> &mut BufWriter<fs::File> {
@@ -85,7 +98,10 @@ impl AtomicFile {
     pub fn commit(mut self) -> Result<(), WriteError> {
         let w = self.writer.take().expect("committed once");
         let result = (|| {
-            w.into_inner().map_err(|e| e.into_error())?.sync_all()?;
+            let file = w.into_inner().map_err(|e| e.into_error())?;
+            if self.sync {
+                file.sync_all()?;
+            }
             fs::rename(&self.tmp, &self.path)
         })();
         result.map_err(|e| WriteError::new(&self.path, e))
@@ -118,4 +134,37 @@ pub fn write_atomically(
     let mut f = AtomicFile::create(path)?;
     fill(f.writer()).map_err(|e| WriteError::new(path, e))?;
     f.commit()
+}
+
+/// Flushes everything written under `dir` to the disk: one `syncfs` of its filesystem on
+/// Linux, each file's own sync elsewhere.
+pub(crate) fn sync_contents(dir: &Path) -> std::io::Result<()> {
+    #[cfg(target_os = "linux")]
+    {
+        let d = fs::File::open(dir)?;
+        rustix::fs::syncfs(&d)?;
+        Ok(())
+    }
+    #[cfg(not(target_os = "linux"))]
+    {
+        let mut stack = vec![dir.to_path_buf()];
+        while let Some(d) = stack.pop() {
+            for e in fs::read_dir(&d)? {
+                let e = e?;
+                if e.file_type()?.is_dir() {
+                    stack.push(e.path());
+                } else {
+                    fs::File::open(e.path())?.sync_all()?;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+pub(crate) fn sync_dir(dir: &Path) {
+    // Durability of the renames; not every platform can open a folder to sync it.
+    if let Ok(d) = fs::File::open(dir) {
+        let _ = d.sync_all();
+    }
 }

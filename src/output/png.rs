@@ -1,6 +1,7 @@
 //! PNG frames written by worker threads: the renderer hands frames to a bounded queue and keeps
 //! going while the workers encode, so at most `capacity + workers` frames are in memory however
-//! long the run.
+//! long the run. The pool's files are not synced one by one: it writes into a transaction's
+//! staging folder, whose commit syncs them all at once.
 
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{Receiver, Sender, SyncSender, sync_channel};
@@ -31,6 +32,13 @@ pub fn encode(img: &image::RgbaImage, out: &mut dyn std::io::Write) -> std::io::
 /// Writes one PNG atomically.
 pub fn write(path: &Path, img: &image::RgbaImage) -> Result<(), WriteError> {
     super::write_atomically(path, |w| encode(img, w))
+}
+
+/// [`write`] for a PNG inside a transaction's staging folder, which the commit syncs.
+pub fn write_in_staging(path: &Path, img: &image::RgbaImage) -> Result<(), WriteError> {
+    let mut f = super::AtomicFile::create_in_staging(path)?;
+    encode(img, f.writer()).map_err(|e| WriteError::new(path, e))?;
+    f.commit()
 }
 
 type Job = (PathBuf, Arc<image::RgbaImage>);
@@ -70,7 +78,7 @@ impl PngPool {
                             let Ok((path, img)) = job else {
                                 return Ok(written);
                             };
-                            write(&path, &img)?;
+                            write_in_staging(&path, &img)?;
                             written += 1;
                             give_back(spare.as_ref(), img);
                         }

@@ -102,6 +102,8 @@ pub struct Summary {
 /// What rendering produced, for the terminal and `summary.json`.
 #[derive(Clone, Debug, Serialize)]
 pub struct RenderReport {
+    /// "gpu" or "cpu".
+    pub renderer: String,
     pub adapter: String,
     pub frames: usize,
     pub size_px: [u32; 2],
@@ -119,7 +121,9 @@ pub struct Document<'a> {
     #[serde(flatten)]
     pub summary: &'a Summary,
     pub render: Option<&'a RenderReport>,
-    /// The GPU adapter that drew the frames and plots.
+    /// "gpu" or "cpu": which renderer drew the frames and plots.
+    pub renderer: Option<&'static str>,
+    /// The GPU adapter (or the CPU renderer) that drew them, in words.
     pub adapter: Option<String>,
     /// Summary plots, relative to the output folder.
     pub plots: &'a [String],

@@ -29,7 +29,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicI32, Ordering};
 
-use super::WriteError;
+use super::{WriteError, sync_contents, sync_dir};
 
 /// The file in every run folder that lists what wmr wrote there.
 pub const MARKER: &str = ".wmr-run";
@@ -287,6 +287,9 @@ impl Transaction {
     pub fn commit(mut self) -> Result<(), WriteError> {
         if self.kind == Kind::Folder {
             write_marker(&self.staging)?;
+            // Files written inside the staging folder are not synced one by one: their data
+            // reaches the disk here, before the folder is put in place.
+            sync_contents(&self.staging).map_err(|e| WriteError::new(&self.staging, e))?;
         }
         let old = {
             // A signal handler waits for the renames (it takes the same list).
@@ -469,13 +472,6 @@ fn swap_into_place(
         return Err(w(e));
     }
     Ok(Some(old))
-}
-
-fn sync_dir(dir: &Path) {
-    // Durability of the renames; not every platform can open a folder to sync it.
-    if let Ok(d) = fs::File::open(dir) {
-        let _ = d.sync_all();
-    }
 }
 
 #[cfg(test)]

@@ -44,10 +44,17 @@ impl GpuContext {
     /// `WGPU_ADAPTER_NAME` picks the adapter whose name contains it (case-insensitive);
     /// otherwise a hardware adapter is preferred over a software one.
     pub fn new() -> Result<Self, RenderError> {
-        pollster::block_on(Self::new_async())
+        pollster::block_on(Self::new_async(true))
     }
 
-    async fn new_async() -> Result<Self, RenderError> {
+    /// [`GpuContext::new`] that takes only a hardware (or virtual) GPU: a software rasterizer
+    /// such as lavapipe or llvmpipe counts as no adapter, unless `WGPU_ADAPTER_NAME` asks for
+    /// it by name.
+    pub fn new_hardware() -> Result<Self, RenderError> {
+        pollster::block_on(Self::new_async(false))
+    }
+
+    async fn new_async(accept_software: bool) -> Result<Self, RenderError> {
         let backends = wgpu::InstanceDescriptor::new_without_display_handle()
             .with_env()
             .backends;
@@ -69,6 +76,16 @@ impl GpuContext {
             .enumerate()
             .flat_map(|(i, (_, a))| a.iter().map(move |a| (i, a.clone())))
             .collect();
+        let named = std::env::var("WGPU_ADAPTER_NAME").is_ok_and(|n| !n.is_empty());
+        if !accept_software && !named {
+            let software = adapters.len();
+            adapters.retain(|(_, a)| a.get_info().device_type != wgpu::DeviceType::Cpu);
+            if adapters.is_empty() && software > 0 {
+                return Err(RenderError::NoAdapter(format!(
+                    "backends {backends:?} offer only software rasterizers"
+                )));
+            }
+        }
         if adapters.is_empty() {
             return Err(RenderError::NoAdapter(format!(
                 "backends {backends:?} offer none"

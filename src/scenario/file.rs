@@ -71,6 +71,8 @@ pub struct RenderFile {
     pub reference_color: Option<S<String>>,
     /// The unit of lengths shown in axis labels (default "m").
     pub length_unit: Option<S<String>>,
+    /// "auto", "gpu" or "cpu".
+    pub renderer: Option<S<super::render::RendererChoice>>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -21,7 +21,7 @@ mod sim;
 use std::path::Path;
 
 pub use error::ScenarioError;
-pub use render::{MAX_SIDE, RenderSettings};
+pub use render::{MAX_SIDE, RenderSettings, RendererChoice};
 pub use segment::MAX_STEPS;
 
 use crate::kinematics::Simulation;

@@ -37,6 +37,41 @@ pub struct RenderSettings {
     /// Size of the summary plots in `plots/`.
     pub plot_width: u32,
     pub plot_height: u32,
+    /// Which renderer draws the pictures.
+    pub renderer: RendererChoice,
+}
+
+/// Which renderer draws a run's pictures (`[render] renderer`, `--renderer`).
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    Default,
+    PartialEq,
+    Eq,
+    serde::Deserialize,
+    serde::Serialize,
+    clap::ValueEnum,
+)]
+#[serde(rename_all = "lowercase")]
+pub enum RendererChoice {
+    /// A hardware GPU when there is one, the embedded CPU renderer otherwise.
+    #[default]
+    Auto,
+    /// A GPU adapter (hardware, or a software driver such as Mesa's lavapipe).
+    Gpu,
+    /// The embedded CPU renderer (tiny-skia): the same bytes on every machine.
+    Cpu,
+}
+
+impl RendererChoice {
+    pub fn name(self) -> &'static str {
+        match self {
+            RendererChoice::Auto => "auto",
+            RendererChoice::Gpu => "gpu",
+            RendererChoice::Cpu => "cpu",
+        }
+    }
 }
 
 impl Default for RenderSettings {
@@ -55,6 +90,7 @@ impl Default for RenderSettings {
             length_unit: "m".into(),
             plot_width: 800,
             plot_height: 600,
+            renderer: RendererChoice::Auto,
         }
     }
 }
@@ -118,6 +154,9 @@ pub(super) fn resolve(loc: &Located, r: &RenderFile) -> Result<RenderSettings, S
             ));
         }
         cfg.length_unit = v.to_string();
+    }
+    if let Some(r) = &r.renderer {
+        cfg.renderer = *r.get_ref();
     }
     cfg.body_color = color(loc, &r.body_color, "render.body_color", cfg.body_color)?;
     cfg.path_color = color(loc, &r.path_color, "render.path_color", cfg.path_color)?;

@@ -434,6 +434,47 @@ impl FramePlan {
         })
     }
 
+    /// A frame's dynamic layer as primitives, clipped to the plot: the path up to the frame,
+    /// then the robot's parts at the frame's pose. The CPU renderer draws these; the GPU builds
+    /// the same shapes in its compute passes.
+    pub fn dynamic_primitives(&self, frame: usize) -> Vec<Primitive> {
+        let clip = self.axes.plot;
+        let mut out = Vec::with_capacity(2 * self.robot.parts.len() + 1);
+        let n = self.path_count[frame] as usize;
+        if n >= 2 {
+            let points = self.path[..n].iter().map(|&p| self.map.apply(p)).collect();
+            out.push(Primitive::line(points, self.path_width_px, self.path_color).with_clip(clip));
+        }
+        let [x, y, psi] = self.frame_poses[frame];
+        let (s, c) = psi.sin_cos();
+        for part in &self.robot.parts {
+            let points: Vec<[f32; 2]> = part
+                .points
+                .iter()
+                .map(|p| {
+                    let (lx, ly) = (p[0] as f32, p[1] as f32);
+                    self.map.apply([x + c * lx - s * ly, y + s * lx + c * ly])
+                })
+                .collect();
+            out.push(Primitive::FillPolygon {
+                points: points.clone(),
+                color: part.fill,
+                clip: Some(clip),
+            });
+            if let Some((color, width_px)) = part.outline {
+                out.push(Primitive::Polyline {
+                    points,
+                    width_px,
+                    color,
+                    dash: None,
+                    closed: true,
+                    clip: Some(clip),
+                });
+            }
+        }
+        out
+    }
+
     /// CPU reference of a frame's dynamic layer: the path up to the frame (pixels) and the
     /// robot's triangles at the frame's pose. The GPU computes the same geometry.
     pub fn dynamic_cpu(&self, frame: usize) -> (Vec<[f32; 2]>, Vec<Vertex>) {

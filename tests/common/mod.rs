@@ -44,3 +44,70 @@ pub fn wmr_within<S: AsRef<std::ffi::OsStr> + std::fmt::Debug>(
     }
     child.wait_with_output().unwrap()
 }
+
+/// A renderer under test: the embedded CPU renderer, always, and the GPU one where there is an
+/// adapter (or in CI, where its absence fails as in [`gpu`]).
+#[allow(dead_code, clippy::large_enum_variant)] // a handful live for a test at a time
+pub enum TestRenderer {
+    Cpu,
+    Gpu(GpuContext),
+}
+
+#[allow(dead_code)]
+impl TestRenderer {
+    pub fn all() -> Vec<TestRenderer> {
+        let mut out = vec![TestRenderer::Cpu];
+        out.extend(gpu().map(TestRenderer::Gpu));
+        out
+    }
+
+    pub fn name(&self) -> &'static str {
+        match self {
+            TestRenderer::Cpu => "cpu",
+            TestRenderer::Gpu(_) => "gpu",
+        }
+    }
+
+    /// A whole scene (a plot).
+    pub fn scene(&self, scene: &wmr::draw::Scene, title_px: f32) -> image::RgbaImage {
+        match self {
+            TestRenderer::Cpu => wmr::raster::render_scene(scene).expect("CPU render"),
+            TestRenderer::Gpu(ctx) => {
+                let mut r = wmr::render::Renderer::new(ctx, scene.width, scene.height, title_px)
+                    .expect("renderer");
+                r.render(ctx, scene).expect("GPU render")
+            }
+        }
+    }
+
+    /// Every frame of `plan`, in order.
+    pub fn frames(
+        &self,
+        plan: &wmr::view::FramePlan,
+        traj: &wmr::kinematics::Trajectory,
+    ) -> Vec<image::RgbaImage> {
+        let mut frames = Vec::new();
+        let ok = match self {
+            TestRenderer::Cpu => wmr::raster::frames::render_frames::<()>(
+                plan,
+                traj,
+                2,
+                || None,
+                |_, img| {
+                    frames.push(img);
+                    Ok(())
+                },
+            )
+            .is_ok(),
+            TestRenderer::Gpu(ctx) => {
+                wmr::render::frames::render_frames::<()>(ctx, plan, traj, |_, img| {
+                    frames.push(img);
+                    Ok(())
+                })
+                .is_ok()
+            }
+        };
+        assert!(ok, "{} render failed", self.name());
+        frames
+    }
+}

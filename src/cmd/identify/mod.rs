@@ -59,6 +59,9 @@ pub struct Args {
     /// Do not draw plots/identification.png.
     #[arg(long)]
     pub no_render: bool,
+    /// Which renderer draws the plot (as for `wmr run`).
+    #[arg(long, value_enum, default_value = "auto")]
+    pub renderer: crate::scenario::RendererChoice,
 }
 
 /// Longest filter window `--median` and `--average` accept.
@@ -149,7 +152,8 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(format!("identify-{stem}")));
     super::interrupt::install();
-    let (report, files) = run(data, &dir, &processing, !args.no_render)?;
+    let renderer = (!args.no_render).then_some(args.renderer);
+    let (report, files) = run(data, &dir, &processing, renderer)?;
     if args.json {
         println!("{}", super::to_json(&report)?);
     } else {
@@ -336,19 +340,19 @@ pub fn outputs(dir: &Path) -> (PathBuf, PathBuf, PathBuf) {
     )
 }
 
-/// `wmr identify DATA`: fits the model and writes `model.toml`, `identification.json` and (when
-/// `render`) `plots/identification.png` into `out_dir`. Nothing is written if the data are bad.
+/// `wmr identify DATA`: fits the model and writes `model.toml`, `identification.json` and (with
+/// a `renderer`) `plots/identification.png` into `out_dir`. Nothing is written if the data are
+/// bad.
 pub fn run(
     data: &Path,
     out_dir: &Path,
     p: &Processing,
-    render: bool,
+    renderer: Option<crate::scenario::RendererChoice>,
 ) -> Result<(IdentifyReport, Vec<PathBuf>), Error> {
     let (report, fit, rec, d) = identify_file(data, p)?;
-    let ctx = if render {
-        Some(crate::render::GpuContext::new()?)
-    } else {
-        None
+    let painter = match renderer {
+        Some(choice) => Some(super::painter::Painter::open(choice)?.painter),
+        None => None,
     };
     // A transaction, as for `wmr run`: the folder holds the previous complete identification
     // or this one, never a mix.
@@ -363,7 +367,7 @@ pub fn run(
         writeln!(w)
     })?;
     let mut files = vec![model, json];
-    if let Some(ctx) = ctx {
+    if let Some(painter) = painter {
         let fig = crate::view::identification::figure(
             &rec.t.iter().map(|t| t - rec.t[0]).collect::<Vec<_>>(),
             &d.v,
@@ -373,8 +377,9 @@ pub fn run(
             600,
         );
         let style = crate::plot::Style::for_size(800, 300);
-        let mut r = crate::render::Renderer::new(&ctx, 800, 600, style.title_px)?;
-        let img = r.render(&ctx, &fig.scene())?;
+        let img = painter
+            .scenes(800, 600, style.title_px)?
+            .draw(&fig.scene())?;
         create_dir(&dir.join("plots"))?;
         output::png::write(&plot, &img)?;
         files.push(plot);

@@ -1,0 +1,147 @@
+//! Which renderer draws a command's pictures: a GPU adapter through `render`, or the embedded
+//! CPU renderer `raster`. `--renderer auto` takes a hardware GPU when there is one and the CPU
+//! renderer otherwise: on this project's 2-core machines the CPU renderer draws the lecture
+//! scene faster than Mesa's software Vulkan driver, and gives the same bytes everywhere.
+
+use crate::Error;
+use crate::draw::Scene;
+use crate::kinematics::Trajectory;
+use crate::raster;
+use crate::render::frames::{FrameError, Redraw, render_frames_reusing};
+use crate::render::{GpuContext, RenderError, Renderer};
+use crate::scenario::RendererChoice;
+use crate::view::FramePlan;
+
+/// The renderer a command draws with, opened once and shared by its frames and plots.
+pub enum Painter {
+    Gpu(Box<GpuContext>),
+    /// The embedded CPU renderer on this many threads.
+    Cpu {
+        threads: usize,
+    },
+}
+
+/// What `auto` fell back from, for the one line it prints.
+pub struct Opened {
+    pub painter: Painter,
+    /// Why `auto` chose the CPU renderer, when it did.
+    pub fallback: Option<String>,
+}
+
+impl Painter {
+    /// Opens the renderer `choice` names.
+    pub fn open(choice: RendererChoice) -> Result<Opened, Error> {
+        match choice {
+            RendererChoice::Gpu => Ok(Opened {
+                painter: Painter::Gpu(Box::new(GpuContext::new()?)),
+                fallback: None,
+            }),
+            RendererChoice::Cpu => Ok(Opened {
+                painter: Painter::cpu(),
+                fallback: None,
+            }),
+            RendererChoice::Auto => match GpuContext::new_hardware() {
+                Ok(ctx) => Ok(Opened {
+                    painter: Painter::Gpu(Box::new(ctx)),
+                    fallback: None,
+                }),
+                Err(RenderError::NoAdapter(why)) => Ok(Opened {
+                    painter: Painter::cpu(),
+                    fallback: Some(why),
+                }),
+                Err(e) => Err(e.into()),
+            },
+        }
+    }
+
+    /// The CPU renderer on every core.
+    pub fn cpu() -> Painter {
+        let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+        Painter::Cpu { threads }
+    }
+
+    /// "gpu" or "cpu".
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Painter::Gpu(_) => "gpu",
+            Painter::Cpu { .. } => "cpu",
+        }
+    }
+
+    /// The adapter, or the CPU renderer and its threads, in words.
+    pub fn description(&self) -> String {
+        match self {
+            Painter::Gpu(ctx) => ctx.adapter_description(),
+            Painter::Cpu { threads } => format!(
+                "wmr CPU renderer (tiny-skia {}, {threads} threads)",
+                TINY_SKIA_VERSION
+            ),
+        }
+    }
+
+    /// Largest image side this renderer draws.
+    pub fn max_side(&self) -> u32 {
+        match self {
+            Painter::Gpu(ctx) => ctx.max_side(),
+            Painter::Cpu { .. } => raster::MAX_SIDE,
+        }
+    }
+
+    /// A drawer of whole scenes of one size (plots, figures).
+    pub fn scenes(&self, width: u32, height: u32, title_px: f32) -> Result<SceneDrawer<'_>, Error> {
+        Ok(match self {
+            Painter::Gpu(ctx) => {
+                SceneDrawer::Gpu(ctx, Box::new(Renderer::new(ctx, width, height, title_px)?))
+            }
+            Painter::Cpu { .. } => SceneDrawer::Cpu,
+        })
+    }
+
+    /// Draws the frames of `plan` in order into `sink` (`spare` hands back images to refill);
+    /// `Ok(false)` when the sink refused a frame.
+    pub fn frames(
+        &self,
+        plan: &FramePlan,
+        traj: &Trajectory,
+        spare: impl FnMut() -> Option<image::RgbaImage>,
+        sink: impl FnMut(usize, image::RgbaImage) -> Result<(), ()>,
+    ) -> Result<bool, Error> {
+        match self {
+            Painter::Gpu(ctx) => {
+                match render_frames_reusing(ctx, plan, traj, Redraw::Changed, spare, sink) {
+                    Ok(()) => Ok(true),
+                    Err(FrameError::Render(e)) => Err(e.into()),
+                    Err(FrameError::Sink(())) => Ok(false),
+                }
+            }
+            Painter::Cpu { threads } => {
+                match raster::frames::render_frames(plan, traj, *threads, spare, sink) {
+                    Ok(()) => Ok(true),
+                    Err(raster::frames::FrameError::Raster(e)) => Err(e.into()),
+                    Err(raster::frames::FrameError::Panicked) => {
+                        Err(Error::Internal("a CPU render worker panicked".into()))
+                    }
+                    Err(raster::frames::FrameError::Sink(())) => Ok(false),
+                }
+            }
+        }
+    }
+}
+
+/// The tiny-skia release the CPU renderer is built with (recorded with the images it draws).
+const TINY_SKIA_VERSION: &str = "0.12";
+
+/// Draws whole scenes of one size with the chosen renderer.
+pub enum SceneDrawer<'a> {
+    Gpu(&'a GpuContext, Box<Renderer>),
+    Cpu,
+}
+
+impl SceneDrawer<'_> {
+    pub fn draw(&mut self, scene: &Scene) -> Result<image::RgbaImage, Error> {
+        Ok(match self {
+            SceneDrawer::Gpu(ctx, r) => r.render(ctx, scene)?,
+            SceneDrawer::Cpu => raster::render_scene(scene)?,
+        })
+    }
+}

@@ -1,0 +1,442 @@
+//! The embedded CPU renderer: draws the same [`crate::draw::Primitive`]s as `render/` with
+//! tiny-skia, a pure-Rust rasterizer, and the embedded font, so pictures come out on any
+//! machine the binary runs on, with no driver and no system library.
+//!
+//! Filled polygons are filled paths, polylines are strokes with round joins and butt ends
+//! (dashes split by the one [`crate::draw::scene::dash_polyline`]), text is the font's glyph
+//! bitmaps placed by the one [`crate::draw::text::place_glyphs`] rule and blended 1:1 onto
+//! whole pixels, clip rectangles keep the pixels whose centres they hold. Only rasterization
+//! differs from the GPU path; the layout is the caller's. [`frames`] renders a run's frames on
+//! all cores. Deterministic: the same primitives give the same bytes on every machine and
+//! thread count (no floating-point work depends on scheduling). Knows nothing of GPUs, robots
+//! or files.
+
+pub mod frames;
+
+use std::collections::HashMap;
+
+use tiny_skia::{
+    FillRule, LineCap, LineJoin, Mask, Paint, Path, PathBuilder, Pixmap, Stroke, Transform,
+};
+
+use crate::draw::scene::dash_polyline;
+use crate::draw::text::{PlacedGlyph, font, place_glyphs, raster_size, text_to_px};
+use crate::draw::{Anchor, Primitive, Rect, Scene};
+
+/// Largest side the CPU renderer draws (the scenario checks its own, smaller limit first).
+pub const MAX_SIDE: u32 = 16_384;
+
+/// Why the CPU renderer could not draw.
+#[derive(Debug, thiserror::Error)]
+pub enum RasterError {
+    #[error("image size {width} x {height} is outside 1..={MAX_SIDE} px a side")]
+    Size { width: u32, height: u32 },
+}
+
+/// A glyph's coverage bitmap and its placement metrics (fontdue's convention).
+struct Glyph {
+    w: u32,
+    h: u32,
+    xmin: i32,
+    ymin: i32,
+    coverage: Vec<u8>,
+}
+
+/// An image being drawn: the pixels (premultiplied RGBA, as tiny-skia keeps them), the clip
+/// masks made so far and the glyphs rasterized so far.
+#[derive(Clone)]
+pub struct Canvas {
+    pixmap: Pixmap,
+    /// Every pixel is opaque (an opaque background stays so under source-over drawing), so
+    /// premultiplied and straight RGBA are the same bytes.
+    opaque: bool,
+    masks: HashMap<[u32; 4], Mask>,
+    glyphs: HashMap<(char, u32), Option<std::sync::Arc<Glyph>>>,
+}
+
+/// Bounded caches: a long-lived canvas that meets ever new clips or glyph sizes starts again.
+const MAX_CACHED: usize = 256;
+
+impl Canvas {
+    /// A `width` x `height` canvas filled with `background` (straight RGBA, 0..1).
+    pub fn new(width: u32, height: u32, background: [f32; 4]) -> Result<Self, RasterError> {
+        let size_error = RasterError::Size { width, height };
+        if width == 0 || height == 0 || width > MAX_SIDE || height > MAX_SIDE {
+            return Err(size_error);
+        }
+        let mut pixmap = Pixmap::new(width, height).ok_or(size_error)?;
+        pixmap.fill(color(background));
+        Ok(Self {
+            pixmap,
+            opaque: background[3] >= 1.0,
+            masks: HashMap::new(),
+            glyphs: HashMap::new(),
+        })
+    }
+
+    pub fn width(&self) -> u32 {
+        self.pixmap.width()
+    }
+
+    pub fn height(&self) -> u32 {
+        self.pixmap.height()
+    }
+
+    /// Copies another canvas's pixels (same size) into this one, keeping this one's caches.
+    pub fn copy_pixels(&mut self, from: &Canvas) {
+        self.pixmap.data_mut().copy_from_slice(from.pixmap.data());
+        self.opaque = from.opaque;
+    }
+
+    /// Copies the pixels of `inside` within the pixel span `span` (x0, y0, x1, y1) and those
+    /// of `outside` everywhere else (all three the same size): one pass over the image.
+    pub fn compose(&mut self, outside: &Canvas, inside: &Canvas, span: (u32, u32, u32, u32)) {
+        self.copy_span(outside, span, false);
+        self.copy_span(inside, span, true);
+        self.opaque = outside.opaque && inside.opaque;
+    }
+
+    /// Copies the pixels of `from` outside the pixel span `span`, keeping those inside.
+    pub fn restore_outside(&mut self, from: &Canvas, span: (u32, u32, u32, u32)) {
+        self.copy_span(from, span, false);
+        self.opaque &= from.opaque;
+    }
+
+    /// Copies `from`'s pixels inside `span` (or outside it) into this canvas.
+    fn copy_span(&mut self, from: &Canvas, span: (u32, u32, u32, u32), inside: bool) {
+        let (x0, y0, x1, y1) = span;
+        let stride = self.width() as usize * 4;
+        let (a, b) = (x0 as usize * 4, x1 as usize * 4);
+        let rows = y0 as usize..y1 as usize;
+        let src = from.pixmap.data();
+        for (y, row) in self.pixmap.data_mut().chunks_exact_mut(stride).enumerate() {
+            let s = &src[y * stride..(y + 1) * stride];
+            match (rows.contains(&y), inside) {
+                (true, true) => row[a..b].copy_from_slice(&s[a..b]),
+                (true, false) => {
+                    row[..a].copy_from_slice(&s[..a]);
+                    row[b..].copy_from_slice(&s[b..]);
+                }
+                (false, false) => row.copy_from_slice(s),
+                (false, true) => {}
+            }
+        }
+    }
+
+    /// Draws `items` in order.
+    pub fn draw(&mut self, items: &[Primitive]) {
+        for item in items {
+            self.draw_one(item);
+        }
+    }
+
+    /// Hands the pixels over as an image and takes `next`'s buffer (its pixels are left as
+    /// they are: the caller draws over all of them) as this canvas's own: no copy of a frame's
+    /// pixels on the way out. `next` of another size is replaced by a fresh buffer.
+    pub fn swap_out(&mut self, next: image::RgbaImage) -> image::RgbaImage {
+        let (w, h) = (self.width(), self.height());
+        let buffer = if next.dimensions() == (w, h) {
+            next.into_raw()
+        } else {
+            vec![0; w as usize * h as usize * 4]
+        };
+        let size = tiny_skia::IntSize::from_wh(w, h).expect("the canvas has a valid size");
+        let fresh = Pixmap::from_vec(buffer, size).expect("the buffer has the canvas's size");
+        let done = std::mem::replace(&mut self.pixmap, fresh);
+        let mut data = done.take();
+        if !self.opaque {
+            demultiply(&mut data);
+        }
+        image::RgbaImage::from_raw(w, h, data).expect("the buffer has the image's size")
+    }
+
+    /// The pixels as straight (not premultiplied) RGBA.
+    pub fn to_image(&self) -> image::RgbaImage {
+        let mut data = self.pixmap.data().to_vec();
+        if !self.opaque {
+            demultiply(&mut data);
+        }
+        image::RgbaImage::from_raw(self.width(), self.height(), data)
+            .expect("the buffer has the image's size")
+    }
+
+    fn draw_one(&mut self, item: &Primitive) {
+        let clip = item.clip();
+        match item {
+            Primitive::FillPolygon {
+                points, color: c, ..
+            } => {
+                if let Some(path) = polygon_path(points, true) {
+                    let paint = paint(*c);
+                    let mask = self.mask(clip);
+                    self.pixmap.fill_path(
+                        &path,
+                        &paint,
+                        FillRule::Winding,
+                        Transform::identity(),
+                        mask.as_ref(),
+                    );
+                    self.keep_mask(clip, mask);
+                }
+            }
+            Primitive::Polyline {
+                points,
+                width_px,
+                color: c,
+                dash,
+                closed,
+                ..
+            } => self.stroke(points, *width_px, *c, dash.as_deref(), *closed, clip),
+            Primitive::Text {
+                pos,
+                size_px,
+                text,
+                color: c,
+                anchor,
+                rotate_90,
+                ..
+            } => self.text(*pos, *size_px, text, *c, *anchor, *rotate_90, clip),
+        }
+    }
+
+    fn stroke(
+        &mut self,
+        points: &[[f32; 2]],
+        width_px: f32,
+        c: [f32; 4],
+        dash: Option<&[f32]>,
+        closed: bool,
+        clip: Option<Rect>,
+    ) {
+        if !(width_px.is_finite() && width_px > 0.0) {
+            return;
+        }
+        let pieces: Vec<(Vec<[f32; 2]>, bool)> = match dash {
+            Some(pattern) => dash_polyline(points, pattern, closed)
+                .into_iter()
+                .map(|p| (p, false))
+                .collect(),
+            None => vec![(points.to_vec(), closed)],
+        };
+        let paint = paint(c);
+        let stroke = Stroke {
+            width: width_px,
+            line_cap: LineCap::Butt,
+            line_join: LineJoin::Round,
+            ..Stroke::default()
+        };
+        let mask = self.mask(clip);
+        for (piece, closed) in pieces {
+            if let Some(path) = polygon_path(&piece, closed) {
+                self.pixmap.stroke_path(
+                    &path,
+                    &paint,
+                    &stroke,
+                    Transform::identity(),
+                    mask.as_ref(),
+                );
+            }
+        }
+        self.keep_mask(clip, mask);
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn text(
+        &mut self,
+        pos: [f32; 2],
+        size_px: f32,
+        text: &str,
+        c: [f32; 4],
+        anchor: Anchor,
+        rotate_90: bool,
+        clip: Option<Rect>,
+    ) {
+        if !(size_px.is_finite() && size_px > 0.0) {
+            return;
+        }
+        let mut bitmaps = HashMap::new();
+        let placed = place_glyphs(size_px, text, anchor, |ch| {
+            let g = self.glyph(ch, size_px)?;
+            let dims = (g.w, g.h, g.xmin, g.ymin);
+            bitmaps.insert(ch, g);
+            Some(dims)
+        });
+        let clip = clip.unwrap_or(Rect::new(-1e9, -1e9, 1e9, 1e9));
+        for p in placed {
+            self.blit_glyph(&bitmaps[&p.c], p, pos, rotate_90, c, clip);
+        }
+    }
+
+    /// Blends one glyph's coverage onto whole pixels as the GPU's shader and blend state do:
+    /// premultiplied colour times coverage, then source-over.
+    fn blit_glyph(
+        &mut self,
+        g: &Glyph,
+        p: PlacedGlyph,
+        pos: [f32; 2],
+        rotate_90: bool,
+        c: [f32; 4],
+        clip: Rect,
+    ) {
+        let (w, h) = (self.width() as i64, self.height() as i64);
+        let data = self.pixmap.data_mut();
+        for row in 0..g.h {
+            for col in 0..g.w {
+                let cov = g.coverage[(row * g.w + col) as usize];
+                if cov == 0 {
+                    continue;
+                }
+                // The texel's top-left corner in the text frame, then the pixel it lands on.
+                let (lx, ly) = (p.x0 + col as f32, p.y0 + row as f32);
+                let [px, py] = if rotate_90 {
+                    let q = text_to_px(pos, true, lx + 1.0, ly);
+                    [q[0], q[1]]
+                } else {
+                    text_to_px(pos, false, lx, ly)
+                };
+                let (x, y) = (px as i64, py as i64);
+                let centre = [px + 0.5, py + 0.5];
+                if x < 0 || y < 0 || x >= w || y >= h || !inside(clip, centre) {
+                    continue;
+                }
+                let alpha = c[3].clamp(0.0, 1.0) * f32::from(cov) / 255.0;
+                let i = ((y * w + x) * 4) as usize;
+                for k in 0..3 {
+                    let src = c[k].clamp(0.0, 1.0) * alpha;
+                    let dst = f32::from(data[i + k]) / 255.0;
+                    data[i + k] = unorm(src + dst * (1.0 - alpha));
+                }
+                let dst_a = f32::from(data[i + 3]) / 255.0;
+                data[i + 3] = unorm(alpha + dst_a * (1.0 - alpha));
+            }
+        }
+    }
+
+    fn glyph(&mut self, ch: char, size_px: f32) -> Option<std::sync::Arc<Glyph>> {
+        let (key, size) = raster_size(size_px);
+        if self.glyphs.len() >= MAX_CACHED {
+            self.glyphs.clear();
+        }
+        self.glyphs
+            .entry((ch, key))
+            .or_insert_with(|| {
+                let (m, coverage) = font().rasterize(ch, size);
+                Some(std::sync::Arc::new(Glyph {
+                    w: m.width as u32,
+                    h: m.height as u32,
+                    xmin: m.xmin,
+                    ymin: m.ymin,
+                    coverage,
+                }))
+            })
+            .clone()
+    }
+
+    /// The mask of pixels whose centres lie in `clip` (taken out of the cache; hand it back
+    /// with [`Canvas::keep_mask`]).
+    fn mask(&mut self, clip: Option<Rect>) -> Option<Mask> {
+        let clip = clip?;
+        let key = clip.as_array().map(f32::to_bits);
+        if let Some(m) = self.masks.remove(&key) {
+            return Some(m);
+        }
+        let (w, h) = (self.width(), self.height());
+        let mut mask = Mask::new(w, h)?;
+        let (x0, y0, x1, y1) = pixel_span(clip, w, h);
+        let data = mask.data_mut();
+        for y in y0..y1 {
+            let row = (y * w) as usize;
+            data[row + x0 as usize..row + x1 as usize].fill(255);
+        }
+        Some(mask)
+    }
+
+    fn keep_mask(&mut self, clip: Option<Rect>, mask: Option<Mask>) {
+        if let (Some(clip), Some(mask)) = (clip, mask) {
+            if self.masks.len() >= MAX_CACHED {
+                self.masks.clear();
+            }
+            self.masks.insert(clip.as_array().map(f32::to_bits), mask);
+        }
+    }
+}
+
+/// Premultiplied RGBA to straight RGBA in place; opaque pixels (all of them on an opaque
+/// background) stay as they are.
+fn demultiply(data: &mut [u8]) {
+    for px in data.chunks_exact_mut(4) {
+        let a = px[3];
+        if a != 255 {
+            let c = tiny_skia::PremultipliedColorU8::from_rgba(px[0], px[1], px[2], a)
+                .map(|c| c.demultiply())
+                .unwrap_or(tiny_skia::ColorU8::from_rgba(0, 0, 0, 0));
+            px.copy_from_slice(&[c.red(), c.green(), c.blue(), c.alpha()]);
+        }
+    }
+}
+
+/// The whole pixels whose centres lie in `clip` (as the GPU's per-pixel clip test), as
+/// (x0, y0, x1, y1) within a `w` x `h` image, x0 <= x1 and y0 <= y1.
+pub fn pixel_span(clip: Rect, w: u32, h: u32) -> (u32, u32, u32, u32) {
+    let edge = |v: f32, max: u32| {
+        let e = (v - 0.5).ceil();
+        if e.is_nan() {
+            0
+        } else {
+            e.clamp(0.0, max as f32) as u32
+        }
+    };
+    let (x0, y0) = (edge(clip.x0, w), edge(clip.y0, h));
+    (x0, y0, edge(clip.x1, w).max(x0), edge(clip.y1, h).max(y0))
+}
+
+/// Whether a pixel centre lies in the rectangle, as the GPU's shader tests it.
+fn inside(r: Rect, p: [f32; 2]) -> bool {
+    p[0] >= r.x0 && p[1] >= r.y0 && p[0] < r.x1 && p[1] < r.y1
+}
+
+fn unorm(v: f32) -> u8 {
+    (v.clamp(0.0, 1.0) * 255.0).round() as u8
+}
+
+fn color(c: [f32; 4]) -> tiny_skia::Color {
+    let [r, g, b, a] = c.map(|v| {
+        if v.is_finite() {
+            v.clamp(0.0, 1.0)
+        } else {
+            0.0
+        }
+    });
+    tiny_skia::Color::from_rgba(r, g, b, a).unwrap_or(tiny_skia::Color::BLACK)
+}
+
+fn paint(c: [f32; 4]) -> Paint<'static> {
+    let mut p = Paint::default();
+    p.set_color(color(c));
+    p.anti_alias = true;
+    p
+}
+
+/// A path through `points` (closed when asked); `None` when it has no length to draw or a
+/// coordinate is not finite.
+fn polygon_path(points: &[[f32; 2]], closed: bool) -> Option<Path> {
+    if points.len() < 2 || points.iter().flatten().any(|v| !v.is_finite()) {
+        return None;
+    }
+    let mut pb = PathBuilder::with_capacity(points.len() + 1, points.len() + 1);
+    pb.move_to(points[0][0], points[0][1]);
+    for p in &points[1..] {
+        pb.line_to(p[0], p[1]);
+    }
+    if closed {
+        pb.close();
+    }
+    pb.finish()
+}
+
+/// Renders a whole scene at once (plots, figures).
+pub fn render_scene(scene: &Scene) -> Result<image::RgbaImage, RasterError> {
+    let mut canvas = Canvas::new(scene.width, scene.height, scene.background)?;
+    canvas.draw(&scene.items);
+    Ok(canvas.to_image())
+}
