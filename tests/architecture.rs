@@ -94,13 +94,28 @@ const FORBIDDEN: &[(&str, &[&str])] = &[
             "cmd",
         ],
     ),
-    ("scenario/", &["view", "render", "output", "compare", "cmd"]),
-    ("view/", &["render", "output", "compare", "cmd"]),
+    (
+        "scenario/",
+        &["view", "render", "raster", "output", "compare", "cmd"],
+    ),
+    ("view/", &["render", "raster", "output", "compare", "cmd"]),
     (
         "output/",
-        &["view", "render", "control", "cmd", "compare", "error"],
+        &[
+            "view", "render", "raster", "control", "cmd", "compare", "error",
+        ],
     ),
-    ("render/", &["output", "compare", "cmd", "scenario"]),
+    (
+        "render/",
+        &["output", "compare", "cmd", "scenario", "raster"],
+    ),
+    // The CPU renderer draws primitives and a frame plan: no GPU, files, commands or scenarios.
+    (
+        "raster/",
+        &[
+            "render", "output", "compare", "cmd", "scenario", "control", "dynamics",
+        ],
+    ),
     (
         "compare/",
         &["view", "render", "cmd", "scenario", "kinematics"],

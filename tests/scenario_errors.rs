@@ -309,3 +309,27 @@ fn render_table_is_checked() {
     );
     assert_eq!(s.render.body_color, [1.0, 0.0, 1.0, 1.0]);
 }
+
+#[test]
+fn the_renderer_key_takes_auto_gpu_or_cpu_and_names_a_bad_value() {
+    use wmr::scenario::RendererChoice;
+    for (v, want) in [
+        ("auto", RendererChoice::Auto),
+        ("gpu", RendererChoice::Gpu),
+        ("cpu", RendererChoice::Cpu),
+    ] {
+        let s = parse(&format!(
+            "{GOOD_ROBOT}{GOOD_SIM}{GOOD_SEG}[render]\nrenderer = \"{v}\"\n"
+        ))
+        .unwrap();
+        assert_eq!(s.render.renderer, want);
+    }
+    let s = parse(&format!("{GOOD_ROBOT}{GOOD_SIM}{GOOD_SEG}")).unwrap();
+    assert_eq!(s.render.renderer, RendererChoice::Auto);
+    let e = err(&format!(
+        "{GOOD_ROBOT}{GOOD_SIM}{GOOD_SEG}[render]\nrenderer = \"vulkan\"\n"
+    ));
+    assert_eq!(e.line, Some(11), "{e}");
+    assert!(e.to_string().contains("vulkan"), "{e}");
+    assert!(e.to_string().contains("renderer"), "{e}");
+}

@@ -9,8 +9,13 @@ static FONT_BYTES: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 pub fn font() -> &'static fontdue::Font {
     static FONT: OnceLock<fontdue::Font> = OnceLock::new();
     FONT.get_or_init(|| {
-        fontdue::Font::from_bytes(FONT_BYTES, fontdue::FontSettings::default())
-            .expect("embedded DejaVuSans.ttf parses")
+        // Substitutions only serve glyph-index rasterization, which wmr does not use; leaving
+        // them out takes a fifth off loading the font, which every picture waits for.
+        let settings = fontdue::FontSettings {
+            load_substitutions: false,
+            ..fontdue::FontSettings::default()
+        };
+        fontdue::Font::from_bytes(FONT_BYTES, settings).expect("embedded DejaVuSans.ttf parses")
     })
 }
 

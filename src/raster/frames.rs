@@ -4,15 +4,16 @@
 //! The static layers are drawn once: under the path (axes, grid, reference) alone, and with
 //! the layer over it (box, ticks, labels, legend). The path and the robot are clipped to the
 //! plot, so outside the plot a frame is the static layers; each frame copies those there and
-//! the under layer inside the plot, then draws the path so far, the robot and the over layer's
+//! the under layer with the path so far inside the plot (each worker keeps that layer and
+//! extends it by each frame's new piece of path), then draws the robot and the over layer's
 //! primitives that reach into the plot, puts the static layers back outside the plot (where
 //! those primitives drew a second time), and draws the overlay (title, marker). That gives
 //! the same pixels as drawing every layer whole ([`render_frame_whole`], which the tests
-//! compare it with) without redrawing the tick labels every frame. Every frame is drawn from
-//! the same start whichever worker takes it, so the bytes do not depend on the number of
-//! threads or their timing. At most
-//! [`WINDOW_PER_THREAD`] frames per worker are ahead of the sink, so memory stays bounded
-//! however long the run.
+//! compare it with) without redrawing the tick labels or the whole path every frame. A frame's
+//! pixels follow from the plan alone (the same layers, the same pieces of path in the same
+//! order) whichever worker takes it, so the bytes do not depend on the number of threads or
+//! their timing. At most [`WINDOW_PER_THREAD`] frames per worker are ahead of the sink, so
+//! memory stays bounded however long the run.
 
 use std::collections::BTreeMap;
 use std::sync::mpsc::sync_channel;
@@ -74,8 +75,10 @@ pub fn render_frames<E>(
                     // frame it took.
                     let _stop = StopOnPanic { progress, turn };
                     let mut canvas = layers.under.clone();
+                    let mut trail = Trail::new(&layers.under);
                     while let Some(frame) = take(progress, turn, count, window) {
-                        layers.draw(&mut canvas, plan, traj, frame);
+                        trail.extend_to(plan, frame);
+                        layers.draw(&mut canvas, &trail.canvas, plan, traj, frame);
                         // The next frame is drawn into an image the sink is done with.
                         let next = lock(pool).pop().unwrap_or_default();
                         let img = canvas.swap_out(next);
@@ -153,9 +156,17 @@ impl FrameLayers {
         })
     }
 
-    fn draw(&self, canvas: &mut Canvas, plan: &FramePlan, traj: &Trajectory, frame: usize) {
-        canvas.compose(&self.both, &self.under, self.plot);
-        canvas.draw(&plan.dynamic_primitives(frame));
+    /// Frame `frame` into `canvas`, from `trail`: the under layer with the path up to it.
+    fn draw(
+        &self,
+        canvas: &mut Canvas,
+        trail: &Canvas,
+        plan: &FramePlan,
+        traj: &Trajectory,
+        frame: usize,
+    ) {
+        canvas.compose(&self.both, trail, self.plot);
+        canvas.draw(&plan.robot_primitives(frame));
         canvas.draw(&self.over_in_plot);
         canvas.restore_outside(&self.both, self.plot);
         canvas.draw(&plan.overlay(traj, frame));
@@ -171,10 +182,39 @@ pub fn render_frame_whole(
 ) -> Result<image::RgbaImage, RasterError> {
     let mut canvas = Canvas::new(plan.width, plan.height, WHITE)?;
     canvas.draw(&plan.under);
-    canvas.draw(&plan.dynamic_primitives(frame));
+    for f in 0..=frame {
+        canvas.draw(&plan.path_piece(f));
+    }
+    canvas.draw(&plan.robot_primitives(frame));
     canvas.draw(&plan.over);
     canvas.draw(&plan.overlay(traj, frame));
     Ok(canvas.to_image())
+}
+
+/// A worker's under layer with the path drawn so far: extended piece by piece as the worker
+/// takes later frames (each worker takes frames in increasing order), so no frame strokes the
+/// whole path again. The pieces are those of every frame up to the current one, in order, so
+/// the pixels are the same whichever frames a worker took before.
+struct Trail {
+    canvas: Canvas,
+    /// Pieces of frames before this one are drawn.
+    next: usize,
+}
+
+impl Trail {
+    fn new(under: &Canvas) -> Self {
+        Self {
+            canvas: under.clone(),
+            next: 0,
+        }
+    }
+
+    fn extend_to(&mut self, plan: &FramePlan, frame: usize) {
+        while self.next <= frame {
+            self.canvas.draw(&plan.path_piece(self.next));
+            self.next += 1;
+        }
+    }
 }
 
 struct StopOnPanic<'a> {

@@ -434,17 +434,49 @@ impl FramePlan {
         })
     }
 
-    /// A frame's dynamic layer as primitives, clipped to the plot: the path up to the frame,
-    /// then the robot's parts at the frame's pose. The CPU renderer draws these; the GPU builds
-    /// the same shapes in its compute passes.
-    pub fn dynamic_primitives(&self, frame: usize) -> Vec<Primitive> {
+    /// The path drawn by frame `frame` in addition to frame `frame - 1`, as primitives
+    /// clipped to the plot: the new stretch of the path (from the previous frame's last point),
+    /// and a disc at that point as its round join to the stretch before. Frame `frame` shows
+    /// the pieces of frames 0 to `frame`, drawn in order, so the path so far can be kept and
+    /// extended frame by frame. The GPU builds its own joins in a compute pass.
+    pub fn path_piece(&self, frame: usize) -> Vec<Primitive> {
         let clip = self.axes.plot;
-        let mut out = Vec::with_capacity(2 * self.robot.parts.len() + 1);
-        let n = self.path_count[frame] as usize;
-        if n >= 2 {
-            let points = self.path[..n].iter().map(|&p| self.map.apply(p)).collect();
-            out.push(Primitive::line(points, self.path_width_px, self.path_color).with_clip(clip));
+        let end = self.path_count[frame] as usize;
+        let start = match frame {
+            0 => 0,
+            _ => (self.path_count[frame - 1] as usize).saturating_sub(1),
+        };
+        let mut out = Vec::with_capacity(2);
+        if end < start + 2 {
+            return out;
         }
+        let points: Vec<[f32; 2]> = self.path[start..end]
+            .iter()
+            .map(|&p| self.map.apply(p))
+            .collect();
+        if start > 0 {
+            let (c, r) = (points[0], 0.5 * self.path_width_px);
+            let disc = (0..16)
+                .map(|i| {
+                    let a = std::f32::consts::TAU * i as f32 / 16.0;
+                    [c[0] + r * a.cos(), c[1] + r * a.sin()]
+                })
+                .collect();
+            out.push(Primitive::FillPolygon {
+                points: disc,
+                color: self.path_color,
+                clip: Some(clip),
+            });
+        }
+        out.push(Primitive::line(points, self.path_width_px, self.path_color).with_clip(clip));
+        out
+    }
+
+    /// The robot's parts at frame `frame`'s pose, as primitives clipped to the plot (the CPU
+    /// renderer's; the GPU places the same shapes in a compute pass).
+    pub fn robot_primitives(&self, frame: usize) -> Vec<Primitive> {
+        let clip = self.axes.plot;
+        let mut out = Vec::with_capacity(2 * self.robot.parts.len());
         let [x, y, psi] = self.frame_poses[frame];
         let (s, c) = psi.sin_cos();
         for part in &self.robot.parts {
