@@ -78,11 +78,15 @@ impl GpuContext {
             .collect();
         let named = std::env::var("WGPU_ADAPTER_NAME").is_ok_and(|n| !n.is_empty());
         if !accept_software && !named {
-            let software = adapters.len();
+            let mut software: Vec<String> =
+                adapters.iter().map(|(_, a)| a.get_info().name).collect();
+            software.sort();
+            software.dedup();
             adapters.retain(|(_, a)| a.get_info().device_type != wgpu::DeviceType::Cpu);
-            if adapters.is_empty() && software > 0 {
+            if adapters.is_empty() && !software.is_empty() {
                 return Err(RenderError::NoAdapter(format!(
-                    "backends {backends:?} offer only software rasterizers"
+                    "only software rasterizers: {}",
+                    software.join(", ")
                 )));
             }
         }
