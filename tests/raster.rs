@@ -231,3 +231,46 @@ fn bad_sizes_are_refused_not_allocated() {
     assert!(Canvas::new(0, 10, [1.0; 4]).is_err());
     assert!(Canvas::new(100_000, 100_000, [1.0; 4]).is_err());
 }
+
+#[test]
+fn frames_handed_over_in_place_are_the_frames_in_order() {
+    use std::collections::BTreeMap;
+    use std::sync::Mutex;
+    let s = Scenario::from_path_or_builtin("pucp-pursuit").expect("built-in");
+    let run = s.simulation.run().expect("runs");
+    let plan = FramePlan::new(&s.simulation, &run, &s.render);
+    let seen: Mutex<BTreeMap<usize, Vec<u8>>> = Mutex::new(BTreeMap::new());
+    let each = |i: usize, rgba: &[u8]| -> Result<(), ()> {
+        assert!(
+            seen.lock().unwrap().insert(i, rgba.to_vec()).is_none(),
+            "frame {i} twice"
+        );
+        Ok(())
+    };
+    wmr::raster::frames::render_frames_in_place(&plan, &run.trajectory, 3, &each, None)
+        .unwrap_or_else(|_| panic!("in place"));
+    let in_place = seen.into_inner().unwrap();
+    assert_eq!(in_place.len(), plan.rows.len());
+    let mut ordered = Vec::new();
+    render_frames::<()>(
+        &plan,
+        &run.trajectory,
+        1,
+        || None,
+        |_, img| {
+            ordered.push(img.into_raw());
+            Ok(())
+        },
+    )
+    .unwrap_or_else(|_| panic!("ordered"));
+    for (i, bytes) in &in_place {
+        assert!(*bytes == ordered[*i], "frame {i} differs");
+    }
+    // A refusal stops the run and is reported as the sink's.
+    let refuse = |i: usize, _: &[u8]| if i == 5 { Err("no") } else { Ok(()) };
+    let r = wmr::raster::frames::render_frames_in_place(&plan, &run.trajectory, 2, &refuse, None);
+    assert!(matches!(
+        r,
+        Err(wmr::raster::frames::FrameError::Sink("no"))
+    ));
+}

@@ -6,6 +6,7 @@
 use crate::Error;
 use crate::draw::Scene;
 use crate::kinematics::Trajectory;
+use crate::output::frames::FrameSink;
 use crate::raster;
 use crate::render::frames::{FrameError, Redraw, render_frames_reusing};
 use crate::render::{GpuContext, RenderError, Renderer};
@@ -97,25 +98,57 @@ impl Painter {
         })
     }
 
-    /// Draws the frames of `plan` in order into `sink` (`spare` hands back images to refill);
-    /// `Ok(false)` when the sink refused a frame.
+    /// Draws the frames of `plan` into `sink`; `Ok(false)` when the sink refused a frame (its
+    /// writers' error then comes from [`FrameSink::finish`]). The GPU hands frames over in
+    /// order to the sink's PNG workers; the CPU renderer's workers encode the frames they
+    /// draw, and copy them in order only for a GIF.
     pub fn frames(
         &self,
         plan: &FramePlan,
         traj: &Trajectory,
-        spare: impl FnMut() -> Option<image::RgbaImage>,
-        sink: impl FnMut(usize, image::RgbaImage) -> Result<(), ()>,
+        sink: &FrameSink,
     ) -> Result<bool, Error> {
         match self {
             Painter::Gpu(ctx) => {
-                match render_frames_reusing(ctx, plan, traj, Redraw::Changed, spare, sink) {
+                let result = render_frames_reusing(
+                    ctx,
+                    plan,
+                    traj,
+                    Redraw::Changed,
+                    || sink.spare(),
+                    |i, img| if sink.push(i, img) { Ok(()) } else { Err(()) },
+                );
+                match result {
                     Ok(()) => Ok(true),
                     Err(FrameError::Render(e)) => Err(e.into()),
                     Err(FrameError::Sink(())) => Ok(false),
                 }
             }
             Painter::Cpu { threads } => {
-                match raster::frames::render_frames(plan, traj, *threads, spare, sink) {
+                let (w, h) = (plan.width, plan.height);
+                let each = |i: usize, rgba: &[u8]| {
+                    if sink.write_here(i, w, h, rgba) {
+                        Ok(())
+                    } else {
+                        Err(())
+                    }
+                };
+                let mut spare = || sink.spare();
+                let mut to_gif = |_: usize, img| {
+                    if sink.push_to_gif(img) {
+                        Ok(())
+                    } else {
+                        Err(())
+                    }
+                };
+                let in_order: Option<(&mut dyn FnMut() -> _, &mut dyn FnMut(_, _) -> _)> =
+                    match sink.wants_images_in_order() {
+                        true => Some((&mut spare, &mut to_gif)),
+                        false => None,
+                    };
+                let result =
+                    raster::frames::render_frames_in_place(plan, traj, *threads, &each, in_order);
+                match result {
                     Ok(()) => Ok(true),
                     Err(raster::frames::FrameError::Raster(e)) => Err(e.into()),
                     Err(raster::frames::FrameError::Panicked) => {

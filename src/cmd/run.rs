@@ -364,12 +364,7 @@ fn render_animation(
         gif: opts.gif.then(|| (gif_path.clone(), delay_cs)),
         progress: opts.progress.then(|| sim.name.clone()),
     })?;
-    let result = painter.frames(
-        &plan,
-        &run.trajectory,
-        || sink.spare(),
-        |i, img| if sink.push(i, img) { Ok(()) } else { Err(()) },
-    );
+    let result = painter.frames(&plan, &run.trajectory, &sink);
     // The writers' own error, when they stopped, explains a refused frame.
     let written = sink.finish()?;
     super::interrupt::check()?;

@@ -5,8 +5,9 @@
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
-use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc::{Receiver, Sender, SyncSender};
+use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 
 use super::png::PngPool;
@@ -43,9 +44,13 @@ type GifWriter = (
 pub struct FrameSink {
     dir: PathBuf,
     /// Images the writers are done with, to be filled again (see [`FrameSink::spare`]).
-    spare: Receiver<image::RgbaImage>,
+    spare: Mutex<Receiver<image::RgbaImage>>,
     count: usize,
     pool: PngPool,
+    /// Frames written by the renderer's own threads ([`FrameSink::write_here`]), and the first
+    /// error one of them met.
+    written_here: AtomicUsize,
+    error_here: Mutex<Option<WriteError>>,
     gif: Option<GifWriter>,
     bar: Option<indicatif::ProgressBar>,
 }
@@ -64,9 +69,11 @@ impl FrameSink {
         let (spare_tx, spare) = std::sync::mpsc::channel();
         Ok(Self {
             dir: cfg.dir.clone(),
-            spare,
+            spare: Mutex::new(spare),
             count: cfg.count,
             pool: PngPool::recycling(workers, QUEUE, Some(spare_tx.clone())),
+            written_here: AtomicUsize::new(0),
+            error_here: Mutex::new(None),
             gif: cfg
                 .gif
                 .as_ref()
@@ -78,7 +85,54 @@ impl FrameSink {
     /// An image a writer is done with, if any: the next frame can be drawn into it instead of
     /// a new one. At most the frames in flight exist at once, however long the run.
     pub fn spare(&self) -> Option<image::RgbaImage> {
-        self.spare.try_recv().ok()
+        self.spare.lock().ok()?.try_recv().ok()
+    }
+
+    /// Writes frame `i` (straight RGBA bytes) as its PNG on the calling thread: for a renderer
+    /// whose threads encode the frames they draw, in any order, with no copy of the pixels.
+    /// False once a write failed (this one or another), which [`FrameSink::finish`] reports.
+    pub fn write_here(&self, i: usize, width: u32, height: u32, rgba: &[u8]) -> bool {
+        if super::transaction::interrupted().is_some() || self.failed_here() {
+            return false;
+        }
+        let path = self.dir.join(frame_name(i, self.count));
+        match super::png::write_rgba_in_staging(&path, width, height, rgba) {
+            Ok(()) => {
+                self.written_here.fetch_add(1, Ordering::Relaxed);
+                if let Some(b) = &self.bar {
+                    b.inc(1);
+                }
+                true
+            }
+            Err(e) => {
+                if let Ok(mut slot) = self.error_here.lock() {
+                    slot.get_or_insert(e);
+                }
+                false
+            }
+        }
+    }
+
+    fn failed_here(&self) -> bool {
+        self.error_here.lock().map_or(true, |e| e.is_some())
+    }
+
+    /// Whether frames must also come in order as images ([`FrameSink::push_to_gif`]): when a
+    /// GIF is written.
+    pub fn wants_images_in_order(&self) -> bool {
+        self.gif.is_some()
+    }
+
+    /// Hands frame `i` to the GIF writer only (its PNG was written by
+    /// [`FrameSink::write_here`]); frames must come in order. False once the GIF writer stopped.
+    pub fn push_to_gif(&self, img: image::RgbaImage) -> bool {
+        if super::transaction::interrupted().is_some() {
+            return false;
+        }
+        match &self.gif {
+            Some((tx, _)) => tx.send(Arc::new(img)).is_ok(),
+            None => true,
+        }
     }
 
     /// Hands frame `i` over; blocks while the queues are full. False once a writer has stopped
@@ -102,7 +156,14 @@ impl FrameSink {
 
     /// Waits for the writers; returns how many PNG frames were written.
     pub fn finish(self) -> Result<usize, OutputError> {
-        let Self { pool, gif, bar, .. } = self;
+        let Self {
+            pool,
+            gif,
+            bar,
+            written_here,
+            error_here,
+            ..
+        } = self;
         let gif_result = gif.map(|(tx, handle)| {
             drop(tx);
             handle.join()
@@ -111,7 +172,10 @@ impl FrameSink {
         if let Some(b) = bar {
             b.finish_and_clear();
         }
-        let written = written?;
+        let written = written? + written_here.into_inner();
+        if let Some(e) = error_here.into_inner().ok().flatten() {
+            return Err(e.into());
+        }
         match gif_result {
             None | Some(Ok(Ok(()))) => Ok(written),
             Some(Ok(Err(e))) => Err(e.into()),

@@ -12,21 +12,26 @@ use image::ImageEncoder;
 
 use super::{OutputError, WriteError};
 
-/// Encodes an RGBA image as PNG (fast deflate, adaptive filters). The same pixels always give
-/// the same bytes.
+/// Encodes an RGBA image as PNG (fast deflate, Paeth filter). The same pixels always give the
+/// same bytes.
 pub fn encode(img: &image::RgbaImage, out: &mut dyn std::io::Write) -> std::io::Result<()> {
+    encode_rgba(img.width(), img.height(), img.as_raw(), out)
+}
+
+/// [`encode`] for straight RGBA bytes, `width * height * 4` of them.
+pub fn encode_rgba(
+    width: u32,
+    height: u32,
+    rgba: &[u8],
+    out: &mut dyn std::io::Write,
+) -> std::io::Result<()> {
     let enc = image::codecs::png::PngEncoder::new_with_quality(
         out,
         image::codecs::png::CompressionType::Fast,
         image::codecs::png::FilterType::Paeth,
     );
-    enc.write_image(
-        img.as_raw(),
-        img.width(),
-        img.height(),
-        image::ExtendedColorType::Rgba8,
-    )
-    .map_err(std::io::Error::other)
+    enc.write_image(rgba, width, height, image::ExtendedColorType::Rgba8)
+        .map_err(std::io::Error::other)
 }
 
 /// Writes one PNG atomically.
@@ -36,8 +41,18 @@ pub fn write(path: &Path, img: &image::RgbaImage) -> Result<(), WriteError> {
 
 /// [`write`] for a PNG inside a transaction's staging folder, which the commit syncs.
 pub fn write_in_staging(path: &Path, img: &image::RgbaImage) -> Result<(), WriteError> {
+    write_rgba_in_staging(path, img.width(), img.height(), img.as_raw())
+}
+
+/// [`write_in_staging`] for straight RGBA bytes.
+pub fn write_rgba_in_staging(
+    path: &Path,
+    width: u32,
+    height: u32,
+    rgba: &[u8],
+) -> Result<(), WriteError> {
     let mut f = super::AtomicFile::create_in_staging(path)?;
-    encode(img, f.writer()).map_err(|e| WriteError::new(path, e))?;
+    encode_rgba(width, height, rgba, f.writer()).map_err(|e| WriteError::new(path, e))?;
     f.commit()
 }
 

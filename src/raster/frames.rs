@@ -43,20 +43,80 @@ struct Progress {
     stop: bool,
 }
 
+/// Takes a finished frame on the worker that drew it: its index and straight RGBA bytes.
+pub type EachFrame<'a, E> = dyn Fn(usize, &[u8]) -> Result<(), E> + Sync + 'a;
+/// Returns an image the ordered sink is done with, to be filled again.
+pub type Spare<'a> = dyn FnMut() -> Option<image::RgbaImage> + 'a;
+/// Takes frames as images, in index order.
+pub type InOrder<'a, E> = dyn FnMut(usize, image::RgbaImage) -> Result<(), E> + 'a;
+
+/// What becomes of each finished frame: handed, as straight RGBA bytes, to a function on the
+/// worker that drew it (in any order, no copy), and/or copied into an image for a sink that
+/// takes them in index order.
+struct Outputs<'a, E> {
+    each: Option<&'a EachFrame<'a, E>>,
+    ordered: Option<Ordered<'a, E>>,
+}
+
+struct Ordered<'a, E> {
+    spare: &'a mut Spare<'a>,
+    sink: &'a mut InOrder<'a, E>,
+}
+
 /// Draws the frames of `plan` on `threads` workers (at least one) and passes each (index,
 /// image) to `sink` in index order; `spare` hands back images the sink is done with, to be
 /// filled again.
-pub fn render_frames<E>(
+pub fn render_frames<E: Send>(
     plan: &FramePlan,
     traj: &Trajectory,
     threads: usize,
     mut spare: impl FnMut() -> Option<image::RgbaImage>,
     mut sink: impl FnMut(usize, image::RgbaImage) -> Result<(), E>,
 ) -> Result<(), FrameError<E>> {
+    let outputs = Outputs {
+        each: None,
+        ordered: Some(Ordered {
+            spare: &mut spare,
+            sink: &mut sink,
+        }),
+    };
+    run(plan, traj, threads, outputs)
+}
+
+/// Draws the frames of `plan` on `threads` workers, each of which hands the frames it drew to
+/// `each` (index and straight RGBA bytes, `width * height * 4`), in any order and with no
+/// copy: a worker that also encodes what it draws. With `in_order`, the frames are also copied
+/// into images for it, in index order, on the calling thread (`spare` returns images it is
+/// done with).
+pub fn render_frames_in_place<E: Send>(
+    plan: &FramePlan,
+    traj: &Trajectory,
+    threads: usize,
+    each: &EachFrame<'_, E>,
+    in_order: Option<(&mut Spare<'_>, &mut InOrder<'_, E>)>,
+) -> Result<(), FrameError<E>> {
+    let outputs = Outputs {
+        each: Some(each),
+        ordered: in_order.map(|(spare, sink)| Ordered { spare, sink }),
+    };
+    run(plan, traj, threads, outputs)
+}
+
+fn run<E: Send>(
+    plan: &FramePlan,
+    traj: &Trajectory,
+    threads: usize,
+    outputs: Outputs<'_, E>,
+) -> Result<(), FrameError<E>> {
     let layers = FrameLayers::new(plan).map_err(FrameError::Raster)?;
     let count = plan.rows.len();
     let threads = threads.clamp(1, count.max(1));
-    let window = WINDOW_PER_THREAD * threads;
+    let Outputs { each, ordered } = outputs;
+    // Without an ordered sink nothing waits for frames in order: no window.
+    let window = match ordered {
+        Some(_) => WINDOW_PER_THREAD * threads,
+        None => usize::MAX,
+    };
     let progress = Mutex::new(Progress {
         next: 0,
         emitted: 0,
@@ -64,58 +124,92 @@ pub fn render_frames<E>(
     });
     let turn = Condvar::new();
     let pool: Mutex<Vec<image::RgbaImage>> = Mutex::new(Vec::new());
-    let (tx, rx) = sync_channel::<(usize, image::RgbaImage)>(window);
+    let each_error: Mutex<Option<E>> = Mutex::new(None);
+    let (tx, rx) = sync_channel::<(usize, image::RgbaImage)>(WINDOW_PER_THREAD * threads);
+    let wants_images = ordered.is_some();
     std::thread::scope(|s| {
         let workers: Vec<_> = (0..threads)
             .map(|_| {
                 let tx = tx.clone();
                 let (progress, turn, pool, layers) = (&progress, &turn, &pool, &layers);
+                let each_error = &each_error;
                 s.spawn(move || {
                     // A worker that panics stops the others, which would wait forever for the
                     // frame it took.
                     let _stop = StopOnPanic { progress, turn };
                     let mut canvas = layers.under.clone();
                     let mut trail = Trail::new(&layers.under);
+                    let mut previous = None;
                     while let Some(frame) = take(progress, turn, count, window) {
                         trail.extend_to(plan, frame);
-                        layers.draw(&mut canvas, &trail.canvas, plan, traj, frame);
-                        // The next frame is drawn into an image the sink is done with.
-                        let next = lock(pool).pop().unwrap_or_default();
-                        let img = canvas.swap_out(next);
-                        if tx.send((frame, img)).is_err() {
+                        layers.draw(&mut canvas, &trail.canvas, plan, traj, previous, frame);
+                        previous = Some(frame);
+                        let rgba = canvas.rgba();
+                        if let Some(each) = each
+                            && let Err(e) = each(frame, &rgba)
+                        {
+                            lock(each_error).get_or_insert(e);
+                            lock(progress).stop = true;
+                            turn.notify_all();
                             break;
+                        }
+                        if wants_images {
+                            let mut img = lock(pool).pop().unwrap_or_default();
+                            if img.dimensions() == (plan.width, plan.height) {
+                                img.copy_from_slice(&rgba);
+                            } else {
+                                img = image::RgbaImage::from_raw(
+                                    plan.width,
+                                    plan.height,
+                                    rgba.into_owned(),
+                                )
+                                .expect("the canvas has the plan's size");
+                            }
+                            if tx.send((frame, img)).is_err() {
+                                break;
+                            }
                         }
                     }
                 })
             })
             .collect();
         drop(tx);
-        let mut ready = BTreeMap::new();
         let mut emitted = 0;
         let mut result = Ok(());
-        'receive: for (frame, img) in rx.iter() {
-            ready.insert(frame, img);
-            while let Some(img) = ready.remove(&emitted) {
-                if let Err(e) = sink(emitted, img) {
-                    result = Err(FrameError::Sink(e));
-                    break 'receive;
+        if let Some(Ordered { spare, sink }) = ordered {
+            let mut ready = BTreeMap::new();
+            'receive: for (frame, img) in rx.iter() {
+                ready.insert(frame, img);
+                while let Some(img) = ready.remove(&emitted) {
+                    if let Err(e) = sink(emitted, img) {
+                        result = Err(FrameError::Sink(e));
+                        break 'receive;
+                    }
+                    emitted += 1;
+                    if let Some(img) = spare() {
+                        lock(&pool).push(img);
+                    }
+                    lock(&progress).emitted = emitted;
+                    turn.notify_all();
                 }
-                emitted += 1;
-                if let Some(img) = spare() {
-                    lock(&pool).push(img);
-                }
-                lock(&progress).emitted = emitted;
-                turn.notify_all();
             }
+            lock(&progress).stop = true;
+            turn.notify_all();
         }
-        lock(&progress).stop = true;
-        turn.notify_all();
         drop(rx);
         let panicked = workers.into_iter().any(|w| w.join().is_err());
-        if panicked && result.is_ok() {
-            result = Err(FrameError::Panicked);
+        if let Some(e) = lock(&each_error).take() {
+            return Err(FrameError::Sink(e));
         }
-        if result.is_ok() && emitted < count {
+        if panicked {
+            return Err(FrameError::Panicked);
+        }
+        let done = if wants_images {
+            emitted
+        } else {
+            lock(&progress).next
+        };
+        if result.is_ok() && done < count {
             result = Err(FrameError::Panicked);
         }
         result
@@ -133,6 +227,8 @@ struct FrameLayers {
     /// The over layer's primitives that reach into the plot (drawn whole: a clip would round
     /// their edges differently from the whole frame's).
     over_in_plot: Vec<Primitive>,
+    /// The pixels those primitives may touch.
+    over_reach: (u32, u32, u32, u32),
 }
 
 impl FrameLayers {
@@ -142,35 +238,72 @@ impl FrameLayers {
         let mut both = under.clone();
         both.draw(&plan.over);
         let plot = plan.axes.plot;
-        let over_in_plot = plan
+        let over_in_plot: Vec<Primitive> = plan
             .over
             .iter()
             .filter(|p| p.bounds().is_none_or(|b| b.meets(&plot)))
             .cloned()
             .collect();
+        let (w, h) = (plan.width, plan.height);
+        let over_reach = reach(&over_in_plot, w, h);
         Ok(Self {
-            plot: pixel_span(plot, plan.width, plan.height),
+            plot: pixel_span(plot, w, h),
+            over_reach,
             under,
             both,
             over_in_plot,
         })
     }
 
-    /// Frame `frame` into `canvas`, from `trail`: the under layer with the path up to it.
+    /// Frame `frame` into `canvas`, from `trail` (the under layer with the path up to it).
+    /// `canvas` holds frame `previous` when there is one: then outside the plot it differs
+    /// from the static layers only where that frame's overlay (the title) drew, which is
+    /// put back; otherwise it is composed whole.
     fn draw(
         &self,
         canvas: &mut Canvas,
         trail: &Canvas,
         plan: &FramePlan,
         traj: &Trajectory,
+        previous: Option<usize>,
         frame: usize,
     ) {
-        canvas.compose(&self.both, trail, self.plot);
+        let (w, h) = (plan.width, plan.height);
+        match previous {
+            None => canvas.compose(&self.both, trail, self.plot),
+            Some(p) => {
+                canvas.copy_inside(trail, self.plot);
+                for item in plan.overlay(traj, p) {
+                    canvas.copy_outside(&self.both, reach(&[item], w, h), self.plot);
+                }
+            }
+        }
         canvas.draw(&plan.robot_primitives(frame));
         canvas.draw(&self.over_in_plot);
-        canvas.restore_outside(&self.both, self.plot);
+        canvas.copy_outside(&self.both, self.over_reach, self.plot);
         canvas.draw(&plan.overlay(traj, frame));
     }
+}
+
+/// The whole pixels `items` may touch, as a span (x0, y0, x1, y1) within a `w` x `h` image;
+/// the whole image for an item without finite bounds.
+fn reach(items: &[Primitive], w: u32, h: u32) -> (u32, u32, u32, u32) {
+    let mut span: Option<(u32, u32, u32, u32)> = None;
+    for item in items {
+        let b = match item.bounds() {
+            Some(b) => b,
+            None => return (0, 0, w, h),
+        };
+        let x0 = b.x0.floor().clamp(0.0, w as f32) as u32;
+        let y0 = b.y0.floor().clamp(0.0, h as f32) as u32;
+        let x1 = (b.x1.ceil().clamp(0.0, w as f32) as u32).max(x0);
+        let y1 = (b.y1.ceil().clamp(0.0, h as f32) as u32).max(y0);
+        span = Some(match span {
+            None => (x0, y0, x1, y1),
+            Some(s) => (s.0.min(x0), s.1.min(y0), s.2.max(x1), s.3.max(y1)),
+        });
+    }
+    span.unwrap_or((0, 0, 0, 0))
 }
 
 /// Frame `frame` drawn layer by layer over the whole image, as the GPU path draws a frame:

@@ -82,44 +82,67 @@ impl Canvas {
         self.pixmap.height()
     }
 
-    /// Copies another canvas's pixels (same size) into this one, keeping this one's caches.
-    pub fn copy_pixels(&mut self, from: &Canvas) {
-        self.pixmap.data_mut().copy_from_slice(from.pixmap.data());
-        self.opaque = from.opaque;
-    }
-
     /// Copies the pixels of `inside` within the pixel span `span` (x0, y0, x1, y1) and those
-    /// of `outside` everywhere else (all three the same size): one pass over the image.
+    /// of `outside` everywhere else (all three the same size).
     pub fn compose(&mut self, outside: &Canvas, inside: &Canvas, span: (u32, u32, u32, u32)) {
-        self.copy_span(outside, span, false);
-        self.copy_span(inside, span, true);
+        let whole = (0, 0, self.width(), self.height());
+        self.copy_outside(outside, whole, span);
+        self.copy_inside(inside, span);
         self.opaque = outside.opaque && inside.opaque;
     }
 
-    /// Copies the pixels of `from` outside the pixel span `span`, keeping those inside.
-    pub fn restore_outside(&mut self, from: &Canvas, span: (u32, u32, u32, u32)) {
-        self.copy_span(from, span, false);
-        self.opaque &= from.opaque;
-    }
-
-    /// Copies `from`'s pixels inside `span` (or outside it) into this canvas.
-    fn copy_span(&mut self, from: &Canvas, span: (u32, u32, u32, u32), inside: bool) {
+    /// Copies `from`'s pixels within `span` (x0, y0, x1, y1).
+    pub fn copy_inside(&mut self, from: &Canvas, span: (u32, u32, u32, u32)) {
         let (x0, y0, x1, y1) = span;
         let stride = self.width() as usize * 4;
         let (a, b) = (x0 as usize * 4, x1 as usize * 4);
-        let rows = y0 as usize..y1 as usize;
         let src = from.pixmap.data();
-        for (y, row) in self.pixmap.data_mut().chunks_exact_mut(stride).enumerate() {
-            let s = &src[y * stride..(y + 1) * stride];
-            match (rows.contains(&y), inside) {
-                (true, true) => row[a..b].copy_from_slice(&s[a..b]),
-                (true, false) => {
-                    row[..a].copy_from_slice(&s[..a]);
-                    row[b..].copy_from_slice(&s[b..]);
-                }
-                (false, false) => row.copy_from_slice(s),
-                (false, true) => {}
+        let dst = self.pixmap.data_mut();
+        for y in y0 as usize..y1 as usize {
+            let r = y * stride;
+            dst[r + a..r + b].copy_from_slice(&src[r + a..r + b]);
+        }
+        self.opaque &= from.opaque;
+    }
+
+    /// Copies `from`'s pixels within `area` but outside `hole` (both spans).
+    pub fn copy_outside(
+        &mut self,
+        from: &Canvas,
+        area: (u32, u32, u32, u32),
+        hole: (u32, u32, u32, u32),
+    ) {
+        let (ax0, ay0, ax1, ay1) = area;
+        let (hx0, hy0, hx1, hy1) = hole;
+        let stride = self.width() as usize * 4;
+        let src = from.pixmap.data();
+        let dst = self.pixmap.data_mut();
+        let mut copy = |y: usize, x0: u32, x1: u32| {
+            if x1 > x0 {
+                let (a, b) = (y * stride + x0 as usize * 4, y * stride + x1 as usize * 4);
+                dst[a..b].copy_from_slice(&src[a..b]);
             }
+        };
+        for y in ay0..ay1 {
+            if (hy0..hy1).contains(&y) && hx1 > hx0 {
+                copy(y as usize, ax0, ax1.min(hx0));
+                copy(y as usize, ax0.max(hx1), ax1);
+            } else {
+                copy(y as usize, ax0, ax1);
+            }
+        }
+        self.opaque &= from.opaque;
+    }
+
+    /// The pixels as straight RGBA bytes: the canvas's own when every pixel is opaque (then
+    /// premultiplied and straight are the same), a converted copy otherwise.
+    pub fn rgba(&self) -> std::borrow::Cow<'_, [u8]> {
+        if self.opaque {
+            std::borrow::Cow::Borrowed(self.pixmap.data())
+        } else {
+            let mut data = self.pixmap.data().to_vec();
+            demultiply(&mut data);
+            std::borrow::Cow::Owned(data)
         }
     }
 
@@ -128,26 +151,6 @@ impl Canvas {
         for item in items {
             self.draw_one(item);
         }
-    }
-
-    /// Hands the pixels over as an image and takes `next`'s buffer (its pixels are left as
-    /// they are: the caller draws over all of them) as this canvas's own: no copy of a frame's
-    /// pixels on the way out. `next` of another size is replaced by a fresh buffer.
-    pub fn swap_out(&mut self, next: image::RgbaImage) -> image::RgbaImage {
-        let (w, h) = (self.width(), self.height());
-        let buffer = if next.dimensions() == (w, h) {
-            next.into_raw()
-        } else {
-            vec![0; w as usize * h as usize * 4]
-        };
-        let size = tiny_skia::IntSize::from_wh(w, h).expect("the canvas has a valid size");
-        let fresh = Pixmap::from_vec(buffer, size).expect("the buffer has the canvas's size");
-        let done = std::mem::replace(&mut self.pixmap, fresh);
-        let mut data = done.take();
-        if !self.opaque {
-            demultiply(&mut data);
-        }
-        image::RgbaImage::from_raw(w, h, data).expect("the buffer has the image's size")
     }
 
     /// The pixels as straight (not premultiplied) RGBA.
