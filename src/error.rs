@@ -29,6 +29,13 @@ pub enum Error {
     Render(#[from] crate::render::RenderError),
     #[error(transparent)]
     Raster(#[from] crate::raster::RasterError),
+    /// A golden folder's manifest that cannot be read or used.
+    #[error(transparent)]
+    Manifest(#[from] crate::compare::manifest::ManifestError),
+    /// A check that could not be made: no renderer of the kind the goldens need, or images
+    /// that cannot be read (exit 3, apart from "images differ").
+    #[error("the check could not be made: {0}")]
+    Unavailable(String),
     #[error(transparent)]
     Compare(#[from] crate::compare::CompareError),
     /// An encoder record or parameter file that cannot be used.
@@ -72,7 +79,12 @@ impl From<OutputError> for Error {
 impl Error {
     pub fn exit_code(&self) -> i32 {
         match self {
-            Self::Scenario(_) | Self::Usage(_) | Self::Record(_) | Self::Identify { .. } => 2,
+            Self::Scenario(_)
+            | Self::Usage(_)
+            | Self::Record(_)
+            | Self::Identify { .. }
+            | Self::Manifest(_) => 2,
+            Self::Unavailable(_) => 3,
             Self::Compare(crate::compare::CompareError::Write { .. }) => 1,
             Self::Compare(_) => 2,
             Self::Transaction(t) => {

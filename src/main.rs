@@ -1,6 +1,6 @@
 //! `wmr`: command-line front end. Parses arguments, calls the library, maps errors to exit
-//! codes (2 for bad input, 1 for run-time failures and for comparisons that found differences)
-//! and prints them with their causes.
+//! codes (2 for bad input, 1 for run-time failures and for comparisons that found differences,
+//! 3 for a check that could not be made) and prints them with their causes.
 #![forbid(unsafe_code)]
 
 use std::process::ExitCode;
@@ -27,6 +27,13 @@ enum WmrCommand {
     /// Compare two PNG files, or two folders of them file by file: exit 0 when all match,
     /// 1 when any differs beyond tolerance, 2 when they cannot be compared.
     Compare(cmd::compare::Args),
+    /// Write golden sets: per scenario the chosen frames, the summary plots and a golden.toml
+    /// manifest of the settings, renderer, tolerances and pixel hashes.
+    Golden(cmd::golden::GoldenArgs),
+    /// Draw every golden set under a folder again and compare: exit 0 when all match, 1 when
+    /// any image differs, 2 for bad usage or an invalid scenario or manifest, 3 when the check
+    /// cannot be made (no renderer of the goldens' kind, unreadable images).
+    Check(cmd::golden::CheckDirArgs),
     /// Print a robot's wheel table, A, W, rank of A and whether it is omnidirectional.
     Model(cmd::model::Args),
     /// List the built-in scenarios.
@@ -40,6 +47,8 @@ fn main() -> ExitCode {
     let result = match Cli::parse().command {
         WmrCommand::Run(a) => cmd::run::execute(&a),
         WmrCommand::Compare(a) => cmd::compare::execute(&a),
+        WmrCommand::Golden(a) => cmd::golden::execute_golden(&a),
+        WmrCommand::Check(a) => cmd::golden::execute_check(&a),
         WmrCommand::Model(a) => cmd::model::execute(&a),
         WmrCommand::List(a) => cmd::list::execute(&a),
         WmrCommand::Identify(a) => cmd::identify::execute(&a),

@@ -5,6 +5,7 @@
 //! them imports this module.
 
 pub mod compare;
+pub mod golden;
 pub mod identify;
 pub mod interrupt;
 pub mod list;

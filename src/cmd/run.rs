@@ -90,6 +90,11 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
         ));
     }
     super::interrupt::install();
+    // A golden folder with a manifest says how its images were drawn: this run draws the same.
+    let manifest = match &args.check {
+        Some(dir) => super::golden::manifest_in(dir)?,
+        None => None,
+    };
     let opts = Options {
         scenario: args.scenario.clone(),
         out: args.out.clone(),
@@ -100,7 +105,21 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
         progress: !args.quiet,
         renderer: args.renderer,
     };
-    let outcome = run(&opts)?;
+    let outcome = match &manifest {
+        Some(m) => {
+            let mut s = load(opts.scenario.as_deref())?;
+            super::golden::apply_manifest(&mut s, m);
+            let opts = Options {
+                renderer: Some(super::golden::manifest_renderer(m)),
+                ..opts.clone()
+            };
+            run_scenario(s, &opts).map_err(|e| match e {
+                Error::Render(r) => Error::Unavailable(r.to_string()),
+                other => other,
+            })?
+        }
+        None => run(&opts)?,
+    };
     if !args.quiet
         && let Some(why) = &outcome.renderer_fallback
     {
@@ -114,11 +133,18 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
     if !args.quiet {
         print!("{}", describe_run(&outcome));
     }
-    match &args.check {
-        Some(golden) => args
+    match (&args.check, &manifest) {
+        (Some(golden), Some(m)) => super::golden::check_run(
+            golden,
+            m,
+            &outcome,
+            args.compare.diff_dir.as_deref(),
+            args.quiet,
+        ),
+        (Some(golden), None) => args
             .compare
             .run(golden, &outcome.out_dir, Coverage::ExpectedOnly),
-        None => Ok(Verdict::Pass),
+        (None, _) => Ok(Verdict::Pass),
     }
 }
 
@@ -203,6 +229,36 @@ pub fn run_scenario(mut scenario: Scenario, opts: &Options) -> Result<RunOutcome
     } else {
         (None, None)
     };
+    let mut outcome = write_run_outcome(scenario, run, opts, painter.as_ref())?;
+    outcome.renderer_fallback = renderer_fallback;
+    Ok(outcome)
+}
+
+/// [`run_scenario`] drawing with an open `painter` (shared by many runs, as `wmr check` does),
+/// or drawing nothing when it is `None`.
+pub fn run_scenario_on(
+    mut scenario: Scenario,
+    opts: &Options,
+    painter: Option<&Painter>,
+) -> Result<RunOutcome, Error> {
+    if let Some(i) = opts.integrator {
+        scenario.simulation.integrator = i;
+    }
+    if opts.frames {
+        check_frame_count(&scenario)?;
+    }
+    let run = scenario.simulation.run()?;
+    write_run_outcome(scenario, run, opts, painter)
+}
+
+/// Writes a simulated run as a transaction into its output folder.
+fn write_run_outcome(
+    scenario: Scenario,
+    run: Run,
+    opts: &Options,
+    painter: Option<&Painter>,
+) -> Result<RunOutcome, Error> {
+    let painter = painter.filter(|_| opts.frames || opts.plots);
     let target = opts
         .out
         .clone()
@@ -210,7 +266,7 @@ pub fn run_scenario(mut scenario: Scenario, opts: &Options) -> Result<RunOutcome
     super::interrupt::check()?;
     let tx = Transaction::folder(&target)?;
     let staging = tx.path().to_path_buf();
-    let (render, mut files) = write_run(&scenario, &run, painter.as_ref(), &staging, opts)?;
+    let (render, mut files) = write_run(&scenario, &run, painter, &staging, opts)?;
     super::interrupt::check()?;
     tx.commit()?;
     // Name the files where they are now.
@@ -225,8 +281,8 @@ pub fn run_scenario(mut scenario: Scenario, opts: &Options) -> Result<RunOutcome
         out_dir: target,
         files,
         render,
-        renderer: painter.as_ref().map(Painter::description),
-        renderer_fallback,
+        renderer: painter.map(Painter::description),
+        renderer_fallback: None,
     })
 }
 

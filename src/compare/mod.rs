@@ -5,6 +5,7 @@
 
 pub mod flip;
 pub mod input;
+pub mod manifest;
 pub mod parallel;
 mod paths;
 pub mod pixelmatch;
@@ -22,10 +23,12 @@ pub use input::{
     MAX_FILE_BYTES, MAX_FOLDER_DEPTH, MAX_FOLDER_FILES, MAX_PIXELS, MAX_SIDE, load_png,
 };
 pub use paths::compare_paths;
+pub(crate) use paths::write_diff_images;
 
 /// Tolerances. The defaults pass a re-render on the same adapter and faint anti-aliasing
 /// noise, and fail a moved robot, a changed colour or a missing legend.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct Tolerances {
     /// YIQ colour-difference threshold, 0 to 1 (pixelmatch's default 0.1).
     pub threshold: f64,

@@ -20,7 +20,7 @@ fn write_png(path: &Path, img: &RgbaImage) -> Result<(), CompareError> {
 
 /// Writes the difference image and strip of a failed comparison into `dir` and names them in
 /// `report`.
-fn write_diff_images(
+pub(crate) fn write_diff_images(
     dir: &Path,
     report: &mut ImageReport,
     e: &RgbaImage,

@@ -10,7 +10,7 @@
 use serde::Serialize;
 
 /// What semi-transparent pixels are blended against before their colours are compared.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Alpha {
     /// pixelmatch's default (`checkerboard: true`): a fixed pseudo-random pattern of dark and

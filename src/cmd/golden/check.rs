@@ -1,0 +1,476 @@
+//! `wmr check DIR`, and `wmr run SCEN --check DIR` where DIR holds a manifest: draw each golden
+//! set's scenario again with its manifest's settings and compare the images it lists
+//! (identical pixel hashes pass at once; a missing or unlisted image fails).
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+use super::{Scratch, render_into};
+use crate::Error;
+use crate::cmd::Verdict;
+use crate::cmd::painter::Painter;
+use crate::cmd::run::RunOutcome;
+use crate::compare::manifest::{self, ImageRecord, Manifest};
+use crate::compare::{ImageReport, Report, Tolerances, compare_images, load_png};
+use crate::scenario::{RendererChoice, Scenario};
+
+/// `wmr check DIR`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct CheckDirArgs {
+    /// Folder searched for `golden.toml` manifests (itself and below).
+    pub dir: PathBuf,
+    /// Print nothing on success, and only the failures otherwise.
+    #[arg(long, short)]
+    pub quiet: bool,
+    /// Write a difference image and an expected | actual | difference strip per failing image.
+    #[arg(long)]
+    pub diff_dir: Option<PathBuf>,
+    /// Write a markdown summary (for a CI job summary, e.g. "$GITHUB_STEP_SUMMARY").
+    #[arg(long)]
+    pub report: Option<PathBuf>,
+    /// Print the report as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Most manifests one check reads, and how deep it looks for them.
+const MAX_MANIFESTS: usize = 10_000;
+const MAX_DEPTH: usize = 8;
+
+/// What one manifest's check found.
+struct Checked {
+    images: Vec<ImageReport>,
+    scenario_failures: Vec<String>,
+    /// Set when another adapter draws than the one that made the golden images.
+    adapter_note: Option<String>,
+}
+
+/// The renderers a check opens, one of each kind at most.
+#[derive(Default)]
+struct Painters {
+    cpu: Option<Painter>,
+    gpu: Option<Painter>,
+}
+
+impl Painters {
+    /// The painter of `kind`; a GPU that cannot be opened means the check cannot be made.
+    fn get(&mut self, kind: &str) -> Result<&Painter, Error> {
+        let (slot, choice) = match kind {
+            "gpu" => (&mut self.gpu, RendererChoice::Gpu),
+            _ => (&mut self.cpu, RendererChoice::Cpu),
+        };
+        if slot.is_none() {
+            let opened = Painter::open(choice).map_err(|e| match e {
+                Error::Render(r) => Error::Unavailable(format!(
+                    "the golden images were drawn on a GPU and none can be opened here: {r}"
+                )),
+                other => other,
+            })?;
+            *slot = Some(opened.painter);
+        }
+        Ok(slot.as_ref().expect("opened above"))
+    }
+}
+
+/// Loads the scenario a manifest names: a file relative to the manifest when there is one,
+/// else a built-in name.
+fn manifest_scenario(dir: &Path, m: &Manifest) -> Result<Scenario, Error> {
+    let file = dir.join(&m.scenario);
+    let arg = if file.is_file() {
+        file.to_string_lossy().into_owned()
+    } else {
+        m.scenario.clone()
+    };
+    let mut s = crate::cmd::run::load(Some(&arg))?;
+    apply_manifest(&mut s, m);
+    Ok(s)
+}
+
+/// Draws a manifest's scenario again and compares what it lists; `label` prefixes image names.
+fn check_one(
+    path: &Path,
+    m: &Manifest,
+    label: &str,
+    painters: &mut Painters,
+    scratch: &Path,
+    diff_dir: Option<&Path>,
+) -> Result<Checked, Error> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let scenario = manifest_scenario(dir, m)?;
+    let painter = painters.get(&m.render.renderer)?;
+    let outcome = render_into(scenario, painter, scratch)?;
+    compare_outcome(dir, m, label, &outcome, diff_dir)
+}
+
+/// Compares a finished render (`outcome`, drawn with `m`'s settings) with the golden set in
+/// `dir` that `m` describes.
+fn compare_outcome(
+    dir: &Path,
+    m: &Manifest,
+    label: &str,
+    outcome: &RunOutcome,
+    diff_dir: Option<&Path>,
+) -> Result<Checked, Error> {
+    let mut checked = Checked {
+        images: Vec::with_capacity(m.images.len()),
+        scenario_failures: Vec::new(),
+        adapter_note: None,
+    };
+    let n = outcome.render.as_ref().map_or(0, |r| r.frames);
+    if n != m.render.frame_count {
+        checked.scenario_failures.push(format!(
+            "the run draws {n} frames, the golden set was made from {}",
+            m.render.frame_count
+        ));
+    }
+    let adapter = outcome.renderer.clone().unwrap_or_default();
+    if m.render.renderer == "gpu" && adapter != m.render.adapter {
+        checked.adapter_note = Some(format!(
+            "{label}: golden images drawn on {}, checked on {adapter}",
+            m.render.adapter
+        ));
+    }
+    for rec in &m.images {
+        checked
+            .images
+            .push(check_image(dir, rec, m, label, &outcome.out_dir, diff_dir)?);
+    }
+    for extra in unlisted_images(dir, m)? {
+        checked.images.push(failed(
+            format!("{label}/{extra}"),
+            "in the golden folder but not in its manifest".into(),
+        ));
+    }
+    Ok(checked)
+}
+
+/// `wmr run SCEN --check DIR` where DIR holds a manifest: the run is drawn with the manifest's
+/// sizes and renderer, then compared as `wmr check` compares. Returns the manifest to apply
+/// before the run, when there is one.
+pub fn manifest_in(dir: &Path) -> Result<Option<Manifest>, Error> {
+    let path = dir.join(manifest::FILE);
+    if path.is_file() {
+        Ok(Some(Manifest::read(&path)?))
+    } else {
+        Ok(None)
+    }
+}
+
+/// Applies a manifest's render settings to a scenario about to run.
+pub fn apply_manifest(s: &mut Scenario, m: &Manifest) {
+    (s.render.width, s.render.height) = (m.render.size[0], m.render.size[1]);
+    (s.render.plot_width, s.render.plot_height) = (m.render.plot_size[0], m.render.plot_size[1]);
+}
+
+/// The renderer a manifest asks for.
+pub fn manifest_renderer(m: &Manifest) -> RendererChoice {
+    match m.render.renderer.as_str() {
+        "gpu" => RendererChoice::Gpu,
+        _ => RendererChoice::Cpu,
+    }
+}
+
+/// Compares a run drawn with a manifest's settings with its golden folder `dir`; prints the
+/// failures (and with `quiet` nothing else) and the summary; says whether all matched.
+pub fn check_run(
+    dir: &Path,
+    m: &Manifest,
+    outcome: &RunOutcome,
+    diff_dir: Option<&Path>,
+    quiet: bool,
+) -> Result<Verdict, Error> {
+    let label = dir
+        .file_name()
+        .map_or_else(|| "golden".into(), |n| n.to_string_lossy().into_owned());
+    let checked = compare_outcome(dir, m, &label, outcome, diff_dir)?;
+    let mut images: Vec<ImageReport> = checked
+        .scenario_failures
+        .iter()
+        .map(|why| failed(label.clone(), why.clone()))
+        .collect();
+    images.extend(checked.images);
+    if let Some(n) = checked.adapter_note.filter(|_| !quiet) {
+        println!("note: {n}");
+    }
+    let report = Report {
+        expected: dir.display().to_string(),
+        actual: outcome.out_dir.display().to_string(),
+        tolerances: m.tolerances.clone(),
+        passed: images.iter().all(|i| i.passed),
+        images,
+        missing_in_actual: Vec::new(),
+        missing_in_expected: Vec::new(),
+    };
+    for i in report.images.iter().filter(|i| !i.passed) {
+        print!("{}", failure_line(i));
+    }
+    if !quiet || !report.passed {
+        println!("{}", summary_line(&report));
+    }
+    Ok(Verdict::from_passed(report.passed))
+}
+
+fn failed(name: String, why: String) -> ImageReport {
+    ImageReport {
+        name,
+        passed: false,
+        failures: vec![why],
+        width: 0,
+        height: 0,
+        max_channel_diff: 0,
+        diff_pixels: 0,
+        diff_ratio: 0.0,
+        aa_pixels: 0,
+        flip_mean: None,
+        flip_percentiles: Vec::new(),
+        notes: Vec::new(),
+        diff_image: None,
+        strip_image: None,
+    }
+}
+
+/// One listed image: identical pixel hashes pass at once; otherwise the golden file is
+/// compared pixel by pixel with the manifest's tolerances.
+fn check_image(
+    dir: &Path,
+    rec: &ImageRecord,
+    m: &Manifest,
+    label: &str,
+    rendered_dir: &Path,
+    diff_dir: Option<&Path>,
+) -> Result<ImageReport, Error> {
+    let name = format!("{label}/{}", rec.path);
+    let golden = dir.join(&rec.path);
+    if !golden.is_file() {
+        return Ok(failed(name, "listed in the manifest but missing".into()));
+    }
+    let rendered = rendered_dir.join(&rec.path);
+    if !rendered.is_file() {
+        return Ok(failed(name, "not drawn by this run".into()));
+    }
+    let unavailable = |e: crate::compare::CompareError| Error::Unavailable(e.to_string());
+    let (expected, _) = load_png(&golden).map_err(unavailable)?;
+    if manifest::pixel_hash(&expected) != rec.sha256 {
+        return Ok(failed(
+            name,
+            "the golden file's pixels are not the ones its manifest lists (run `wmr golden` again)"
+                .into(),
+        ));
+    }
+    let (actual, _) = load_png(&rendered).map_err(unavailable)?;
+    if manifest::pixel_hash(&actual) == rec.sha256 {
+        let mut r = failed(name, String::new());
+        r.passed = true;
+        r.failures.clear();
+        r.flip_mean = Some(0.0);
+        (r.width, r.height) = actual.dimensions();
+        r.notes.push("identical pixels (SHA-256)".into());
+        return Ok(r);
+    }
+    if expected.dimensions() != actual.dimensions() {
+        let (e, a) = (expected.dimensions(), actual.dimensions());
+        return Ok(failed(
+            name,
+            format!("golden is {}x{}, drawn {}x{}", e.0, e.1, a.0, a.1),
+        ));
+    }
+    let (mut report, marks) = compare_images(&name, &expected, &actual, &m.tolerances);
+    if !report.passed
+        && let Some(d) = diff_dir
+    {
+        crate::compare::write_diff_images(d, &mut report, &expected, &actual, &marks)?;
+    }
+    Ok(report)
+}
+
+/// PNG files in a golden folder that its manifest does not list.
+fn unlisted_images(dir: &Path, m: &Manifest) -> Result<Vec<String>, Error> {
+    let listed: std::collections::BTreeSet<&str> =
+        m.images.iter().map(|i| i.path.as_str()).collect();
+    let mut extra = Vec::new();
+    let mut stack = vec![(dir.to_path_buf(), 0usize)];
+    while let Some((d, level)) = stack.pop() {
+        for e in std::fs::read_dir(&d).into_iter().flatten().flatten() {
+            let p = e.path();
+            let Ok(kind) = e.file_type() else { continue };
+            // A nested golden folder has its own manifest and is checked on its own.
+            if kind.is_dir() && level < MAX_DEPTH && !p.join(manifest::FILE).exists() {
+                stack.push((p, level + 1));
+            } else if kind.is_file() && p.extension().is_some_and(|x| x == "png") {
+                let rel = p
+                    .strip_prefix(dir)
+                    .map_or_else(|_| p.clone(), Path::to_path_buf)
+                    .to_string_lossy()
+                    .replace('\\', "/");
+                if !listed.contains(rel.as_str()) {
+                    extra.push(rel);
+                }
+            }
+            if extra.len() > manifest::MAX_IMAGES {
+                break;
+            }
+        }
+    }
+    extra.sort();
+    Ok(extra)
+}
+
+pub fn execute_check(args: &CheckDirArgs) -> Result<Verdict, Error> {
+    if !args.dir.is_dir() {
+        return Err(Error::Usage(format!(
+            "{}: no such folder of golden sets",
+            args.dir.display()
+        )));
+    }
+    let report = check_dir(args)?;
+    let failed = report.images.iter().filter(|i| !i.passed).count();
+    if args.json {
+        println!("{}", crate::cmd::to_json(&report)?);
+    } else if !args.quiet || failed > 0 {
+        println!("{}", summary_line(&report));
+    }
+    if let Some(md) = &args.report {
+        let text = crate::compare::report::markdown(&report, md, args.diff_dir.as_deref());
+        crate::output::write_atomically(md, |w| w.write_all(text.as_bytes()))?;
+        if !args.quiet || failed > 0 {
+            println!("report: {}", md.display());
+        }
+    }
+    if let Some(d) = &args.diff_dir
+        && failed > 0
+    {
+        println!("difference images: {}", d.display());
+    }
+    Ok(Verdict::from_passed(report.passed))
+}
+
+/// A failing image's line: its measures when it was compared, else why it was not.
+fn failure_line(i: &ImageReport) -> String {
+    if i.width == 0 {
+        format!("FAIL {}: {}\n", i.name, i.failures.join("; "))
+    } else {
+        crate::compare::report::image_line(i)
+    }
+}
+
+/// `3 of 615 images differ in 2 of 30 scenarios`, or `all 615 images match in 30 scenarios`.
+pub fn summary_line(r: &Report) -> String {
+    let total = r.images.len();
+    let failed: Vec<&ImageReport> = r.images.iter().filter(|i| !i.passed).collect();
+    fn scenario(name: &str) -> Option<(&str, &str)> {
+        name.rsplit_once("/frames/")
+            .or_else(|| name.rsplit_once("/plots/"))
+    }
+    let mut all: Vec<&str> = r
+        .images
+        .iter()
+        .map(|i| scenario(&i.name).map_or(i.name.as_str(), |(s, _)| s))
+        .collect();
+    all.sort_unstable();
+    all.dedup();
+    let mut bad: Vec<&str> = failed
+        .iter()
+        .map(|i| scenario(&i.name).map_or(i.name.as_str(), |(s, _)| s))
+        .collect();
+    bad.sort_unstable();
+    bad.dedup();
+    if failed.is_empty() {
+        format!("all {total} images match in {} scenarios", all.len())
+    } else {
+        format!(
+            "{} of {total} images differ in {} of {} scenarios",
+            failed.len(),
+            bad.len(),
+            all.len()
+        )
+    }
+}
+
+/// Checks every manifest under `args.dir`, printing each failing image as it is found.
+fn check_dir(args: &CheckDirArgs) -> Result<Report, Error> {
+    let paths = manifest::find(&args.dir, MAX_DEPTH, MAX_MANIFESTS)?;
+    if paths.is_empty() {
+        return Err(Error::Usage(format!(
+            "{}: no {} under it (write golden sets with `wmr golden`)",
+            args.dir.display(),
+            manifest::FILE
+        )));
+    }
+    let manifests = paths
+        .iter()
+        .map(|p| Manifest::read(p).map(|m| (p.clone(), m)))
+        .collect::<Result<Vec<_>, _>>()?;
+    crate::cmd::interrupt::install();
+    let bar = (!args.quiet && !args.json && std::io::stderr().is_terminal()).then(|| {
+        let b = indicatif::ProgressBar::new(manifests.len() as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("checking [{bar:40}] {pos}/{len} {msg}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b
+    });
+    let mut painters = Painters::default();
+    let mut report = Report {
+        expected: args.dir.display().to_string(),
+        actual: "drawn again".into(),
+        tolerances: Tolerances::default(),
+        passed: true,
+        images: Vec::new(),
+        missing_in_actual: Vec::new(),
+        missing_in_expected: Vec::new(),
+    };
+    for (k, (path, m)) in manifests.iter().enumerate() {
+        crate::cmd::interrupt::check()?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let label = dir
+            .strip_prefix(&args.dir)
+            .ok()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(dir)
+            .to_string_lossy()
+            .replace('\\', "/");
+        if let Some(b) = &bar {
+            b.set_message(label.clone());
+        }
+        let scratch = Scratch::new(k);
+        let diff_dir = args.diff_dir.as_deref();
+        let mut checked = check_one(path, m, &label, &mut painters, &scratch.0, diff_dir)?;
+        let start = report.images.len();
+        for why in &checked.scenario_failures {
+            report.images.push(failed(label.clone(), why.clone()));
+        }
+        if let Some(note) = &checked.adapter_note {
+            for i in &mut checked.images {
+                i.notes.push(note.clone());
+            }
+        }
+        report.images.append(&mut checked.images);
+        // Each failure as soon as its scenario is checked, above the progress bar.
+        let lines: String = report.images[start..]
+            .iter()
+            .filter(|i| !i.passed)
+            .map(failure_line)
+            .collect();
+        let note = checked
+            .adapter_note
+            .filter(|_| !args.quiet)
+            .map(|n| format!("note: {n}\n"))
+            .unwrap_or_default();
+        let anything = !(lines.is_empty() && note.is_empty());
+        if anything && !args.json {
+            let out = format!("{note}{lines}");
+            match &bar {
+                Some(b) => b.suspend(|| print!("{out}")),
+                None => print!("{out}"),
+            }
+        }
+        if let Some(b) = &bar {
+            b.inc(1);
+        }
+    }
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    report.passed = report.images.iter().all(|i| i.passed);
+    Ok(report)
+}

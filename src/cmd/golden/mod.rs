@@ -1,0 +1,279 @@
+//! `wmr golden` writes self-describing golden folders (the chosen frames, the summary plots and
+//! a `golden.toml` manifest per scenario); [`check`] is `wmr check`, which finds every manifest
+//! under a folder, draws each scenario again with the manifest's settings in one process (one
+//! renderer of each kind, opened once) and compares exactly the images the manifest lists.
+
+pub mod check;
+
+pub use check::{
+    CheckDirArgs, apply_manifest, check_run, execute_check, manifest_in, manifest_renderer,
+};
+
+use std::path::{Path, PathBuf};
+
+use super::Verdict;
+use super::painter::Painter;
+use super::run::{Options, RunOutcome, run_scenario_on};
+use crate::Error;
+use crate::compare::manifest::{self, ImageRecord, Manifest, RenderRecord};
+use crate::compare::{Tolerances, load_png};
+use crate::output::transaction::Transaction;
+use crate::scenario::{RendererChoice, Scenario};
+
+/// `wmr golden SCENARIO... --out DIR`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct GoldenArgs {
+    /// Scenario files or built-in names.
+    #[arg(required = true, num_args = 1..)]
+    pub scenarios: Vec<String>,
+    /// Folder of the golden sets: one subfolder per scenario, named after it.
+    #[arg(long, short)]
+    pub out: PathBuf,
+    /// Frames to keep: `first,middle,last`, `all`, or frame numbers (`0,50,100`; the words
+    /// may be mixed in).
+    #[arg(long, default_value = "first,middle,last")]
+    pub frames: String,
+    /// Frame size, WxH (default: the scenario's).
+    #[arg(long, value_parser = size_arg)]
+    pub size: Option<(u32, u32)>,
+    /// Summary plot size, WxH (default: the scenario's).
+    #[arg(long, value_parser = size_arg)]
+    pub plot_size: Option<(u32, u32)>,
+    /// The renderer; `cpu` (the default) gives the same bytes on every machine, so the
+    /// manifest asks for exact equality; `gpu` records the default tolerances.
+    #[arg(long, value_enum, default_value = "cpu")]
+    pub renderer: RendererChoice,
+    /// Print nothing on success.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// Clap value parser: `WxH`, each side 16 to the scenario limit.
+fn size_arg(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("`{s}` is not WIDTHxHEIGHT"))?;
+    let side = |v: &str| -> Result<u32, String> {
+        let n: u32 = v
+            .trim()
+            .parse()
+            .map_err(|_| format!("`{v}` is not a whole number"))?;
+        if (16..=crate::scenario::MAX_SIDE).contains(&n) {
+            Ok(n)
+        } else {
+            Err(format!(
+                "{n} px is outside 16..={}",
+                crate::scenario::MAX_SIDE
+            ))
+        }
+    };
+    Ok((side(w)?, side(h)?))
+}
+
+/// The frames `spec` keeps out of `n` (sorted, unique); a bad word or a number out of range is
+/// a usage error.
+pub fn frame_selection(spec: &str, n: usize) -> Result<Vec<usize>, Error> {
+    if n == 0 {
+        return Ok(Vec::new());
+    }
+    let mut out = Vec::new();
+    for word in spec.split(',').map(str::trim).filter(|w| !w.is_empty()) {
+        match word {
+            "all" => out.extend(0..n),
+            "first" => out.push(0),
+            "middle" => out.push(n / 2),
+            "last" => out.push(n - 1),
+            number => {
+                let i: usize = number.parse().map_err(|_| {
+                    Error::Usage(format!(
+                        "--frames: `{number}` is not first, middle, last, all or a frame number"
+                    ))
+                })?;
+                if i >= n {
+                    return Err(Error::Usage(format!(
+                        "--frames: frame {i} does not exist; the run draws {n} frames (0 to {})",
+                        n - 1
+                    )));
+                }
+                out.push(i);
+            }
+        }
+    }
+    out.sort_unstable();
+    out.dedup();
+    Ok(out)
+}
+
+/// A folder for one scenario's full render, removed when dropped.
+struct Scratch(PathBuf);
+
+impl Scratch {
+    fn new(tag: usize) -> Self {
+        let p = std::env::temp_dir().join(format!("wmr-scratch-{}-{tag}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&p);
+        Scratch(p)
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// Draws `scenario` (frames and plots) into `out` with `painter`.
+fn render_into(scenario: Scenario, painter: &Painter, out: &Path) -> Result<RunOutcome, Error> {
+    let opts = Options {
+        out: Some(out.to_path_buf()),
+        ..Options::default()
+    };
+    run_scenario_on(scenario, &opts, Some(painter))
+}
+
+/// The images of a finished render a golden set may keep: the chosen frames, then the plots.
+fn kept_images(outcome: &RunOutcome, frames: &[usize]) -> Vec<String> {
+    let n = outcome.render.as_ref().map_or(0, |r| r.frames);
+    let mut kept: Vec<String> = frames
+        .iter()
+        .map(|&i| format!("frames/{}", crate::output::frames::frame_name(i, n)))
+        .collect();
+    let mut plots: Vec<String> = std::fs::read_dir(outcome.out_dir.join("plots"))
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter_map(|e| e.file_name().to_str().map(|n| format!("plots/{n}")))
+        .filter(|n| n.ends_with(".png"))
+        .collect();
+    plots.sort();
+    kept.extend(plots);
+    kept
+}
+
+/// The SHA-256 of the PNG at `path`'s pixels (bounded decode).
+fn file_hash(path: &Path) -> Result<String, Error> {
+    let (img, _) = load_png(path)?;
+    Ok(manifest::pixel_hash(&img))
+}
+
+/// A relative path from folder `from` to file `to` (both made absolute first).
+fn relative(from: &Path, to: &Path) -> PathBuf {
+    // Lexical (the folder may not exist yet): the path is joined back onto the same folder.
+    let abs = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+    let (from, to) = (abs(from), abs(to));
+    let common = from
+        .components()
+        .zip(to.components())
+        .take_while(|(a, b)| a == b)
+        .count();
+    let mut rel = PathBuf::new();
+    for _ in from.components().skip(common) {
+        rel.push("..");
+    }
+    for c in to.components().skip(common) {
+        rel.push(c);
+    }
+    rel
+}
+
+pub fn execute_golden(args: &GoldenArgs) -> Result<Verdict, Error> {
+    super::interrupt::install();
+    std::fs::create_dir_all(&args.out)
+        .map_err(|e| Error::Write(crate::output::WriteError::new(&args.out, e)))?;
+    let painter = Painter::open(args.renderer)?.painter;
+    for (k, arg) in args.scenarios.iter().enumerate() {
+        let mut scenario = super::run::load(Some(arg))?;
+        let name = scenario.simulation.name.clone();
+        if let Some((w, h)) = args.size {
+            (scenario.render.width, scenario.render.height) = (w, h);
+        }
+        if let Some((w, h)) = args.plot_size {
+            (scenario.render.plot_width, scenario.render.plot_height) = (w, h);
+        }
+        let folder = args.out.join(&name);
+        let source = if Path::new(arg).is_file() {
+            relative(&folder, Path::new(arg))
+                .to_string_lossy()
+                .replace('\\', "/")
+        } else {
+            arg.clone()
+        };
+        let record_base = RenderRecord {
+            renderer: painter.kind().into(),
+            adapter: painter.description(),
+            size: [scenario.render.width, scenario.render.height],
+            plot_size: [scenario.render.plot_width, scenario.render.plot_height],
+            stride: scenario.render.stride,
+            frame_count: 0,
+            frames: Vec::new(),
+        };
+        let scratch = Scratch::new(k);
+        let outcome = render_into(scenario, &painter, &scratch.0)?;
+        let n = outcome.render.as_ref().map_or(0, |r| r.frames);
+        let frames = frame_selection(&args.frames, n)?;
+        let kept = kept_images(&outcome, &frames);
+        let tx = Transaction::folder(&folder)?;
+        let mut images = Vec::with_capacity(kept.len());
+        for rel in &kept {
+            let (from, to) = (outcome.out_dir.join(rel), tx.path().join(rel));
+            crate::output::create_dir(to.parent().unwrap_or(tx.path()))?;
+            std::fs::copy(&from, &to)
+                .map_err(|e| Error::Write(crate::output::WriteError::new(&to, e)))?;
+            images.push(ImageRecord {
+                path: rel.clone(),
+                sha256: file_hash(&to)?,
+            });
+        }
+        let m = Manifest {
+            wmr_version: env!("CARGO_PKG_VERSION").into(),
+            scenario: source,
+            render: RenderRecord {
+                frame_count: n,
+                frames,
+                ..record_base
+            },
+            tolerances: golden_tolerances(painter.kind()),
+            images,
+        };
+        crate::output::write_atomically(&tx.path().join(manifest::FILE), |w| {
+            w.write_all(m.to_toml().as_bytes())
+        })?;
+        super::interrupt::check()?;
+        tx.commit()?;
+        if !args.quiet {
+            println!(
+                "wrote {} ({} images, {})",
+                folder.display(),
+                m.images.len(),
+                painter.kind()
+            );
+        }
+    }
+    Ok(Verdict::Pass)
+}
+
+/// The tolerances a new golden set records: exact for the CPU renderer (the same bytes on
+/// every machine), the defaults for a GPU (another adapter anti-aliases edges differently).
+fn golden_tolerances(renderer: &str) -> Tolerances {
+    Tolerances {
+        exact: renderer == "cpu",
+        ..Tolerances::default()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::frame_selection;
+
+    #[test]
+    fn frame_words_and_numbers_pick_sorted_unique_frames() {
+        assert_eq!(
+            frame_selection("first,middle,last", 201).unwrap(),
+            [0, 100, 200]
+        );
+        assert_eq!(frame_selection("last, 3, first, 3", 10).unwrap(), [0, 3, 9]);
+        assert_eq!(frame_selection("all", 3).unwrap(), [0, 1, 2]);
+        assert!(frame_selection("10", 10).is_err());
+        assert!(frame_selection("fist", 10).is_err());
+        assert!(frame_selection("first", 0).unwrap().is_empty());
+    }
+}
