@@ -199,7 +199,10 @@ fn folders_compare_file_by_file_and_missing_files_fail() {
     );
     assert_ne!(diff.get_pixel(0, 0).0, [255, 0, 0, 255]);
     let strip = image::open(t.path().join("out/diff/plots/path.strip.png")).unwrap();
-    assert_eq!((strip.width(), strip.height()), (3 * 8 + 8, 8));
+    assert_eq!(
+        (strip.width(), strip.height()),
+        (3 * 8 + 8, 8 + wmr::compare::STRIP_LABEL_HEIGHT)
+    );
     // The tolerance flags let it through (one pixel in 64 is a large FLIP mean, so that limit
     // is lifted too).
     let code = |extra: &[&str]| {
@@ -464,4 +467,107 @@ fn folders_compare_in_parallel_in_name_order() {
         "{err}"
     );
     assert!(o.stdout.is_empty());
+}
+
+/// A made-up report of `failing` failing and `passing` passing images, diff images named.
+fn made_up_report(failing: usize, passing: usize) -> wmr::compare::Report {
+    let image = |name: String, passed: bool| wmr::compare::ImageReport {
+        passed,
+        failures: if passed {
+            Vec::new()
+        } else {
+            vec!["3 pixels (0.1 %) differ".into()]
+        },
+        width: 8,
+        height: 8,
+        max_channel_diff: if passed { 0 } else { 255 },
+        diff_pixels: if passed { 0 } else { 3 },
+        diff_ratio: 0.0,
+        aa_pixels: 0,
+        flip_mean: None,
+        flip_percentiles: Vec::new(),
+        notes: Vec::new(),
+        diff_image: (!passed).then(|| name.replace(".png", ".diff.png")),
+        strip_image: (!passed).then(|| name.replace(".png", ".strip.png")),
+        name,
+    };
+    let mut images: Vec<_> = (0..failing)
+        .map(|k| image(format!("fail_{k:03}.png"), false))
+        .collect();
+    images.extend((0..passing).map(|k| image(format!("ok/p{k:03}.png"), true)));
+    wmr::compare::Report {
+        expected: "golden".into(),
+        actual: "out".into(),
+        tolerances: Tolerances::default(),
+        passed: failing == 0,
+        images,
+        missing_in_actual: Vec::new(),
+        missing_in_expected: Vec::new(),
+    }
+}
+
+#[test]
+fn the_markdown_report_counts_then_shows_only_the_failures_with_thumbnails() {
+    use wmr::compare::report::markdown;
+    let mut r = made_up_report(2, 3);
+    r.missing_in_actual = vec!["gone.png".into()];
+    r.missing_in_expected = vec!["new|<b>.png".into()];
+    let md = markdown(&r, Path::new("ci/report.md"), Some(Path::new("ci/diff")));
+    assert!(
+        md.contains("**2 of 5 images differ, 1 missing from actual, 1 new (not in expected)**"),
+        "{md}"
+    );
+    assert!(
+        md.contains("[![fail\\_000.png](diff/fail_000.strip.png)](diff/fail_000.strip.png)"),
+        "a thumbnail of the strip, relative to the report: {md}"
+    );
+    assert!(md.contains("[diff](diff/fail_001.diff.png)"), "{md}");
+    assert!(md.contains("| gone.png | **FAIL**: missing from actual |"));
+    // A name cannot break the table or inject HTML.
+    assert!(
+        md.contains("| new\\|\\<b\\>.png | **FAIL**: not in expected |"),
+        "{md}"
+    );
+    // Passing images: a count and a collapsed list, no table rows.
+    assert!(md.contains("<details><summary>3 passing images</summary>"));
+    assert!(md.contains("- ok/p002.png"));
+    assert!(!md.contains("| ok/p000.png"));
+
+    // A large run stays compact: 100 failures listed, the rest counted.
+    let big = made_up_report(150, 2000);
+    let md = markdown(&big, Path::new("report.md"), Some(Path::new("diff")));
+    assert!(md.contains("**150 of 2150 images differ**"));
+    assert_eq!(md.matches("| **FAIL**").count(), 100);
+    assert!(md.contains("and 50 more failing files"));
+    assert!(md.contains("- and 1500 more"));
+    assert!(md.len() < 100_000, "{} bytes", md.len());
+
+    // A pass is one line and the collapsed list.
+    let md = markdown(&made_up_report(0, 4), Path::new("r.md"), None);
+    assert!(md.contains("**all 4 images match**"), "{md}");
+    assert!(!md.contains("| image |"));
+}
+
+#[test]
+fn the_strip_labels_its_three_panels() {
+    let (e, a, d) = (
+        solid(120, 30, [0, 0, 0, 255]),
+        solid(120, 30, [0, 0, 255, 255]),
+        solid(120, 30, [255, 0, 0, 255]),
+    );
+    let s = wmr::compare::strip(&e, &a, &d);
+    let band = wmr::compare::STRIP_LABEL_HEIGHT;
+    assert_eq!(s.dimensions(), (3 * 120 + 8, 30 + band));
+    for (k, colour) in [[0, 0, 0, 255], [0, 0, 255, 255], [255, 0, 0, 255]]
+        .into_iter()
+        .enumerate()
+    {
+        let x0 = k as u32 * 124;
+        let lit = (0..band)
+            .flat_map(|y| (x0..x0 + 120).map(move |x| (x, y)))
+            .filter(|&(x, y)| s.get_pixel(x, y).0[0] > 150)
+            .count();
+        assert!(lit > 20, "panel {k} has a label: {lit} lit pixels");
+        assert_eq!(s.get_pixel(x0 + 60, band + 15).0, colour);
+    }
 }

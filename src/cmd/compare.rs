@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use super::{Verdict, unit_interval};
 use crate::Error;
-use crate::compare::{Alpha, Coverage, Report, Tolerances, compare_paths};
+use crate::compare::{Alpha, Coverage, Report, Tolerances, compare_paths, html};
 use crate::output;
 
 /// `wmr compare EXPECTED ACTUAL [tolerances]`.
@@ -55,9 +55,14 @@ pub struct CheckArgs {
     /// Print the report as JSON on stdout.
     #[arg(long)]
     pub json: bool,
-    /// Write a markdown summary (for a CI job summary).
+    /// Write a markdown summary (for a CI job summary): the counts, then the failing images
+    /// with thumbnails of their strips (from --diff-dir).
     #[arg(long)]
     pub report: Option<PathBuf>,
+    /// Write a self-contained HTML report: every picture embedded, failing images first with
+    /// their expected, actual and difference pictures.
+    #[arg(long, value_name = "R.html")]
+    pub html: Option<PathBuf>,
 }
 
 /// `--alpha`, as the command line names the blends.
@@ -118,6 +123,7 @@ impl CheckArgs {
         let outs = CompareOutputs {
             diff_dir: self.diff_dir.clone(),
             report_md: self.report.clone(),
+            html: self.html.clone(),
         };
         // Printed once the whole comparison is done, so a refusal prints nothing on stdout.
         let report = compare(expected, actual, &self.tolerances(), coverage, &outs)?;
@@ -139,11 +145,12 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
 pub struct CompareOutputs {
     pub diff_dir: Option<PathBuf>,
     pub report_md: Option<PathBuf>,
+    pub html: Option<PathBuf>,
 }
 
 /// Compares `expected` with `actual` (files or folders) and writes the requested diff images
-/// and markdown report. The report says whether they matched; errors mean they could not be
-/// compared.
+/// and markdown and HTML reports. The report says whether they matched; errors mean they could
+/// not be compared.
 pub fn compare(
     expected: &Path,
     actual: &Path,
@@ -155,6 +162,14 @@ pub fn compare(
     if let Some(md) = &out.report_md {
         let text = crate::compare::report::markdown(&report, md, out.diff_dir.as_deref());
         output::write_atomically(md, |w| w.write_all(text.as_bytes()))?;
+    }
+    if let Some(page) = &out.html {
+        let src = html::Sources {
+            expected,
+            actual,
+            diff_dir: out.diff_dir.as_deref(),
+        };
+        output::write_atomically(page, |w| html::write(&report, &src, w))?;
     }
     Ok(report)
 }

@@ -1,9 +1,11 @@
 //! Image regression: compare rendered PNGs (two files or two folders) by the metrics people
 //! trust: the largest channel difference, pixels over a YIQ colour threshold with anti-aliased
 //! edge pixels told apart (pixelmatch), and the mean and percentiles of NVIDIA's FLIP error map.
-//! Writes difference images, a JSON report and a markdown summary. Knows nothing of robots.
+//! Writes difference images, a JSON report, a markdown summary and an HTML page. Knows nothing
+//! of robots.
 
 pub mod flip;
+pub mod html;
 pub mod input;
 pub mod parallel;
 mod paths;
@@ -274,15 +276,60 @@ pub fn diff_image(expected: &RgbaImage, marks: &[u8]) -> RgbaImage {
     out
 }
 
-/// expected | actual | difference, side by side.
+/// Height of the band above a strip's panels that holds their labels.
+pub const STRIP_LABEL_HEIGHT: u32 = 18;
+
+/// expected | actual | difference, side by side, each panel labelled above.
 pub fn strip(expected: &RgbaImage, actual: &RgbaImage, diff: &RgbaImage) -> RgbaImage {
     let (w, h) = expected.dimensions();
-    let gap = 4;
-    let mut out = RgbaImage::from_pixel(3 * w + 2 * gap, h, image::Rgba([128, 128, 128, 255]));
-    image::imageops::replace(&mut out, expected, 0, 0);
-    image::imageops::replace(&mut out, actual, i64::from(w + gap), 0);
-    image::imageops::replace(&mut out, diff, i64::from(2 * (w + gap)), 0);
+    let (gap, band) = (4, STRIP_LABEL_HEIGHT);
+    let mut out =
+        RgbaImage::from_pixel(3 * w + 2 * gap, h + band, image::Rgba([128, 128, 128, 255]));
+    for (k, (img, label)) in [
+        (expected, "expected"),
+        (actual, "actual"),
+        (diff, "difference"),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let x = k as u32 * (w + gap);
+        draw_label(&mut out, label, x, w, band);
+        image::imageops::replace(&mut out, img, i64::from(x), i64::from(band));
+    }
     out
+}
+
+/// Writes `text` in white on a dark band `width` pixels wide at `x0`, `band` pixels high at
+/// the top of `img`, with the crate's embedded font; clipped to the band.
+fn draw_label(img: &mut RgbaImage, text: &str, x0: u32, width: u32, band: u32) {
+    const BG: f32 = 40.0;
+    let font = crate::draw::text::font();
+    let size = 13.0;
+    for y in 0..band {
+        for x in x0..x0 + width {
+            img.put_pixel(x, y, image::Rgba([BG as u8, BG as u8, BG as u8, 255]));
+        }
+    }
+    let baseline = (0.5 * band as f32 + 0.36 * size).round() as i32;
+    let mut pen = 3.0f32;
+    for c in text.chars() {
+        let (m, coverage) = font.rasterize(c, size);
+        let left = x0 as i32 + pen.round() as i32 + m.xmin;
+        let top = baseline - m.height as i32 - m.ymin;
+        for (i, &a) in coverage.iter().enumerate() {
+            let (x, y) = (
+                left + (i % m.width.max(1)) as i32,
+                top + (i / m.width.max(1)) as i32,
+            );
+            let inside = x >= x0 as i32 && x < (x0 + width) as i32 && y >= 0 && y < band as i32;
+            if inside {
+                let v = (BG + (255.0 - BG) * f32::from(a) / 255.0).round() as u8;
+                img.put_pixel(x as u32, y as u32, image::Rgba([v, v, v, 255]));
+            }
+        }
+        pen += m.advance_width;
+    }
 }
 
 /// The outcome of comparing files or folders.
