@@ -369,6 +369,12 @@ fn run_check_renders_and_compares_in_one_step() {
         String::from_utf8_lossy(&o.stdout),
         String::from_utf8_lossy(&o.stderr)
     );
+    // -q prints nothing on success.
+    assert!(
+        o.stdout.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
     // ... and a reference that differs fails with exit 1.
     let p = t.path().join("golden/plots/states.png");
     let mut img = image::open(&p).unwrap().to_rgba8();
@@ -393,7 +399,10 @@ fn run_check_renders_and_compares_in_one_step() {
         ],
     );
     assert_eq!(o.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&o.stdout).contains("FAIL plots/states.png"));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("FAIL plots/states.png"));
+    // Quiet: the failures and the verdict only, no passing images.
+    assert!(!text.contains("PASS"), "{text}");
     assert!(t.path().join("d/plots/states.diff.png").exists());
 }
 

@@ -128,7 +128,16 @@ fn a_changed_scenario_and_missing_or_extra_images_fail() {
     std::fs::copy(g.join("plots/path.png"), g.join("plots/extra.png")).unwrap();
     let o = wmr(
         t.path(),
-        &["check", "g", "--diff-dir", "d", "--report", "r.md"],
+        &[
+            "check",
+            "g",
+            "--diff-dir",
+            "d",
+            "--report",
+            "r.md",
+            "--html",
+            "page.html",
+        ],
     );
     assert_eq!(o.status.code(), Some(1), "{}{}", out(&o), err(&o));
     let text = out(&o);
@@ -157,6 +166,17 @@ fn a_changed_scenario_and_missing_or_extra_images_fail() {
             .is_file()
     );
     assert!(t.path().join("r.md").is_file());
+    // The page embeds the failing frame's pictures (golden, drawn, difference).
+    let page = std::fs::read_to_string(t.path().join("page.html")).unwrap();
+    assert!(
+        page.contains("spin-test/frames/frame_0010.png"),
+        "page names the failure"
+    );
+    assert!(
+        page.matches("data:image/png;base64,").count() >= 3,
+        "pictures embedded"
+    );
+    assert!(text.contains("page: page.html"), "{text}");
     // Quiet: only the failures.
     let o = wmr(t.path(), &["check", "g", "-q"]);
     assert_eq!(o.status.code(), Some(1));

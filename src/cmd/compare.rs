@@ -13,6 +13,9 @@ use crate::output;
 pub struct Args {
     pub expected: PathBuf,
     pub actual: PathBuf,
+    /// Print nothing when all match, and only the failures otherwise.
+    #[arg(long, short)]
+    pub quiet: bool,
     #[command(flatten)]
     pub check: CheckArgs,
 }
@@ -113,12 +116,14 @@ impl CheckArgs {
         }
     }
 
-    /// Runs the comparison, prints the report, and says whether it passed.
+    /// Runs the comparison, prints the report (with `quiet`, only the failures), and says
+    /// whether it passed.
     pub fn run(
         &self,
         expected: &Path,
         actual: &Path,
         coverage: Coverage,
+        quiet: bool,
     ) -> Result<Verdict, Error> {
         let outs = CompareOutputs {
             diff_dir: self.diff_dir.clone(),
@@ -129,15 +134,21 @@ impl CheckArgs {
         let report = compare(expected, actual, &self.tolerances(), coverage, &outs)?;
         if self.json {
             println!("{}", super::to_json(&report)?);
-        } else {
+        } else if !quiet {
             print!("{}", crate::compare::report::text(&report));
+        } else if !report.passed {
+            for i in report.images.iter().filter(|i| !i.passed) {
+                print!("{}", crate::compare::report::image_line(i));
+            }
+            print!("{}", crate::compare::report::tail(&report));
         }
         Ok(Verdict::from_passed(report.passed))
     }
 }
 
 pub fn execute(args: &Args) -> Result<Verdict, Error> {
-    args.check.run(&args.expected, &args.actual, Coverage::Same)
+    args.check
+        .run(&args.expected, &args.actual, Coverage::Same, args.quiet)
 }
 
 /// Where a comparison's outputs go.

@@ -141,9 +141,10 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
             args.compare.diff_dir.as_deref(),
             args.quiet,
         ),
-        (Some(golden), None) => args
-            .compare
-            .run(golden, &outcome.out_dir, Coverage::ExpectedOnly),
+        (Some(golden), None) => {
+            args.compare
+                .run(golden, &outcome.out_dir, Coverage::ExpectedOnly, args.quiet)
+        }
         (None, _) => Ok(Verdict::Pass),
     }
 }

@@ -28,6 +28,10 @@ pub struct CheckDirArgs {
     /// Write a markdown summary (for a CI job summary, e.g. "$GITHUB_STEP_SUMMARY").
     #[arg(long)]
     pub report: Option<PathBuf>,
+    /// Write a self-contained HTML page of the check (every picture embedded; opens from a
+    /// CI artifact).
+    #[arg(long, value_name = "R.html")]
+    pub html: Option<PathBuf>,
     /// Print the report as JSON on stdout.
     #[arg(long)]
     pub json: bool,
@@ -94,12 +98,28 @@ fn check_one(
     painters: &mut Painters,
     scratch: &Path,
     diff_dir: Option<&Path>,
+    keep_failing: Option<&Path>,
 ) -> Result<Checked, Error> {
     let dir = path.parent().unwrap_or(Path::new("."));
     let scenario = manifest_scenario(dir, m)?;
     let painter = painters.get(&m.render.renderer)?;
     let outcome = render_into(scenario, painter, scratch)?;
-    compare_outcome(dir, m, label, &outcome, diff_dir)
+    let checked = compare_outcome(dir, m, label, &outcome, diff_dir)?;
+    // The drawn images of failures outlive the scratch folder when a page will show them.
+    if let Some(keep) = keep_failing {
+        for i in checked.images.iter().filter(|i| !i.passed) {
+            let Some(rel) = i.name.strip_prefix(&format!("{label}/")) else {
+                continue;
+            };
+            let (from, to) = (outcome.out_dir.join(rel), keep.join(&i.name));
+            if from.is_file() {
+                crate::output::create_dir(to.parent().unwrap_or(keep))?;
+                std::fs::copy(&from, &to)
+                    .map_err(|e| Error::Write(crate::output::WriteError::new(&to, e)))?;
+            }
+        }
+    }
+    Ok(checked)
 }
 
 /// Compares a finished render (`outcome`, drawn with `m`'s settings) with the golden set in
@@ -322,7 +342,8 @@ pub fn execute_check(args: &CheckDirArgs) -> Result<Verdict, Error> {
             args.dir.display()
         )));
     }
-    let report = check_dir(args)?;
+    let kept = args.html.as_ref().map(|_| Scratch::new(usize::MAX));
+    let report = check_dir(args, kept.as_ref().map(|k| k.0.as_path()))?;
     let failed = report.images.iter().filter(|i| !i.passed).count();
     if args.json {
         println!("{}", crate::cmd::to_json(&report)?);
@@ -334,6 +355,17 @@ pub fn execute_check(args: &CheckDirArgs) -> Result<Verdict, Error> {
         crate::output::write_atomically(md, |w| w.write_all(text.as_bytes()))?;
         if !args.quiet || failed > 0 {
             println!("report: {}", md.display());
+        }
+    }
+    if let (Some(page), Some(kept)) = (&args.html, &kept) {
+        let src = crate::compare::html::Sources {
+            expected: &args.dir,
+            actual: &kept.0,
+            diff_dir: args.diff_dir.as_deref(),
+        };
+        crate::output::write_atomically(page, |w| crate::compare::html::write(&report, &src, w))?;
+        if !args.quiet || failed > 0 {
+            println!("page: {}", page.display());
         }
     }
     if let Some(d) = &args.diff_dir
@@ -387,7 +419,7 @@ pub fn summary_line(r: &Report) -> String {
 }
 
 /// Checks every manifest under `args.dir`, printing each failing image as it is found.
-fn check_dir(args: &CheckDirArgs) -> Result<Report, Error> {
+fn check_dir(args: &CheckDirArgs, keep_failing: Option<&Path>) -> Result<Report, Error> {
     let paths = manifest::find(&args.dir, MAX_DEPTH, MAX_MANIFESTS)?;
     if paths.is_empty() {
         return Err(Error::Usage(format!(
@@ -410,10 +442,13 @@ fn check_dir(args: &CheckDirArgs) -> Result<Report, Error> {
         b
     });
     let mut painters = Painters::default();
+    // The report states one set of tolerances: the manifests', when they all agree.
+    let first = manifests[0].1.tolerances.clone();
+    let shared = manifests.iter().all(|(_, m)| m.tolerances == first);
     let mut report = Report {
         expected: args.dir.display().to_string(),
         actual: "drawn again".into(),
-        tolerances: Tolerances::default(),
+        tolerances: if shared { first } else { Tolerances::default() },
         passed: true,
         images: Vec::new(),
         missing_in_actual: Vec::new(),
@@ -434,7 +469,15 @@ fn check_dir(args: &CheckDirArgs) -> Result<Report, Error> {
         }
         let scratch = Scratch::new(k);
         let diff_dir = args.diff_dir.as_deref();
-        let mut checked = check_one(path, m, &label, &mut painters, &scratch.0, diff_dir)?;
+        let mut checked = check_one(
+            path,
+            m,
+            &label,
+            &mut painters,
+            &scratch.0,
+            diff_dir,
+            keep_failing,
+        )?;
         let start = report.images.len();
         for why in &checked.scenario_failures {
             report.images.push(failed(label.clone(), why.clone()));
