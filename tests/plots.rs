@@ -137,3 +137,57 @@ fn plots_show_their_curves_inside_the_axes_only(renderer: &common::TestRenderer)
         }
     }
 }
+
+/// The wheel-speed plot's legend place for `lecture10-spiral` with `speeds` instead of its
+/// `[0.5, 0.2]`.
+fn spiral_wheels_legend(speeds: &str, (w, h): (u32, u32)) -> wmr::plot::legend::LegendPlace {
+    let b = wmr::scenario::builtin::ALL
+        .iter()
+        .find(|b| b.name == "lecture10-spiral")
+        .unwrap();
+    assert!(b.source.contains("wheel_speeds = [0.5, 0.2]"));
+    let text = b.source.replace(
+        "wheel_speeds = [0.5, 0.2]",
+        &format!("wheel_speeds = {speeds}"),
+    );
+    let s = Scenario::parse(&text, "lecture10-spiral.toml", "lecture10-spiral").unwrap();
+    let run = s.simulation.run().unwrap();
+    let plots = summary_plots(&s.simulation, &run, &s.render, w, h);
+    let wheels = plots.iter().find(|p| p.name == "wheels").unwrap();
+    wheels.figure.legend_places()[0].unwrap()
+}
+
+#[test]
+fn the_wheels_legend_stays_put_when_a_wheel_speed_changes_by_one_percent() {
+    // At the default plot size the 0.5 rad/s line lies on the northeast box's lower edge:
+    // 1 % up or down slid it under or out of the box, and the legend jumped to the east.
+    for size in [(800, 600), (1600, 1200)] {
+        let nominal = spiral_wheels_legend("[0.5, 0.2]", size);
+        for speeds in [
+            "[0.505, 0.2]",
+            "[0.495, 0.2]",
+            "[0.5, 0.202]",
+            "[0.5, 0.198]",
+        ] {
+            assert_eq!(
+                spiral_wheels_legend(speeds, size),
+                nominal,
+                "{speeds} at {size:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_wheels_legend_leaves_a_line_that_runs_under_it() {
+    // 6 % faster, the left wheel's line runs through the northeast box: the legend moves.
+    use wmr::plot::legend::LegendPlace;
+    assert_eq!(
+        spiral_wheels_legend("[0.5, 0.2]", (800, 600)),
+        LegendPlace::NorthEast
+    );
+    assert_ne!(
+        spiral_wheels_legend("[0.53, 0.2]", (800, 600)),
+        LegendPlace::NorthEast
+    );
+}

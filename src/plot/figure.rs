@@ -5,7 +5,7 @@
 
 use super::axes::{AxesLayout, AxesSpec, Style};
 use super::decimate;
-use super::legend::{Legend, LegendEntry, Swatch};
+use super::legend::{Legend, LegendEntry, LegendPlace, Swatch};
 use super::line_spec::{LineSpec, LineSpecError, LineStyle, Marker};
 use super::marker;
 use super::ticks;
@@ -178,8 +178,14 @@ impl Axes {
         AxesLayout::new(area, &spec, style)
     }
 
-    /// Primitives of these axes: background, patches, series, frame, legend.
-    fn primitives(&self, area: Rect, style: Style, out: &mut Vec<Primitive>) {
+    /// Primitives of these axes: background, patches, series, frame, legend; returns where
+    /// the legend went (None without one).
+    fn primitives(
+        &self,
+        area: Rect,
+        style: Style,
+        out: &mut Vec<Primitive>,
+    ) -> Option<LegendPlace> {
         let layout = self.layout(area, style);
         out.extend(layout.background());
         let mut legend = LegendInputs::default();
@@ -200,7 +206,9 @@ impl Axes {
             let l = Legend::new(legend.entries, &layout);
             let place = l.best_place(&layout, &legend.samples);
             out.extend(l.primitives(l.rect_at(&layout, place), &layout));
+            return Some(place);
         }
+        None
     }
 }
 
@@ -358,6 +366,17 @@ impl Figure {
             .iter()
             .zip(self.areas())
             .map(|(ax, area)| ax.layout(area, style))
+            .collect()
+    }
+
+    /// Where each axes' legend goes in [`Figure::scene`] (None for axes without one).
+    pub fn legend_places(&self) -> Vec<Option<LegendPlace>> {
+        let style = self.style();
+        let mut scratch = Vec::new();
+        self.axes
+            .iter()
+            .zip(self.areas())
+            .map(|(ax, area)| ax.primitives(area, style, &mut scratch))
             .collect()
     }
 

@@ -1,4 +1,5 @@
-//! Legends: entries with swatches, placed in the corner or edge where they cover the least data.
+//! Legends: entries with swatches, placed in the preferred corner unless another place covers
+//! clearly less data (a rule with a margin, so a small change of the data cannot move them).
 //! Layout in pixels over an [`AxesLayout`]; it knows nothing of runs, robots or files.
 
 use crate::draw::text::{measure_text, text_extent};
@@ -49,7 +50,10 @@ pub enum LegendPlace {
 }
 
 impl LegendPlace {
-    /// Every place, in order of preference on ties.
+    /// Every place, in order of preference ([`Legend::best_place`] keeps the first whose
+    /// coverage is within its margin of the least): MATLAB's default northeast, then the other
+    /// corners (northwest, southeast, southwest), then the middles of the edges (north, south,
+    /// east, west), which cover more of a plot's interior.
     pub const ALL: [Self; 8] = [
         Self::NorthEast,
         Self::NorthWest,
@@ -75,6 +79,25 @@ impl LegendPlace {
         }
     }
 }
+
+/// Side, in pixels, of the cells [`Legend::coverage`] counts: the plots' samples lie at most
+/// 4 px apart along their curves, so a curve occupies about one cell per 4 px of its length
+/// however densely its data were sampled.
+const CELL_PX: f32 = 4.0;
+
+/// How much coverage a place may have beyond the least-covered place's and still be kept, as
+/// a share of the coverage of a curve crossing the whole box at full depth (see
+/// [`Legend::best_place`]): a fifth of it. That is a curve hidden at full depth under a fifth
+/// of the box's width, or a curve crossing the whole box some 45 % of the ramp deep (the
+/// weight is squared). Below it the preferred corner stays: a line grazing the box's edge
+/// (the summary plots' wheel speeds of `lecture10-spiral` at 800 x 600, 0.5 rad/s, lie on
+/// the northeast box's lower edge) does not move the legend for a 1 % change of the data.
+pub const MARGIN_CROSSING: f32 = 0.2;
+
+/// How much more than the least-covered place, as a multiple of its coverage, a place may
+/// cover and still be kept: when data lie under every place, the preferred one stays unless
+/// it covers a quarter more than the best (plus the crossing margin).
+pub const MARGIN_RATIO: f32 = 0.25;
 
 /// A legend's size, and its primitives once placed.
 pub struct Legend {
@@ -132,18 +155,61 @@ impl Legend {
         Rect::new(x, y, x + w, y + h)
     }
 
-    /// The place whose box covers the fewest of `data_px` (points in pixels, densely sampled
-    /// along the data), preferring the earlier place in [`LegendPlace::ALL`] on ties.
+    /// How much of `data_px` the box at each place of [`LegendPlace::ALL`] covers, in
+    /// [`CELL_PX`] cells: each cell of the box holding a sample counts once, by its depth in
+    /// the box, from 0 on the edge to 1 half the box's height (or more) inside. Counting cells
+    /// rather than samples makes a curve count by its length, not by how densely it was
+    /// sampled. The weight is the depth's share of that ramp, squared: a curve sliding under
+    /// the box raises the count gradually, not by a whole row of samples at once when it
+    /// crosses the edge, and a curve grazing the frame counts little against one hidden deep.
+    pub fn coverage(&self, axes: &AxesLayout, data_px: &[[f32; 2]]) -> [f32; 8] {
+        LegendPlace::ALL.map(|place| {
+            let r = self.rect_at(axes, place);
+            let ramp = (0.5 * r.height().min(r.width())).max(1.0);
+            let mut cells: Vec<(i32, i32)> = data_px
+                .iter()
+                .filter(|&&q| r.contains(q))
+                .map(|q| {
+                    (
+                        ((q[0] - r.x0) / CELL_PX).floor() as i32,
+                        ((q[1] - r.y0) / CELL_PX).floor() as i32,
+                    )
+                })
+                .collect();
+            cells.sort_unstable();
+            cells.dedup();
+            cells
+                .iter()
+                .map(|&(i, j)| {
+                    let x = (r.x0 + (i as f32 + 0.5) * CELL_PX).min(r.x1);
+                    let y = (r.y0 + (j as f32 + 0.5) * CELL_PX).min(r.y1);
+                    let depth = (x - r.x0).min(r.x1 - x).min(y - r.y0).min(r.y1 - y);
+                    let w = (depth / ramp).clamp(0.0, 1.0);
+                    w * w
+                })
+                .sum()
+        })
+    }
+
+    /// Where the legend goes: the first place in [`LegendPlace::ALL`]'s order of preference
+    /// (MATLAB's default, northeast, first) whose [`Legend::coverage`] is within a margin of
+    /// the least any place has. The margin is [`MARGIN_CROSSING`] of what a curve crossing
+    /// the whole box at full depth would cover (the box's width in cells) plus [`MARGIN_RATIO`] times
+    /// that least coverage. So a place is given up only when it covers clearly more than
+    /// another: a curve running deep under it, not a curve grazing its edge or a few samples
+    /// more. Because coverage moves gradually with the data and the choice changes only where
+    /// a place's coverage crosses that margin, a small change of the data keeps the legend
+    /// where it was unless the data really move under it. Ties go by the order.
     pub fn best_place(&self, axes: &AxesLayout, data_px: &[[f32; 2]]) -> LegendPlace {
+        let cover = self.coverage(axes, data_px);
+        let least = cover.iter().copied().fold(f32::INFINITY, f32::min);
+        let crossing = self.size.0 / CELL_PX;
+        let margin = MARGIN_CROSSING * crossing + MARGIN_RATIO * least;
         LegendPlace::ALL
             .iter()
-            .map(|&place| {
-                let r = self.rect_at(axes, place);
-                let covered = data_px.iter().filter(|&&q| r.contains(q)).count();
-                (covered, place)
-            })
-            .min_by_key(|(covered, _)| *covered)
-            .map_or(LegendPlace::NorthEast, |(_, p)| p)
+            .zip(cover)
+            .find(|&(_, c)| c <= least + margin)
+            .map_or(LegendPlace::NorthEast, |(&p, _)| p)
     }
 
     /// An entry's sample between x = `sx0` and `sx1` on the row centred at `cy` (pixels).
@@ -325,6 +391,72 @@ mod tests {
         assert_eq!(place, LegendPlace::NorthWest);
         let r = l.rect_at(&a, place);
         assert_eq!(pts.iter().filter(|&&q| r.contains(q)).count(), 0);
+    }
+
+    /// Samples every pixel along a horizontal line at pixel row `y` across the plot.
+    fn row_of_samples(a: &AxesLayout, y: f32) -> Vec<[f32; 2]> {
+        let p = a.plot;
+        (0..p.width() as usize)
+            .map(|i| [p.x0 + i as f32, y])
+            .collect()
+    }
+
+    #[test]
+    fn a_curve_grazing_the_preferred_box_does_not_move_it() {
+        let a = axes();
+        let l = Legend::new(entries(), &a);
+        let r = l.rect_at(&a, LegendPlace::NorthEast);
+        // A line from just outside to a few pixels inside the box's lower edge, sampled
+        // densely: every shift keeps the legend in the corner.
+        for dy in [-3.0, -1.0, -0.5, 0.0, 0.5, 1.0, 3.0] {
+            let pts = row_of_samples(&a, r.y1 - dy);
+            assert_eq!(
+                l.best_place(&a, &pts),
+                LegendPlace::NorthEast,
+                "{dy} px inside"
+            );
+        }
+    }
+
+    #[test]
+    fn a_curve_under_the_preferred_box_moves_it() {
+        let a = axes();
+        let l = Legend::new(entries(), &a);
+        let r = l.rect_at(&a, LegendPlace::NorthEast);
+        // A line through the box's middle (the northwest box covers it too): the legend goes
+        // to the first place that leaves it visible.
+        let pts = row_of_samples(&a, 0.5 * (r.y0 + r.y1));
+        let place = l.best_place(&a, &pts);
+        assert_eq!(place, LegendPlace::SouthEast);
+        let r = l.rect_at(&a, place);
+        assert_eq!(pts.iter().filter(|&&q| r.contains(q)).count(), 0);
+        // So does a patch of data deep inside the corner's box (a third of its width), sampled
+        // sparsely, though the rest of the plot is empty.
+        let ne = l.rect_at(&a, LegendPlace::NorthEast);
+        let (cx, cy) = (0.5 * (ne.x0 + ne.x1), 0.5 * (ne.y0 + ne.y1));
+        let blob: Vec<[f32; 2]> = (0..(ne.width() / 12.0) as usize)
+            .flat_map(|i| {
+                (0..3).map(move |j| {
+                    [
+                        cx + 4.0 * i as f32 - ne.width() / 6.0,
+                        cy + 4.0 * (j as f32 - 1.0),
+                    ]
+                })
+            })
+            .collect();
+        assert_ne!(l.best_place(&a, &blob), LegendPlace::NorthEast);
+    }
+
+    #[test]
+    fn sampling_density_does_not_change_the_coverage() {
+        let a = axes();
+        let l = Legend::new(entries(), &a);
+        let r = l.rect_at(&a, LegendPlace::NorthEast);
+        let y = 0.5 * (r.y0 + r.y1);
+        let sparse: Vec<[f32; 2]> = (0..200).map(|i| [a.plot.x0 + 4.0 * i as f32, y]).collect();
+        let dense: Vec<[f32; 2]> = (0..8000).map(|i| [a.plot.x0 + 0.1 * i as f32, y]).collect();
+        let (cs, cd) = (l.coverage(&a, &sparse)[0], l.coverage(&a, &dense)[0]);
+        assert!(cs > 0.0 && (cs - cd).abs() <= 0.1 * cd, "{cs} vs {cd}");
     }
 
     #[test]
