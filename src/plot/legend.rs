@@ -87,12 +87,12 @@ const CELL_PX: f32 = 4.0;
 
 /// How much coverage a place may have beyond the least-covered place's and still be kept, as
 /// a share of the coverage of a curve crossing the whole box at full depth (see
-/// [`Legend::best_place`]): a fifth of it. That is a curve hidden at full depth under a fifth
-/// of the box's width, or a curve crossing the whole box some 45 % of the ramp deep (the
+/// [`Legend::best_place`]): a tenth of it. That is a curve hidden at full depth under a tenth
+/// of the box's width, or a curve crossing the whole box about a third of the ramp deep (the
 /// weight is squared). Below it the preferred corner stays: a line grazing the box's edge
 /// (the summary plots' wheel speeds of `lecture10-spiral` at 800 x 600, 0.5 rad/s, lie on
 /// the northeast box's lower edge) does not move the legend for a 1 % change of the data.
-pub const MARGIN_CROSSING: f32 = 0.2;
+pub const MARGIN_CROSSING: f32 = 0.1;
 
 /// How much more than the least-covered place, as a multiple of its coverage, a place may
 /// cover and still be kept: when data lie under every place, the preferred one stays unless
