@@ -233,6 +233,23 @@ fn bad_manifests_are_bad_input_and_impossible_checks_exit_3() {
         .unwrap();
     assert_eq!(o.status.code(), Some(3), "{}", err(&o));
     assert!(err(&o).contains("could not be made"), "{}", err(&o));
+    // The same for `wmr run --check` without a manifest, when the GPU asked for is missing.
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_wmr"))
+        .args([
+            "run",
+            "spin.toml",
+            "--renderer",
+            "gpu",
+            "--out",
+            "x",
+            "--check",
+            "g/spin-test/plots",
+        ])
+        .current_dir(t.path())
+        .env("WGPU_ADAPTER_NAME", "no-such-gpu-anywhere")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(3), "{}", err(&o));
     // A truncated golden image: exit 3.
     std::fs::write(&m, &good).unwrap();
     let p = t.path().join("g/spin-test/frames/frame_0010.png");

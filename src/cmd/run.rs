@@ -113,13 +113,15 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
                 renderer: Some(super::golden::manifest_renderer(m)),
                 ..opts.clone()
             };
-            run_scenario(s, &opts).map_err(|e| match e {
-                Error::Render(r) => Error::Unavailable(r.to_string()),
-                other => other,
-            })?
+            run_scenario(s, &opts)
         }
-        None => run(&opts)?,
-    };
+        None => run(&opts),
+    }
+    // A check whose images cannot be drawn here could not be made: exit 3, not "differ".
+    .map_err(|e| match e {
+        Error::Render(r) if args.check.is_some() => Error::Unavailable(r.to_string()),
+        other => other,
+    })?;
     if !args.quiet
         && let Some(why) = &outcome.renderer_fallback
     {
