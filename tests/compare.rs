@@ -464,7 +464,8 @@ fn folders_compare_in_parallel_in_name_order() {
     let always = json(&["--flip-always"]);
     assert!(always["images"][0]["flip_mean"].as_f64().unwrap() > 0.0);
     assert_eq!(always["images"][1], images[1]);
-    // A truncated file in the middle is refused (exit 2), named, and nothing is printed.
+    // A truncated file in the middle is refused (exit 2) and named; the lines printed are
+    // those of the pairs before it, in order (each line comes as its pair is compared).
     let good = std::fs::read(b.join("f020.png")).unwrap();
     std::fs::write(b.join("f020.png"), &good[..good.len() / 2]).unwrap();
     std::fs::write(b.join("f030.png"), b"not a png").unwrap();
@@ -475,7 +476,9 @@ fn folders_compare_in_parallel_in_name_order() {
         err.contains("f020.png") && !err.contains("f030.png"),
         "{err}"
     );
-    assert!(o.stdout.is_empty());
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(!out.contains("f020.png") && !out.contains("f030.png"), "{out}");
+    assert!(!out.contains("images match") && !out.contains("images differ"), "{out}");
 }
 
 /// A made-up report of `failing` failing and `passing` passing images, diff images named.

@@ -1,11 +1,12 @@
 //! `wmr compare EXPECTED ACTUAL`: two PNG files, or two folders of them file by file, with the
 //! tolerances, difference images and reports that `wmr run --check` shares.
 
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use super::{Verdict, unit_interval};
 use crate::Error;
-use crate::compare::{Alpha, Coverage, Report, Tolerances, compare_paths, html};
+use crate::compare::{Alpha, Coverage, Progress, Report, Tolerances, compare_paths_with, html};
 use crate::output;
 
 /// `wmr compare EXPECTED ACTUAL [tolerances]`.
@@ -130,17 +131,72 @@ impl CheckArgs {
             report_md: self.report.clone(),
             html: self.html.clone(),
         };
-        // Printed once the whole comparison is done, so a refusal prints nothing on stdout.
-        let report = compare(expected, actual, &self.tolerances(), coverage, &outs)?;
+        // Each image's line as it is compared (in name order; only failures with `quiet`),
+        // under a progress bar on a terminal; the JSON report once at the end.
+        let mut bar: Option<indicatif::ProgressBar> = None;
+        let json = self.json;
+        let mut progress = |p: Progress<'_>| match p {
+            Progress::Started(n) if !json && std::io::stderr().is_terminal() => {
+                let b = indicatif::ProgressBar::new(n as u64);
+                b.set_style(
+                    indicatif::ProgressStyle::with_template("comparing [{bar:40}] {pos}/{len}")
+                        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+                );
+                bar = Some(b);
+            }
+            Progress::Started(_) => {}
+            Progress::Compared(i) => {
+                if !json && (!quiet || !i.passed) {
+                    let line = crate::compare::report::image_line(i);
+                    match &bar {
+                        Some(b) => b.suspend(|| print!("{line}")),
+                        None => print!("{line}"),
+                    }
+                }
+                if let Some(b) = &bar {
+                    b.inc(1);
+                }
+            }
+        };
+        let report = compare(
+            expected,
+            actual,
+            &self.tolerances(),
+            coverage,
+            &outs,
+            &mut progress,
+        );
+        if let Some(b) = bar {
+            b.finish_and_clear();
+        }
+        let report = report?;
         if self.json {
             println!("{}", super::to_json(&report)?);
-        } else if !quiet {
-            print!("{}", crate::compare::report::text(&report));
-        } else if !report.passed {
-            for i in report.images.iter().filter(|i| !i.passed) {
-                print!("{}", crate::compare::report::image_line(i));
+        } else if !quiet || !report.passed {
+            // A single file pair has no folder progress: its line comes here.
+            if report.images.len() == 1 && !std::path::Path::new(expected).is_dir() {
+                let i = &report.images[0];
+                if !quiet || !i.passed {
+                    print!("{}", crate::compare::report::image_line(i));
+                }
             }
             print!("{}", crate::compare::report::tail(&report));
+        }
+        if !self.json && (!quiet || !report.passed) {
+            // Where the reader finds the details.
+            let failed = !report.passed;
+            for (what, path) in [
+                ("report", self.report.as_ref()),
+                ("page", self.html.as_ref()),
+                (
+                    "difference images",
+                    self.diff_dir.as_ref().filter(|_| failed),
+                ),
+            ] {
+                if let Some(p) = path {
+                    println!("{what}: {}", p.display());
+                }
+            }
         }
         Ok(Verdict::from_passed(report.passed))
     }
@@ -168,8 +224,16 @@ pub fn compare(
     tol: &Tolerances,
     coverage: Coverage,
     out: &CompareOutputs,
+    progress: &mut dyn FnMut(Progress<'_>),
 ) -> Result<Report, Error> {
-    let report = compare_paths(expected, actual, tol, coverage, out.diff_dir.as_deref())?;
+    let report = compare_paths_with(
+        expected,
+        actual,
+        tol,
+        coverage,
+        out.diff_dir.as_deref(),
+        progress,
+    )?;
     if let Some(md) = &out.report_md {
         let text = crate::compare::report::markdown(&report, md, out.diff_dir.as_deref());
         output::write_atomically(md, |w| w.write_all(text.as_bytes()))?;

@@ -24,8 +24,8 @@ use pixelmatch::{Counts, Pixels};
 pub use input::{
     MAX_FILE_BYTES, MAX_FOLDER_DEPTH, MAX_FOLDER_FILES, MAX_PIXELS, MAX_SIDE, load_png,
 };
-pub use paths::compare_paths;
 pub(crate) use paths::write_diff_images;
+pub use paths::{Progress, compare_paths, compare_paths_with};
 
 /// Tolerances. The defaults pass a re-render on the same adapter and faint anti-aliasing
 /// noise, and fail a moved robot, a changed colour or a missing legend.

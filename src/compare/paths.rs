@@ -94,6 +94,7 @@ fn compare_folders(
     tol: &Tolerances,
     (coverage, diff_dir): (Coverage, Option<&Path>),
     report: &mut Report,
+    progress: &mut dyn FnMut(Progress<'_>),
 ) -> Result<(), CompareError> {
     let limits = input::FolderLimits::default();
     let (exp, act) = (
@@ -122,6 +123,7 @@ fn compare_folders(
             .cloned()
             .collect();
     }
+    progress(Progress::Started(both.len()));
     let workers = parallel::workers();
     let mut failed = None;
     parallel::ordered_map(
@@ -139,6 +141,7 @@ fn compare_folders(
         },
         |r| match r {
             Ok(image) => {
+                progress(Progress::Compared(&image));
                 report.images.push(image);
                 true
             }
@@ -151,6 +154,14 @@ fn compare_folders(
     failed.map_or(Ok(()), Err)
 }
 
+/// How far a folder comparison has got, as it goes.
+pub enum Progress<'a> {
+    /// This many pairs will be compared.
+    Started(usize),
+    /// One pair's report, in name order.
+    Compared(&'a ImageReport),
+}
+
 /// Compares two PNG files, or two folders of them file by file.
 pub fn compare_paths(
     expected: &Path,
@@ -158,6 +169,19 @@ pub fn compare_paths(
     tol: &Tolerances,
     coverage: Coverage,
     diff_dir: Option<&Path>,
+) -> Result<Report, CompareError> {
+    compare_paths_with(expected, actual, tol, coverage, diff_dir, &mut |_| {})
+}
+
+/// [`compare_paths`] that reports each pair as it is compared (for a progress bar, or to print
+/// failures as they come).
+pub fn compare_paths_with(
+    expected: &Path,
+    actual: &Path,
+    tol: &Tolerances,
+    coverage: Coverage,
+    diff_dir: Option<&Path>,
+    progress: &mut dyn FnMut(Progress<'_>),
 ) -> Result<Report, CompareError> {
     let (expected_is_dir, actual_is_dir) = (input::is_folder(expected)?, input::is_folder(actual)?);
     let mut report = Report {
@@ -178,7 +202,14 @@ pub fn compare_paths(
                 .images
                 .push(compare_pair(&name, expected, actual, tol, diff_dir)?);
         }
-        (true, true) => compare_folders(expected, actual, tol, (coverage, diff_dir), &mut report)?,
+        (true, true) => compare_folders(
+            expected,
+            actual,
+            tol,
+            (coverage, diff_dir),
+            &mut report,
+            progress,
+        )?,
         (true, false) | (false, true) => {
             let (dir, file) = if expected_is_dir {
                 (expected, actual)
