@@ -254,62 +254,113 @@ fn compute_pass_matches_the_cpu_geometry() {
     }
 }
 
+/// Frames of built-in scenario `name` at `size` px, every `stride`-th step, drawn as `redraw`.
+fn scenario_frames(
+    ctx: &GpuContext,
+    name: &str,
+    size: u32,
+    stride: usize,
+    redraw: Redraw,
+) -> Vec<image::RgbaImage> {
+    let s = Scenario::from_path_or_builtin(name).unwrap();
+    let run = s.simulation.run().unwrap();
+    let cfg = RenderSettings {
+        width: size,
+        height: size,
+        stride,
+        ..s.render.clone()
+    };
+    let plan = FramePlan::new(&s.simulation, &run, &cfg);
+    let mut out = Vec::new();
+    render_frames_as::<()>(ctx, &plan, &run.trajectory, redraw, |_, img| {
+        out.push(img);
+        Ok(())
+    })
+    .unwrap_or_else(|_| panic!("render {name}"));
+    assert_eq!(out.len(), plan.rows.len());
+    out
+}
+
+/// Asserts that redrawing only what changed gives the whole-frame render of each frame: at
+/// most `max_pixels` pixels of a frame differ by more than `levels` in some channel, and none
+/// by more than `max_diff`.
+fn assert_changed_matches_whole(
+    ctx: &GpuContext,
+    (name, size, stride): (&str, u32, usize),
+    (max_pixels, levels, max_diff): (usize, u8, u8),
+) {
+    let changed = scenario_frames(ctx, name, size, stride, Redraw::Changed);
+    let whole = scenario_frames(ctx, name, size, stride, Redraw::Whole);
+    for (i, (a, b)) in changed.iter().zip(&whole).enumerate() {
+        let diff = |p: &image::Rgba<u8>, q: &image::Rgba<u8>| {
+            p.0.iter().zip(&q.0).map(|(x, y)| x.abs_diff(*y)).max()
+        };
+        let differing: Vec<(u32, u32)> = a
+            .enumerate_pixels()
+            .zip(b.pixels())
+            .filter(|((_, _, p), q)| diff(p, q) > Some(levels))
+            .map(|((x, y, _), _)| (x, y))
+            .collect();
+        let max = a.pixels().zip(b.pixels()).filter_map(|(p, q)| diff(p, q));
+        let max = max.max().unwrap_or(0);
+        assert!(
+            differing.len() <= max_pixels && max <= max_diff,
+            "{name} on {:?}, frame {i}: {} pixels differ by more than {levels}, by up to {max}, \
+             e.g. {:?}",
+            ctx.info.backend,
+            differing.len(),
+            &differing[..differing.len().min(5)]
+        );
+    }
+}
+
 #[test]
 fn redrawing_only_what_changed_gives_the_whole_frame() {
     let Some(ctx) = common::gpu() else { return };
     // A spiral with a title that changes every frame; small frames where the title box and the
     // robot's rectangle come close; a path follower with a moving lookahead circle.
-    for (name, size, stride) in [
+    for case in [
         ("lecture10-spiral", 400u32, 25usize),
         ("lecture10-body-twist", 240, 5),
         ("diff-waypoints", 240, 4),
     ] {
-        let s = Scenario::from_path_or_builtin(name).unwrap();
-        let run = s.simulation.run().unwrap();
-        let cfg = RenderSettings {
-            width: size,
-            height: size,
-            stride,
-            ..s.render.clone()
-        };
-        let plan = FramePlan::new(&s.simulation, &run, &cfg);
-        let collect = |redraw| {
-            let mut out = Vec::new();
-            render_frames_as::<()>(&ctx, &plan, &run.trajectory, redraw, |_, img| {
-                out.push(img);
-                Ok(())
-            })
-            .unwrap_or_else(|_| panic!("render"));
-            out
-        };
-        let changed = collect(Redraw::Changed);
-        let whole = collect(Redraw::Whole);
-        assert_eq!(changed.len(), plan.rows.len());
-        for (i, (a, b)) in changed.iter().zip(&whole).enumerate() {
-            // Sub-rectangles rasterize the same triangles at an integer offset. The NDC round
-            // trip at another target size can round a sample differently at an edge, so allow a
-            // handful of edge pixels off by part of a sample; measured on lavapipe: at most one
-            // pixel in a frame, by 35 levels.
-            let differing: Vec<(u32, u32)> = a
-                .enumerate_pixels()
-                .zip(b.pixels())
-                .filter(|((_, _, p), q)| p != q)
-                .map(|((x, y, _), _)| (x, y))
-                .collect();
-            let max = a
-                .as_raw()
-                .iter()
-                .zip(b.as_raw())
-                .map(|(x, y)| x.abs_diff(*y))
-                .max()
-                .unwrap_or(0);
-            assert!(
-                differing.len() <= 4 && max <= 80,
-                "{name} frame {i}: {} pixels differ by up to {max}, e.g. {:?}",
-                differing.len(),
-                &differing[..differing.len().min(5)]
-            );
-        }
+        // Sub-rectangles rasterize the same triangles at an integer offset. The NDC round trip
+        // at another target size can round a sample differently at an edge, so allow a handful
+        // of edge pixels off by part of a sample; measured on lavapipe: at most one pixel in a
+        // frame, by 35 levels.
+        assert_changed_matches_whole(&ctx, case, (4, 0, 80));
+    }
+}
+
+/// A context on the GL backend (llvmpipe through EGL, say) whatever `WGPU_BACKEND` says, from
+/// an instance of its own; `None` when GL offers no adapter.
+fn gl_context() -> Option<GpuContext> {
+    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+    desc.backends = wgpu::Backends::GL;
+    let instance = wgpu::Instance::new(desc);
+    let adapter = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::GL))
+        .into_iter()
+        .next();
+    let Some(adapter) = adapter else {
+        eprintln!("skipping: GL offers no adapter");
+        return None;
+    };
+    let ctx = pollster::block_on(GpuContext::from_adapter(instance, adapter));
+    Some(ctx.unwrap_or_else(|e| panic!("a GL adapter but no device: {e}")))
+}
+
+#[test]
+fn on_gl_redrawing_only_what_changed_gives_the_whole_frame() {
+    let Some(ctx) = gl_context() else { return };
+    assert_eq!(ctx.info.backend, wgpu::Backend::Gl);
+    // The robot's and the title's rectangles share one pass in a stacked target (the title
+    // changes every frame in both): GL once resolved only the last rectangle's rows of such a
+    // pass, and the robot's came back blank. Same tolerance as on Vulkan.
+    for case in [
+        ("pucp-pursuit", 320u32, 40usize),
+        ("lecture10-spiral", 320, 60),
+    ] {
+        assert_changed_matches_whole(&ctx, case, (4, 0, 80));
     }
 }
 

@@ -122,6 +122,16 @@ impl GpuContext {
             .0
             .ok_or_else(|| RenderError::NoAdapter("an adapter without its instance".into()))?;
         drop(opened);
+        Self::from_adapter(instance, adapter).await
+    }
+
+    /// A device on `adapter` (of `instance`), with the limits [`GpuContext::new`] asks for: for
+    /// a caller that picks its own backend or adapter (a test that wants GL whatever
+    /// `WGPU_BACKEND` says).
+    pub async fn from_adapter(
+        instance: wgpu::Instance,
+        adapter: wgpu::Adapter,
+    ) -> Result<Self, RenderError> {
         let info = adapter.get_info();
         let (device, queue) = adapter
             .request_device(&wgpu::DeviceDescriptor {

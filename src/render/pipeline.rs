@@ -492,20 +492,7 @@ impl Renderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            pass.set_pipeline(&self.pipeline);
-            for (r, (_, bind_group)) in regions.iter().zip(&t.globals) {
-                pass.set_bind_group(0, bind_group, &[]);
-                if regions.len() > 1 {
-                    pass.set_scissor_rect(0, r.row, r.width, r.height);
-                }
-                for d in &r.draws {
-                    if d.vertices.is_empty() {
-                        continue;
-                    }
-                    pass.set_vertex_buffer(0, d.buffer.slice(..));
-                    pass.draw(d.vertices.clone(), 0..1);
-                }
-            }
+            self.draw_regions(&mut pass, t, regions);
         }
         enc.copy_texture_to_buffer(
             wgpu::TexelCopyTextureInfo {
@@ -543,6 +530,32 @@ impl Renderer {
             submission: None,
             mapped: rx,
         })
+    }
+
+    /// Draws each region's draws into its rows of `t` (scissored to them when there are
+    /// several), in one pass.
+    fn draw_regions(&self, pass: &mut wgpu::RenderPass<'_>, t: &Target, regions: &[Region<'_>]) {
+        pass.set_pipeline(&self.pipeline);
+        for (r, (_, bind_group)) in regions.iter().zip(&t.globals) {
+            pass.set_bind_group(0, bind_group, &[]);
+            if regions.len() > 1 {
+                pass.set_scissor_rect(0, r.row, r.width, r.height);
+            }
+            for d in &r.draws {
+                if d.vertices.is_empty() {
+                    continue;
+                }
+                pass.set_vertex_buffer(0, d.buffer.slice(..));
+                pass.draw(d.vertices.clone(), 0..1);
+            }
+        }
+        if regions.len() > 1 {
+            // wgpu's GL backend resolves MSAA at the pass's end with glBlitFramebuffer, which
+            // the scissor test clips: without the whole target here only the last region's
+            // rows were resolved (the others read back blank). Vulkan resolves the whole render
+            // area whatever the scissor, so this changes nothing there.
+            pass.set_scissor_rect(0, 0, t.width, t.height);
+        }
     }
 
     /// Renders a whole scene at once (plots, tests).
