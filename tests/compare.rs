@@ -477,8 +477,14 @@ fn folders_compare_in_parallel_in_name_order() {
         "{err}"
     );
     let out = String::from_utf8_lossy(&o.stdout);
-    assert!(!out.contains("f020.png") && !out.contains("f030.png"), "{out}");
-    assert!(!out.contains("images match") && !out.contains("images differ"), "{out}");
+    assert!(
+        !out.contains("f020.png") && !out.contains("f030.png"),
+        "{out}"
+    );
+    assert!(
+        !out.contains("images match") && !out.contains("images differ"),
+        "{out}"
+    );
 }
 
 /// A made-up report of `failing` failing and `passing` passing images, diff images named.

@@ -266,6 +266,31 @@ fn frames_handed_over_in_place_are_the_frames_in_order() {
     for (i, bytes) in &in_place {
         assert!(*bytes == ordered[*i], "frame {i} differs");
     }
+    // Drawing only some frames gives those frames exactly (the path still grows through all).
+    let n = plan.rows.len();
+    let mut wanted = vec![false; n];
+    for i in [0, n / 3, n - 1] {
+        wanted[i] = true;
+    }
+    let some: Mutex<BTreeMap<usize, Vec<u8>>> = Mutex::new(BTreeMap::new());
+    let each_some = |i: usize, rgba: &[u8]| -> Result<(), ()> {
+        some.lock().unwrap().insert(i, rgba.to_vec());
+        Ok(())
+    };
+    wmr::raster::frames::render_some_frames_in_place(
+        &plan,
+        &run.trajectory,
+        2,
+        &each_some,
+        None,
+        Some(&wanted),
+    )
+    .unwrap_or_else(|_| panic!("some frames"));
+    let some = some.into_inner().unwrap();
+    assert_eq!(some.keys().copied().collect::<Vec<_>>(), [0, n / 3, n - 1]);
+    for (i, bytes) in &some {
+        assert!(*bytes == ordered[*i], "frame {i} of a partial run differs");
+    }
     // A refusal stops the run and is reported as the sink's.
     let refuse = |i: usize, _: &[u8]| if i == 5 { Err("no") } else { Ok(()) };
     let r = wmr::raster::frames::render_frames_in_place(&plan, &run.trajectory, 2, &refuse, None);

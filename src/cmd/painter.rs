@@ -107,7 +107,9 @@ impl Painter {
         plan: &FramePlan,
         traj: &Trajectory,
         sink: &FrameSink,
+        wanted: Option<&[bool]>,
     ) -> Result<bool, Error> {
+        let keep = |i: usize| wanted.is_none_or(|w| w.get(i).copied().unwrap_or(false));
         match self {
             Painter::Gpu(ctx) => {
                 let result = render_frames_reusing(
@@ -116,7 +118,15 @@ impl Painter {
                     traj,
                     Redraw::Changed,
                     || sink.spare(),
-                    |i, img| if sink.push(i, img) { Ok(()) } else { Err(()) },
+                    // The GPU redraws what changed since the previous frame, so it draws every
+                    // frame; only the wanted ones are written.
+                    |i, img| {
+                        if !keep(i) || sink.push(i, img) {
+                            Ok(())
+                        } else {
+                            Err(())
+                        }
+                    },
                 );
                 match result {
                     Ok(()) => Ok(true),
@@ -146,8 +156,9 @@ impl Painter {
                         true => Some((&mut spare, &mut to_gif)),
                         false => None,
                     };
-                let result =
-                    raster::frames::render_frames_in_place(plan, traj, *threads, &each, in_order);
+                let result = raster::frames::render_some_frames_in_place(
+                    plan, traj, *threads, &each, in_order, wanted,
+                );
                 match result {
                     Ok(()) => Ok(true),
                     Err(raster::frames::FrameError::Raster(e)) => Err(e.into()),

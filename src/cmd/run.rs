@@ -104,6 +104,7 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
         gif: args.gif,
         progress: !args.quiet,
         renderer: args.renderer,
+        only_frames: None,
     };
     let outcome = match &manifest {
         Some(m) => {
@@ -170,6 +171,8 @@ pub struct Options {
     pub progress: bool,
     /// Overrides the scenario's `[render] renderer`.
     pub renderer: Option<RendererChoice>,
+    /// Write only these frames (by index; all when `None`), as a golden set needs.
+    pub only_frames: Option<Vec<usize>>,
 }
 
 impl Default for Options {
@@ -183,6 +186,7 @@ impl Default for Options {
             gif: false,
             progress: false,
             renderer: None,
+            only_frames: None,
         }
     }
 }
@@ -423,7 +427,16 @@ fn render_animation(
         gif: opts.gif.then(|| (gif_path.clone(), delay_cs)),
         progress: opts.progress.then(|| sim.name.clone()),
     })?;
-    let result = painter.frames(&plan, &run.trajectory, &sink);
+    let wanted = opts.only_frames.as_ref().map(|only| {
+        let mut w = vec![false; plan.rows.len()];
+        for &i in only {
+            if let Some(slot) = w.get_mut(i) {
+                *slot = true;
+            }
+        }
+        w
+    });
+    let result = painter.frames(&plan, &run.trajectory, &sink, wanted.as_deref());
     // The writers' own error, when they stopped, explains a refused frame.
     let written = sink.finish()?;
     super::interrupt::check()?;

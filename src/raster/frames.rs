@@ -55,6 +55,8 @@ pub type InOrder<'a, E> = dyn FnMut(usize, image::RgbaImage) -> Result<(), E> + 
 /// takes them in index order.
 struct Outputs<'a, E> {
     each: Option<&'a EachFrame<'a, E>>,
+    /// Frames to draw (all when `None`); only without an ordered sink.
+    wanted: Option<&'a [bool]>,
     ordered: Option<Ordered<'a, E>>,
 }
 
@@ -75,6 +77,7 @@ pub fn render_frames<E: Send>(
 ) -> Result<(), FrameError<E>> {
     let outputs = Outputs {
         each: None,
+        wanted: None,
         ordered: Some(Ordered {
             spare: &mut spare,
             sink: &mut sink,
@@ -95,8 +98,23 @@ pub fn render_frames_in_place<E: Send>(
     each: &EachFrame<'_, E>,
     in_order: Option<(&mut Spare<'_>, &mut InOrder<'_, E>)>,
 ) -> Result<(), FrameError<E>> {
+    render_some_frames_in_place(plan, traj, threads, each, in_order, None)
+}
+
+/// [`render_frames_in_place`] drawing only the frames `wanted` marks (all when `None`), as a
+/// golden check needs; the path still grows through every frame, so each drawn frame is the
+/// one a whole run draws. `wanted` is ignored when frames are also asked for in order.
+pub fn render_some_frames_in_place<E: Send>(
+    plan: &FramePlan,
+    traj: &Trajectory,
+    threads: usize,
+    each: &EachFrame<'_, E>,
+    in_order: Option<(&mut Spare<'_>, &mut InOrder<'_, E>)>,
+    wanted: Option<&[bool]>,
+) -> Result<(), FrameError<E>> {
     let outputs = Outputs {
         each: Some(each),
+        wanted: wanted.filter(|_| in_order.is_none()),
         ordered: in_order.map(|(spare, sink)| Ordered { spare, sink }),
     };
     run(plan, traj, threads, outputs)
@@ -111,7 +129,11 @@ fn run<E: Send>(
     let layers = FrameLayers::new(plan).map_err(FrameError::Raster)?;
     let count = plan.rows.len();
     let threads = threads.clamp(1, count.max(1));
-    let Outputs { each, ordered } = outputs;
+    let Outputs {
+        each,
+        wanted,
+        ordered,
+    } = outputs;
     // Without an ordered sink nothing waits for frames in order: no window.
     let window = match ordered {
         Some(_) => WINDOW_PER_THREAD * threads,
@@ -141,6 +163,9 @@ fn run<E: Send>(
                     let mut trail = Trail::new(&layers.under);
                     let mut previous = None;
                     while let Some(frame) = take(progress, turn, count, window) {
+                        if wanted.is_some_and(|w| !w.get(frame).copied().unwrap_or(false)) {
+                            continue;
+                        }
                         trail.extend_to(plan, frame);
                         layers.draw(&mut canvas, &trail.canvas, plan, traj, previous, frame);
                         previous = Some(frame);

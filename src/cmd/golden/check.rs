@@ -103,8 +103,9 @@ fn check_one(
     let dir = path.parent().unwrap_or(Path::new("."));
     let scenario = manifest_scenario(dir, m)?;
     let painter = painters.get(&m.render.renderer)?;
-    let outcome = render_into(scenario, painter, scratch)?;
-    let checked = compare_outcome(dir, m, label, &outcome, diff_dir)?;
+    let outcome = render_into(scenario, painter, scratch, &m.render.frames)?;
+    let n = planned_frames(&outcome);
+    let checked = compare_outcome(dir, m, label, &outcome, n, diff_dir)?;
     // The drawn images of failures outlive the scratch folder when a page will show them.
     if let Some(keep) = keep_failing {
         for i in checked.images.iter().filter(|i| !i.passed) {
@@ -129,6 +130,7 @@ fn compare_outcome(
     m: &Manifest,
     label: &str,
     outcome: &RunOutcome,
+    n: usize,
     diff_dir: Option<&Path>,
 ) -> Result<Checked, Error> {
     let mut checked = Checked {
@@ -136,7 +138,6 @@ fn compare_outcome(
         scenario_failures: Vec::new(),
         adapter_note: None,
     };
-    let n = outcome.render.as_ref().map_or(0, |r| r.frames);
     if n != m.render.frame_count {
         checked.scenario_failures.push(format!(
             "the run draws {n} frames, the golden set was made from {}",
@@ -202,7 +203,8 @@ pub fn check_run(
     let label = dir
         .file_name()
         .map_or_else(|| "golden".into(), |n| n.to_string_lossy().into_owned());
-    let checked = compare_outcome(dir, m, &label, outcome, diff_dir)?;
+    let n = planned_frames(outcome);
+    let checked = compare_outcome(dir, m, &label, outcome, n, diff_dir)?;
     let mut images: Vec<ImageReport> = checked
         .scenario_failures
         .iter()
@@ -228,6 +230,11 @@ pub fn check_run(
         println!("{}", summary_line(&report));
     }
     Ok(Verdict::from_passed(report.passed))
+}
+
+/// How many frames the run drew or would have drawn (a check draws only the listed ones).
+fn planned_frames(outcome: &RunOutcome) -> usize {
+    super::frame_count(outcome.run.trajectory.len(), outcome.scenario.render.stride)
 }
 
 fn failed(name: String, why: String) -> ImageReport {

@@ -122,17 +122,29 @@ impl Drop for Scratch {
 }
 
 /// Draws `scenario` (frames and plots) into `out` with `painter`.
-fn render_into(scenario: Scenario, painter: &Painter, out: &Path) -> Result<RunOutcome, Error> {
+/// Draws `scenario` into `out` with `painter`: the plots and the frames `frames` (by index).
+fn render_into(
+    scenario: Scenario,
+    painter: &Painter,
+    out: &Path,
+    frames: &[usize],
+) -> Result<RunOutcome, Error> {
     let opts = Options {
         out: Some(out.to_path_buf()),
+        only_frames: Some(frames.to_vec()),
         ..Options::default()
     };
     run_scenario_on(scenario, &opts, Some(painter))
 }
 
+/// How many frames a run with `rows` trajectory rows draws at `stride` (rows 0, stride, ...;
+/// a run that ends early has fewer rows than its segments' durations).
+fn frame_count(rows: usize, stride: usize) -> usize {
+    crate::view::frame_plan::frame_rows(rows, stride).len()
+}
+
 /// The images of a finished render a golden set may keep: the chosen frames, then the plots.
-fn kept_images(outcome: &RunOutcome, frames: &[usize]) -> Vec<String> {
-    let n = outcome.render.as_ref().map_or(0, |r| r.frames);
+fn kept_images(outcome: &RunOutcome, frames: &[usize], n: usize) -> Vec<String> {
     let mut kept: Vec<String> = frames
         .iter()
         .map(|&i| format!("frames/{}", crate::output::frames::frame_name(i, n)))
@@ -206,11 +218,13 @@ pub fn execute_golden(args: &GoldenArgs) -> Result<Verdict, Error> {
             frame_count: 0,
             frames: Vec::new(),
         };
-        let scratch = Scratch::new(k);
-        let outcome = render_into(scenario, &painter, &scratch.0)?;
-        let n = outcome.render.as_ref().map_or(0, |r| r.frames);
+        // The run is simulated once here to know its frames (cheap beside drawing them).
+        let rows = scenario.simulation.run()?.trajectory.len();
+        let n = frame_count(rows, scenario.render.stride);
         let frames = frame_selection(&args.frames, n)?;
-        let kept = kept_images(&outcome, &frames);
+        let scratch = Scratch::new(k);
+        let outcome = render_into(scenario, &painter, &scratch.0, &frames)?;
+        let kept = kept_images(&outcome, &frames, n);
         let tx = Transaction::folder(&folder)?;
         let mut images = Vec::with_capacity(kept.len());
         for rel in &kept {
