@@ -75,18 +75,22 @@ fn output(device: &wgpu::Device, label: &str, vertices: u32) -> wgpu::Buffer {
     })
 }
 
-fn pipeline(device: &wgpu::Device, file: &str, entry: &str) -> wgpu::ComputePipeline {
-    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some(file),
-        source: wgpu::ShaderSource::Wgsl(shader(file).into()),
-    });
-    device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-        label: Some(file),
-        layout: None,
-        module: &module,
-        entry_point: Some(entry),
-        compilation_options: Default::default(),
-        cache: None,
+/// The compute pipeline of `file`'s `entry`, made once per device.
+fn pipeline(ctx: &GpuContext, file: &'static str, entry: &str) -> wgpu::ComputePipeline {
+    ctx.compute_pipeline(file, || {
+        let device = &ctx.device;
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some(file),
+            source: wgpu::ShaderSource::Wgsl(shader(file).into()),
+        });
+        device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some(file),
+            layout: None,
+            module: &module,
+            entry_point: Some(entry),
+            compilation_options: Default::default(),
+            cache: None,
+        })
     })
 }
 
@@ -131,7 +135,7 @@ impl RunGeometry {
         let uniform = wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST;
 
         // Path: every segment once.
-        let path_pipeline = pipeline(device, "pose_path.wgsl", "path_main");
+        let path_pipeline = pipeline(ctx, "pose_path.wgsl", "path_main");
         let points = buffer(
             device,
             "path points",
@@ -159,7 +163,7 @@ impl RunGeometry {
         }
 
         // Robot: its triangles and every frame's pose; one small dispatch per frame.
-        let body_pipeline = pipeline(device, "pose_body.wgsl", "body_main");
+        let body_pipeline = pipeline(ctx, "pose_body.wgsl", "body_main");
         let poses = buffer(
             device,
             "frame poses",

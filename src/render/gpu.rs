@@ -9,6 +9,15 @@ pub struct GpuContext {
     pub device: wgpu::Device,
     pub queue: wgpu::Queue,
     pub info: wgpu::AdapterInfo,
+    /// Pipelines made once on this device and shared by every renderer on it, so a process
+    /// that draws many runs (`wmr check`) compiles each shader once.
+    pipelines: PipelineCache,
+}
+
+#[derive(Default)]
+struct PipelineCache {
+    scene: std::sync::OnceLock<(wgpu::RenderPipeline, wgpu::BindGroupLayout)>,
+    compute: std::sync::Mutex<Vec<(&'static str, wgpu::ComputePipeline)>>,
 }
 
 /// Order of preference: real GPUs, then virtual, then CPU rasterizers (lavapipe, llvmpipe);
@@ -153,7 +162,35 @@ impl GpuContext {
             device,
             queue,
             info,
+            pipelines: PipelineCache::default(),
         })
+    }
+
+    /// The scene pipeline and its bind group layout, made by `make` on first use.
+    pub(crate) fn scene_pipeline(
+        &self,
+        make: impl FnOnce() -> (wgpu::RenderPipeline, wgpu::BindGroupLayout),
+    ) -> (wgpu::RenderPipeline, wgpu::BindGroupLayout) {
+        self.pipelines.scene.get_or_init(make).clone()
+    }
+
+    /// The compute pipeline of shader `file`, made by `make` on first use.
+    pub(crate) fn compute_pipeline(
+        &self,
+        file: &'static str,
+        make: impl FnOnce() -> wgpu::ComputePipeline,
+    ) -> wgpu::ComputePipeline {
+        let mut cache = self
+            .pipelines
+            .compute
+            .lock()
+            .unwrap_or_else(|e| e.into_inner());
+        if let Some((_, p)) = cache.iter().find(|(f, _)| *f == file) {
+            return p.clone();
+        }
+        let p = make();
+        cache.push((file, p.clone()));
+        p
     }
 
     pub fn adapter_description(&self) -> String {

@@ -204,12 +204,14 @@ impl Renderer {
             });
         }
         let device = &ctx.device;
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("scene.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(shader("scene.wgsl").into()),
+        let (pipeline, bind_layout) = ctx.scene_pipeline(|| {
+            let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("scene.wgsl"),
+                source: wgpu::ShaderSource::Wgsl(shader("scene.wgsl").into()),
+            });
+            let layout = bind_layout(device);
+            (scene_pipeline(device, &module, &layout), layout)
         });
-        let bind_layout = bind_layout(device);
-        let pipeline = scene_pipeline(device, &module, &bind_layout);
         // Room for a few hundred glyphs at the largest size in use.
         let atlas_side = ((16.0 * max_font_px.max(8.0)).ceil() as u32)
             .next_power_of_two()
