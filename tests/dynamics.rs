@@ -132,8 +132,6 @@ fn identify_recovers_synthetic_parameters_and_writes_a_usable_model() {
         Some("t,enc_left,enc_right,pwm_left,pwm_right")
     );
     assert_eq!(csv.lines().count(), 751);
-    // The CPU renderer draws the plot wherever there is no GPU.
-    let render = true;
     let o = wmr(t.path(), &["identify", "data.csv", "--out", "id", "--json"]);
     assert!(o.status.success(), "{}", err(&o));
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
@@ -159,9 +157,8 @@ fn identify_recovers_synthetic_parameters_and_writes_a_usable_model() {
     );
     assert_eq!(j["parameters"][2]["unit"], "m/(PWM s^2)");
     assert!(!j["termination"].as_str().unwrap().is_empty());
-    if render {
-        assert!(t.path().join("id/plots/identification.png").exists());
-    }
+    // The CPU renderer draws the plot wherever there is no GPU.
+    assert!(t.path().join("id/plots/identification.png").exists());
     // The model snippet drives a scenario.
     let model = std::fs::read_to_string(t.path().join("id/model.toml")).unwrap();
     let scenario = format!(

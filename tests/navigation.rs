@@ -207,7 +207,6 @@ fn wmr(dir: &Path, args: &[&str]) -> Output {
 fn tracking_runs_write_reference_and_error_columns_and_the_error_plot() {
     let t = tempfile::tempdir().unwrap();
     // The CPU renderer draws the plots wherever there is no GPU.
-    let plots = true;
     let o = wmr(
         t.path(),
         &[
@@ -235,9 +234,7 @@ fn tracking_runs_write_reference_and_error_columns_and_the_error_plot() {
     // At t = 0: eta_d = (0, 0, 0), so e = -eta0 = (-0.5, -0.5, -pi/4).
     assert_eq!(&row[7..10], &[0.0, 0.0, 0.0]);
     assert!((row[10] + 0.5).abs() < 1e-15 && (row[12] + std::f64::consts::FRAC_PI_4).abs() < 1e-15);
-    if plots {
-        assert!(t.path().join("o/plots/error.png").exists());
-    }
+    assert!(t.path().join("o/plots/error.png").exists());
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(t.path().join("o/summary.json")).unwrap())
             .unwrap();

@@ -248,18 +248,25 @@ pub fn run_scenario_on(
     opts: &Options,
     painter: Option<&Painter>,
 ) -> Result<RunOutcome, Error> {
+    let run = simulate(&mut scenario, opts)?;
+    write_run_outcome(scenario, run, opts, painter)
+}
+
+/// The simulation part of [`run_scenario_on`]: applies `opts`' integrator, refuses a run with
+/// too many frames, and simulates.
+pub fn simulate(scenario: &mut Scenario, opts: &Options) -> Result<Run, Error> {
     if let Some(i) = opts.integrator {
         scenario.simulation.integrator = i;
     }
     if opts.frames {
-        check_frame_count(&scenario)?;
+        check_frame_count(scenario)?;
     }
-    let run = scenario.simulation.run()?;
-    write_run_outcome(scenario, run, opts, painter)
+    Ok(scenario.simulation.run()?)
 }
 
-/// Writes a simulated run as a transaction into its output folder.
-fn write_run_outcome(
+/// Writes a run [`simulate`] made as a transaction into its output folder, drawing with
+/// `painter` (nothing when `None`).
+pub fn write_run_outcome(
     scenario: Scenario,
     run: Run,
     opts: &Options,

@@ -239,9 +239,18 @@ fn planned_frames(outcome: &RunOutcome) -> usize {
 
 fn failed(name: String, why: String) -> ImageReport {
     ImageReport {
-        name,
         passed: false,
         failures: vec![why],
+        ..unmeasured(name)
+    }
+}
+
+/// A report of an image that was not compared pixel by pixel: no measures, no size.
+fn unmeasured(name: String) -> ImageReport {
+    ImageReport {
+        name,
+        passed: true,
+        failures: Vec::new(),
         width: 0,
         height: 0,
         max_channel_diff: 0,
@@ -286,13 +295,14 @@ fn check_image(
     }
     let (actual, _) = load_png(&rendered).map_err(unavailable)?;
     if manifest::pixel_hash(&actual) == rec.sha256 {
-        let mut r = failed(name, String::new());
-        r.passed = true;
-        r.failures.clear();
-        r.flip_mean = Some(0.0);
-        (r.width, r.height) = actual.dimensions();
-        r.notes.push("identical pixels (SHA-256)".into());
-        return Ok(r);
+        let (width, height) = actual.dimensions();
+        return Ok(ImageReport {
+            width,
+            height,
+            flip_mean: Some(0.0),
+            notes: vec!["identical pixels (SHA-256)".into()],
+            ..unmeasured(name)
+        });
     }
     if expected.dimensions() != actual.dimensions() {
         let (e, a) = (expected.dimensions(), actual.dimensions());

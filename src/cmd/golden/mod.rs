@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 
 use super::Verdict;
 use super::painter::Painter;
-use super::run::{Options, RunOutcome, run_scenario_on};
+use super::run::{Options, RunOutcome, run_scenario_on, simulate, write_run_outcome};
 use crate::Error;
 use crate::compare::manifest::{self, ImageRecord, Manifest, RenderRecord};
 use crate::compare::{Tolerances, load_png};
@@ -129,12 +129,20 @@ fn render_into(
     out: &Path,
     frames: &[usize],
 ) -> Result<RunOutcome, Error> {
-    let opts = Options {
+    run_scenario_on(
+        scenario,
+        &scratch_options(out, frames.to_vec()),
+        Some(painter),
+    )
+}
+
+/// A full render (frames and plots) into `out`, writing only the frames `frames`.
+fn scratch_options(out: &Path, frames: Vec<usize>) -> Options {
+    Options {
         out: Some(out.to_path_buf()),
-        only_frames: Some(frames.to_vec()),
+        only_frames: Some(frames),
         ..Options::default()
-    };
-    run_scenario_on(scenario, &opts, Some(painter))
+    }
 }
 
 /// How many frames a run with `rows` trajectory rows draws at `stride` (rows 0, stride, ...;
@@ -218,12 +226,14 @@ pub fn execute_golden(args: &GoldenArgs) -> Result<Verdict, Error> {
             frame_count: 0,
             frames: Vec::new(),
         };
-        // The run is simulated once here to know its frames (cheap beside drawing them).
-        let rows = scenario.simulation.run()?.trajectory.len();
-        let n = frame_count(rows, scenario.render.stride);
-        let frames = frame_selection(&args.frames, n)?;
+        // Simulated first: which frames to keep depends on how many the run has.
         let scratch = Scratch::new(k);
-        let outcome = render_into(scenario, &painter, &scratch.0, &frames)?;
+        let mut opts = scratch_options(&scratch.0, Vec::new());
+        let run = simulate(&mut scenario, &opts)?;
+        let n = frame_count(run.trajectory.len(), scenario.render.stride);
+        let frames = frame_selection(&args.frames, n)?;
+        opts.only_frames = Some(frames.clone());
+        let outcome = write_run_outcome(scenario, run, &opts, Some(&painter))?;
         let kept = kept_images(&outcome, &frames, n);
         let tx = Transaction::folder(&folder)?;
         let mut images = Vec::with_capacity(kept.len());
