@@ -95,7 +95,10 @@ fn run_without_arguments_runs_the_lecture_example_into_out_name() {
     );
     assert_eq!(json["render"]["frames"], 201);
     assert_eq!(json["render"]["size_px"], serde_json::json!([800, 800]));
-    assert!(!json["render"]["adapter"].as_str().unwrap().is_empty());
+    assert!(!json["adapter"].as_str().unwrap().is_empty());
+    // Recorded once, and no timings: the same scenario gives the same bytes.
+    assert!(json["render"].get("adapter").is_none() && json["render"].get("renderer").is_none());
+    assert!(json["render"].get("render_seconds").is_none());
 }
 
 #[test]
@@ -179,10 +182,9 @@ fn an_unknown_adapter_exits_1_and_writes_nothing_and_verbose_names_the_adapter()
         .unwrap();
         assert_eq!(
             line.trim_start_matches("renderer: "),
-            json["render"]["adapter"].as_str().unwrap()
+            json["adapter"].as_str().unwrap()
         );
         assert_eq!(json["renderer"], *r);
-        assert_eq!(json["render"]["renderer"], *r);
     }
 }
 

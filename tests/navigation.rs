@@ -17,6 +17,18 @@ fn run(src: &str) -> Run {
     parse(src).simulation.run().unwrap()
 }
 
+fn flag(run: &Run, seg: usize, key: &str) -> bool {
+    let c = run.segments[seg]
+        .control
+        .as_ref()
+        .expect("a controlled segment");
+    c.flags
+        .iter()
+        .find(|(k, _)| *k == key)
+        .unwrap_or_else(|| panic!("no {key} in {:?}", c.flags))
+        .1
+}
+
 fn value(run: &Run, seg: usize, key: &str) -> f64 {
     let c = run.segments[seg]
         .control
@@ -114,7 +126,7 @@ fn profile_phase_times_match_the_hand_calculation() {
     assert_eq!(value(&r, 0, "accelerate_s"), 2.0);
     assert!((value(&r, 0, "cruise_s") - 3.0).abs() < 1e-12);
     assert_eq!(value(&r, 0, "decelerate_s"), 2.0);
-    assert_eq!(value(&r, 0, "triangular"), 0.0);
+    assert!(!flag(&r, 0, "triangular"));
     assert_eq!(r.segments[0].steps, 700);
     let end = r.trajectory.pose.last().unwrap();
     assert!(
@@ -128,7 +140,7 @@ fn profile_phase_times_match_the_hand_calculation() {
     let tri = run(
         "[robot]\nkind = \"unicycle\"\n[sim]\ndt = 0.01\n[[segment]]\nprofile = { distance = 1.0, accel = 1.0, decel = 1.0, max_speed = 10.0 }\n",
     );
-    assert_eq!(value(&tri, 0, "triangular"), 1.0);
+    assert!(flag(&tri, 0, "triangular"));
     assert!(
         (value(&tri, 0, "accelerate_s") - 1.0).abs() < 1e-12 && value(&tri, 0, "cruise_s") == 0.0
     );

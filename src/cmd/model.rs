@@ -7,6 +7,7 @@ use serde::Serialize;
 
 use super::Verdict;
 use crate::Error;
+use crate::numfmt::Fixed;
 use crate::output::summary;
 use crate::scenario::Scenario;
 
@@ -87,8 +88,7 @@ fn matrix_text(name: &str, rows: &[Vec<f64>]) -> String {
     for r in rows {
         s.push_str("  [");
         for (j, v) in r.iter().enumerate() {
-            let v = if *v == 0.0 { 0.0 } else { *v }; // no "-0"
-            let _ = write!(s, "{}{v:>12.6}", if j > 0 { " " } else { "" });
+            let _ = write!(s, "{}{:>12}", if j > 0 { " " } else { "" }, Fixed(*v, 6));
         }
         s.push_str(" ]\n");
     }
@@ -117,14 +117,14 @@ pub fn model_text(scenario: &Scenario) -> String {
         for (i, w) in m.wheels.iter().enumerate() {
             let _ = writeln!(
                 s,
-                "{:>3}  {:<12} {:>9.4} {:>9.4} {:>9.4} {:>10.2} {:>11.2}",
+                "{:>3}  {:<12} {:>9} {:>9} {:>9} {:>10} {:>11}",
                 i + 1,
                 w.name,
-                w.radius_m,
-                w.x_m,
-                w.y_m,
-                w.mount_angle_deg,
-                w.roller_angle_deg
+                Fixed(w.radius_m, 4),
+                Fixed(w.x_m, 4),
+                Fixed(w.y_m, 4),
+                Fixed(w.mount_angle_deg, 2),
+                Fixed(w.roller_angle_deg, 2)
             );
         }
         s.push_str("omega = A zeta, zeta = (u, v, r)\n");

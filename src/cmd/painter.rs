@@ -73,10 +73,8 @@ impl Painter {
     pub fn description(&self) -> String {
         match self {
             Painter::Gpu(ctx) => ctx.adapter_description(),
-            Painter::Cpu { threads } => format!(
-                "wmr CPU renderer (tiny-skia {}, {threads} threads)",
-                TINY_SKIA_VERSION
-            ),
+            // No thread count: the images are the same bytes for any, and so is summary.json.
+            Painter::Cpu { .. } => format!("wmr CPU renderer (tiny-skia {TINY_SKIA_VERSION})"),
         }
     }
 

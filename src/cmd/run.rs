@@ -11,6 +11,7 @@ use super::painter::Painter;
 use crate::Error;
 use crate::compare::Coverage;
 use crate::kinematics::{Integrator, Run};
+use crate::numfmt::Fixed;
 use crate::output::frames::{FrameSink, FrameSinkConfig};
 use crate::output::summary::{self, RenderReport};
 use crate::output::transaction::Transaction;
@@ -476,21 +477,26 @@ pub fn describe_run(o: &RunOutcome) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "{}: {} robot, {} steps of {} s ({}), {} segment(s)",
+        "{}: {} robot, {} steps of {} s ({}), {} segment(s){}",
         sim.name,
         sim.robot.kind.name(),
-        sim.total_steps(),
+        o.run.steps(),
         sim.dt,
         sim.integrator.name(),
-        sim.segments.len()
+        sim.segments.len(),
+        if o.run.steps() < sim.total_steps() {
+            format!(" (ended early: {} steps planned)", sim.total_steps())
+        } else {
+            String::new()
+        }
     );
     let _ = writeln!(
         s,
-        "final pose: x = {:.4} m, y = {:.4} m, psi = {:.4} rad ({:.2} deg); path length {:.4} m",
-        end.x,
-        end.y,
-        end.psi,
-        end.psi.to_degrees(),
+        "final pose: x = {} m, y = {} m, psi = {} rad ({} deg); path length {:.4} m",
+        Fixed(end.x, 4),
+        Fixed(end.y, 4),
+        Fixed(end.psi, 4),
+        Fixed(end.psi.to_degrees(), 2),
         o.run.trajectory.path_length()
     );
     if let Some(z) = &o.scenario.sizing {

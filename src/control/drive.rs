@@ -89,6 +89,35 @@ impl Tracking {
     }
 }
 
+impl Tracking {
+    /// The desired pose, the command and how far over the wheel limit it asks, at `t`.
+    fn evaluate(
+        &mut self,
+        t: f64,
+        pose: Pose,
+        robot: &Robot,
+    ) -> Result<(Pose, Command, f64), ControlError> {
+        let (desired, rate) = self.reference.eval(self.t0 + t)?;
+        let twist = if robot.rank() == 3 {
+            tracking::holonomic(pose, desired, rate, self.gains)
+        } else {
+            tracking::nonholonomic(pose, desired, rate, self.gains)
+        };
+        let (command, over) = limited(robot, twist, self.max_wheel_speed);
+        Ok((desired, command, over))
+    }
+
+    /// Counts the row's position error in the statistics.
+    fn record_error(&mut self, desired: Pose, pose: Pose) {
+        let d = pose_error(desired, pose).truncate().length();
+        self.errors = (
+            self.errors.0.max(d),
+            self.errors.1 + d * d,
+            self.errors.2 + 1,
+        );
+    }
+}
+
 impl Controller for Tracking {
     fn step(
         &mut self,
@@ -97,21 +126,28 @@ impl Controller for Tracking {
         pose: Pose,
         robot: &Robot,
     ) -> Result<ControlStep, ControlError> {
-        let (desired, rate) = self.reference.eval(self.t0 + t)?;
-        let twist = if robot.rank() == 3 {
-            tracking::holonomic(pose, desired, rate, self.gains)
-        } else {
-            tracking::nonholonomic(pose, desired, rate, self.gains)
-        };
-        let (command, over) = limited(robot, twist, self.max_wheel_speed);
+        let (desired, command, over) = self.evaluate(t, pose, robot)?;
         self.saturation.record(over, dt);
-        let e = pose_error(desired, pose);
-        let d = e.truncate().length();
-        self.errors = (
-            self.errors.0.max(d),
-            self.errors.1 + d * d,
-            self.errors.2 + 1,
-        );
+        self.record_error(desired, pose);
+        Ok(ControlStep {
+            command,
+            reference: Some(desired),
+            marker: None,
+            done: false,
+        })
+    }
+
+    /// The last row's error counts in the statistics (it is in the record); its command is
+    /// never applied, so it adds no saturation time.
+    fn final_row(
+        &mut self,
+        t: f64,
+        _dt: f64,
+        pose: Pose,
+        robot: &Robot,
+    ) -> Result<ControlStep, ControlError> {
+        let (desired, command, _) = self.evaluate(t, pose, robot)?;
+        self.record_error(desired, pose);
         Ok(ControlStep {
             command,
             reference: Some(desired),
@@ -204,8 +240,7 @@ impl Controller for ProfileDrive {
         r.values.push(("decelerate_s", p.t_decel));
         r.values.push(("total_s", p.total_time()));
         r.values.push(("peak_speed", p.peak_speed));
-        r.values
-            .push(("triangular", if p.triangular { 1.0 } else { 0.0 }));
+        r.flags.push(("triangular", p.triangular));
         r.notes.push(format!("{} ({unit})", p.describe()));
         r
     }
@@ -251,14 +286,9 @@ impl Pursuit {
     }
 }
 
-impl Controller for Pursuit {
-    fn step(
-        &mut self,
-        t: f64,
-        dt: f64,
-        pose: Pose,
-        robot: &Robot,
-    ) -> Result<ControlStep, ControlError> {
+impl Pursuit {
+    /// One evaluation at `t` and `pose`, counted in the path statistics.
+    fn evaluate(&mut self, t: f64, dt: f64, pose: Pose, robot: &Robot) -> (ControlStep, f64) {
         // A profiled speed never drops to zero before the goal (the robot would stall short).
         let speed = self
             .speed_profile
@@ -273,8 +303,7 @@ impl Controller for Pursuit {
             st.goal_time.get_or_insert(t);
         }
         let (command, over) = limited(robot, Twist::new(c.v, 0.0, c.omega), self.max_wheel_speed);
-        self.saturation.record(over, dt);
-        Ok(ControlStep {
+        let step = ControlStep {
             command,
             reference: None,
             marker: Some((
@@ -282,7 +311,34 @@ impl Controller for Pursuit {
                 self.pursuit.lookahead,
             )),
             done: c.at_goal,
-        })
+        };
+        (step, over)
+    }
+}
+
+impl Controller for Pursuit {
+    fn step(
+        &mut self,
+        t: f64,
+        dt: f64,
+        pose: Pose,
+        robot: &Robot,
+    ) -> Result<ControlStep, ControlError> {
+        let (step, over) = self.evaluate(t, dt, pose, robot);
+        self.saturation.record(over, dt);
+        Ok(step)
+    }
+
+    /// The last row counts in the path statistics (its distance to the goal is the final one);
+    /// its command is never applied, so it adds no saturation time.
+    fn final_row(
+        &mut self,
+        t: f64,
+        dt: f64,
+        pose: Pose,
+        robot: &Robot,
+    ) -> Result<ControlStep, ControlError> {
+        Ok(self.evaluate(t, dt, pose, robot).0)
     }
 
     fn kind(&self) -> InputKind {

@@ -137,6 +137,21 @@ impl Controller for GoToPose {
         }
     }
 
+    fn final_row(
+        &mut self,
+        t: f64,
+        dt: f64,
+        pose: Pose,
+        robot: &Robot,
+    ) -> Result<ControlStep, ControlError> {
+        match &mut self.inner {
+            Some(Stage::Follow(p)) => p.final_row(t, dt, pose, robot),
+            Some(Stage::Turn(turn)) => Ok(turn.step(t, dt, robot)),
+            // Never stepped (a segment of no steps): plan on a copy.
+            None => self.boxed_clone().step(t, dt, pose, robot),
+        }
+    }
+
     fn kind(&self) -> InputKind {
         InputKind::GoTo
     }

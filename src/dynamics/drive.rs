@@ -83,6 +83,22 @@ impl Controller for PwmDrive {
         })
     }
 
+    /// The model's speeds where the run ended, without stepping the model further.
+    fn final_row(
+        &mut self,
+        _t: f64,
+        _dt: f64,
+        _pose: Pose,
+        robot: &Robot,
+    ) -> Result<ControlStep, ControlError> {
+        let (v, w) = *self.state.lock().map_err(|_| PwmError::StatePoisoned)?;
+        self.peak = (self.peak.0.max(v.abs()), self.peak.1.max(w.abs()));
+        Ok(ControlStep {
+            command: SegmentInput::twist_command(robot, Twist::new(v, 0.0, w)),
+            ..ControlStep::default()
+        })
+    }
+
     fn kind(&self) -> InputKind {
         InputKind::Pwm
     }
@@ -100,6 +116,7 @@ impl Controller for PwmDrive {
                 ("peak_v_m_s", self.peak.0),
                 ("peak_w_rad_s", self.peak.1),
             ],
+            flags: Vec::new(),
             notes: vec![format!(
                 "PWM left {} %, right {} % through the grey-box model",
                 self.pwm[0], self.pwm[1]

@@ -70,6 +70,8 @@ pub struct ControlStep {
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct ControlReport {
     pub values: Vec<(&'static str, f64)>,
+    /// Yes-or-no facts (key, value), written as JSON booleans.
+    pub flags: Vec<(&'static str, bool)>,
     pub notes: Vec<String>,
 }
 
@@ -85,6 +87,20 @@ pub trait Controller: std::fmt::Debug + Send {
         pose: Pose,
         robot: &Robot,
     ) -> Result<ControlStep, ControlError>;
+    /// The command, desired pose and marker at the segment's end (`t`, the final pose) for the
+    /// run's last row, which MATLAB's loop evaluates at t(end) too. Nothing is integrated over
+    /// it: state that advances with time (a motor's speed, saturation time) must not advance,
+    /// while statistics over the recorded rows (tracking errors) may count it. The default
+    /// evaluates [`Controller::step`] on a copy, which leaves `self` as it was.
+    fn final_row(
+        &mut self,
+        t: f64,
+        dt: f64,
+        pose: Pose,
+        robot: &Robot,
+    ) -> Result<ControlStep, ControlError> {
+        self.boxed_clone().step(t, dt, pose, robot)
+    }
     /// The kind of input (scenario key) this controller came from.
     fn kind(&self) -> InputKind;
     /// What it did, once the segment is over.

@@ -4,7 +4,7 @@
 //! files are functions of a `Run`; nothing here knows about them, nor about the controllers it
 //! steps (only the [`super::input::Controller`] trait).
 
-use super::input::{Command, ControlError, ControlReport, InputKind, SegmentInput};
+use super::input::{Command, ControlError, ControlReport, ControlStep, InputKind, SegmentInput};
 use super::integrator::Integrator;
 use super::robot::Robot;
 use super::{Pose, Twist};
@@ -28,9 +28,11 @@ pub struct Simulation {
     pub segments: Vec<SegmentPlan>,
 }
 
-/// Samples over time. Row k holds the state at `t[k]` and the command applied from `t[k]` on;
-/// the last row is the final state and repeats the last command (as MATLAB's loop evaluates
-/// zeta at t(end) too). Wheel speeds are stored flat, `wheel_count` per row.
+/// Samples over time. Row k holds the state at `t[k]` and the command evaluated at `t[k]`
+/// (applied from `t[k]` on); the last row is the final state with the command, desired pose
+/// and marker evaluated at the final time and pose, as MATLAB's loop evaluates eta_d and zeta
+/// at t(end) too (nothing is applied after it). Wheel speeds are stored flat, `wheel_count`
+/// per row.
 #[derive(Clone, Debug, Default)]
 pub struct Trajectory {
     pub wheel_count: usize,
@@ -148,21 +150,8 @@ impl Overlays {
     }
 
     /// The columns for a trajectory of `rows` rows, `None` where no row has an entry.
-    fn finish(mut self, rows: usize) -> (Option<Vec<Pose>>, Option<Vec<Marker>>) {
-        if self.enabled {
-            // The final row repeats the last reference and marker.
-            self.reference
-                .push(self.reference.last().copied().unwrap_or(NO_POSE));
-            self.markers
-                .push(self.markers.last().copied().unwrap_or(NO_MARKER));
-            // A controller that finished early pushed one row more than it drew: keep them aligned.
-            self.reference.truncate(rows);
-            self.markers.truncate(rows);
-            while self.reference.len() < rows {
-                self.reference.push(NO_POSE);
-                self.markers.push(NO_MARKER);
-            }
-        }
+    fn finish(self, rows: usize) -> (Option<Vec<Pose>>, Option<Vec<Marker>>) {
+        debug_assert!(!self.enabled || self.reference.len() == rows);
         (
             self.any_reference.then_some(self.reference),
             self.any_marker.then_some(self.markers),
@@ -177,8 +166,9 @@ struct Stepper<'a> {
     overlays: Overlays,
     pose: Pose,
     step: usize,
-    /// The last command applied (repeated by the final row).
-    last: Command,
+    /// What the final row shows: the evaluation at the time and pose where the run stopped
+    /// (a controller's finishing step, its [`super::input::Controller::final_row`], or a constant command).
+    end: ControlStep,
 }
 
 impl<'a> Stepper<'a> {
@@ -203,7 +193,7 @@ impl<'a> Stepper<'a> {
             },
             pose: sim.initial_pose,
             step: 0,
-            last: Command::default(),
+            end: ControlStep::default(),
         }
     }
 
@@ -215,41 +205,54 @@ impl<'a> Stepper<'a> {
             SegmentInput::Controlled(c) => Some(c.clone()),
             _ => None,
         };
+        let control_error = |t: f64| {
+            move |error| RunError::Control {
+                segment: index + 1,
+                t,
+                error,
+            }
+        };
         let mut first_command = None;
         let mut ended_early = false;
         for k in 0..seg.steps {
             let t = self.step as f64 * sim.dt;
-            let command = match (&constant, controller.as_mut()) {
-                (Some(c), _) => {
-                    self.overlays.push(None, None);
-                    c.clone()
-                }
-                (None, Some(ctl)) => {
-                    let s = ctl
-                        .step(k as f64 * sim.dt, sim.dt, self.pose, &sim.robot)
-                        .map_err(|error| RunError::Control {
-                            segment: index + 1,
-                            t,
-                            error,
-                        })?;
-                    self.overlays.push(s.reference, s.marker);
-                    if s.done {
-                        ended_early = true;
-                        self.last = s.command;
-                        break;
-                    }
-                    s.command
-                }
+            let step = match (&constant, controller.as_mut()) {
+                (Some(c), _) => ControlStep {
+                    command: c.clone(),
+                    ..ControlStep::default()
+                },
+                (None, Some(ctl)) => ctl
+                    .step(k as f64 * sim.dt, sim.dt, self.pose, &sim.robot)
+                    .map_err(control_error(t))?,
                 (None, None) => unreachable!("an input is constant or controlled"),
             };
-            first_command.get_or_insert_with(|| command.clone());
-            self.apply(t, command)?;
+            first_command.get_or_insert_with(|| step.command.clone());
+            if step.done {
+                // Its evaluation stands for this time and pose: the next segment's first row
+                // or, if none follows, the final row.
+                ended_early = true;
+                self.end = step;
+                break;
+            }
+            self.apply(t, step)?;
         }
         let steps = self.step - first_row;
-        let input = seg.input.kind();
+        if !ended_early && index + 1 == sim.segments.len() {
+            let t = self.step as f64 * sim.dt;
+            self.end = match (&constant, controller.as_mut()) {
+                (Some(c), _) => ControlStep {
+                    command: c.clone(),
+                    ..ControlStep::default()
+                },
+                (None, Some(ctl)) => ctl
+                    .final_row(steps as f64 * sim.dt, sim.dt, self.pose, &sim.robot)
+                    .map_err(control_error(t))?,
+                (None, None) => unreachable!("an input is constant or controlled"),
+            };
+        }
         Ok(SegmentReport {
             label: seg.label.clone(),
-            input,
+            input: seg.input.kind(),
             start_time: first_row as f64 * sim.dt,
             duration: steps as f64 * sim.dt,
             steps,
@@ -257,30 +260,33 @@ impl<'a> Stepper<'a> {
             start_pose,
             end_pose: self.pose,
             // A controller that finished at once still reports its (zero) command.
-            command: first_command.unwrap_or_else(|| self.last.clone()),
+            command: first_command.unwrap_or_else(|| self.end.command.clone()),
             control: controller.as_ref().map(|c| c.report()),
             ended_early,
         })
     }
 
-    /// Records the row at `t` and moves the pose over one step under `command`.
-    fn apply(&mut self, t: f64, command: Command) -> Result<(), RunError> {
+    /// Records the row at `t` and moves the pose over one step under its command.
+    fn apply(&mut self, t: f64, step: ControlStep) -> Result<(), RunError> {
         let sim = self.sim;
-        self.traj.push(t, self.pose, &command);
-        self.pose = sim.integrator.step(self.pose, command.twist, sim.dt);
+        self.push_row(t, &step);
+        self.pose = sim.integrator.step(self.pose, step.command.twist, sim.dt);
         self.step += 1;
         if !self.pose.is_finite() {
             return Err(RunError::NonFinitePose { t, step: self.step });
         }
-        self.last = command;
         Ok(())
     }
 
-    /// The final row (the last state, repeating the last command) and the run.
+    fn push_row(&mut self, t: f64, step: &ControlStep) {
+        self.traj.push(t, self.pose, &step.command);
+        self.overlays.push(step.reference, step.marker);
+    }
+
+    /// The final row (the last state, with what was evaluated there) and the run.
     fn finish(mut self, segments: Vec<SegmentReport>) -> Run {
-        let sim = self.sim;
-        self.traj
-            .push(self.step as f64 * sim.dt, self.pose, &self.last);
+        let end = std::mem::take(&mut self.end);
+        self.push_row(self.step as f64 * self.sim.dt, &end);
         let (reference, markers) = self.overlays.finish(self.traj.len());
         Run {
             trajectory: self.traj,
@@ -288,6 +294,13 @@ impl<'a> Stepper<'a> {
             reference,
             markers,
         }
+    }
+}
+
+impl Run {
+    /// Steps actually run (a controller that reached its goal ends its segment early).
+    pub fn steps(&self) -> usize {
+        self.trajectory.len().saturating_sub(1)
     }
 }
 

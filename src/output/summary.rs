@@ -53,8 +53,14 @@ pub struct RobotJson {
 pub struct SimJson {
     pub dt_s: f64,
     pub integrator: &'static str,
+    /// Steps actually run: fewer than planned when a controller reached its goal early.
     pub steps: usize,
     pub duration_s: f64,
+    /// What the segments' durations asked for.
+    pub planned_steps: usize,
+    pub planned_duration_s: f64,
+    /// A controller finished before its segment's time limit.
+    pub ended_early: bool,
 }
 
 #[derive(Serialize)]
@@ -102,8 +108,11 @@ pub struct Summary {
 /// What rendering produced, for the terminal and `summary.json`.
 #[derive(Clone, Debug, Serialize)]
 pub struct RenderReport {
-    /// "gpu" or "cpu".
+    /// "gpu" or "cpu" (in `summary.json` once, at the top level).
+    #[serde(skip)]
     pub renderer: String,
+    /// In words (in `summary.json` once, at the top level).
+    #[serde(skip)]
     pub adapter: String,
     pub frames: usize,
     pub size_px: [u32; 2],
@@ -112,6 +121,9 @@ pub struct RenderReport {
     pub gif: Option<String>,
     /// Animation time per GIF frame (stride * dt), as stored in the GIF (centiseconds).
     pub gif_frame_delay_s: Option<f64>,
+    /// Wall-clock time, for the terminal only: `summary.json` is the same bytes for the same
+    /// scenario and renderer.
+    #[serde(skip)]
     pub render_seconds: f64,
 }
 
@@ -158,8 +170,11 @@ pub fn build(sim: &Simulation, source: &str, run: &Run) -> Summary {
         sim: SimJson {
             dt_s: sim.dt,
             integrator: sim.integrator.name(),
-            steps: sim.total_steps(),
-            duration_s: sim.duration(),
+            steps: run.steps(),
+            duration_s: run.steps() as f64 * sim.dt,
+            planned_steps: sim.total_steps(),
+            planned_duration_s: sim.duration(),
+            ended_early: run.segments.iter().any(|s| s.ended_early),
         },
         initial_pose: sim.initial_pose.into(),
         final_pose: (*traj
@@ -194,6 +209,9 @@ pub fn build(sim: &Simulation, source: &str, run: &Run) -> Summary {
                 control: s.control.as_ref().map(|c| {
                     let mut m = serde_json::Map::new();
                     for (k, v) in &c.values {
+                        m.insert((*k).to_string(), serde_json::json!(v));
+                    }
+                    for (k, v) in &c.flags {
                         m.insert((*k).to_string(), serde_json::json!(v));
                     }
                     m.insert("notes".into(), serde_json::json!(c.notes));
