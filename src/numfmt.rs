@@ -31,7 +31,7 @@ mod tests {
         assert_eq!(Fixed(-0.0, 0).to_string(), "0");
         assert_eq!(Fixed(-0.00005, 4).to_string(), "-0.0001");
         assert_eq!(Fixed(-1.25, 1).to_string(), "-1.2");
-        assert_eq!(Fixed(2.71828, 3).to_string(), "2.718");
+        assert_eq!(Fixed(1.23456, 3).to_string(), "1.235");
         assert_eq!(format!("{:>8}", Fixed(-0.0001, 2)), "    0.00");
         assert_eq!(Fixed(f64::NAN, 2).to_string(), "NaN");
         assert_eq!(Fixed(f64::NEG_INFINITY, 2).to_string(), "-inf");
