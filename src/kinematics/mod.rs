@@ -8,6 +8,7 @@
 //! through [`input::Controller`].
 
 pub mod angle;
+pub mod campion;
 pub mod input;
 pub mod integrator;
 pub mod robot;

@@ -4,7 +4,7 @@
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
 use super::Twist;
-use super::wheel::{Wheel, WheelModel, WheelModelError};
+use super::wheel::{Wheel, WheelModel, WheelModelError, WheelType};
 
 /// The robot kinds a scenario may name.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
@@ -15,6 +15,10 @@ pub enum RobotKind {
     Omni3,
     Omni4,
     Custom,
+    Bicycle,
+    Ackermann,
+    Synchro,
+    Swerve,
     Unicycle,
     Body,
 }
@@ -27,6 +31,10 @@ impl RobotKind {
             Self::Omni3 => "omni3",
             Self::Omni4 => "omni4",
             Self::Custom => "custom",
+            Self::Bicycle => "bicycle",
+            Self::Ackermann => "ackermann",
+            Self::Synchro => "synchro",
+            Self::Swerve => "swerve",
             Self::Unicycle => "unicycle",
             Self::Body => "body",
         }
@@ -37,12 +45,26 @@ impl RobotKind {
     }
 }
 
-/// A validated robot: its kind, its wheel model (none for `unicycle` and `body`), and the
-/// gear ratio between motor and wheel (motor speed / gear ratio = wheel speed).
+/// How the steerable wheels are turned.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Steering {
+    /// Each steerable wheel has its own steering motor (custom robots, swerve drive).
+    Independent,
+    /// One steering motor turns every wheel to the same angle (synchro drive).
+    Synchro,
+    /// One steering input, the front angle of the equivalent bicycle; each front wheel takes
+    /// the angle Ackermann's geometry gives it (a bicycle is the case of no track).
+    Ackermann { wheelbase: f64 },
+}
+
+/// A validated robot: its kind, its wheel model (none for `unicycle` and `body`), how its
+/// steerable wheels are turned, and the gear ratio between motor and wheel (motor speed /
+/// gear ratio = wheel speed).
 #[derive(Clone, Debug)]
 pub struct Robot {
     pub kind: RobotKind,
     pub wheels: Option<WheelModel>,
+    pub steering: Steering,
     pub gear_ratio: f64,
 }
 
@@ -51,21 +73,107 @@ impl Robot {
         Ok(Self {
             kind,
             wheels: Some(WheelModel::new(wheels)?),
+            steering: Steering::Independent,
             gear_ratio: 1.0,
         })
+    }
+
+    /// A bicycle: a fixed driven rear wheel at x = -wheelbase/2 and a steerable undriven front
+    /// wheel at +wheelbase/2, both on the body's axis.
+    pub fn bicycle(wheel_radius: f64, wheelbase: f64) -> Result<Self, WheelModelError> {
+        let h = wheelbase / 2.0;
+        let mut r = Self::with_wheels(
+            RobotKind::Bicycle,
+            vec![
+                Wheel::new("rear", wheel_radius, -h, 0.0, 0.0, 0.0),
+                Wheel::new("front", wheel_radius, h, 0.0, 0.0, 0.0)
+                    .with_kind(WheelType::Steerable)
+                    .undriven(),
+            ],
+        )?;
+        r.steering = Steering::Ackermann { wheelbase };
+        Ok(r)
+    }
+
+    /// A car: two fixed driven rear wheels at (-wheelbase/2, +-track/2) and two steerable
+    /// undriven front wheels at (+wheelbase/2, +-track/2), in the order rear-left, rear-right,
+    /// front-left, front-right.
+    pub fn ackermann(
+        wheel_radius: f64,
+        wheelbase: f64,
+        half_track: f64,
+    ) -> Result<Self, WheelModelError> {
+        let h = wheelbase / 2.0;
+        let front = |name: &str, y: f64| {
+            Wheel::new(name, wheel_radius, h, y, 0.0, 0.0)
+                .with_kind(WheelType::Steerable)
+                .undriven()
+        };
+        let mut r = Self::with_wheels(
+            RobotKind::Ackermann,
+            vec![
+                Wheel::new("rear-left", wheel_radius, -h, half_track, 0.0, 0.0),
+                Wheel::new("rear-right", wheel_radius, -h, -half_track, 0.0, 0.0),
+                front("front-left", half_track),
+                front("front-right", -half_track),
+            ],
+        )?;
+        r.steering = Steering::Ackermann { wheelbase };
+        Ok(r)
+    }
+
+    /// Synchro drive: `count` steerable driven wheels evenly spaced on a circle of radius
+    /// `center_distance` (wheel 1 on the body's x axis), all turned and driven together.
+    pub fn synchro(
+        count: usize,
+        wheel_radius: f64,
+        center_distance: f64,
+    ) -> Result<Self, WheelModelError> {
+        let wheels = (0..count)
+            .map(|i| {
+                let alpha = (i as f64) * 2.0 * PI / (count as f64);
+                Wheel::new(
+                    format!("w{}", i + 1),
+                    wheel_radius,
+                    center_distance * alpha.cos(),
+                    center_distance * alpha.sin(),
+                    0.0,
+                    0.0,
+                )
+                .with_kind(WheelType::Steerable)
+            })
+            .collect();
+        let mut r = Self::with_wheels(RobotKind::Synchro, wheels)?;
+        r.steering = Steering::Synchro;
+        Ok(r)
+    }
+
+    /// Swerve drive: four independently steered and driven wheels at (+-half_wheelbase,
+    /// +-half_track), in the order front-left, front-right, rear-left, rear-right.
+    pub fn swerve(
+        wheel_radius: f64,
+        half_wheelbase: f64,
+        half_track: f64,
+    ) -> Result<Self, WheelModelError> {
+        let w = |name: &str, x: f64, y: f64| {
+            Wheel::new(name, wheel_radius, x, y, 0.0, 0.0).with_kind(WheelType::Steerable)
+        };
+        let (lx, ly) = (half_wheelbase, half_track);
+        Self::with_wheels(
+            RobotKind::Swerve,
+            vec![
+                w("front-left", lx, ly),
+                w("front-right", lx, -ly),
+                w("rear-left", -lx, ly),
+                w("rear-right", -lx, -ly),
+            ],
+        )
     }
 
     /// Two fixed wheels on the body's y axis: wheel 1 left at y = +half_track, wheel 2 right at
     /// y = -half_track (the lecture's numbering).
     pub fn differential(wheel_radius: f64, half_track: f64) -> Result<Self, WheelModelError> {
-        let w = |name: &str, y: f64| Wheel {
-            name: name.into(),
-            radius: wheel_radius,
-            mount_angle: 0.0,
-            x: 0.0,
-            y,
-            roller_angle: 0.0,
-        };
+        let w = |name: &str, y: f64| Wheel::new(name, wheel_radius, 0.0, y, 0.0, 0.0);
         Self::with_wheels(
             RobotKind::Differential,
             vec![w("left", half_track), w("right", -half_track)],
@@ -80,13 +188,8 @@ impl Robot {
         half_wheelbase: f64,
         half_track: f64,
     ) -> Result<Self, WheelModelError> {
-        let w = |name: &str, x: f64, y: f64, roller: f64| Wheel {
-            name: name.into(),
-            radius: wheel_radius,
-            mount_angle: 0.0,
-            x,
-            y,
-            roller_angle: roller,
+        let w = |name: &str, x: f64, y: f64, roller: f64| {
+            Wheel::new(name, wheel_radius, x, y, 0.0, roller)
         };
         let (lx, ly) = (half_wheelbase, half_track);
         Self::with_wheels(
@@ -117,14 +220,15 @@ impl Robot {
         let wheels = (0..count)
             .map(|i| {
                 let alpha = first_angle + (i as f64) * 2.0 * PI / (count as f64);
-                Wheel {
-                    name: format!("w{}", i + 1),
-                    radius: wheel_radius,
-                    mount_angle: alpha + FRAC_PI_2,
-                    x: center_distance * alpha.cos(),
-                    y: center_distance * alpha.sin(),
-                    roller_angle: 0.0,
-                }
+                Wheel::new(
+                    format!("w{}", i + 1),
+                    wheel_radius,
+                    center_distance * alpha.cos(),
+                    center_distance * alpha.sin(),
+                    alpha + FRAC_PI_2,
+                    0.0,
+                )
+                .with_kind(WheelType::Swedish)
             })
             .collect();
         Self::with_wheels(kind, wheels)
@@ -138,6 +242,7 @@ impl Robot {
         Self {
             kind: RobotKind::Unicycle,
             wheels: None,
+            steering: Steering::Independent,
             gear_ratio: 1.0,
         }
     }
@@ -146,6 +251,7 @@ impl Robot {
         Self {
             kind: RobotKind::Body,
             wheels: None,
+            steering: Steering::Independent,
             gear_ratio: 1.0,
         }
     }

@@ -12,6 +12,44 @@ use nalgebra::{DMatrix, DVector};
 
 use super::Twist;
 
+/// Campion et al.'s four wheel types, each a set of constraints on the body twist.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum WheelType {
+    /// Fixed standard wheel: rolls along its plane, never sideways (a rolling and a no-slip
+    /// constraint).
+    Fixed,
+    /// Steerable standard wheel: a fixed wheel turned about a vertical axis through its centre;
+    /// its constraints follow its current steering angle.
+    Steerable,
+    /// Castor (off-centred orientable wheel): the contact point trails the steering axis (the
+    /// wheel's position) by `offset` metres. It constrains nothing: its steering angle and speed
+    /// follow from the body's motion.
+    Castor { offset: f64 },
+    /// Swedish wheel (mecanum, omni): free rollers at the roller angle, so it only rolls.
+    Swedish,
+}
+
+impl WheelType {
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Fixed => "fixed",
+            Self::Steerable => "steerable",
+            Self::Castor { .. } => "castor",
+            Self::Swedish => "swedish",
+        }
+    }
+
+    /// The wheel turns about a vertical axis (its angle is part of the robot's state).
+    pub fn is_steered(self) -> bool {
+        matches!(self, Self::Steerable | Self::Castor { .. })
+    }
+
+    /// The wheel cannot slide sideways: it gives a no-slip row of C1.
+    pub fn has_no_slip(self) -> bool {
+        matches!(self, Self::Fixed | Self::Steerable)
+    }
+}
+
 /// One wheel, in the body frame B. Angles in radians.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Wheel {
@@ -19,20 +57,66 @@ pub struct Wheel {
     pub name: String,
     /// Radius a_i in metres.
     pub radius: f64,
-    /// Mounting angle theta_Bi from B's x axis to the wheel frame's x axis (its rolling direction).
+    /// Mounting angle theta_Bi from B's x axis to the wheel frame's x axis (its rolling
+    /// direction); for a steerable wheel or a castor, its initial steering angle.
     pub mount_angle: f64,
-    /// Position (d_xi, d_yi) of the wheel centre in B, metres.
+    /// Position (d_xi, d_yi) of the wheel centre in B (a castor's steering axis), metres.
     pub x: f64,
     pub y: f64,
     /// Roller angle phi_i between the roller axis and the wheel frame's x axis: 0 for a fixed
     /// or a 90-degree omni wheel, +-45 degrees for mecanum wheels.
     pub roller_angle: f64,
+    pub kind: WheelType,
+    /// A motor turns it: its speed is an input. An undriven wheel rolls freely and its speed
+    /// is an output.
+    pub driven: bool,
 }
 
 impl Wheel {
-    /// The wheel's row of A: omega_i = row . (u, v, r).
+    /// A driven wheel of the type the old files meant: Swedish with a non-zero roller angle,
+    /// fixed otherwise.
+    pub fn new(
+        name: impl Into<String>,
+        radius: f64,
+        x: f64,
+        y: f64,
+        mount: f64,
+        roller: f64,
+    ) -> Self {
+        Self {
+            name: name.into(),
+            radius,
+            mount_angle: mount,
+            x,
+            y,
+            roller_angle: roller,
+            kind: if roller == 0.0 {
+                WheelType::Fixed
+            } else {
+                WheelType::Swedish
+            },
+            driven: true,
+        }
+    }
+
+    pub fn with_kind(mut self, kind: WheelType) -> Self {
+        self.kind = kind;
+        self
+    }
+
+    pub fn undriven(mut self) -> Self {
+        self.driven = false;
+        self
+    }
+
+    /// The wheel's row of A at its mounting angle: omega_i = row . (u, v, r).
     pub fn row(&self) -> [f64; 3] {
-        let (s, c) = self.mount_angle.sin_cos();
+        self.row_at(self.mount_angle)
+    }
+
+    /// The row of A with the wheel turned to `angle` (its rolling direction in B).
+    pub fn row_at(&self, angle: f64) -> [f64; 3] {
+        let (s, c) = angle.sin_cos();
         let t = self.roller_angle.tan();
         // [1, tan phi] * [[c, s], [-s, c]]
         let p = c - t * s;
@@ -43,6 +127,24 @@ impl Wheel {
             q / self.radius,
             (-self.y * p + self.x * q) / self.radius,
         ]
+    }
+
+    /// The no-slip row at `angle`: the sideways speed of the wheel centre, n . v = row . zeta
+    /// with n = (-sin, cos) across the wheel plane (m/s per unit twist). Fixed and steerable
+    /// wheels hold it at zero.
+    pub fn no_slip_row_at(&self, angle: f64) -> [f64; 3] {
+        let (s, c) = angle.sin_cos();
+        [-s, c, self.x * c + self.y * s]
+    }
+
+    /// A castor's steering rate at `angle` under `twist`: the contact point, `offset` behind the
+    /// axis, does not slide sideways, so n . v_axis = offset (r + beta_dot).
+    pub fn castor_rate(&self, angle: f64, twist: Twist) -> f64 {
+        let WheelType::Castor { offset } = self.kind else {
+            return 0.0;
+        };
+        let n = self.no_slip_row_at(angle);
+        (n[0] * twist.u + n[1] * twist.v + n[2] * twist.r) / offset - twist.r
     }
 }
 
@@ -61,6 +163,8 @@ pub enum WheelModelError {
         "the wheels' matrix A has rank 0: no wheel speed moves the robot (check the roller and mounting angles)"
     )]
     RankZero,
+    #[error("no wheel is driven: at least one wheel needs a motor (driven = true)")]
+    NoDrivenWheel,
 }
 
 /// Zeroes the floating-point noise that the closed forms do not have: entries below 1e-14 of
@@ -98,15 +202,92 @@ fn pseudo_inverse(
     svd.pseudo_inverse(tol).ok()
 }
 
-/// A, W and the rank of A for a set of wheels.
+/// The constraint rows of a set of wheels at given angles: the driven wheels' rolling rows
+/// scaled to m/s (a_i omega_i = a_i A_i zeta) and the no-slip rows of fixed and steerable
+/// wheels (C1 zeta = 0), and for each row the driven wheel it belongs to (None: no-slip).
+fn stacked_rows(wheels: &[Wheel], angles: &[f64]) -> (DMatrix<f64>, Vec<Option<usize>>) {
+    let mut rows: Vec<[f64; 3]> = Vec::with_capacity(2 * wheels.len());
+    let mut owner = Vec::with_capacity(2 * wheels.len());
+    for (i, (w, &angle)) in wheels.iter().zip(angles).enumerate() {
+        if w.driven {
+            let r = w.row_at(angle);
+            rows.push([r[0] * w.radius, r[1] * w.radius, r[2] * w.radius]);
+            owner.push(Some(i));
+        }
+        if w.kind.has_no_slip() {
+            rows.push(w.no_slip_row_at(angle));
+            owner.push(None);
+        }
+    }
+    let m = DMatrix::from_fn(rows.len(), 3, |i, j| rows[i][j]);
+    (m, owner)
+}
+
+/// The rank of `m` to the tolerance of its size and largest singular value.
+fn rank_of(m: &DMatrix<f64>) -> usize {
+    if m.nrows() == 0 {
+        return 0;
+    }
+    let svd = m.clone().svd(false, false);
+    let sigma_max = svd.singular_values.max();
+    let tol = (m.nrows().max(3) as f64) * sigma_max * f64::EPSILON;
+    if sigma_max > 0.0 { svd.rank(tol) } else { 0 }
+}
+
+/// W at `angles`: the body twist from the wheels' speeds (3 x n; undriven wheels' columns are
+/// zero), by least squares over [`stacked_rows`], and the stacked rows themselves.
+fn w_at(
+    wheels: &[Wheel],
+    angles: &[f64],
+) -> Option<(DMatrix<f64>, DMatrix<f64>, Vec<Option<usize>>)> {
+    let (m, owner) = stacked_rows(wheels, angles);
+    if m.nrows() == 0 {
+        return None;
+    }
+    let svd = m.clone().svd(true, true);
+    let sigma_max = svd.singular_values.max();
+    if sigma_max <= 0.0 {
+        return None;
+    }
+    let tol = (m.nrows().max(3) as f64) * sigma_max * f64::EPSILON;
+    let rank = svd.rank(tol);
+    let pinv = pseudo_inverse(&m, svd, rank, tol)?;
+    let mut w = DMatrix::zeros(3, wheels.len());
+    for (row, o) in owner.iter().enumerate() {
+        if let Some(i) = *o {
+            for k in 0..3 {
+                w[(k, i)] = pinv[(k, row)] * wheels[i].radius;
+            }
+        }
+    }
+    clean(&mut w);
+    Some((w, m, owner))
+}
+
+/// A body twist that wheel speeds and steering angles allow, and what it leaves unmet.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Solved {
+    pub twist: Twist,
+    /// The residual of the constraints (m/s): how fast the wheels must slip for the inputs to
+    /// hold together; zero when they are consistent.
+    pub slip: f64,
+}
+
+/// A, W and their ranks for a set of wheels at their mounting (initial steering) angles.
 #[derive(Clone, Debug)]
 pub struct WheelModel {
     pub wheels: Vec<Wheel>,
-    /// n x 3: wheel angular speeds from body twist, omega = A zeta.
+    /// n x 3: wheel angular speeds from body twist, omega = A zeta (a driven wheel's input, an
+    /// undriven wheel's output).
     pub a: DMatrix<f64>,
-    /// 3 x n: body twist from wheel speeds, zeta = W omega; W = pinv(A).
+    /// 3 x n: body twist from wheel speeds, zeta = W omega: the least-squares solution of the
+    /// driven wheels' rolling and the fixed and steerable wheels' no-slip constraints (for
+    /// wheels that only roll, W = pinv(A)). Undriven wheels' columns are zero.
     pub w: DMatrix<f64>,
-    /// Rank of A: 3 means every body twist can be produced (omnidirectional).
+    /// C1: the no-slip rows of the fixed and steerable wheels (sideways speed of each wheel
+    /// centre, m/s per unit twist), in wheel order.
+    pub c1: DMatrix<f64>,
+    /// Rank of W: 3 means every body twist can be produced (omnidirectional).
     pub rank: usize,
 }
 
@@ -132,20 +313,104 @@ impl WheelModel {
                     "roller angle must be finite and not +-90 degrees (tan(phi) would be infinite)",
                 ));
             }
+            if wh.roller_angle != 0.0 && wh.kind != WheelType::Swedish {
+                return Err(bad("only a swedish wheel has rollers (roller_angle_deg)"));
+            }
+            if let WheelType::Castor { offset } = wh.kind
+                && !(offset.is_finite() && offset > 0.0)
+            {
+                return Err(bad(
+                    "a castor's offset must be a positive finite number of metres",
+                ));
+            }
+        }
+        if !wheels.iter().any(|w| w.driven) {
+            return Err(WheelModelError::NoDrivenWheel);
         }
         let n = wheels.len();
         let mut a = DMatrix::from_fn(n, 3, |i, j| wheels[i].row()[j]);
         clean(&mut a);
-        let svd = a.clone().svd(true, true);
-        let sigma_max = svd.singular_values.max();
-        let tol = (n.max(3) as f64) * sigma_max * f64::EPSILON;
-        let rank = if sigma_max > 0.0 { svd.rank(tol) } else { 0 };
+        let angles: Vec<f64> = wheels.iter().map(|w| w.mount_angle).collect();
+        let (w, _, _) = w_at(&wheels, &angles).ok_or(WheelModelError::RankZero)?;
+        let rank = rank_of(&w);
         if rank == 0 {
             return Err(WheelModelError::RankZero);
         }
-        let mut w = pseudo_inverse(&a, svd, rank, tol).ok_or(WheelModelError::RankZero)?;
-        clean(&mut w);
-        Ok(Self { wheels, a, w, rank })
+        let c1 = Self::c1_at(&wheels, &angles);
+        Ok(Self {
+            wheels,
+            a,
+            w,
+            c1,
+            rank,
+        })
+    }
+
+    /// C1 with the wheels at `angles` (one per wheel).
+    fn c1_at(wheels: &[Wheel], angles: &[f64]) -> DMatrix<f64> {
+        let rows: Vec<[f64; 3]> = wheels
+            .iter()
+            .zip(angles)
+            .filter(|(w, _)| w.kind.has_no_slip())
+            .map(|(w, &angle)| w.no_slip_row_at(angle))
+            .collect();
+        let mut m = DMatrix::from_fn(rows.len(), 3, |i, j| rows[i][j]);
+        if !rows.is_empty() {
+            clean(&mut m);
+        }
+        m
+    }
+
+    /// The wheels' rolling directions at their mounting angles (the state of a robot that has
+    /// not steered yet).
+    pub fn mount_angles(&self) -> Vec<f64> {
+        self.wheels.iter().map(|w| w.mount_angle).collect()
+    }
+
+    /// Any wheel turns about a vertical axis, so A, W and C1 change with its angle.
+    pub fn is_steered(&self) -> bool {
+        self.wheels.iter().any(|w| w.kind.is_steered())
+    }
+
+    /// The twist that `omega` (one speed per wheel; undriven wheels' entries are ignored) and
+    /// the wheel angles `angles` allow, with the residual slip.
+    pub fn solve_at(&self, angles: &[f64], omega: &[f64]) -> Solved {
+        let Some((w, m, owner)) = w_at(&self.wheels, angles) else {
+            return Solved {
+                twist: Twist::default(),
+                slip: 0.0,
+            };
+        };
+        let z = &w * DVector::from_column_slice(omega);
+        let twist = Twist::new(z[0], z[1], z[2]);
+        let achieved = &m * &z;
+        let slip = owner
+            .iter()
+            .enumerate()
+            .map(|(row, o)| {
+                let want = o.map_or(0.0, |i| self.wheels[i].radius * omega[i]);
+                (achieved[row] - want).powi(2)
+            })
+            .sum::<f64>()
+            .sqrt();
+        Solved { twist, slip }
+    }
+
+    /// omega = A(angles) zeta: every wheel's speed for `twist` with the wheels at `angles`.
+    pub fn wheels_from_twist_at(&self, angles: &[f64], twist: Twist) -> Vec<f64> {
+        self.wheels
+            .iter()
+            .zip(angles)
+            .map(|(w, &angle)| {
+                let r = w.row_at(angle);
+                r[0] * twist.u + r[1] * twist.v + r[2] * twist.r
+            })
+            .collect()
+    }
+
+    /// C1 at `angles`, for the mobility analysis.
+    pub fn c1_rows_at(&self, angles: &[f64]) -> DMatrix<f64> {
+        Self::c1_at(&self.wheels, angles)
     }
 
     pub fn len(&self) -> usize {
@@ -188,202 +453,4 @@ impl WheelModel {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use std::f64::consts::FRAC_PI_4;
-
-    fn wheel(radius: f64, mount: f64, x: f64, y: f64, roller: f64) -> Wheel {
-        Wheel {
-            name: "w".into(),
-            radius,
-            mount_angle: mount,
-            x,
-            y,
-            roller_angle: roller,
-        }
-    }
-
-    fn assert_matrix(m: &DMatrix<f64>, expected: &[&[f64]], tol: f64) {
-        assert_eq!(m.nrows(), expected.len());
-        for (i, row) in expected.iter().enumerate() {
-            assert_eq!(m.ncols(), row.len());
-            for (j, &e) in row.iter().enumerate() {
-                assert!(
-                    (m[(i, j)] - e).abs() <= tol,
-                    "entry ({i},{j}) = {} expected {e}\n{m}",
-                    m[(i, j)]
-                );
-            }
-        }
-    }
-
-    #[test]
-    fn lecture_differential_drive_w() {
-        // Lecture 10: wheel 1 left at d_y = +d, wheel 2 right at d_y = -d, no rollers, parallel frames.
-        let (a, d) = (0.05, 0.1);
-        let m = WheelModel::new(vec![
-            wheel(a, 0.0, 0.0, d, 0.0),
-            wheel(a, 0.0, 0.0, -d, 0.0),
-        ])
-        .unwrap();
-        assert_matrix(
-            &m.a,
-            &[&[1.0 / a, 0.0, -d / a], &[1.0 / a, 0.0, d / a]],
-            1e-12,
-        );
-        assert_matrix(
-            &m.w,
-            &[
-                &[a / 2.0, a / 2.0],
-                &[0.0, 0.0],
-                &[-a / (2.0 * d), a / (2.0 * d)],
-            ],
-            1e-15,
-        );
-        // Digit for digit: the lateral row is exactly zero and the yaw row exactly antisymmetric,
-        // so equal wheel speeds give r = 0 exactly.
-        assert_eq!(m.w[(1, 0)], 0.0);
-        assert_eq!(m.w[(1, 1)], 0.0);
-        assert_eq!(m.w[(0, 0)], m.w[(0, 1)]);
-        assert_eq!(m.w[(2, 0)], -m.w[(2, 1)]);
-        assert_eq!(m.twist_from_wheels(&[0.37, 0.37]).r, 0.0);
-        // The spiral's a = 0.2, d = 0.5 (where a plain SVD is a few ulps off and asymmetric).
-        let m = WheelModel::new(vec![
-            wheel(0.2, 0.0, 0.0, 0.5, 0.0),
-            wheel(0.2, 0.0, 0.0, -0.5, 0.0),
-        ])
-        .unwrap();
-        assert_eq!(m.w.as_slice(), &[0.1, 0.0, -0.2, 0.1, 0.0, 0.2]);
-        assert_eq!(m.rank, 2);
-        assert!(!m.omnidirectional());
-    }
-
-    #[test]
-    fn mecanum_matches_textbook_closed_form() {
-        // Wheel order front-left, front-right, rear-left, rear-right; rollers -45, +45, +45, -45
-        // deg. Closed form (e.g. Taheri et al. 2015): omega = (1/a) [[1,-1,-(lx+ly)],
-        // [1,1,lx+ly], [1,1,-(lx+ly)], [1,-1,lx+ly]] zeta and W = (a/4) [[1,1,1,1],
-        // [-1,1,1,-1], [-1,1,-1,1]/(lx+ly)].
-        let (a, lx, ly) = (0.05, 0.2, 0.15);
-        let m = WheelModel::new(vec![
-            wheel(a, 0.0, lx, ly, -FRAC_PI_4),
-            wheel(a, 0.0, lx, -ly, FRAC_PI_4),
-            wheel(a, 0.0, -lx, ly, FRAC_PI_4),
-            wheel(a, 0.0, -lx, -ly, -FRAC_PI_4),
-        ])
-        .unwrap();
-        let k = lx + ly;
-        assert_matrix(
-            &m.a,
-            &[
-                &[1.0 / a, -1.0 / a, -k / a],
-                &[1.0 / a, 1.0 / a, k / a],
-                &[1.0 / a, 1.0 / a, -k / a],
-                &[1.0 / a, -1.0 / a, k / a],
-            ],
-            1e-12,
-        );
-        let q = a / 4.0;
-        assert_matrix(
-            &m.w,
-            &[
-                &[q, q, q, q],
-                &[-q, q, q, -q],
-                &[-q / k, q / k, -q / k, q / k],
-            ],
-            1e-14,
-        );
-        assert_eq!(m.rank, 3);
-    }
-
-    #[test]
-    fn omni3_matches_closed_form() {
-        // Wheels at alpha = 0, 120, 240 deg, distance L, rolling tangentially (theta = alpha +
-        // 90 deg): row_i = (1/a) [-sin alpha, cos alpha, L]. Its inverse by hand:
-        // W = a [[0, -1/sqrt3, 1/sqrt3], [2/3, -1/3, -1/3], [1/(3L), 1/(3L), 1/(3L)]].
-        let (a, l) = (0.04, 0.15);
-        let wheels = (0..3)
-            .map(|i| {
-                let al = (i as f64) * 2.0 * std::f64::consts::PI / 3.0;
-                wheel(
-                    a,
-                    al + std::f64::consts::FRAC_PI_2,
-                    l * al.cos(),
-                    l * al.sin(),
-                    0.0,
-                )
-            })
-            .collect();
-        let m = WheelModel::new(wheels).unwrap();
-        let s3 = 3f64.sqrt();
-        assert_matrix(
-            &m.a,
-            &[
-                &[0.0, 1.0 / a, l / a],
-                &[-s3 / 2.0 / a, -0.5 / a, l / a],
-                &[s3 / 2.0 / a, -0.5 / a, l / a],
-            ],
-            1e-12,
-        );
-        assert_matrix(
-            &m.w,
-            &[
-                &[0.0, -a / s3, a / s3],
-                &[2.0 * a / 3.0, -a / 3.0, -a / 3.0],
-                &[a / (3.0 * l), a / (3.0 * l), a / (3.0 * l)],
-            ],
-            1e-14,
-        );
-        assert!(m.omnidirectional());
-    }
-
-    #[test]
-    fn custom_wheel_by_hand() {
-        // One wheel: a = 0.1, theta = 30 deg, at (0.2, -0.1), phi = 45 deg.
-        // [1, tan45] [[cos30, sin30], [-sin30, cos30]] = [c - s, s + c] with c = cos30, s = 0.5
-        //   = [0.3660254, 1.3660254]; times [[1, 0, 0.1], [0, 1, 0.2]]
-        //   = [0.3660254, 1.3660254, 0.0366025 + 0.2732051 = 0.3098076]; divided by a = 0.1.
-        let w = wheel(0.1, 30f64.to_radians(), 0.2, -0.1, 45f64.to_radians());
-        let row = w.row();
-        let expect = [3.660254037844386, 13.660254037844386, 3.098076211353316];
-        for k in 0..3 {
-            assert!((row[k] - expect[k]).abs() < 1e-12, "{row:?}");
-        }
-        let m = WheelModel::new(vec![w]).unwrap();
-        assert_eq!(m.rank, 1);
-        // pinv of a single row is row^T / |row|^2.
-        let n2: f64 = expect.iter().map(|x| x * x).sum();
-        for (k, e) in expect.iter().enumerate() {
-            assert!((m.w[(k, 0)] - e / n2).abs() < 1e-14);
-        }
-    }
-
-    #[test]
-    fn rank_zero_and_bad_wheels_are_refused() {
-        // A wheel whose roller axis is along its own rolling direction would be tan(90 deg).
-        let e = WheelModel::new(vec![wheel(0.1, 0.0, 0.0, 0.0, std::f64::consts::FRAC_PI_2)])
-            .unwrap_err();
-        assert!(matches!(e, WheelModelError::BadWheel { .. }), "{e}");
-        assert!(matches!(
-            WheelModel::new(vec![]).unwrap_err(),
-            WheelModelError::NoWheels
-        ));
-        assert!(matches!(
-            WheelModel::new(vec![wheel(0.0, 0.0, 0.0, 0.0, 0.0)]).unwrap_err(),
-            WheelModelError::BadWheel { .. }
-        ));
-    }
-
-    #[test]
-    fn feasibility_of_twists() {
-        let m = WheelModel::new(vec![
-            wheel(0.1, 0.0, 0.0, 0.2, 0.0),
-            wheel(0.1, 0.0, 0.0, -0.2, 0.0),
-        ])
-        .unwrap();
-        let ok = m.infeasible_part(Twist::new(0.3, 0.0, 0.5));
-        assert!(ok.to_vec().length() < 1e-12);
-        let bad = m.infeasible_part(Twist::new(0.3, 0.2, 0.5));
-        assert!((bad.v - 0.2).abs() < 1e-12);
-    }
-}
+mod tests;

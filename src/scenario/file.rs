@@ -94,6 +94,8 @@ pub struct RobotFile {
     pub center_distance: Option<S<f64>>,
     pub first_wheel_angle_deg: Option<S<f64>>,
     pub gear_ratio: Option<S<f64>>,
+    /// The number of wheels of a synchro drive.
+    pub wheels: Option<S<i64>>,
     pub wheel: Option<S<Vec<S<WheelFile>>>>,
 }
 
@@ -108,6 +110,21 @@ pub struct WheelFile {
     pub mount_angle_deg: Option<S<f64>>,
     #[serde(default)]
     pub roller_angle_deg: Option<S<f64>>,
+    #[serde(rename = "type")]
+    pub kind: Option<S<WheelTypeName>>,
+    pub driven: Option<S<bool>>,
+    /// A castor's offset (m) between its steering axis and the contact point.
+    pub offset: Option<S<f64>>,
+}
+
+/// `type` of a `[[robot.wheel]]`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum WheelTypeName {
+    Fixed,
+    Steerable,
+    Castor,
+    Swedish,
 }
 
 #[derive(Debug, Deserialize)]

@@ -7,8 +7,8 @@ use std::ops::Range;
 
 use super::check::{finite, positive};
 use super::error::{Located, ScenarioError};
-use super::file::{RobotFile, S, WheelFile};
-use crate::kinematics::wheel::WheelModelError;
+use super::file::{RobotFile, S, WheelFile, WheelTypeName};
+use crate::kinematics::wheel::{WheelModelError, WheelType};
 use crate::kinematics::{Robot, RobotKind, Wheel};
 
 type R<T> = Result<T, ScenarioError>;
@@ -39,6 +39,23 @@ fn keys_for(kind: RobotKind) -> &'static [&'static str] {
             "gear_ratio",
         ],
         RobotKind::Custom => &["wheel", "gear_ratio"],
+        RobotKind::Bicycle => &["wheel_radius", "wheelbase", "gear_ratio"],
+        RobotKind::Ackermann => &[
+            "wheel_radius",
+            "wheelbase",
+            "half_track",
+            "track_width",
+            "gear_ratio",
+        ],
+        RobotKind::Synchro => &["wheel_radius", "wheels", "center_distance", "gear_ratio"],
+        RobotKind::Swerve => &[
+            "wheel_radius",
+            "half_track",
+            "track_width",
+            "half_wheelbase",
+            "wheelbase",
+            "gear_ratio",
+        ],
         RobotKind::Unicycle | RobotKind::Body => &[],
     }
 }
@@ -84,6 +101,34 @@ pub(super) fn resolve(loc: &Located, spanned: &S<RobotFile>) -> R<Robot> {
         RobotKind::Custom => {
             Robot::custom(custom_wheels(loc, r, t.span.clone())?).map_err(wheel_err)?
         }
+        RobotKind::Bicycle => {
+            let a = t.need(&r.wheel_radius, "wheel_radius", "m")?;
+            let l = t.need(&r.wheelbase, "wheelbase", "m")?;
+            Robot::bicycle(a, l).map_err(wheel_err)?
+        }
+        RobotKind::Ackermann => {
+            let a = t.need(&r.wheel_radius, "wheel_radius", "m")?;
+            let l = t.need(&r.wheelbase, "wheelbase", "m")?;
+            let d = t.half_or_full(&r.half_track, &r.track_width, "half_track", "track_width")?;
+            Robot::ackermann(a, l, d).map_err(wheel_err)?
+        }
+        RobotKind::Synchro => {
+            let a = t.need(&r.wheel_radius, "wheel_radius", "m")?;
+            let l = t.need(&r.center_distance, "center_distance", "m")?;
+            let n = t.count(&r.wheels, "wheels", 2..=MAX_WHEELS)?;
+            Robot::synchro(n, a, l).map_err(wheel_err)?
+        }
+        RobotKind::Swerve => {
+            let a = t.need(&r.wheel_radius, "wheel_radius", "m")?;
+            let ly = t.half_or_full(&r.half_track, &r.track_width, "half_track", "track_width")?;
+            let lx = t.half_or_full(
+                &r.half_wheelbase,
+                &r.wheelbase,
+                "half_wheelbase",
+                "wheelbase",
+            )?;
+            Robot::swerve(a, lx, ly).map_err(wheel_err)?
+        }
         RobotKind::Unicycle => Robot::unicycle(),
         RobotKind::Body => Robot::body(),
     };
@@ -97,7 +142,8 @@ pub(super) fn resolve(loc: &Located, spanned: &S<RobotFile>) -> R<Robot> {
 /// Refuses a key that this robot kind does not take, naming the ones it does.
 fn refuse_other_keys(loc: &Located, r: &RobotFile, kind: RobotKind) -> R<()> {
     let allowed = keys_for(kind);
-    let present: [(&str, Option<Range<usize>>); 9] = [
+    let present: [(&str, Option<Range<usize>>); 10] = [
+        ("wheels", r.wheels.as_ref().map(S::span)),
         ("wheel_radius", r.wheel_radius.as_ref().map(S::span)),
         ("half_track", r.half_track.as_ref().map(S::span)),
         ("track_width", r.track_width.as_ref().map(S::span)),
@@ -149,6 +195,35 @@ impl RobotTable<'_> {
                 self.span.clone(),
                 format!("robot.{key}"),
                 format!("robot kind `{}` needs `{key}` ({unit})", self.kind.name()),
+            )),
+        }
+    }
+
+    /// A required whole number within `range`.
+    fn count(
+        &self,
+        v: &Option<S<i64>>,
+        key: &str,
+        range: std::ops::RangeInclusive<usize>,
+    ) -> R<usize> {
+        let (lo, hi) = (*range.start(), *range.end());
+        match v {
+            Some(v) if (lo as i64..=hi as i64).contains(v.get_ref()) => Ok(*v.get_ref() as usize),
+            Some(v) => Err(self.loc.at(
+                v.span(),
+                format!("robot.{key}"),
+                format!(
+                    "must be a whole number from {lo} to {hi} (got {})",
+                    v.get_ref()
+                ),
+            )),
+            None => Err(self.loc.at(
+                self.span.clone(),
+                format!("robot.{key}"),
+                format!(
+                    "robot kind `{}` needs `{key}` (a whole number from {lo} to {hi})",
+                    self.kind.name()
+                ),
             )),
         }
     }
@@ -233,12 +308,60 @@ fn custom_wheel(loc: &Located, index: usize, w: &WheelFile) -> R<Wheel> {
             v.clone()
         }
     };
-    Ok(Wheel {
+    let kind = wheel_type(loc, &k, w, roller)?;
+    let driven = w.driven.as_ref().is_none_or(|d| *d.get_ref());
+    let mut wheel = Wheel::new(
         name,
-        radius: positive(loc, &w.radius, &k("radius"), "m")?,
-        x: finite(loc, &w.x, &k("x"))?,
-        y: finite(loc, &w.y, &k("y"))?,
-        mount_angle: deg(&w.mount_angle_deg, "mount_angle_deg")?,
-        roller_angle: roller,
-    })
+        positive(loc, &w.radius, &k("radius"), "m")?,
+        finite(loc, &w.x, &k("x"))?,
+        finite(loc, &w.y, &k("y"))?,
+        deg(&w.mount_angle_deg, "mount_angle_deg")?,
+        roller,
+    )
+    .with_kind(kind);
+    wheel.driven = driven;
+    Ok(wheel)
+}
+
+/// A wheel's `type` (Swedish when it has rollers, fixed otherwise) and the keys that go with
+/// it: rollers only on a Swedish wheel, an offset exactly on a castor.
+fn wheel_type(
+    loc: &Located,
+    k: &dyn Fn(&str) -> String,
+    w: &WheelFile,
+    roller: f64,
+) -> R<WheelType> {
+    let name = match &w.kind {
+        Some(t) => *t.get_ref(),
+        None if roller != 0.0 => WheelTypeName::Swedish,
+        None => WheelTypeName::Fixed,
+    };
+    if let Some(v) = &w.roller_angle_deg
+        && name != WheelTypeName::Swedish
+        && roller != 0.0
+    {
+        return Err(loc.at(
+            v.span(),
+            k("roller_angle_deg"),
+            "only a swedish wheel has rollers: drop roller_angle_deg or make the wheel type = \"swedish\"",
+        ));
+    }
+    match (name, &w.offset) {
+        (WheelTypeName::Castor, Some(o)) => Ok(WheelType::Castor {
+            offset: positive(loc, o, &k("offset"), "m")?,
+        }),
+        (WheelTypeName::Castor, None) => Err(loc.at(
+            w.kind.as_ref().map_or(w.radius.span(), S::span),
+            k("offset"),
+            "a castor needs `offset` (m): the distance from its steering axis to its contact point",
+        )),
+        (_, Some(o)) => Err(loc.at(
+            o.span(),
+            k("offset"),
+            "only a castor has an offset (type = \"castor\")",
+        )),
+        (WheelTypeName::Fixed, None) => Ok(WheelType::Fixed),
+        (WheelTypeName::Steerable, None) => Ok(WheelType::Steerable),
+        (WheelTypeName::Swedish, None) => Ok(WheelType::Swedish),
+    }
 }
