@@ -45,6 +45,7 @@ fn straight_run(cfg: &RenderSettings) -> (Simulation, Run, FramePlan) {
             label: None,
             steps: 20,
             input: SegmentInput::BodyTwist(Twist::new(1.0, 0.0, 0.0)),
+            steering: Default::default(),
         }],
     };
     let run = sim.run().unwrap();

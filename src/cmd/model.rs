@@ -1,5 +1,6 @@
-//! `wmr model`: a robot's wheel table, A, W, the rank of A and whether it is omnidirectional:
-//! the lecture's hand derivation, done by the program.
+//! `wmr model`: a robot's wheel table, A, W, the no-slip rows C1, the rank and whether it is
+//! omnidirectional, and Campion's mobility type: the lecture's hand derivation, done by the
+//! program. Steered robots show their matrices at the initial steering angles.
 
 use std::fmt::Write as _;
 
@@ -7,6 +8,9 @@ use serde::Serialize;
 
 use super::Verdict;
 use crate::Error;
+use crate::kinematics::WheelModel;
+use crate::kinematics::campion::classify;
+use crate::kinematics::wheel::WheelType;
 use crate::numfmt::Fixed;
 use crate::output::summary;
 use crate::scenario::Scenario;
@@ -40,13 +44,33 @@ pub struct ModelJson {
     pub a: Vec<Vec<f64>>,
     #[serde(rename = "W")]
     pub w: Vec<Vec<f64>>,
+    /// The no-slip rows of the fixed and steerable wheels (m/s per unit twist).
+    #[serde(rename = "C1")]
+    pub c1: Vec<Vec<f64>>,
     pub rank: usize,
     pub omnidirectional: bool,
+    /// Campion's degree of mobility, 3 - rank C1.
+    pub mobility: usize,
+    /// Campion's degree of steerability.
+    pub steerability: usize,
+    /// Their sum.
+    pub maneuverability: usize,
+    /// (mobility, steerability).
+    pub campion_type: [usize; 2],
+    /// The type in words ("differential drive", "car-like", ...).
+    pub campion_description: &'static str,
 }
 
 #[derive(Serialize)]
 pub struct WheelJson {
     pub name: String,
+    /// fixed, steerable, castor or swedish.
+    #[serde(rename = "type")]
+    pub kind: &'static str,
+    pub driven: bool,
+    /// A castor's offset from its steering axis to its contact point.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub offset_m: Option<f64>,
     pub radius_m: f64,
     pub x_m: f64,
     pub y_m: f64,
@@ -57,6 +81,7 @@ pub struct WheelJson {
 pub fn model_json(scenario: &Scenario) -> ModelJson {
     let robot = &scenario.simulation.robot;
     let (a, w) = summary::matrices(robot);
+    let campion = classify(robot);
     ModelJson {
         kind: robot.kind.name(),
         wheels: robot.wheels.as_ref().map_or_else(Vec::new, |m| {
@@ -64,6 +89,12 @@ pub fn model_json(scenario: &Scenario) -> ModelJson {
                 .iter()
                 .map(|w| WheelJson {
                     name: w.name.clone(),
+                    kind: w.kind.name(),
+                    driven: w.driven,
+                    offset_m: match w.kind {
+                        WheelType::Castor { offset } => Some(offset),
+                        _ => None,
+                    },
                     radius_m: w.radius,
                     x_m: w.x,
                     y_m: w.y,
@@ -74,8 +105,17 @@ pub fn model_json(scenario: &Scenario) -> ModelJson {
         }),
         a,
         w,
+        c1: robot
+            .wheels
+            .as_ref()
+            .map_or_else(Vec::new, |m| WheelModel::rows(&m.c1)),
         rank: robot.rank(),
         omnidirectional: robot.omnidirectional(),
+        mobility: campion.mobility,
+        steerability: campion.steerability,
+        maneuverability: campion.maneuverability(),
+        campion_type: [campion.mobility, campion.steerability],
+        campion_description: campion.description(),
     }
 }
 
@@ -112,25 +152,33 @@ pub fn model_text(scenario: &Scenario) -> String {
     } else {
         let _ = writeln!(
             s,
-            "  #  name          radius_m       x_m       y_m  mount_deg  roller_deg"
+            "  #  name          type       driven  radius_m       x_m       y_m  mount_deg  roller_deg"
         );
         for (i, w) in m.wheels.iter().enumerate() {
             let _ = writeln!(
                 s,
-                "{:>3}  {:<12} {:>9} {:>9} {:>9} {:>10} {:>11}",
+                "{:>3}  {:<12}  {:<9}  {:<6} {:>9} {:>9} {:>9} {:>10} {:>11}{}",
                 i + 1,
                 w.name,
+                w.kind,
+                if w.driven { "yes" } else { "no" },
                 Fixed(w.radius_m, 4),
                 Fixed(w.x_m, 4),
                 Fixed(w.y_m, 4),
                 Fixed(w.mount_angle_deg, 2),
-                Fixed(w.roller_angle_deg, 2)
+                Fixed(w.roller_angle_deg, 2),
+                w.offset_m
+                    .map_or_else(String::new, |o| format!("  offset {} m", Fixed(o, 4)))
             );
         }
         s.push_str("omega = A zeta, zeta = (u, v, r)\n");
         s.push_str(&matrix_text("A", &m.a));
-        s.push_str("zeta = W omega, W = pinv(A)\n");
+        s.push_str("zeta = W omega: least squares over the driven wheels' rolling and the no-slip rows C1\n");
         s.push_str(&matrix_text("W", &m.w));
+        if !m.c1.is_empty() {
+            s.push_str("no sideways slip of fixed and steerable wheels: C1 zeta = 0\n");
+            s.push_str(&matrix_text("C1", &m.c1));
+        }
     }
     let _ = writeln!(
         s,
@@ -141,6 +189,16 @@ pub fn model_text(scenario: &Scenario) -> String {
         } else {
             "not omnidirectional (some twists, e.g. sideways motion, cannot be produced)"
         }
+    );
+    let _ = writeln!(
+        s,
+        "Campion type ({}, {}): {}; mobility {}, steerability {}, maneuverability {}",
+        m.mobility,
+        m.steerability,
+        m.campion_description,
+        m.mobility,
+        m.steerability,
+        m.maneuverability
     );
     s
 }

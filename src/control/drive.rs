@@ -400,6 +400,7 @@ mod tests {
                 label: None,
                 steps,
                 input: SegmentInput::Controlled(controller),
+                steering: Default::default(),
             }],
         }
         .run()

@@ -276,6 +276,7 @@ mod tests {
                 label: None,
                 steps,
                 input: SegmentInput::Controlled(Box::new(g)),
+                steering: Default::default(),
             }],
         }
         .run()

@@ -9,7 +9,7 @@
 use nalgebra::DMatrix;
 
 use super::robot::{Robot, RobotKind, Steering};
-use super::wheel::WheelType;
+use super::wheel::{WheelType, rank_of as rank};
 
 /// The three degrees and the type pair (mobility, steerability).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -35,19 +35,6 @@ impl Mobility {
             _ => "not one of Campion's five types",
         }
     }
-}
-
-/// Rank of a matrix of constraint rows (m/s per unit twist), to a tolerance of its size.
-fn rank(m: &DMatrix<f64>) -> usize {
-    if m.nrows() == 0 {
-        return 0;
-    }
-    let svd = m.clone().svd(false, false);
-    let max = svd.singular_values.max();
-    if max <= 0.0 {
-        return 0;
-    }
-    svd.rank(1e-12 * max * m.nrows().max(3) as f64)
 }
 
 /// The robot's degrees at its initial steering angles.

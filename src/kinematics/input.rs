@@ -35,6 +35,10 @@ pub enum InputKind {
     GoTo,
     /// `pwm`: PWM through the grey-box motor model.
     Pwm,
+    /// `car`: a car-like robot's speed and steering angle.
+    Car,
+    /// `synchro`: a synchro drive's speed and steering angle.
+    Synchro,
 }
 
 impl InputKind {
@@ -50,6 +54,8 @@ impl InputKind {
             Self::Pursuit => "pursuit",
             Self::GoTo => "goto",
             Self::Pwm => "pwm",
+            Self::Car => "car",
+            Self::Synchro => "synchro",
         }
     }
 }
@@ -131,6 +137,8 @@ pub enum SegmentInput {
     Unicycle { v: f64, omega: f64 },
     /// A controller, evaluated every step.
     Controlled(Box<dyn Controller>),
+    /// Speeds and steering angles together, by inverse kinematics (car, synchro, swerve).
+    Steered(super::steer::SteeredMotion),
 }
 
 /// What is applied over one step: the body twist and the wheel speeds that produce it (empty
@@ -139,6 +147,9 @@ pub enum SegmentInput {
 pub struct Command {
     pub twist: Twist,
     pub wheel_speeds: Vec<f64>,
+    /// Steering angles (rad) of the steerable and castor wheels, in wheel order (empty for
+    /// robots whose wheels do not turn).
+    pub steering: Vec<f64>,
 }
 
 impl SegmentInput {
@@ -146,7 +157,7 @@ impl SegmentInput {
     /// twists map back to wheel speeds through A (the scenario check has made sure the twist is
     /// feasible).
     pub fn constant(&self, robot: &Robot) -> Option<Command> {
-        (!matches!(self, Self::Controlled(_))).then(|| self.command(robot))
+        (!matches!(self, Self::Controlled(_) | Self::Steered(_))).then(|| self.command(robot))
     }
 
     fn command(&self, robot: &Robot) -> Command {
@@ -155,6 +166,7 @@ impl SegmentInput {
             Self::WheelSpeeds(w) => Command {
                 twist: model.map_or_else(Twist::default, |m| m.twist_from_wheels(w)),
                 wheel_speeds: w.clone(),
+                steering: Vec::new(),
             },
             Self::MotorRpm(rpm) => {
                 let w: Vec<f64> = rpm
@@ -165,7 +177,7 @@ impl SegmentInput {
             }
             Self::BodyTwist(t) => Self::twist_command(robot, *t),
             Self::Unicycle { v, omega } => Self::twist_command(robot, Twist::new(*v, 0.0, *omega)),
-            Self::Controlled(_) => Command::default(),
+            Self::Controlled(_) | Self::Steered(_) => Command::default(),
         }
     }
 
@@ -177,6 +189,7 @@ impl SegmentInput {
                 .wheels
                 .as_ref()
                 .map_or_else(Vec::new, |m| m.wheels_from_twist(twist)),
+            steering: Vec::new(),
         }
     }
 
@@ -188,6 +201,9 @@ impl SegmentInput {
             Self::BodyTwist(_) => InputKind::BodyVelocity,
             Self::Unicycle { .. } => InputKind::Unicycle,
             Self::Controlled(c) => c.kind(),
+            Self::Steered(super::steer::SteeredMotion::Car { .. }) => InputKind::Car,
+            Self::Steered(super::steer::SteeredMotion::Synchro { .. }) => InputKind::Synchro,
+            Self::Steered(super::steer::SteeredMotion::Body(_)) => InputKind::BodyVelocity,
         }
     }
 }

@@ -13,6 +13,7 @@ pub mod input;
 pub mod integrator;
 pub mod robot;
 pub mod simulate;
+pub mod steer;
 pub mod wheel;
 
 pub use angle::wrap_angle;

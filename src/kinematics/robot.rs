@@ -265,6 +265,45 @@ impl Robot {
         self.wheels.as_ref().map_or(0, WheelModel::len)
     }
 
+    /// The wheels that take a steering input (not castors, which follow).
+    pub fn steerable_count(&self) -> usize {
+        self.wheels.as_ref().map_or(0, |m| {
+            m.wheels
+                .iter()
+                .filter(|w| w.kind == WheelType::Steerable)
+                .count()
+        })
+    }
+
+    /// The wheels a motor turns (their speeds are the inputs).
+    pub fn driven_count(&self) -> usize {
+        self.wheels
+            .as_ref()
+            .map_or(0, |m| m.wheels.iter().filter(|w| w.driven).count())
+    }
+
+    /// Names of the driven wheels, in column order.
+    pub fn driven_names(&self) -> Vec<String> {
+        self.wheels.as_ref().map_or_else(Vec::new, |m| {
+            m.wheels
+                .iter()
+                .filter(|w| w.driven)
+                .map(|w| w.name.clone())
+                .collect()
+        })
+    }
+
+    /// Names of the steerable and castor wheels, in the order of the steering columns.
+    pub fn steered_names(&self) -> Vec<String> {
+        self.wheels.as_ref().map_or_else(Vec::new, |m| {
+            m.wheels
+                .iter()
+                .filter(|w| w.kind.is_steered())
+                .map(|w| w.name.clone())
+                .collect()
+        })
+    }
+
     /// Names of the wheels in column order (empty for wheel-less kinds).
     pub fn wheel_names(&self) -> Vec<String> {
         self.wheels.as_ref().map_or_else(Vec::new, |m| {

@@ -7,6 +7,7 @@
 use super::input::{Command, ControlError, ControlReport, ControlStep, InputKind, SegmentInput};
 use super::integrator::Integrator;
 use super::robot::Robot;
+use super::steer::{SteeredMotion, SteeringInput, WheelAngles};
 use super::{Pose, Twist};
 
 /// One segment of a simulation: a whole number of steps driven by one input.
@@ -15,6 +16,8 @@ pub struct SegmentPlan {
     pub label: Option<String>,
     pub steps: usize,
     pub input: SegmentInput,
+    /// What turns the steerable wheels (robots with steerable wheels only).
+    pub steering: SteeringInput,
 }
 
 /// Everything needed to simulate, already checked: built from a scenario file, or by hand.
@@ -40,6 +43,9 @@ pub struct Trajectory {
     pub pose: Vec<Pose>,
     pub twist: Vec<Twist>,
     pub wheel_speeds: Vec<f64>,
+    /// Steering angles per row (rad), `steer_count` per row: the steerable and castor wheels.
+    pub steer_count: usize,
+    pub steering: Vec<f64>,
 }
 
 impl Trajectory {
@@ -55,11 +61,19 @@ impl Trajectory {
         &self.wheel_speeds[k * self.wheel_count..(k + 1) * self.wheel_count]
     }
 
+    /// The steering angles at row `k` (empty for robots whose wheels do not turn).
+    pub fn steering_at(&self, k: usize) -> &[f64] {
+        &self.steering[k * self.steer_count..(k + 1) * self.steer_count]
+    }
+
     fn push(&mut self, t: f64, pose: Pose, command: &Command) {
         self.t.push(t);
         self.pose.push(pose);
         self.twist.push(command.twist);
         self.wheel_speeds.extend_from_slice(&command.wheel_speeds);
+        if self.steer_count > 0 {
+            self.steering.extend_from_slice(&command.steering);
+        }
     }
 
     /// Length of the path of the body centre, summed over steps.
@@ -90,6 +104,9 @@ pub struct SegmentReport {
     pub control: Option<ControlReport>,
     /// The segment ended before its duration because its controller finished.
     pub ended_early: bool,
+    /// The largest residual of the wheel constraints over the segment (m/s): how fast the
+    /// wheels slip because the inputs over-determine the twist; zero when consistent.
+    pub slip: f64,
 }
 
 /// The result of simulating: the trajectory and a report per segment.
@@ -159,6 +176,13 @@ impl Overlays {
     }
 }
 
+/// Where a segment's commands come from.
+enum Source {
+    Constant(Command),
+    Controlled(Box<dyn super::input::Controller>),
+    Steered(SteeredMotion),
+}
+
 /// A run in progress: what is carried from one step, and one segment, to the next.
 struct Stepper<'a> {
     sim: &'a Simulation,
@@ -166,6 +190,10 @@ struct Stepper<'a> {
     overlays: Overlays,
     pose: Pose,
     step: usize,
+    /// The wheels' angles, for a robot whose wheels turn (None: every wheel is fixed).
+    angles: Option<WheelAngles>,
+    /// The segment's input is wheel speeds (solved for the twist at the current angles).
+    wheel_input: bool,
     /// What the final row shows: the evaluation at the time and pose where the run stopped
     /// (a controller's finishing step, its [`super::input::Controller::final_row`], or a constant command).
     end: ControlStep,
@@ -175,6 +203,13 @@ impl<'a> Stepper<'a> {
     fn new(sim: &'a Simulation) -> Self {
         let total = sim.total_steps();
         let n = sim.robot.wheel_count();
+        let angles = sim
+            .robot
+            .wheels
+            .as_ref()
+            .filter(|m| m.is_steered())
+            .map(WheelAngles::new);
+        let steer_count = angles.as_ref().map_or(0, |a| a.steered.len());
         Self {
             sim,
             traj: Trajectory {
@@ -183,6 +218,8 @@ impl<'a> Stepper<'a> {
                 pose: Vec::with_capacity(total + 1),
                 twist: Vec::with_capacity(total + 1),
                 wheel_speeds: Vec::with_capacity((total + 1) * n),
+                steer_count,
+                steering: Vec::with_capacity((total + 1) * steer_count),
             },
             overlays: Overlays {
                 enabled: sim
@@ -193,18 +230,69 @@ impl<'a> Stepper<'a> {
             },
             pose: sim.initial_pose,
             step: 0,
+            angles,
+            wheel_input: false,
             end: ControlStep::default(),
         }
+    }
+
+    /// The row's evaluation at local step `k` of a segment (`last`: the run's final row).
+    fn evaluate(
+        &mut self,
+        source: &mut Source,
+        k: usize,
+        last: bool,
+    ) -> Result<ControlStep, ControlError> {
+        let (sim, pose) = (self.sim, self.pose);
+        let t = k as f64 * sim.dt;
+        match source {
+            Source::Constant(c) => Ok(ControlStep {
+                command: c.clone(),
+                ..ControlStep::default()
+            }),
+            Source::Controlled(ctl) if last => ctl.final_row(t, sim.dt, pose, &sim.robot),
+            Source::Controlled(ctl) => ctl.step(t, sim.dt, pose, &sim.robot),
+            Source::Steered(_) => Ok(ControlStep::default()),
+        }
+    }
+
+    /// On a robot whose wheels turn, completes `step` at the current wheel angles (the twist
+    /// the driven wheels allow, free wheels' speeds, the steering angles) and returns the slip.
+    fn turn_wheels(&mut self, source: &Source, step: &mut ControlStep) -> f64 {
+        let (Some(angles), Some(model)) = (self.angles.as_mut(), self.sim.robot.wheels.as_ref())
+        else {
+            return 0.0;
+        };
+        let done = match source {
+            Source::Steered(motion) => angles.motion(&self.sim.robot, model, *motion),
+            Source::Constant(_) if self.wheel_input => {
+                angles.from_wheels(model, &step.command.wheel_speeds)
+            }
+            _ => {
+                let omega = model.wheels_from_twist_at(&angles.angles, step.command.twist);
+                angles.with_twist(model, step.command.twist, &omega)
+            }
+        };
+        step.command = done.command;
+        done.slip
     }
 
     /// Steps through segment `index` (0-based) from where the last one ended.
     fn segment(&mut self, index: usize, seg: &SegmentPlan) -> Result<SegmentReport, RunError> {
         let (sim, first_row, start_pose) = (self.sim, self.step, self.pose);
-        let constant = seg.input.constant(&sim.robot);
-        let mut controller = match &seg.input {
-            SegmentInput::Controlled(c) => Some(c.clone()),
-            _ => None,
+        let mut source = match (&seg.input, seg.input.constant(&sim.robot)) {
+            (_, Some(c)) => Source::Constant(c),
+            (SegmentInput::Controlled(c), None) => Source::Controlled(c.clone()),
+            (SegmentInput::Steered(m), None) => Source::Steered(*m),
+            _ => unreachable!("an input is constant, controlled or steered"),
         };
+        self.wheel_input = matches!(
+            seg.input,
+            SegmentInput::WheelSpeeds(_) | SegmentInput::MotorRpm(_)
+        );
+        if let (Some(angles), Some(model)) = (self.angles.as_mut(), sim.robot.wheels.as_ref()) {
+            angles.steer(model, &seg.steering);
+        }
         let control_error = |t: f64| {
             move |error| RunError::Control {
                 segment: index + 1,
@@ -214,18 +302,13 @@ impl<'a> Stepper<'a> {
         };
         let mut first_command = None;
         let mut ended_early = false;
+        let mut slip = 0.0f64;
         for k in 0..seg.steps {
             let t = self.step as f64 * sim.dt;
-            let step = match (&constant, controller.as_mut()) {
-                (Some(c), _) => ControlStep {
-                    command: c.clone(),
-                    ..ControlStep::default()
-                },
-                (None, Some(ctl)) => ctl
-                    .step(k as f64 * sim.dt, sim.dt, self.pose, &sim.robot)
-                    .map_err(control_error(t))?,
-                (None, None) => unreachable!("an input is constant or controlled"),
-            };
+            let mut step = self
+                .evaluate(&mut source, k, false)
+                .map_err(control_error(t))?;
+            slip = slip.max(self.turn_wheels(&source, &mut step));
             first_command.get_or_insert_with(|| step.command.clone());
             if step.done {
                 // Its evaluation stands for this time and pose: the next segment's first row
@@ -234,21 +317,27 @@ impl<'a> Stepper<'a> {
                 self.end = step;
                 break;
             }
+            let twist = step.command.twist;
             self.apply(t, step)?;
+            if let (Some(angles), Some(model)) = (self.angles.as_mut(), sim.robot.wheels.as_ref()) {
+                angles.advance(model, &seg.steering, twist, sim.dt, sim.integrator);
+            }
         }
         let steps = self.step - first_row;
         if !ended_early && index + 1 == sim.segments.len() {
             let t = self.step as f64 * sim.dt;
-            self.end = match (&constant, controller.as_mut()) {
-                (Some(c), _) => ControlStep {
-                    command: c.clone(),
-                    ..ControlStep::default()
-                },
-                (None, Some(ctl)) => ctl
-                    .final_row(steps as f64 * sim.dt, sim.dt, self.pose, &sim.robot)
-                    .map_err(control_error(t))?,
-                (None, None) => unreachable!("an input is constant or controlled"),
-            };
+            let mut step = self
+                .evaluate(&mut source, steps, true)
+                .map_err(control_error(t))?;
+            self.turn_wheels(&source, &mut step);
+            self.end = step;
+        }
+        if self.angles.is_none()
+            && self.wheel_input
+            && let (Some(model), Some(c)) = (sim.robot.wheels.as_ref(), &first_command)
+        {
+            // A fixed-geometry robot's wheel speeds are constant over the segment.
+            slip = model.solve_at(&model.mount_angles(), &c.wheel_speeds).slip;
         }
         Ok(SegmentReport {
             label: seg.label.clone(),
@@ -261,8 +350,12 @@ impl<'a> Stepper<'a> {
             end_pose: self.pose,
             // A controller that finished at once still reports its (zero) command.
             command: first_command.unwrap_or_else(|| self.end.command.clone()),
-            control: controller.as_ref().map(|c| c.report()),
+            control: match &source {
+                Source::Controlled(c) => Some(c.report()),
+                _ => None,
+            },
             ended_early,
+            slip,
         })
     }
 
@@ -343,6 +436,7 @@ mod tests {
                 label: None,
                 steps,
                 input: SegmentInput::WheelSpeeds(omega.to_vec()),
+                steering: Default::default(),
             }],
         }
     }
@@ -385,6 +479,7 @@ mod tests {
                     label: None,
                     steps: 4,
                     input: SegmentInput::BodyTwist(Twist::new(1.0, 0.0, 0.0)),
+                    steering: Default::default(),
                 },
                 SegmentPlan {
                     label: None,
@@ -394,11 +489,13 @@ mod tests {
                         0.0,
                         std::f64::consts::FRAC_PI_2,
                     )),
+                    steering: Default::default(),
                 },
                 SegmentPlan {
                     label: None,
                     steps: 2,
                     input: SegmentInput::BodyTwist(Twist::new(1.0, 0.0, 0.0)),
+                    steering: Default::default(),
                 },
             ],
         };

@@ -116,17 +116,19 @@ impl Wheel {
 
     /// The row of A with the wheel turned to `angle` (its rolling direction in B).
     pub fn row_at(&self, angle: f64) -> [f64; 3] {
+        let [p, q, r] = self.rolling_row_at(angle);
+        [p / self.radius, q / self.radius, r / self.radius]
+    }
+
+    /// The rolling constraint in m/s at `angle`: a_i omega_i = row . zeta, A's row times a_i.
+    pub fn rolling_row_at(&self, angle: f64) -> [f64; 3] {
         let (s, c) = angle.sin_cos();
         let t = self.roller_angle.tan();
         // [1, tan phi] * [[c, s], [-s, c]]
         let p = c - t * s;
         let q = s + t * c;
         // ... * [[1, 0, -dy], [0, 1, dx]]
-        [
-            p / self.radius,
-            q / self.radius,
-            (-self.y * p + self.x * q) / self.radius,
-        ]
+        [p, q, -self.y * p + self.x * q]
     }
 
     /// The no-slip row at `angle`: the sideways speed of the wheel centre, n . v = row . zeta
@@ -210,8 +212,7 @@ fn stacked_rows(wheels: &[Wheel], angles: &[f64]) -> (DMatrix<f64>, Vec<Option<u
     let mut owner = Vec::with_capacity(2 * wheels.len());
     for (i, (w, &angle)) in wheels.iter().zip(angles).enumerate() {
         if w.driven {
-            let r = w.row_at(angle);
-            rows.push([r[0] * w.radius, r[1] * w.radius, r[2] * w.radius]);
+            rows.push(w.rolling_row_at(angle));
             owner.push(Some(i));
         }
         if w.kind.has_no_slip() {
@@ -224,11 +225,13 @@ fn stacked_rows(wheels: &[Wheel], angles: &[f64]) -> (DMatrix<f64>, Vec<Option<u
 }
 
 /// The rank of `m` to the tolerance of its size and largest singular value.
-fn rank_of(m: &DMatrix<f64>) -> usize {
-    if m.nrows() == 0 {
+pub(super) fn rank_of(m: &DMatrix<f64>) -> usize {
+    let max = m.amax();
+    // nalgebra's SVD does not return on non-finite entries; scaling keeps huge ones finite.
+    if m.nrows() == 0 || !max.is_finite() || max == 0.0 {
         return 0;
     }
-    let svd = m.clone().svd(false, false);
+    let svd = (m / max).svd(false, false);
     let sigma_max = svd.singular_values.max();
     let tol = (m.nrows().max(3) as f64) * sigma_max * f64::EPSILON;
     if sigma_max > 0.0 { svd.rank(tol) } else { 0 }
@@ -241,7 +244,8 @@ fn w_at(
     angles: &[f64],
 ) -> Option<(DMatrix<f64>, DMatrix<f64>, Vec<Option<usize>>)> {
     let (m, owner) = stacked_rows(wheels, angles);
-    if m.nrows() == 0 {
+    // nalgebra's SVD does not return on non-finite entries.
+    if m.nrows() == 0 || !m.iter().all(|v| v.is_finite()) {
         return None;
     }
     let svd = m.clone().svd(true, true);
@@ -329,6 +333,13 @@ impl WheelModel {
         }
         let n = wheels.len();
         let mut a = DMatrix::from_fn(n, 3, |i, j| wheels[i].row()[j]);
+        if let Some(i) = (0..n).find(|&i| wheels[i].row().iter().any(|v| !v.is_finite())) {
+            return Err(WheelModelError::BadWheel {
+                index: i + 1,
+                name: wheels[i].name.clone(),
+                what: "its row of A is not finite: the radius is too small or the position too far for f64".into(),
+            });
+        }
         clean(&mut a);
         let angles: Vec<f64> = wheels.iter().map(|w| w.mount_angle).collect();
         let (w, _, _) = w_at(&wheels, &angles).ok_or(WheelModelError::RankZero)?;
@@ -376,9 +387,10 @@ impl WheelModel {
     /// the wheel angles `angles` allow, with the residual slip.
     pub fn solve_at(&self, angles: &[f64], omega: &[f64]) -> Solved {
         let Some((w, m, owner)) = w_at(&self.wheels, angles) else {
+            // Non-finite angles (a diverging input): the pose check reports it.
             return Solved {
-                twist: Twist::default(),
-                slip: 0.0,
+                twist: Twist::new(f64::NAN, f64::NAN, f64::NAN),
+                slip: f64::NAN,
             };
         };
         let z = &w * DVector::from_column_slice(omega);

@@ -3,6 +3,7 @@
 use serde::Serialize;
 
 use crate::kinematics::robot::wheel_rad_s_to_rpm;
+use crate::kinematics::steer::rear_axle_turning_radius;
 use crate::kinematics::{Pose, Robot, Run, Simulation, Twist, WheelModel};
 
 #[derive(Serialize)]
@@ -46,6 +47,9 @@ pub struct RobotJson {
     pub kind: &'static str,
     pub wheel_count: usize,
     pub wheel_names: Vec<String>,
+    /// The wheels whose angles are the CSV's beta1.. columns (steerable and castor).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub steered_wheels: Vec<String>,
     pub gear_ratio: f64,
 }
 
@@ -84,6 +88,16 @@ pub struct SegmentJson {
     pub control: Option<serde_json::Map<String, serde_json::Value>>,
     /// The controller finished (reached its goal) before the segment's time limit.
     pub ended_early: bool,
+    /// Steering angles (deg) of the steerable and castor wheels at the segment's start.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub steering_deg: Vec<f64>,
+    /// A car-like robot's rear-axle turning radius (m, + to the left; null when straight).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rear_axle_turning_radius_m: Option<f64>,
+    /// The largest constraint residual over the segment (m/s): how fast wheels slip because
+    /// the inputs over-determine the motion. Wheeled robots only.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub slip_m_s: Option<f64>,
 }
 
 #[derive(Serialize)]
@@ -161,6 +175,7 @@ pub fn build(sim: &Simulation, source: &str, run: &Run) -> Summary {
             kind: sim.robot.kind.name(),
             wheel_count: sim.robot.wheel_count(),
             wheel_names: sim.robot.wheel_names(),
+            steered_wheels: sim.robot.steered_names(),
             gear_ratio: sim.robot.gear_ratio,
         },
         a,
@@ -218,6 +233,9 @@ pub fn build(sim: &Simulation, source: &str, run: &Run) -> Summary {
                     m
                 }),
                 ended_early: s.ended_early,
+                steering_deg: s.command.steering.iter().map(|b| b.to_degrees()).collect(),
+                rear_axle_turning_radius_m: rear_axle_turning_radius(&sim.robot, s.command.twist),
+                slip_m_s: sim.robot.wheels.as_ref().map(|_| s.slip),
             })
             .collect(),
     }

@@ -164,6 +164,14 @@ pub struct SegmentFile {
     pub max_wheel_speed: Option<S<f64>>,
     /// PWM inputs [left, right] in percent, through `[dynamics.model]`.
     pub pwm: Option<S<Vec<f64>>>,
+    /// A car-like robot's [v (m/s), steering angle (deg)].
+    pub car: Option<S<Vec<f64>>>,
+    /// A synchro drive's [v (m/s), steering angle (deg)].
+    pub synchro: Option<S<Vec<f64>>>,
+    /// Steering angles (deg), one per steerable wheel, held over the segment.
+    pub steering_deg: Option<S<Vec<f64>>>,
+    /// Steering rates (deg/s), one per steerable wheel.
+    pub steering_rate_deg_s: Option<S<Vec<f64>>>,
 }
 
 #[derive(Debug, Deserialize)]

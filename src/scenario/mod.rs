@@ -17,6 +17,7 @@ mod render;
 mod robot;
 mod segment;
 mod sim;
+mod steering;
 
 use std::path::Path;
 

@@ -17,6 +17,10 @@ type R<T> = Result<T, ScenarioError>;
 /// keeps the memory and CSV cost of [`super::MAX_STEPS`] steps bounded.
 pub const MAX_WHEELS: usize = 16;
 
+/// How far from the body's centre a wheel may sit (m): far enough for any robot, near enough
+/// that A's rows stay well within f64.
+const MAX_WHEEL_REACH: f64 = 1000.0;
+
 /// The longest wheel name accepted, in characters (names label plots and the summary).
 const MAX_WHEEL_NAME: usize = 32;
 
@@ -308,6 +312,15 @@ fn custom_wheel(loc: &Located, index: usize, w: &WheelFile) -> R<Wheel> {
             v.clone()
         }
     };
+    for (v, f) in [(&w.x, "x"), (&w.y, "y")] {
+        if finite(loc, v, &k(f))?.abs() > MAX_WHEEL_REACH {
+            return Err(loc.at(
+                v.span(),
+                k(f),
+                format!("a wheel sits within {MAX_WHEEL_REACH} m of the body's centre"),
+            ));
+        }
+    }
     let kind = wheel_type(loc, &k, w, roller)?;
     let driven = w.driven.as_ref().is_none_or(|d| *d.get_ref());
     let mut wheel = Wheel::new(

@@ -12,6 +12,7 @@ use super::control;
 use super::dynamics::PwmModel;
 use super::error::{Located, ScenarioError};
 use super::file::{S, SegmentFile};
+use super::steering;
 use crate::dynamics::drive::PwmDrive;
 use crate::kinematics::{Robot, RobotKind, SegmentInput, SegmentPlan, Twist};
 
@@ -97,7 +98,37 @@ fn is_closed_loop(input: &str) -> bool {
 }
 
 fn resolve(cx: &SegmentContext, seg: &Seg) -> R<SegmentPlan> {
-    let (k, span) = the_input(cx.loc, seg)?;
+    let steers_only = cx.robot.steerable_count() > 0
+        && (seg.file.steering_deg.is_some() || seg.file.steering_rate_deg_s.is_some());
+    let input = the_input(cx.loc, seg, steers_only)?;
+    let steering_input = steering::steering(
+        cx.loc,
+        cx.robot,
+        seg.file,
+        &|f| seg.key(f),
+        input.as_ref().map(|(k, _)| *k),
+    )?;
+    let Some((k, span)) = input else {
+        // Only turning the wheels: the driven wheels stand still.
+        let steps = steps(cx, seg, "steering")?.expect("a duration");
+        return Ok(SegmentPlan {
+            label: seg.file.label.clone(),
+            steps,
+            input: SegmentInput::WheelSpeeds(vec![0.0; cx.robot.wheel_count()]),
+            steering: steering_input,
+        });
+    };
+    if cx.robot.steerable_count() > 0 && !steering::STEERED_INPUTS.contains(&k) {
+        return Err(cx.loc.at(
+            span,
+            seg.key(k),
+            format!(
+                "robot kind `{}` steers its wheels: drive it with {}",
+                cx.robot.kind.name(),
+                steering::STEERED_INPUTS.join(", ")
+            ),
+        ));
+    }
     refuse_extras(cx.loc, seg, k)?;
     let steps = steps(cx, seg, k)?;
     let (steps, input) = if is_closed_loop(k) {
@@ -115,11 +146,17 @@ fn resolve(cx: &SegmentContext, seg: &Seg) -> R<SegmentPlan> {
         label: seg.file.label.clone(),
         steps,
         input,
+        steering: steering_input,
     })
 }
 
-/// The segment's one input key and its span.
-fn the_input(loc: &Located, seg: &Seg) -> R<(&'static str, Range<usize>)> {
+/// The segment's one input key and its span (None: a segment that only steers, when
+/// `steers_only` allows it).
+fn the_input(
+    loc: &Located,
+    seg: &Seg,
+    steers_only: bool,
+) -> R<Option<(&'static str, Range<usize>)>> {
     let s = seg.file;
     let inputs: Vec<(&str, Range<usize>)> = [
         ("wheel_speeds", s.wheel_speeds.as_ref().map(S::span)),
@@ -131,17 +168,20 @@ fn the_input(loc: &Located, seg: &Seg) -> R<(&'static str, Range<usize>)> {
         ("pursuit", s.pursuit.as_ref().map(S::span)),
         ("goto", s.goto.as_ref().map(S::span)),
         ("pwm", s.pwm.as_ref().map(S::span)),
+        ("car", s.car.as_ref().map(S::span)),
+        ("synchro", s.synchro.as_ref().map(S::span)),
     ]
     .into_iter()
     .filter_map(|(k, sp)| sp.map(|sp| (k, sp)))
     .collect();
     match inputs.len() {
+        0 if steers_only => Ok(None),
         0 => Err(loc.at(
             seg.span.clone(),
             format!("segment[{}]", seg.index),
-            "needs one input: wheel_speeds, motor_rpm, body_velocity, unicycle, reference, profile, pursuit, goto or pwm",
+            "needs one input: wheel_speeds, motor_rpm, body_velocity, unicycle, reference, profile, pursuit, goto, pwm, car or synchro",
         )),
-        1 => Ok(inputs[0].clone()),
+        1 => Ok(Some(inputs[0].clone())),
         _ => Err(loc.at(
             inputs[1].1.clone(),
             seg.key(inputs[1].0),
@@ -293,6 +333,11 @@ fn open_loop(cx: &SegmentContext, seg: &Seg, k: &str, span: Range<usize>) -> R<S
             )?),
             None,
         ),
+        "car" | "synchro" => {
+            let v = if k == "car" { &s.car } else { &s.synchro };
+            let input = steering::motion(loc, cx.robot, v.as_ref().unwrap(), &seg.key(k), k)?;
+            return Ok(input);
+        }
         "body_velocity" => {
             let [u, v, r] = numbers(
                 loc,
@@ -301,6 +346,9 @@ fn open_loop(cx: &SegmentContext, seg: &Seg, k: &str, span: Range<usize>) -> R<S
                 "[u, v, r]",
             )?;
             let t = Twist::new(u, v, r);
+            if cx.robot.steerable_count() > 0 {
+                return steering::body(loc, cx.robot, t, span, &seg.key(k));
+            }
             (SegmentInput::BodyTwist(t), Some(t))
         }
         _ => {
@@ -317,10 +365,11 @@ fn open_loop(cx: &SegmentContext, seg: &Seg, k: &str, span: Range<usize>) -> R<S
     Ok(input)
 }
 
-/// One finite value per wheel of the robot.
+/// One finite value per driven wheel of the robot, spread to one per wheel (an undriven
+/// wheel's entry is 0 and ignored: it rolls freely).
 fn wheel_list(cx: &SegmentContext, seg: &Seg, v: &S<Vec<f64>>, k: &str, unit: &str) -> R<Vec<f64>> {
     let robot = cx.robot;
-    let n = robot.wheel_count();
+    let n = robot.driven_count();
     if n == 0 {
         return Err(cx.loc.at(
             v.span(),
@@ -337,19 +386,36 @@ fn wheel_list(cx: &SegmentContext, seg: &Seg, v: &S<Vec<f64>>, k: &str, unit: &s
         ));
     }
     if v.get_ref().len() != n {
+        let driven = if n == robot.wheel_count() {
+            ""
+        } else {
+            "driven "
+        };
         return Err(cx.loc.at(
             v.span(),
             seg.key(k),
             format!(
-                "robot kind `{}` has {n} wheels ({}), but {} {unit} values were given",
+                "robot kind `{}` has {n} {driven}wheels ({}), but {} {unit} values were given",
                 robot.kind.name(),
-                robot.wheel_names().join(", "),
+                robot.driven_names().join(", "),
                 v.get_ref().len()
             ),
         ));
     }
     all_finite(cx.loc, v.get_ref(), v.span(), &seg.key(k))?;
-    Ok(v.get_ref().clone())
+    let mut given = v.get_ref().iter();
+    Ok(robot.wheels.as_ref().map_or_else(Vec::new, |m| {
+        m.wheels
+            .iter()
+            .map(|w| {
+                if w.driven {
+                    *given.next().expect("counted")
+                } else {
+                    0.0
+                }
+            })
+            .collect()
+    }))
 }
 
 /// The robot must be able to produce the whole twist.

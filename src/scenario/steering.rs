@@ -1,0 +1,185 @@
+//! Inputs of robots whose wheels steer: `steering_deg` and `steering_rate_deg_s` (one value
+//! per steerable wheel, beside the driven wheels' speeds), `car = [v, steer_deg]` for
+//! Ackermann and bicycle robots, `synchro = [v, steer_deg]` for synchro drives, and
+//! `body_velocity` on a robot with steerable wheels (each wheel turned and driven by inverse
+//! kinematics). Checked against the robot; nothing here steps or draws.
+
+use std::ops::Range;
+
+use super::check::{all_finite, numbers};
+use super::error::{Located, ScenarioError};
+use super::file::{S, SegmentFile};
+use crate::kinematics::robot::Steering;
+use crate::kinematics::steer::{SteeredMotion, SteeringInput};
+use crate::kinematics::{Robot, SegmentInput, Twist};
+
+type R<T> = Result<T, ScenarioError>;
+
+/// The inputs a segment of a robot with steerable wheels may have besides these modifiers.
+pub(super) const STEERED_INPUTS: &[&str] = &[
+    "wheel_speeds",
+    "motor_rpm",
+    "body_velocity",
+    "car",
+    "synchro",
+];
+
+/// `steering_deg` or `steering_rate_deg_s` of one segment (`key` names it in errors), for the
+/// input `input` (None: the segment only steers).
+pub(super) fn steering(
+    loc: &Located,
+    robot: &Robot,
+    s: &SegmentFile,
+    key: &dyn Fn(&str) -> String,
+    input: Option<&str>,
+) -> R<SteeringInput> {
+    let (values, name, unit) = match (&s.steering_deg, &s.steering_rate_deg_s) {
+        (None, None) => return Ok(SteeringInput::Keep),
+        (Some(_), Some(r)) => {
+            return Err(loc.at(
+                r.span(),
+                key("steering_rate_deg_s"),
+                "give either `steering_deg` (angles held) or `steering_rate_deg_s` (turning), not both",
+            ));
+        }
+        (Some(v), None) => (v, "steering_deg", "deg"),
+        (None, Some(v)) => (v, "steering_rate_deg_s", "deg/s"),
+    };
+    let n = robot.steerable_count();
+    if n == 0 {
+        return Err(loc.at(
+            values.span(),
+            key(name),
+            format!(
+                "robot kind `{}` has no steerable wheels to turn",
+                robot.kind.name()
+            ),
+        ));
+    }
+    if let Some(k) = input.filter(|k| matches!(*k, "car" | "synchro" | "body_velocity")) {
+        return Err(loc.at(
+            values.span(),
+            key(name),
+            format!("`{k}` sets the steering angles itself: drop `{name}`"),
+        ));
+    }
+    if values.get_ref().len() != n {
+        return Err(loc.at(
+            values.span(),
+            key(name),
+            format!(
+                "one value ({unit}) per steerable wheel: robot kind `{}` has {n} ({}), but {} were given",
+                robot.kind.name(),
+                steerable_names(robot).join(", "),
+                values.get_ref().len()
+            ),
+        ));
+    }
+    all_finite(loc, values.get_ref(), values.span(), &key(name))?;
+    let radians: Vec<f64> = values.get_ref().iter().map(|v| v.to_radians()).collect();
+    Ok(if name == "steering_deg" {
+        SteeringInput::Hold(radians)
+    } else {
+        SteeringInput::Rate(radians)
+    })
+}
+
+fn steerable_names(robot: &Robot) -> Vec<String> {
+    robot.wheels.as_ref().map_or_else(Vec::new, |m| {
+        m.wheels
+            .iter()
+            .filter(|w| w.kind == crate::kinematics::wheel::WheelType::Steerable)
+            .map(|w| w.name.clone())
+            .collect()
+    })
+}
+
+/// `car = [v, steer_deg]` or `synchro = [v, steer_deg]`.
+pub(super) fn motion(
+    loc: &Located,
+    robot: &Robot,
+    v: &S<Vec<f64>>,
+    key: &str,
+    k: &str,
+) -> R<SegmentInput> {
+    let [speed, steer_deg] = numbers(loc, v, key, "[v (m/s), steering angle (deg)]")?;
+    let steer = steer_deg.to_radians();
+    let fits = match (k, robot.steering) {
+        ("car", Steering::Ackermann { .. }) => true,
+        ("synchro", Steering::Synchro) => true,
+        _ => false,
+    };
+    if !fits {
+        return Err(loc.at(
+            v.span(),
+            key,
+            format!(
+                "`{k}` drives a {} robot, not robot kind `{}`",
+                if k == "car" {
+                    "car-like (`bicycle` or `ackermann`)"
+                } else {
+                    "`synchro`"
+                },
+                robot.kind.name()
+            ),
+        ));
+    }
+    if k == "car" && steer_deg.abs() >= 90.0 {
+        return Err(loc.at(
+            v.span(),
+            key,
+            format!("a car's steering angle must be between -90 and 90 degrees (got {steer_deg})"),
+        ));
+    }
+    Ok(SegmentInput::Steered(if k == "car" {
+        SteeredMotion::Car { v: speed, steer }
+    } else {
+        SteeredMotion::Synchro { v: speed, steer }
+    }))
+}
+
+/// `body_velocity` on a robot with steerable wheels: the steerable wheels turn to it, and
+/// the fixed ones must allow it.
+pub(super) fn body(
+    loc: &Located,
+    robot: &Robot,
+    twist: Twist,
+    span: Range<usize>,
+    key: &str,
+) -> R<SegmentInput> {
+    if !matches!(robot.steering, Steering::Independent) {
+        return Err(loc.at(
+            span,
+            key,
+            format!(
+                "robot kind `{}` steers its wheels together: drive it with `{}`",
+                robot.kind.name(),
+                if robot.steering == Steering::Synchro {
+                    "synchro = [v, steer_deg]"
+                } else {
+                    "car = [v, steer_deg]"
+                }
+            ),
+        ));
+    }
+    let model = robot.wheels.as_ref().expect("steerable wheels");
+    for w in model
+        .wheels
+        .iter()
+        .filter(|w| w.kind.has_no_slip() && !w.kind.is_steered())
+    {
+        let n = w.no_slip_row_at(w.mount_angle);
+        let sideways = n[0] * twist.u + n[1] * twist.v + n[2] * twist.r;
+        if sideways.abs() > 1e-9 * twist.to_vec().abs().max_element().max(1.0) {
+            return Err(loc.at(
+                span,
+                key,
+                format!(
+                    "the fixed wheel `{}` would slide sideways at {sideways:.6} m/s: this twist is out of the robot's reach",
+                    w.name
+                ),
+            ));
+        }
+    }
+    Ok(SegmentInput::Steered(SteeredMotion::Body(twist)))
+}
