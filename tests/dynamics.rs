@@ -141,8 +141,9 @@ fn identify_recovers_synthetic_parameters_and_writes_a_usable_model() {
         .iter()
         .map(|p| p["value"].as_f64().unwrap())
         .collect();
-    // Quantised, noisy encoders and the assignment's filters: the well-excited parameters come
-    // back within 10 %, and the model fits both outputs above 90 %.
+    // Quantised, noisy encoders (one tick) and the assignment's filters: the well-excited
+    // parameters come back within 10 % (measured 0.2, 0.5, 1.3, 0.3 %; the noise sets the
+    // bound), and the model fits both outputs above 90 %.
     for (i, truth) in [(1, -3.0), (2, 0.004), (4, -4.0), (5, 0.06)] {
         assert!(
             ((p[i] - truth) / truth).abs() < 0.10,
@@ -167,6 +168,58 @@ fn identify_recovers_synthetic_parameters_and_writes_a_usable_model() {
     let s = Scenario::parse(&scenario, "m.toml", "m").unwrap_or_else(|e| panic!("{e}\n{scenario}"));
     let r = s.simulation.run().unwrap();
     assert!((r.trajectory.twist.last().unwrap().u - 0.4 / 3.0).abs() < 0.02);
+}
+
+#[test]
+fn identify_on_a_noise_free_record_is_not_biased_by_its_filters() {
+    // Counts floored to whole ticks, no noise: the model's speeds go through the same
+    // differences, median and moving average as the measured ones, so the filters add no
+    // bias. Measured, (fitted - true) / |true|: p2 +0.47 %, p3 -0.61 %, p5 -1.80 %, p6 +1.78 %
+    // (p1 -10 %, p4 +64 %: their terms move the outputs by a few percent only); before, with
+    // the PWM filtered instead and the model's instantaneous speeds compared, p2 -4.8 %,
+    // p3 +4.1 %, p5 -9.1 %, p6 +8.5 % (faster lags, larger gains). What remains is the quantisation through the median (see the unit test
+    // `noise_free_quantised_records_recover_the_parameters_within_3_percent`); 3 % bounds it.
+    let t = tempfile::tempdir().unwrap();
+    let truth = [0.01, -3.0, 0.004, -0.5, -4.0, 0.06];
+    let o = wmr(
+        t.path(),
+        &[
+            "identify",
+            "--synthesize",
+            "0.01,-3.0,0.004,-0.5,-4.0,0.06",
+            "--noise",
+            "0",
+            "--out",
+            "data.csv",
+        ],
+    );
+    assert!(o.status.success(), "{}", err(&o));
+    let o = wmr(
+        t.path(),
+        &[
+            "identify",
+            "data.csv",
+            "--out",
+            "id",
+            "--json",
+            "--no-render",
+        ],
+    );
+    assert!(o.status.success(), "{}", err(&o));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for i in [1, 2, 4, 5] {
+        let p = j["parameters"][i]["value"].as_f64().unwrap();
+        assert!(
+            ((p - truth[i]) / truth[i]).abs() < 0.03,
+            "p{} = {p} vs {}",
+            i + 1,
+            truth[i]
+        );
+    }
+    assert!(
+        j["fit_percent_v"].as_f64().unwrap() > 97.0 && j["fit_percent_w"].as_f64().unwrap() > 97.0,
+        "{j}"
+    );
 }
 
 #[test]

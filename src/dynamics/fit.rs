@@ -1,30 +1,36 @@
 //! Output-error identification of the grey-box model's `p1..p6` and initial state from sampled
 //! body speeds and PWM inputs, with Levenberg-Marquardt ([`identify`]).
 //!
-//! # Filters and lag
+//! # Comparing like for like
 //!
-//! The assignment's trailing moving average of `n` samples delays `v` and
-//! `w` by `(n - 1) / 2` samples (5.5 samples, 0.165 s, for `n = 12`), which
-//! the model cannot represent: fitted against the raw PWM it shows up as
-//! slower lags and lower gains (about +35 % on `p2`, -33 % on `p3`, +43 % on
-//! `p5`, -40 % on `p6` on the synthetic record of the tests). Passing the
-//! PWM inputs through the same filters before [`identify`] keeps input and
-//! output aligned (exactly so for the linear part of the model) and brings
-//! these four within about 6 %. What remains is that the forward-difference
-//! encoder speed of [`wheel_speeds`](super::signal::wheel_speeds) leads its
-//! sample by `ts / 2`, which makes the fitted lags a few percent too fast.
+//! The measured speeds are not the model's states: they are forward differences of encoder
+//! counts (the mean speed over the interval after each sample, so they lead the sample by
+//! `ts / 2`), then a median and a trailing moving average (which delays them by
+//! `(n - 1) / 2` samples, 5.5 for `n = 12`). The record says so in its
+//! [`Measurement`], and the model's simulated speeds go through the same chain before they
+//! are compared: interval means from the integrator, the same median and average with the same
+//! windows and zero-padded edges, the last sample repeated as the differences repeat it. The
+//! PWM inputs stay as the motors got them. On exact (unquantised) counts the fit then has no
+//! bias at all (relative errors below 1e-6 in the tests). Measured before, on noise-free
+//! counts floored to whole ticks: fitting the model's instantaneous speeds against PWM passed
+//! through the filters left p2, p3, p5, p6 up to 7, 5, 9 and 8 % off, almost all of it the
+//! difference's half-sample lead (the filters commute with the model's linear part); ignoring
+//! the filters altogether, 30 to 40 %. What remains on floored counts (up to 2 % on p5, p6
+//! over 33 records) is the quantisation through the median, which rounds a slowly varying
+//! speed to the majority tick value: an error of no fixed sign that an unquantised model
+//! cannot reproduce (with the median off, 0.25 %).
 //!
-//! This module must not know where the series come from (encoders, filters, files) or where
-//! the fit goes; it sees the model only through [`Params`] and [`simulate`]. No file I/O, no
-//! printing, no global state.
+//! This module must not know where the series come from (files, which encoders) or where the
+//! fit goes; it knows the measurement chain only as a [`Measurement`] and sees the model only
+//! through [`Params`] and [`simulate_with_means`]. No file I/O, no printing, no global state.
 
 use std::cell::Cell;
 
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
 use nalgebra::{DMatrix, DVector, Dyn, storage::Owned};
 
-use super::model::{Params, simulate};
-use super::signal::{fit_percent, is_constant, is_zero, std_dev};
+use super::model::{Params, simulate_with_means};
+use super::signal::{Measurement, fit_percent, is_constant, is_zero, std_dev};
 
 /// Minimum record length accepted by [`identify`].
 pub const MIN_SAMPLES: usize = 20;
@@ -96,14 +102,16 @@ pub struct Fit {
     /// The optimiser's termination reason, `Debug`-formatted (for example
     /// `Converged { ftol: true, xtol: false }`).
     pub termination: String,
-    /// Simulated `v` of the fitted model from the fitted initial state.
+    /// Simulated `v` of the fitted model from the fitted initial state, as measured (through
+    /// the record's [`Measurement`]): what was compared with the data.
     pub v_hat: Vec<f64>,
-    /// Simulated `w` of the fitted model from the fitted initial state.
+    /// Simulated `w` of the fitted model, as measured.
     pub w_hat: Vec<f64>,
 }
 
-/// The record [`identify`] fits: `v` (m/s), `w` (rad/s) and the PWM inputs `ul`, `ur`
-/// (percent), sampled every `ts` seconds, the inputs held between samples as in [`simulate`].
+/// The record [`identify`] fits: `v` (m/s), `w` (rad/s) as measured by `measurement`, and the
+/// PWM inputs `ul`, `ur` (percent) as applied to the motors (not filtered), sampled every `ts`
+/// seconds, the inputs held between samples as in [`simulate`](super::model::simulate).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct IdentifyInput<'a> {
     /// Speed (m/s).
@@ -116,6 +124,9 @@ pub struct IdentifyInput<'a> {
     pub ur: &'a [f64],
     /// Sample time (s).
     pub ts: f64,
+    /// How `v` and `w` were measured; the model's simulated speeds go through the same chain
+    /// before they are compared with them.
+    pub measurement: Measurement,
 }
 
 /// Residual substituted for a non-finite simulated sample, so that a step
@@ -133,11 +144,19 @@ struct OutputError<'a> {
     jacobians: Cell<usize>,
 }
 
+/// The model's speeds from the parameter vector `x = (p1, .., p6, v0, w0)`, as `data` was
+/// measured.
+fn measured_model(x: &DVector<f64>, data: &IdentifyInput) -> (Vec<f64>, Vec<f64>) {
+    let p = Params([x[0], x[1], x[2], x[3], x[4], x[5]]);
+    let s = simulate_with_means(&p, (x[6], x[7]), data.ts, data.ul, data.ur);
+    let m = &data.measurement;
+    (m.of_motion(&s.v, &s.v_mean), m.of_motion(&s.w, &s.w_mean))
+}
+
 impl OutputError<'_> {
     fn residuals_at(&self, x: &DVector<f64>) -> DVector<f64> {
         let d = &self.data;
-        let p = Params([x[0], x[1], x[2], x[3], x[4], x[5]]);
-        let (vh, wh) = simulate(&p, x[6], x[7], d.ts, d.ul, d.ur);
+        let (vh, wh) = measured_model(x, d);
         let n = d.v.len();
         let mut r = DVector::zeros(2 * n);
         for k in 0..n {
@@ -211,8 +230,16 @@ fn lstsq(a: DMatrix<f64>, b: DVector<f64>) -> Option<DVector<f64>> {
 /// (`p2 < 0`, resp. `p5 < 0`) its three values are the start; otherwise that
 /// equation starts from the documented `p1 = 0, p2 = -1` (`p4 = 0, p5 = -1`)
 /// with only the input gain `p3` (`p6`) fitted by least squares.
+///
+/// The inputs go through the measurement's filters first, so that they lag as the measured
+/// outputs do (exactly so for the linear part of the model); what remains (the nonlinear
+/// terms, the median filter, a difference's half-sample lead) is for the output-error fit.
 fn initial_params(data: &IdentifyInput) -> Params {
-    let IdentifyInput { v, w, ul, ur, ts } = *data;
+    let (v, w, ts) = (data.v, data.w, data.ts);
+    let (ul, ur) = (
+        &data.measurement.filter(data.ul),
+        &data.measurement.filter(data.ur),
+    );
     let m = v.len() - 1;
     let mid = |y: &[f64], k: usize| 0.5 * (y[k] + y[k + 1]);
     let mut p = [0.0, -1.0, 0.0, 0.0, -1.0, 0.0];
@@ -265,7 +292,9 @@ pub fn check_inputs(ul: &[f64], ur: &[f64]) -> Result<(), IdentifyError> {
 /// Refuses a record [`identify`] cannot fit (see its errors); returns the standard deviations
 /// of `v` and `w`.
 fn check_record(data: &IdentifyInput) -> Result<(f64, f64), IdentifyError> {
-    let IdentifyInput { v, w, ul, ur, ts } = *data;
+    let IdentifyInput {
+        v, w, ul, ur, ts, ..
+    } = *data;
     let n = v.len();
     for (series, x) in [("w", w), ("u_l", ul), ("u_r", ur)] {
         if x.len() != n {
@@ -301,10 +330,11 @@ fn check_record(data: &IdentifyInput) -> Result<(f64, f64), IdentifyError> {
     Ok((std_v, std_w))
 }
 
-/// Fit p1..p6 and (v0, w0) minimising the simulation (output) error,
-/// residuals of v and w each divided by that output's standard deviation (so
-/// both count equally), with Levenberg-Marquardt and a forward-difference
-/// Jacobian.
+/// Fit p1..p6 and (v0, w0) minimising the simulation (output) error: the
+/// model's speeds, simulated from the raw PWM and passed through the record's
+/// [`Measurement`], against the measured ones, residuals of v and w each
+/// divided by that output's standard deviation (so both count equally), with
+/// Levenberg-Marquardt and a forward-difference Jacobian.
 ///
 /// Documented start: p = (0, -1, 0, 0, -1, 0) plus p3 and p6 from a
 /// least-squares fit of the one-step derivative equations (a linear
@@ -325,7 +355,7 @@ fn check_record(data: &IdentifyInput) -> Result<(f64, f64), IdentifyError> {
 /// [`IdentifyError::Diverged`] if the optimiser ends on an unstable model.
 pub fn identify(data: &IdentifyInput) -> Result<Fit, IdentifyError> {
     let (std_v, std_w) = check_record(data)?;
-    let IdentifyInput { v, w, ul, ur, ts } = *data;
+    let (v, w) = (data.v, data.w);
     let n = v.len();
 
     let p0 = initial_params(data);
@@ -356,7 +386,7 @@ pub fn identify(data: &IdentifyInput) -> Result<Fit, IdentifyError> {
     let x = &problem.x;
     let params = Params([x[0], x[1], x[2], x[3], x[4], x[5]]);
     let termination = format!("{:?}", report.termination);
-    let (v_hat, w_hat) = simulate(&params, x[6], x[7], ts, ul, ur);
+    let (v_hat, w_hat) = measured_model(x, data);
     if x.iter().chain(&v_hat).chain(&w_hat).any(|e| !e.is_finite()) {
         return Err(IdentifyError::Diverged { termination });
     }

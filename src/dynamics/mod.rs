@@ -17,6 +17,8 @@ pub mod synthesis;
 mod fixtures;
 
 pub use fit::{Fit, IdentifyError, IdentifyInput, MIN_SAMPLES, check_inputs, identify};
-pub use model::{Params, simulate};
-pub use signal::{body_speeds, fit_percent, median_filter, moving_average, wheel_speeds};
+pub use model::{Params, Sampled, simulate, simulate_with_means};
+pub use signal::{
+    Measurement, body_speeds, fit_percent, median_filter, moving_average, wheel_speeds,
+};
 pub use synthesis::{PWM_SCHEDULE, PWM_STEP_SECONDS, SynthesisInput, Synthetic, synthesize};

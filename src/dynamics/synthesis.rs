@@ -7,7 +7,7 @@
 
 use rand::{Rng, SeedableRng, rngs::StdRng};
 
-use super::model::{Params, simulate};
+use super::model::{Params, simulate_with_means};
 
 /// A synthetic encoder record from [`synthesize`].
 #[derive(Clone, Debug, PartialEq)]
@@ -162,50 +162,69 @@ pub struct SynthesisInput {
     pub seed: u64,
 }
 
+/// The PWM series of a schedule: `(left, right)` percent levels, each held for `step_seconds`
+/// and repeated cyclically, sampled at `k * ts` for `samples` samples.
+pub fn scheduled_pwm(
+    schedule: &[(f64, f64)],
+    step_seconds: f64,
+    ts: f64,
+    samples: usize,
+) -> (Vec<f64>, Vec<f64>) {
+    (0..samples)
+        .map(|k| {
+            // Small offset so a boundary landing on a sample by rounding
+            // still switches there.
+            let level = ((k as f64 * ts + 1e-9) / step_seconds).floor() as usize;
+            schedule[level % schedule.len()]
+        })
+        .unzip()
+}
+
 /// A synthetic record: simulate v, w from rest under the PWM schedule
-/// [`PWM_SCHEDULE`] (levels of [`PWM_STEP_SECONDS`] each), turn them into
-/// wheel speeds (wR = (v + w L/2)/r, wL = (v - w L/2)/r), integrate to
-/// encoder counts, quantise to whole ticks (floor), and add optional Gaussian
-/// noise of `noise_ticks` std to the counts (seeded StdRng from `seed`).
-///
-/// The counts are the exact integrals of the simulated wheel speeds (each
-/// RK4 sample interval integrated with the trapezoidal rule on the sampled
-/// speeds, whose error is far below one tick for the defaults) starting from
-/// 0. `noise_ticks <= 0` adds no noise (the counts stay whole ticks).
+/// [`PWM_SCHEDULE`] (levels of [`PWM_STEP_SECONDS`] each), as
+/// [`synthesize_with_pwm`] does for any PWM series.
 pub fn synthesize(input: &SynthesisInput) -> Synthetic {
+    let (pwm_left, pwm_right) =
+        scheduled_pwm(&PWM_SCHEDULE, PWM_STEP_SECONDS, input.ts, input.samples);
+    synthesize_with_pwm(input, pwm_left, pwm_right)
+}
+
+/// A synthetic record driven by the given PWM series (percent, held from each sample to the
+/// next; the record has their common length, `input.samples` is not consulted): simulate v, w
+/// from rest, turn them into wheel speeds (wR = (v + w L/2)/r, wL = (v - w L/2)/r), integrate
+/// to encoder counts, quantise to whole ticks (floor), and add optional Gaussian noise of
+/// `noise_ticks` std to the counts (seeded StdRng from `seed`).
+///
+/// The counts are the integrals of the simulated wheel speeds starting from 0, with the RK4
+/// accuracy of the simulation itself ([`simulate_with_means`]'s interval means), as a real
+/// encoder counts the continuous motion. `noise_ticks <= 0` adds no noise (the counts stay
+/// whole ticks).
+pub fn synthesize_with_pwm(
+    input: &SynthesisInput,
+    pwm_left: Vec<f64>,
+    pwm_right: Vec<f64>,
+) -> Synthetic {
     let SynthesisInput {
         params: p,
         ts,
-        samples: n,
         wheel_radius_m: r,
         track_width_m: l,
         ticks_per_rev,
         noise_ticks,
         seed,
+        ..
     } = *input;
+    let n = pwm_left.len().min(pwm_right.len());
     let t: Vec<f64> = (0..n).map(|k| k as f64 * ts).collect();
-    let (pwm_left, pwm_right): (Vec<f64>, Vec<f64>) = t
-        .iter()
-        .map(|&tk| {
-            // Small offset so a boundary landing on a sample by rounding
-            // still switches there.
-            let level = ((tk + 1e-9) / PWM_STEP_SECONDS).floor() as usize;
-            PWM_SCHEDULE[level % PWM_SCHEDULE.len()]
-        })
-        .unzip();
-    let (v, w) = simulate(&p, 0.0, 0.0, ts, &pwm_left, &pwm_right);
+    let motion = simulate_with_means(&p, (0.0, 0.0), ts, &pwm_left[..n], &pwm_right[..n]);
     let ticks_per_rad = ticks_per_rev / std::f64::consts::TAU;
     let wheel = |sign: f64| -> Vec<f64> {
-        let speed: Vec<f64> = v
-            .iter()
-            .zip(&w)
-            .map(|(vk, wk)| (vk + sign * wk * l / 2.0) / r)
-            .collect();
         let mut angle = 0.0;
         let mut counts = Vec::with_capacity(n);
         for k in 0..n {
             if k > 0 {
-                angle += 0.5 * (speed[k - 1] + speed[k]) * ts;
+                let mean_speed = (motion.v_mean[k - 1] + sign * motion.w_mean[k - 1] * l / 2.0) / r;
+                angle += mean_speed * ts;
             }
             counts.push((angle * ticks_per_rad).floor());
         }
@@ -223,10 +242,10 @@ pub fn synthesize(input: &SynthesisInput) -> Synthetic {
         t,
         counts_left,
         counts_right,
-        pwm_left,
-        pwm_right,
-        v,
-        w,
+        pwm_left: pwm_left[..n].to_vec(),
+        pwm_right: pwm_right[..n].to_vec(),
+        v: motion.v,
+        w: motion.w,
     }
 }
 
@@ -234,6 +253,7 @@ pub fn synthesize(input: &SynthesisInput) -> Synthetic {
 mod tests {
     use super::*;
     use crate::dynamics::fixtures::{L, N, R, TICKS, TRUE, TS, synthetic};
+    use crate::dynamics::model::simulate;
     use crate::dynamics::signal::std_dev;
 
     #[test]

@@ -189,28 +189,29 @@ impl Default for Processing {
     }
 }
 
-/// The processed record: v and w from the encoders, and the PWM inputs, all through the same
-/// filters. Filtering the inputs too keeps them aligned with the outputs: a 12-sample trailing
-/// average delays v and w by 5.5 samples, which the model cannot represent, and fitting them
-/// against raw PWM biases p2, p3, p5, p6 by 30 to 40 % (measured on synthetic records).
+/// The processed record: v and w from the encoders through the filters, and how they were
+/// made. The fit passes the model's simulated speeds through the same chain (differences of
+/// the encoder counts, median, moving average), so the filters' lag and the difference's
+/// half-sample lead act on both sides; the PWM inputs stay as the motors got them.
 pub struct Processed {
     pub v: Vec<f64>,
     pub w: Vec<f64>,
-    pub pwm_left: Vec<f64>,
-    pub pwm_right: Vec<f64>,
+    pub measurement: dynamics::Measurement,
 }
 
 pub fn process(rec: &Record, ts: f64, p: &Processing) -> Processed {
-    let wl = dynamics::wheel_speeds(&rec.enc_left, ts, p.ticks_per_rev);
-    let wr = dynamics::wheel_speeds(&rec.enc_right, ts, p.ticks_per_rev);
-    let (v, w) = dynamics::body_speeds(&wl, &wr, p.wheel_radius_m, p.wheel_distance_m);
-    let f = |x: &[f64]| dynamics::moving_average(&dynamics::median_filter(x, p.median), p.average);
-    Processed {
-        v: f(&v),
-        w: f(&w),
-        pwm_left: f(&rec.pwm_left),
-        pwm_right: f(&rec.pwm_right),
-    }
+    let measurement = dynamics::Measurement {
+        differenced: true,
+        median: p.median,
+        average: p.average,
+    };
+    let (v, w) = measurement.of_counts(
+        (&rec.enc_left, &rec.enc_right),
+        ts,
+        p.ticks_per_rev,
+        (p.wheel_radius_m, p.wheel_distance_m),
+    );
+    Processed { v, w, measurement }
 }
 
 /// What `wmr identify` found.
@@ -268,7 +269,6 @@ pub fn identify_file(
     }
     check_windows(data, rec.t.len(), p)?;
     let ts = sample_time(data, &rec.t)?;
-    // Constant raw inputs say so plainly, before filtering smears their first samples.
     let identify_error = |reason| Error::Identify {
         data: data.to_path_buf(),
         reason,
@@ -278,9 +278,10 @@ pub fn identify_file(
     let fit = dynamics::identify(&IdentifyInput {
         v: &d.v,
         w: &d.w,
-        ul: &d.pwm_left,
-        ur: &d.pwm_right,
+        ul: &rec.pwm_left,
+        ur: &rec.pwm_right,
         ts,
+        measurement: d.measurement,
     })
     .map_err(identify_error)?;
     let report = IdentifyReport {
