@@ -11,7 +11,8 @@ use super::painter::Painter;
 use crate::Error;
 use crate::compare::Coverage;
 use crate::kinematics::{Integrator, Run};
-use crate::output::frames::{FrameSink, FrameSinkConfig};
+use crate::output::frames::{FrameSink, FrameSinkConfig, GifConfig};
+use crate::output::gif::GifTiming;
 use crate::output::summary::{self, RenderReport};
 use crate::output::transaction::Transaction;
 use crate::output::{self, create_dir};
@@ -38,7 +39,7 @@ pub struct Args {
     /// Draw the summary plots but no animation frames.
     #[arg(long)]
     pub plots_only: bool,
-    /// Also write animation.gif (frame delay = stride * dt, real time).
+    /// Also write animation.gif (real time: a frame lasts stride * dt, or 1 / [render] fps).
     #[arg(long, conflicts_with_all = ["no_render", "plots_only"])]
     pub gif: bool,
     /// Print the renderer (and GPU adapter) used.
@@ -127,6 +128,11 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
         && let Some(why) = &outcome.renderer_fallback
     {
         eprintln!("note: no hardware GPU ({why}): drawing with the embedded CPU renderer");
+    }
+    if !args.quiet
+        && let Some(note) = gif_note(&outcome)
+    {
+        eprintln!("{note}");
     }
     if args.verbose
         && let Some(r) = &outcome.renderer
@@ -425,13 +431,16 @@ fn render_animation(
     let cfg = &scenario.render;
     let plan = FramePlan::new(sim, run, cfg);
     let frame_dir = out_dir.join("frames");
-    let frame_seconds = sim.dt * cfg.stride as f64;
-    let delay_cs = output::gif::delay_cs(frame_seconds);
+    let gif_timing = gif_timing(scenario, plan.rows.len());
     let gif_path = out_dir.join("animation.gif");
     let sink = FrameSink::new(&FrameSinkConfig {
         dir: frame_dir.clone(),
         count: plan.rows.len(),
-        gif: opts.gif.then(|| (gif_path.clone(), delay_cs)),
+        gif: opts.gif.then(|| GifConfig {
+            path: gif_path.clone(),
+            timing: gif_timing.clone(),
+            reserved_colors: crate::view::palette::solid_colors(&plan, &run.trajectory),
+        }),
         progress: opts.progress.then(|| sim.name.clone()),
     })?;
     let wanted = opts.only_frames.as_ref().map(|only| {
@@ -464,9 +473,28 @@ fn render_animation(
         stride: cfg.stride,
         frame_dir: "frames".into(),
         gif: opts.gif.then(|| "animation.gif".into()),
-        gif_frame_delay_s: opts.gif.then(|| f64::from(delay_cs) / 100.0),
+        gif_frames: opts.gif.then_some(gif_timing.kept.len()),
+        gif_frame_delay_s: opts.gif.then(|| gif_timing.mean_delay_s()),
         render_seconds: start.elapsed().as_secs_f64(),
     })
+}
+
+/// Which of `drawn` frames of `scenario` its GIF keeps, and their delays.
+pub fn gif_timing(scenario: &Scenario, drawn: usize) -> GifTiming {
+    GifTiming::new(
+        drawn,
+        scenario.render.gif_frame_seconds(scenario.simulation.dt),
+    )
+}
+
+/// The note for the terminal when a run's GIF leaves frames out.
+pub fn gif_note(o: &RunOutcome) -> Option<String> {
+    let drawn = o.render.as_ref().filter(|r| r.gif.is_some())?.frames;
+    let cause = match o.scenario.render.fps {
+        Some(fps) => format!("[render] fps = {fps}"),
+        None => "stride * dt".into(),
+    };
+    gif_timing(&o.scenario, drawn).note("animation.gif", &cause)
 }
 
 /// A few lines for the terminal about a finished run.

@@ -29,10 +29,21 @@ pub struct FrameSinkConfig {
     pub dir: PathBuf,
     /// How many frames will come (for the file names and the progress bar).
     pub count: usize,
-    /// Also stream the frames into this GIF, with this delay per frame (centiseconds).
-    pub gif: Option<(PathBuf, u16)>,
+    /// Also stream the frames into a GIF.
+    pub gif: Option<GifConfig>,
     /// Label of a progress bar on stderr, shown only when stderr is a terminal.
     pub progress: Option<String>,
+}
+
+/// The GIF a [`FrameSink`] streams the frames into.
+#[derive(Clone, Debug)]
+pub struct GifConfig {
+    pub path: PathBuf,
+    /// Which frames it keeps and how long each shows.
+    pub timing: super::gif::GifTiming,
+    /// Colours the palette must hold exactly (the scene's solid colours, as the frames' bytes
+    /// have them).
+    pub reserved_colors: Vec<[u8; 3]>,
 }
 
 type GifWriter = (
@@ -74,10 +85,7 @@ impl FrameSink {
             pool: PngPool::recycling(workers, QUEUE, Some(spare_tx.clone())),
             written_here: AtomicUsize::new(0),
             error_here: Mutex::new(None),
-            gif: cfg
-                .gif
-                .as_ref()
-                .map(|(p, d)| gif_writer(p.clone(), *d, spare_tx)),
+            gif: cfg.gif.as_ref().map(|g| gif_writer(g.clone(), spare_tx)),
             bar,
         })
     }
@@ -194,20 +202,30 @@ fn progress_bar(label: &str, n: usize) -> indicatif::ProgressBar {
     b
 }
 
-/// A thread that streams frames into the GIF at `path` and renames it into place at the end.
-fn gif_writer(path: PathBuf, delay_cs: u16, spare: Sender<image::RgbaImage>) -> GifWriter {
+/// A thread that streams the frames it is handed (all drawn frames, in order) into the GIF,
+/// keeping those its timing keeps, and renames the GIF into place at the end.
+fn gif_writer(cfg: GifConfig, spare: Sender<image::RgbaImage>) -> GifWriter {
     let (tx, rx) = std::sync::mpsc::sync_channel::<Arc<image::RgbaImage>>(QUEUE);
     let handle = std::thread::spawn(move || -> Result<(), WriteError> {
-        let Ok(first) = rx.recv() else { return Ok(()) };
+        let GifConfig {
+            path,
+            timing,
+            reserved_colors,
+        } = cfg;
+        let mut frames = rx.into_iter().enumerate();
+        let Some((_, first)) = frames.next() else {
+            return Ok(());
+        };
         let gif_err = |e: ::gif::EncodingError| WriteError::new(&path, std::io::Error::other(e));
         let mut file = AtomicFile::create(&path)?;
         {
             let mut stream =
-                super::gif::GifStream::new(&mut file, &first, delay_cs).map_err(gif_err)?;
-            stream.push(&first).map_err(gif_err)?;
-            super::png::give_back(Some(&spare), first);
-            for img in rx {
-                stream.push(&img).map_err(gif_err)?;
+                super::gif::GifStream::new(&mut file, &first, &reserved_colors).map_err(gif_err)?;
+            let mut kept = timing.kept.iter().zip(&timing.delays_cs).peekable();
+            for (i, img) in std::iter::once((0, first)).chain(frames) {
+                if let Some((_, &delay)) = kept.next_if(|(k, _)| **k == i) {
+                    stream.push(&img, delay).map_err(gif_err)?;
+                }
                 super::png::give_back(Some(&spare), img);
             }
         } // dropping the stream writes the GIF trailer

@@ -110,7 +110,10 @@ pub struct RenderReport {
     pub stride: usize,
     pub frame_dir: String,
     pub gif: Option<String>,
-    /// Animation time per GIF frame (stride * dt), as stored in the GIF (centiseconds).
+    /// Frames the GIF keeps (fewer than `frames` when a frame would last under 0.02 s).
+    pub gif_frames: Option<usize>,
+    /// The GIF frames' mean delay in seconds (their delays are whole centiseconds; the GIF
+    /// plays `gif_frames * gif_frame_delay_s` s in all).
     pub gif_frame_delay_s: Option<f64>,
     pub render_seconds: f64,
 }

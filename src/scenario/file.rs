@@ -62,6 +62,8 @@ pub struct RenderFile {
     pub axis: Option<S<Vec<f64>>>,
     /// Draw every n-th step.
     pub stride: Option<S<i64>>,
+    /// Playback rate of the GIF, frames per second (default: real time, 1 / (stride * dt)).
+    pub fps: Option<S<f64>>,
     pub body: Option<S<BodyFile>>,
     /// Title; `{t}` is replaced by the frame's time.
     pub title: Option<S<String>>,

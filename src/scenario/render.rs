@@ -1,5 +1,5 @@
 //! The `[render]` table: how frames and summary plots are to be drawn, checked into
-//! [`RenderSettings`] (frame and plot size, axis, stride, body, title, colours, length unit).
+//! [`RenderSettings`] (frame and plot size, axis, stride, GIF rate, body, title, colours, length unit).
 //!
 //! This is scenario data, not drawing: it must not know the animation, the plots or the GPU
 //! that consume it.
@@ -11,6 +11,9 @@ use crate::draw::color::{Rgba, matlab_color};
 
 /// The largest frame side accepted, in pixels (within every adapter's texture limit).
 pub const MAX_SIDE: u32 = 8192;
+
+/// The highest `[render] fps` accepted (a GIF shows at most 50 frames a second anyway).
+pub const MAX_FPS: f64 = 1000.0;
 
 /// The longest title accepted, in characters (a title is one line over the frame).
 pub const MAX_TITLE: usize = 200;
@@ -24,6 +27,9 @@ pub struct RenderSettings {
     pub axis: Option<[f64; 4]>,
     /// Every `stride`-th step is drawn (the lecture uses 5).
     pub stride: usize,
+    /// How many drawn frames the GIF plays per second; `None` plays in real time (each frame
+    /// lasts stride * dt).
+    pub fps: Option<f64>,
     pub body_length: f64,
     pub body_width: f64,
     /// Title template; `{t}` becomes the frame's time, e.g. `t = 12.5 s`.
@@ -74,6 +80,17 @@ impl RendererChoice {
     }
 }
 
+impl RenderSettings {
+    /// How long each drawn frame lasts in a GIF of a run with steps of `dt`: 1 / `fps`, or
+    /// stride * dt (real time).
+    pub fn gif_frame_seconds(&self, dt: f64) -> f64 {
+        match self.fps {
+            Some(fps) => 1.0 / fps,
+            None => dt * self.stride as f64,
+        }
+    }
+}
+
 impl Default for RenderSettings {
     fn default() -> Self {
         Self {
@@ -81,6 +98,7 @@ impl Default for RenderSettings {
             height: 800,
             axis: None,
             stride: 1,
+            fps: None,
             body_length: 0.4,
             body_width: 0.2,
             title: None,
@@ -127,6 +145,19 @@ pub(super) fn resolve(loc: &Located, r: &RenderFile) -> Result<RenderSettings, S
             ));
         }
         cfg.stride = v as usize;
+    }
+    if let Some(f) = &r.fps {
+        let v = *f.get_ref();
+        if !(v.is_finite() && v > 0.0 && v <= MAX_FPS) {
+            return Err(loc.at(
+                f.span(),
+                "render.fps",
+                format!(
+                    "must be a number of frames per second above 0 and at most {MAX_FPS} (got {v})"
+                ),
+            ));
+        }
+        cfg.fps = Some(v);
     }
     if let Some(b) = &r.body {
         let b = b.get_ref();

@@ -6,6 +6,7 @@
 
 pub mod frame_plan;
 pub mod identification;
+pub mod palette;
 pub mod robot_shape;
 pub mod summary;
 
