@@ -2,6 +2,7 @@
 
 mod common;
 
+use wmr::draw::Rect;
 use wmr::plot::figure::COLOR_ORDER;
 use wmr::scenario::RenderSettings;
 use wmr::scenario::Scenario;
@@ -138,9 +139,8 @@ fn plots_show_their_curves_inside_the_axes_only(renderer: &common::TestRenderer)
     }
 }
 
-/// The wheel-speed plot's legend place for `lecture10-spiral` with `speeds` instead of its
-/// `[0.5, 0.2]`.
-fn spiral_wheels_legend(speeds: &str, (w, h): (u32, u32)) -> wmr::plot::legend::LegendPlace {
+/// The wheel-speed plot of `lecture10-spiral` with `speeds` instead of its `[0.5, 0.2]`.
+fn spiral_wheels_plot(speeds: &str, (w, h): (u32, u32)) -> wmr::plot::Figure {
     let b = wmr::scenario::builtin::ALL
         .iter()
         .find(|b| b.name == "lecture10-spiral")
@@ -153,41 +153,225 @@ fn spiral_wheels_legend(speeds: &str, (w, h): (u32, u32)) -> wmr::plot::legend::
     let s = Scenario::parse(&text, "lecture10-spiral.toml", "lecture10-spiral").unwrap();
     let run = s.simulation.run().unwrap();
     let plots = summary_plots(&s.simulation, &run, &s.render, w, h);
-    let wheels = plots.iter().find(|p| p.name == "wheels").unwrap();
-    wheels.figure.legend_places()[0].unwrap()
+    plots
+        .into_iter()
+        .find(|p| p.name == "wheels")
+        .unwrap()
+        .figure
 }
 
 #[test]
-fn the_wheels_legend_stays_put_when_a_wheel_speed_changes_by_one_percent() {
+fn the_wheels_legend_covers_no_line_when_a_wheel_speed_changes_by_one_percent() {
     // At the default plot size the 0.5 rad/s line lies on the northeast box's lower edge:
-    // 1 % up or down slid it under or out of the box, and the legend jumped to the east.
+    // 1 % up or down slid it under or out of the box. Now the legend takes a free place
+    // (which one may change with the axes' limits), and hides neither line.
     for size in [(800, 600), (1600, 1200)] {
-        let nominal = spiral_wheels_legend("[0.5, 0.2]", size);
         for speeds in [
+            "[0.5, 0.2]",
             "[0.505, 0.2]",
             "[0.495, 0.2]",
             "[0.5, 0.202]",
             "[0.5, 0.198]",
         ] {
-            assert_eq!(
-                spiral_wheels_legend(speeds, size),
-                nominal,
-                "{speeds} at {size:?}"
-            );
+            let wheels = spiral_wheels_plot(speeds, size);
+            assert!(!legend_covers_a_line(&wheels), "{speeds} at {size:?}");
+        }
+    }
+}
+
+/// The pixels of every series of `figure`'s first axes, a point every pixel along each line.
+fn series_pixels(figure: &wmr::plot::Figure) -> Vec<[f32; 2]> {
+    let layout = &figure.layouts()[0];
+    let mut out = Vec::new();
+    for s in &figure.axes[0].series {
+        let px: Vec<[f32; 2]> =
+            s.x.iter()
+                .zip(&s.y)
+                .map(|(&x, &y)| layout.to_px(x, y))
+                .collect();
+        out.extend(&px);
+        for w in px.windows(2) {
+            let n = (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]).ceil() as usize;
+            out.extend((1..n).map(|i| {
+                let t = i as f32 / n as f32;
+                [
+                    w[0][0] + t * (w[1][0] - w[0][0]),
+                    w[0][1] + t * (w[1][1] - w[0][1]),
+                ]
+            }));
+        }
+    }
+    out
+}
+
+/// Whether `figure`'s legend box holds a pixel of one of its lines.
+fn legend_covers_a_line(figure: &wmr::plot::Figure) -> bool {
+    let (_, rect) = figure.legends()[0].expect("a legend");
+    series_pixels(figure).iter().any(|&q| rect.contains(q))
+}
+
+#[test]
+fn the_wheels_legend_leaves_a_line_that_runs_under_it() {
+    // 6 % faster, the left wheel's line runs right through the northeast box.
+    let wheels = spiral_wheels_plot("[0.53, 0.2]", (800, 600));
+    assert!(!legend_covers_a_line(&wheels));
+    assert_ne!(
+        wheels.legend_places()[0],
+        Some(wmr::plot::legend::LegendPlace::NorthEast)
+    );
+}
+
+#[test]
+fn the_omni4_wheels_legend_covers_no_wheel() {
+    // Four omni wheels (the built-in three-wheel scenario with a fourth): w1 and w3 run along
+    // the top of the plot after 5 s, the lower lines along the bottom; a corner or an edge's
+    // middle is free, and the legend goes there.
+    let b = wmr::scenario::builtin::ALL
+        .iter()
+        .find(|b| b.name == "omni3-drift")
+        .unwrap();
+    let text = b
+        .source
+        .replace("kind = \"omni3\"", "kind = \"omni4\"")
+        .replace("[0.0, -5.0, 5.0]", "[0.0, -5.0, 0.0, 5.0]");
+    assert_ne!(text, b.source);
+    let s = Scenario::parse(&text, "omni4.toml", "omni4").unwrap();
+    assert_eq!(s.simulation.robot.wheel_names().len(), 4);
+    let run = s.simulation.run().unwrap();
+    for (w, h) in [(800, 600), (800, 800), (1600, 1200)] {
+        for p in summary_plots(&s.simulation, &run, &s.render, w, h) {
+            if p.name != "path" {
+                assert!(!legend_covers_a_line(&p.figure), "{} at {w}x{h}", p.name);
+            }
         }
     }
 }
 
 #[test]
-fn the_wheels_legend_leaves_a_line_that_runs_under_it() {
-    // 6 % faster, the left wheel's line runs through the northeast box: the legend moves.
+fn a_line_in_the_northeast_corner_sends_the_legend_to_a_free_corner() {
     use wmr::plot::legend::LegendPlace;
+    use wmr::plot::{Axes, Figure, Series};
+    // A line rising into the top right corner, and a flat one along the bottom: the
+    // northeast corner is taken, northwest free.
+    let x: Vec<f64> = (0..=100).map(f64::from).collect();
+    let rising: Vec<f64> = x
+        .iter()
+        .map(|&t| (28.0 * (t - 50.0) / 30.0).clamp(0.0, 28.0))
+        .collect();
+    let figure = Figure::new(
+        800,
+        600,
+        vec![Axes {
+            xlabel: "t".into(),
+            ylabel: "y".into(),
+            limits: Some([0.0, 100.0, 0.0, 30.0]),
+            legend: true,
+            series: vec![
+                Series::new(Some("rising"), x.clone(), rising, "-").unwrap(),
+                Series::new(Some("flat"), x.clone(), vec![0.0; x.len()], "--").unwrap(),
+            ],
+            ..Default::default()
+        }],
+    );
+    let (place, rect) = figure.legends()[0].unwrap();
+    assert_eq!(place, LegendPlace::NorthWest);
+    // The northeast box would have hidden the line.
+    let layout = &figure.layouts()[0];
+    let inset = rect.x0 - layout.plot.x0;
+    let ne_x1 = layout.plot.x1 - inset;
+    let ne = Rect::new(ne_x1 - rect.width(), rect.y0, ne_x1, rect.y1);
+    assert!(series_pixels(&figure).iter().any(|&q| ne.contains(q)));
+    assert!(!legend_covers_a_line(&figure));
+}
+
+#[test]
+fn axis_labels_name_what_they_show() {
+    // As the README names the quantities, each with its unit.
+    let s = Scenario::from_path_or_builtin("lecture10-tracking").unwrap();
+    let run = s.simulation.run().unwrap();
+    let plots = summary_plots(&s.simulation, &run, &s.render, 800, 600);
+    let label = |name: &str| {
+        let p = plots.iter().find(|p| p.name == name).unwrap();
+        let ax = &p.figure.axes[0];
+        let series: Vec<String> = ax.series.iter().filter_map(|s| s.label.clone()).collect();
+        (ax.ylabel.clone(), series)
+    };
     assert_eq!(
-        spiral_wheels_legend("[0.5, 0.2]", (800, 600)),
-        LegendPlace::NorthEast
+        label("states"),
+        (
+            "x, y [m], ψ [rad]".into(),
+            vec!["x, [m]".into(), "y, [m]".into(), "ψ, [rad]".into()]
+        )
     );
-    assert_ne!(
-        spiral_wheels_legend("[0.53, 0.2]", (800, 600)),
-        LegendPlace::NorthEast
+    assert_eq!(
+        label("twist"),
+        (
+            "u, v [m/s], r [rad/s]".into(),
+            vec!["u, [m/s]".into(), "v, [m/s]".into(), "r, [rad/s]".into()]
+        )
     );
+    assert_eq!(
+        label("error"),
+        (
+            "e_x, e_y [m], e_ψ [rad]".into(),
+            vec!["e_x, [m]".into(), "e_y, [m]".into(), "e_ψ, [rad]".into()]
+        )
+    );
+    // In the scenario's own length unit where it has one.
+    let p = Scenario::from_path_or_builtin("pucp-pursuit").unwrap();
+    let prun = p.simulation.run().unwrap();
+    let plots = summary_plots(&p.simulation, &prun, &p.render, 800, 600);
+    let twist = plots.iter().find(|p| p.name == "twist").unwrap();
+    assert_eq!(twist.figure.axes[0].ylabel, "u, v [units/s], r [rad/s]");
+}
+
+#[test]
+fn pursuit_path_plots_draw_the_waypoint_path() {
+    for renderer in common::TestRenderer::all() {
+        let s = Scenario::from_path_or_builtin("diff-waypoints").unwrap();
+        let run = s.simulation.run().unwrap();
+        let plots = summary_plots(&s.simulation, &run, &s.render, 800, 600);
+        let path = plots.iter().find(|p| p.name == "path").unwrap();
+        let ax = &path.figure.axes[0];
+        let waypoints = ax
+            .series
+            .iter()
+            .find(|s| s.label.as_deref() == Some("Waypoints"))
+            .expect("a waypoint series");
+        let want = [[0.0, 0.0], [3.0, 0.0], [4.0, 2.0], [2.0, 3.5], [0.0, 2.0]];
+        let got: Vec<[f64; 2]> = waypoints
+            .x
+            .iter()
+            .zip(&waypoints.y)
+            .map(|(&x, &y)| [x, y])
+            .collect();
+        assert_eq!(got, want);
+        let img = renderer.scene(
+            &path.figure.scene(),
+            wmr::plot::Style::for_size(800, 600).title_px,
+        );
+        let layout = &path.figure.layouts()[0];
+        let dark = |x: f32, y: f32| {
+            let p = img.get_pixel(x as u32, y as u32).0;
+            // Black, or a thin black line's anti-aliased grey.
+            p[..3].iter().all(|&c| c < 170) && p[0].abs_diff(p[1]) < 12 && p[1].abs_diff(p[2]) < 12
+        };
+        // (3, 0) is under the path.
+        for w in want.iter().skip(2) {
+            // The square's edge, 3 px to the left of the waypoint at this size.
+            let c = layout.to_px(w[0], w[1]);
+            assert!(
+                (-6..=-1).any(|dx| dark(c[0] + dx as f32, c[1])),
+                "{}: no square at {w:?}",
+                renderer.name()
+            );
+        }
+        // The line between two waypoints the path cuts inside: (3, 0) to (4, 2) at its middle.
+        let mid = layout.to_px(3.5, 1.0);
+        assert!(
+            (-2..=2).any(|dx| dark(mid[0] + dx as f32, mid[1])),
+            "{}: no waypoint line at (3.5, 1)",
+            renderer.name()
+        );
+    }
 }

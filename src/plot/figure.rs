@@ -131,7 +131,7 @@ fn extent(ax: &Axes) -> Option<[f64; 4]> {
 
 /// Points every few pixels along a polyline, for legend placement (vertices alone would miss
 /// long segments crossing the legend).
-fn densify(px: &[[f32; 2]], step: f32, out: &mut Vec<[f32; 2]>) {
+pub(crate) fn densify(px: &[[f32; 2]], step: f32, out: &mut Vec<[f32; 2]>) {
     for w in px.windows(2) {
         let (a, b) = (w[0], w[1]);
         let n = ((b[0] - a[0]).hypot(b[1] - a[1]) / step)
@@ -179,13 +179,13 @@ impl Axes {
     }
 
     /// Primitives of these axes: background, patches, series, frame, legend; returns where
-    /// the legend went (None without one).
+    /// the legend went and its box (None without one).
     fn primitives(
         &self,
         area: Rect,
         style: Style,
         out: &mut Vec<Primitive>,
-    ) -> Option<LegendPlace> {
+    ) -> Option<(LegendPlace, Rect)> {
         let layout = self.layout(area, style);
         out.extend(layout.background());
         let mut legend = LegendInputs::default();
@@ -205,8 +205,9 @@ impl Axes {
         if self.legend && !legend.entries.is_empty() {
             let l = Legend::new(legend.entries, &layout);
             let place = l.best_place(&layout, &legend.samples);
-            out.extend(l.primitives(l.rect_at(&layout, place), &layout));
-            return Some(place);
+            let rect = l.rect_at(&layout, place);
+            out.extend(l.primitives(rect, &layout));
+            return Some((place, rect));
         }
         None
     }
@@ -371,6 +372,15 @@ impl Figure {
 
     /// Where each axes' legend goes in [`Figure::scene`] (None for axes without one).
     pub fn legend_places(&self) -> Vec<Option<LegendPlace>> {
+        self.legends()
+            .into_iter()
+            .map(|l| l.map(|(place, _)| place))
+            .collect()
+    }
+
+    /// Each axes' legend place and box in pixels, as [`Figure::scene`] draws it (None for
+    /// axes without one).
+    pub fn legends(&self) -> Vec<Option<(LegendPlace, Rect)>> {
         let style = self.style();
         let mut scratch = Vec::new();
         self.axes

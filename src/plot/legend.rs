@@ -1,5 +1,7 @@
-//! Legends: entries with swatches, placed in the preferred corner unless another place covers
-//! clearly less data (a rule with a margin, so a small change of the data cannot move them).
+//! Legends: entries with swatches, placed in the first free place (one that covers no data),
+//! corners first, and where every place covers some data, in the preferred corner unless
+//! another place covers clearly less (a rule with a margin, so a small change of the data
+//! cannot move them).
 //! Layout in pixels over an [`AxesLayout`]; it knows nothing of runs, robots or files.
 
 use crate::draw::text::{measure_text, text_extent};
@@ -28,6 +30,8 @@ pub enum Swatch {
         fill: Option<Rgba>,
         line: Option<Option<Vec<f32>>>,
     },
+    /// A pose mark ([`super::marker::pose`]) pointing right, with a darker edge.
+    Pose { fill: Rgba, width_px: f32 },
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -89,9 +93,9 @@ const CELL_PX: f32 = 4.0;
 /// a share of the coverage of a curve crossing the whole box at full depth (see
 /// [`Legend::best_place`]): a tenth of it. That is a curve hidden at full depth under a tenth
 /// of the box's width, or a curve crossing the whole box about a third of the ramp deep (the
-/// weight is squared). Below it the preferred corner stays: a line grazing the box's edge
-/// (the summary plots' wheel speeds of `lecture10-spiral` at 800 x 600, 0.5 rad/s, lie on
-/// the northeast box's lower edge) does not move the legend for a 1 % change of the data.
+/// weight is squared). Below it the preferred corner stays where no place is free: a line
+/// grazing the box's edge, in a plot with data under every place, does not move the legend
+/// for a 1 % change of the data.
 pub const MARGIN_CROSSING: f32 = 0.1;
 
 /// How much more than the least-covered place, as a multiple of its coverage, a place may
@@ -99,10 +103,16 @@ pub const MARGIN_CROSSING: f32 = 0.1;
 /// it covers a quarter more than the best (plus the crossing margin).
 pub const MARGIN_RATIO: f32 = 0.25;
 
+/// A pose mark's edge colour as a share of its fill (see [`Swatch::Pose`]).
+pub const POSE_EDGE: f32 = 0.45;
+
 /// A legend's size, and its primitives once placed.
 pub struct Legend {
     pub entries: Vec<LegendEntry>,
     pub size: (f32, f32),
+    /// How far, in pixels, a free place's box keeps from every sample (see
+    /// [`Legend::is_free`]).
+    pub clearance: f32,
     font_px: f32,
     row_h: f32,
     swatch_w: f32,
@@ -128,6 +138,10 @@ impl Legend {
         Self {
             entries,
             size,
+            // Samples lie at most CELL_PX apart along a curve, so a curve whose samples all
+            // keep that far from the box does not cross it; the rest is half a thick data
+            // line and its anti-aliasing.
+            clearance: CELL_PX + 1.5 * s.unit,
             font_px,
             row_h,
             swatch_w,
@@ -191,9 +205,18 @@ impl Legend {
         })
     }
 
-    /// Where the legend goes: the first place in [`LegendPlace::ALL`]'s order of preference
-    /// (MATLAB's default, northeast, first) whose [`Legend::coverage`] is within a margin of
-    /// the least any place has. The margin is [`MARGIN_CROSSING`] of what a curve crossing
+    /// Whether the box at `place` is free: no sample of `data_px` lies in it or within
+    /// [`Legend::clearance`] of it, so it hides no curve sampled every [`CELL_PX`] or closer.
+    pub fn is_free(&self, axes: &AxesLayout, place: LegendPlace, data_px: &[[f32; 2]]) -> bool {
+        let r = self.rect_at(axes, place).grown(self.clearance);
+        !data_px.iter().any(|&q| r.contains(q))
+    }
+
+    /// Where the legend goes: the first free place ([`Legend::is_free`]) in
+    /// [`LegendPlace::ALL`]'s order of preference (MATLAB's default, northeast, first, then
+    /// the other corners), so the legend never hides data when it need not. Where every place
+    /// covers some data: the first place in that order whose [`Legend::coverage`] is within a
+    /// margin of the least any place has. The margin is [`MARGIN_CROSSING`] of what a curve crossing
     /// the whole box at full depth would cover (the box's width in cells) plus [`MARGIN_RATIO`] times
     /// that least coverage. So a place is given up only when it covers clearly more than
     /// another: a curve running deep under it, not a curve grazing its edge or a few samples
@@ -201,6 +224,12 @@ impl Legend {
     /// a place's coverage crosses that margin, a small change of the data keeps the legend
     /// where it was unless the data really move under it. Ties go by the order.
     pub fn best_place(&self, axes: &AxesLayout, data_px: &[[f32; 2]]) -> LegendPlace {
+        if let Some(&free) = LegendPlace::ALL
+            .iter()
+            .find(|&&p| self.is_free(axes, p, data_px))
+        {
+            return free;
+        }
         let cover = self.coverage(axes, data_px);
         let least = cover.iter().copied().fold(f32::INFINITY, f32::min);
         let crossing = self.size.0 / CELL_PX;
@@ -254,6 +283,14 @@ impl Legend {
                     *fill,
                 ));
             }
+            Swatch::Pose { fill, width_px } => out.extend(super::marker::pose(
+                [0.5 * (sx0 + sx1), cy],
+                0.0,
+                0.9 * self.row_h,
+                *width_px,
+                *fill,
+                darker(*fill, POSE_EDGE),
+            )),
             Swatch::Patch { fill } => {
                 let hh = 0.32 * self.row_h;
                 out.push(Primitive::rect(sx0, cy - hh, sx1, cy + hh, *fill));
@@ -401,20 +438,71 @@ mod tests {
             .collect()
     }
 
+    /// Samples every 4 px over the whole plot except a `w` x `h` box of the northeast corner:
+    /// data under every place but the corner.
+    fn all_but_the_corner(a: &AxesLayout, w: f32, h: f32) -> Vec<[f32; 2]> {
+        let p = a.plot;
+        let mut pts = Vec::new();
+        let (mut x, mut y) = (p.x0 + 2.0, p.y0 + 2.0);
+        while y < p.y1 {
+            while x < p.x1 {
+                if !(x > p.x1 - w && y < p.y0 + h) {
+                    pts.push([x, y]);
+                }
+                x += 4.0;
+            }
+            (x, y) = (p.x0 + 2.0, y + 4.0);
+        }
+        pts
+    }
+
     #[test]
-    fn a_curve_grazing_the_preferred_box_does_not_move_it() {
+    fn a_curve_grazing_the_preferred_box_does_not_move_it_when_no_place_is_free() {
         let a = axes();
         let l = Legend::new(entries(), &a);
         let r = l.rect_at(&a, LegendPlace::NorthEast);
-        // A line from just outside to a few pixels inside the box's lower edge, sampled
-        // densely: every shift keeps the legend in the corner.
+        // Data everywhere but the corner's box and a band below it, and a line from just
+        // outside to a few pixels inside the box's lower edge, sampled densely: every shift
+        // keeps the legend in the corner.
+        let rest = all_but_the_corner(&a, a.plot.x1 - r.x0 + 40.0, r.y1 - a.plot.y0 + 40.0);
         for dy in [-3.0, -1.0, -0.5, 0.0, 0.5, 1.0, 3.0] {
-            let pts = row_of_samples(&a, r.y1 - dy);
+            let mut pts = row_of_samples(&a, r.y1 - dy);
+            pts.extend(&rest);
+            assert!(LegendPlace::ALL.iter().all(|&p| !l.is_free(&a, p, &pts)));
             assert_eq!(
                 l.best_place(&a, &pts),
                 LegendPlace::NorthEast,
                 "{dy} px inside"
             );
+        }
+    }
+
+    #[test]
+    fn a_line_under_the_preferred_corner_sends_the_legend_to_a_free_corner() {
+        let a = axes();
+        let l = Legend::new(entries(), &a);
+        let ne = l.rect_at(&a, LegendPlace::NorthEast);
+        // A diagonal from the plot's middle through the northeast corner's box: only grazing
+        // it or deep inside, the legend leaves for the next free corner, northwest, and its
+        // box keeps clear of the line.
+        let p = a.plot;
+        let mid = [0.5 * (p.x0 + p.x1), 0.5 * (p.y0 + p.y1)];
+        for target in [[ne.x0 + 1.0, ne.y1 - 1.0], [0.5 * (ne.x0 + ne.x1), ne.y0]] {
+            let n = 400;
+            let pts: Vec<[f32; 2]> = (0..=n)
+                .map(|i| {
+                    let t = i as f32 / n as f32;
+                    [
+                        mid[0] + t * (target[0] - mid[0]),
+                        mid[1] + t * (target[1] - mid[1]),
+                    ]
+                })
+                .collect();
+            assert!(!l.is_free(&a, LegendPlace::NorthEast, &pts));
+            let place = l.best_place(&a, &pts);
+            assert_eq!(place, LegendPlace::NorthWest, "line to {target:?}");
+            let r = l.rect_at(&a, place);
+            assert!(pts.iter().all(|&q| !r.contains(q)));
         }
     }
 

@@ -1,4 +1,5 @@
-//! Marker shapes ('o', 's', 'd', '^', '+', 'x', '*', '.') as primitives around a pixel point.
+//! Marker shapes ('o', 's', 'd', '^', '+', 'x', '*', '.') as primitives around a pixel point,
+//! and the pose mark: a hollow triangle pointing along a heading.
 
 use crate::draw::Primitive;
 
@@ -81,4 +82,42 @@ pub fn primitives(
             clip: None,
         }],
     }
+}
+
+/// A pose mark: a triangle `size` px long centred on `c`, pointing along `heading` (radians
+/// counter-clockwise from the x axis, as in the data: pixel y points down), filled with `fill`
+/// and outlined `width` px wide in `edge`.
+pub fn pose(
+    c: [f32; 2],
+    heading: f32,
+    size: f32,
+    width: f32,
+    fill: Rgba,
+    edge: Rgba,
+) -> Vec<Primitive> {
+    let (s, co) = heading.sin_cos();
+    // Along the heading and across it, in pixels (y down).
+    let (d, n) = ([co, -s], [s, co]);
+    let at = |a: f32, b: f32| {
+        [
+            c[0] + size * (a * d[0] + b * n[0]),
+            c[1] + size * (a * d[1] + b * n[1]),
+        ]
+    };
+    let points = vec![at(0.6, 0.0), at(-0.4, 0.24), at(-0.4, -0.24)];
+    vec![
+        Primitive::FillPolygon {
+            points: points.clone(),
+            color: fill,
+            clip: None,
+        },
+        Primitive::Polyline {
+            points,
+            width_px: width,
+            color: edge,
+            dash: None,
+            closed: true,
+            clip: None,
+        },
+    ]
 }

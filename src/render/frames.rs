@@ -421,7 +421,8 @@ fn robot_rect(plan: &FramePlan, frame: usize) -> Rect {
 }
 
 /// What differs between frame `frame - 1` and `frame`, as (slot, rectangle): the robot's old
-/// and new places with the path drawn in between, and the title band above the axes.
+/// and new places with the path drawn in between and both frames' marks (the lookahead circle
+/// about the robot, the desired pose), and the title band above the axes.
 fn changed_rects(plan: &FramePlan, traj: &Trajectory, frame: usize) -> Vec<(u8, Rect)> {
     let mut r = robot_rect(plan, frame - 1).union(robot_rect(plan, frame));
     let from = plan.path_count[frame - 1].saturating_sub(1) as usize;

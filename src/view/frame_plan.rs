@@ -1,16 +1,18 @@
 //! The lecture's animation as data: which steps become frames, the fixed axes of the whole run,
-//! the static layers under and over the data, and the robot's shape in its own frame. Pure
+//! the static layers under and over the data (built in `frame_layers`), the marks each frame
+//! adds (lookahead circle and point, desired pose), and the robot's shape in its own frame. Pure
 //! layout: the renderer places the shape at each frame's pose (on the GPU) and draws the layers;
 //! the CPU versions here are the reference the GPU output is tested against. It must not know
 //! `control` (controllers are seen only through `kinematics`' trait), the GPU or files.
 
-use crate::draw::color::Rgba;
+use crate::draw::color::{Rgba, darker};
 use crate::draw::{Primitive, Rect, Vertex};
-use crate::kinematics::{Pose, Run, SegmentInput, Simulation, Trajectory};
-use crate::plot::legend::{Legend, LegendEntry, Swatch};
-use crate::plot::{AxesLayout, AxesSpec, LineStyle, Marker, Style, decimate, marker, ticks};
+use crate::kinematics::{Run, Simulation, Trajectory};
+use crate::plot::legend::POSE_EDGE;
+use crate::plot::{AxesLayout, AxesSpec, Marker, Style, marker, ticks};
 use crate::scenario::RenderSettings;
 
+use super::frame_layers::{LOOKAHEAD_CIRCLE, LOOKAHEAD_POINT, static_layers};
 pub use super::robot_shape::{Affine2, RobotShape, place};
 
 /// Most points of a run's path the frames draw (each becomes 24 vertices of 48 bytes: 144 MiB).
@@ -51,9 +53,18 @@ pub struct FramePlan {
     pub title: Option<String>,
     /// Decimals that tell the frames' times apart in a title.
     pub time_decimals: usize,
-    /// Each frame's marked point and circle radius (pure pursuit's lookahead), in data units.
+    /// Each frame's marked point and circle radius (pure pursuit's lookahead), in data units:
+    /// the circle is drawn about the frame's robot, the point on it.
     pub markers: Option<Vec<([f64; 2], f64)>>,
+    /// Each frame's desired pose (x, y, psi) on the reference, non-finite where it has none.
+    pub desired: Option<Vec<[f64; 3]>>,
+    pub reference_color: Rgba,
+    /// Where the legend is, in pixels.
+    pub legend: Rect,
 }
+
+/// Length of the desired-pose mark at 800 x 800, in pixels.
+const POSE_MARK_PX: f32 = 20.0;
 
 /// Points of `px` (pixel positions of every row) that a path drawing needs: a point is kept when
 /// it is at least `tol` px from the last kept one, and every row in `must_keep` (sorted) is
@@ -160,163 +171,6 @@ fn frame_geometry(
     (frame_poses, path, path_count)
 }
 
-/// The desired path, dashed and clipped to the plot, and its legend entry.
-fn reference_layer(
-    reference: &[Pose],
-    axes: &AxesLayout,
-    cfg: &RenderSettings,
-    width_px: f32,
-) -> (Primitive, LegendEntry) {
-    let dash = LineStyle::Dashed.dash_pattern(width_px);
-    let mut points: Vec<[f32; 2]> = reference
-        .iter()
-        .filter(|p| p.is_finite())
-        .map(|p| axes.to_px(p.x, p.y))
-        .collect();
-    // A long run's reference is thinned like its path, so its geometry stays bounded.
-    if points.len() > decimate::THIN_ABOVE {
-        let keep = decimate::by_distance_capped(&points, 0.25);
-        points = keep.into_iter().map(|i| points[i]).collect();
-    }
-    let line = Primitive::Polyline {
-        points,
-        width_px,
-        color: cfg.reference_color,
-        dash: dash.clone(),
-        closed: false,
-        clip: Some(axes.plot),
-    };
-    let entry = LegendEntry {
-        label: "Reference".into(),
-        swatch: Swatch::Line {
-            color: cfg.reference_color,
-            width_px,
-            dash,
-        },
-    };
-    (line, entry)
-}
-
-/// Black squares at the path followers' waypoints, clipped to the plot, and their legend
-/// entry; nothing when no segment has waypoints.
-fn waypoint_layer(sim: &Simulation, axes: &AxesLayout) -> Option<(Vec<Primitive>, LegendEntry)> {
-    let waypoints: Vec<[f64; 2]> = sim
-        .segments
-        .iter()
-        .filter_map(|s| match &s.input {
-            SegmentInput::Controlled(c) => Some(c.waypoints()),
-            _ => None,
-        })
-        .flatten()
-        .collect();
-    if waypoints.is_empty() {
-        return None;
-    }
-    let style = &axes.style;
-    let (size, width_px, black) = (9.0 * style.unit, style.unit.max(1.0), [0.0, 0.0, 0.0, 1.0]);
-    let squares = waypoints
-        .iter()
-        .flat_map(|w| {
-            marker::primitives(
-                Marker::Square,
-                axes.to_px(w[0], w[1]),
-                size,
-                width_px,
-                black,
-                None,
-            )
-        })
-        .map(|p| p.with_clip(axes.plot))
-        .collect();
-    let entry = LegendEntry {
-        label: "Waypoints".into(),
-        swatch: Swatch::Marker {
-            marker: Marker::Square,
-            color: black,
-            width_px,
-            fill: None,
-            line: None,
-        },
-    };
-    Some((squares, entry))
-}
-
-/// Pixel points the legend should avoid: the whole path, the robot's extent around it, and the
-/// desired path.
-fn legend_samples(run: &Run, axes: &AxesLayout, reach: f64) -> Vec<[f32; 2]> {
-    let traj = &run.trajectory;
-    // Every row of a run of ordinary length; a long run's rows evenly sampled, so the samples
-    // stay bounded (the legend still sees the whole run's extent).
-    let every = traj.len().div_ceil(decimate::THIN_ABOVE).max(1);
-    let mut samples = Vec::with_capacity(traj.len().div_ceil(every) * 5);
-    for p in traj.pose.iter().step_by(every) {
-        samples.push(axes.to_px(p.x, p.y));
-        for (dx, dy) in [(reach, 0.0), (-reach, 0.0), (0.0, reach), (0.0, -reach)] {
-            samples.push(axes.to_px(p.x + dx * 0.7, p.y + dy * 0.7));
-        }
-    }
-    if let Some(reference) = &run.reference {
-        let every = reference.len().div_ceil(decimate::THIN_ABOVE).max(1);
-        samples.extend(
-            reference
-                .iter()
-                .step_by(every)
-                .map(|p| axes.to_px(p.x, p.y)),
-        );
-    }
-    samples
-}
-
-/// The static layers: under the data (background, grid, desired path, waypoints) and over it
-/// (box, ticks, labels and the legend where the whole run covers least). A title is left out:
-/// it changes per frame.
-fn static_layers(
-    sim: &Simulation,
-    run: &Run,
-    cfg: &RenderSettings,
-    axes: &AxesLayout,
-    reach: f64,
-) -> (Vec<Primitive>, Vec<Primitive>) {
-    let style = axes.style;
-    // The renderer clears to white, the figure's colour: no full-frame rectangle to fill.
-    let mut under = axes.background();
-    let mut over: Vec<Primitive> = axes
-        .foreground()
-        .into_iter()
-        .filter(|p| !matches!(p, Primitive::Text { size_px, .. } if *size_px == style.title_px && cfg.title.is_some()))
-        .collect();
-    let mut entries = vec![
-        LegendEntry {
-            label: "MR".into(),
-            swatch: Swatch::Patch {
-                fill: cfg.body_color,
-            },
-        },
-        LegendEntry {
-            label: "Path".into(),
-            swatch: Swatch::Line {
-                color: cfg.path_color,
-                width_px: style.data_line_px,
-                dash: None,
-            },
-        },
-    ];
-    // A desired path, where the run has one: dashed, under the path.
-    if let Some(reference) = &run.reference {
-        let (line, entry) = reference_layer(reference, axes, cfg, style.data_line_px);
-        under.push(line);
-        entries.push(entry);
-    }
-    if let Some((squares, entry)) = waypoint_layer(sim, axes) {
-        under.extend(squares);
-        entries.push(entry);
-    }
-    let legend = Legend::new(entries, axes);
-    let place = legend.best_place(axes, &legend_samples(run, axes, reach));
-    over.extend(legend.primitives(legend.rect_at(axes, place), axes));
-    (under, over)
-}
-
 impl FramePlan {
     pub fn new(sim: &Simulation, run: &Run, cfg: &RenderSettings) -> Self {
         let traj = &run.trajectory;
@@ -328,6 +182,11 @@ impl FramePlan {
             .markers
             .as_ref()
             .map(|m| rows.iter().map(|&r| m[r]).collect());
+        let desired = run.reference.as_ref().map(|d| {
+            rows.iter()
+                .map(|&r| d.get(r).map_or([f64::NAN; 3], |p| [p.x, p.y, p.psi]))
+                .collect()
+        });
         let frame_dt = sim.dt * cfg.stride as f64;
         let time_decimals = ticks::decimals_for((frame_dt * 1e9).round() / 1e9).min(6);
         let axes = run_axes(run, cfg, style, reach, time_decimals);
@@ -343,7 +202,7 @@ impl FramePlan {
         };
         let (frame_poses, path, path_count) = frame_geometry(traj, &rows, &axes, origin);
         let robot_local = robot.triangles(sx);
-        let (under, over) = static_layers(sim, run, cfg, &axes, reach);
+        let (under, over, legend) = static_layers(sim, run, cfg, &axes, reach);
         Self {
             width: cfg.width,
             height: cfg.height,
@@ -363,66 +222,90 @@ impl FramePlan {
             title: cfg.title.clone(),
             time_decimals,
             markers,
+            desired,
+            reference_color: cfg.reference_color,
+            legend,
         }
     }
 
-    /// What changes per frame besides the robot: the title, and a marked point with its circle.
+    /// What changes per frame besides the robot: the title, and the frame's [`FramePlan::marks`].
     pub fn overlay(&self, traj: &Trajectory, frame: usize) -> Vec<Primitive> {
         let mut out: Vec<Primitive> = self.title_primitive(traj, frame).into_iter().collect();
+        out.extend(self.marks(frame));
+        out
+    }
+
+    /// Frame `frame`'s marks, clipped to the plot: pure pursuit's lookahead circle about the
+    /// robot with the lookahead point (where it meets the path) on it, and the desired pose on
+    /// the reference.
+    pub fn marks(&self, frame: usize) -> Vec<Primitive> {
+        let clip = self.axes.plot;
+        let unit = self.axes.style.unit;
+        let mut out = Vec::new();
         if let Some(([x, y], radius)) = self.markers.as_ref().map(|m| m[frame])
             && x.is_finite()
             && y.is_finite()
         {
-            let c = self.axes.to_px(x, y);
+            let [rx, ry, _] = self.frame_poses[frame];
+            let c = self.map.apply([rx, ry]);
             let r = (radius * self.axes.px_per_unit().0) as f32;
-            let clip = self.axes.plot;
-            let unit = self.axes.style.unit;
             if r.is_finite() && r > 0.0 {
-                let ring: Vec<[f32; 2]> = (0..72)
+                let ring: Vec<[f32; 2]> = (0..96)
                     .map(|i| {
-                        let a = std::f32::consts::TAU * i as f32 / 72.0;
+                        let a = std::f32::consts::TAU * i as f32 / 96.0;
                         [c[0] + r * a.cos(), c[1] + r * a.sin()]
                     })
                     .collect();
                 out.push(Primitive::Polyline {
                     points: ring,
                     width_px: unit.max(1.0),
-                    color: [1.0, 0.0, 0.0, 1.0],
+                    color: LOOKAHEAD_CIRCLE,
                     dash: None,
                     closed: true,
                     clip: Some(clip),
                 });
             }
+            let point = self.axes.to_px(x, y);
             out.extend(
                 marker::primitives(
                     Marker::Point,
-                    c,
-                    10.0 * unit,
+                    point,
+                    16.0 * unit,
                     unit,
-                    [0.0, 0.8, 0.0, 1.0],
+                    LOOKAHEAD_POINT,
                     None,
                 )
                 .into_iter()
                 .map(|p| p.with_clip(clip)),
             );
         }
+        if let Some([x, y, psi]) = self.desired.as_ref().map(|d| d[frame])
+            && x.is_finite()
+            && y.is_finite()
+            && psi.is_finite()
+        {
+            let mark = marker::pose(
+                self.axes.to_px(x, y),
+                psi as f32,
+                POSE_MARK_PX * unit,
+                unit.max(1.0),
+                self.reference_color,
+                darker(self.reference_color, POSE_EDGE),
+            );
+            out.extend(mark.into_iter().map(|p| p.with_clip(clip)));
+        }
         out
     }
 
-    /// Pixel box of frame `frame`'s marker and circle, if it has one.
+    /// Pixel box of frame `frame`'s marks (lookahead circle and point, desired pose), with room
+    /// for anti-aliasing, if it has any: what a renderer redrawing only what changed must
+    /// cover for the marks of the frame before and this one.
     pub fn marker_rect(&self, frame: usize) -> Option<Rect> {
-        let ([x, y], radius) = self.markers.as_ref()?[frame];
-        if !(x.is_finite() && y.is_finite()) {
-            return None;
-        }
-        let c = self.axes.to_px(x, y);
-        let r = if radius.is_finite() {
-            (radius * self.axes.px_per_unit().0) as f32
-        } else {
-            0.0
-        } + 8.0 * self.axes.style.unit
-            + 3.0;
-        Some(Rect::around(c, r))
+        self.marks(frame)
+            .iter()
+            .filter_map(Primitive::bounds)
+            .reduce(Rect::union)
+            .map(|r| r.grown(2.0))
     }
 
     /// The frame's title, if any, as a primitive.

@@ -4,6 +4,7 @@
 //! vocabulary; it knows nothing of the GPU, files or the command line, and never feeds back into
 //! the simulation. [`crate::render`] turns what it builds into pixels.
 
+mod frame_layers;
 pub mod frame_plan;
 pub mod identification;
 pub mod robot_shape;

@@ -5,7 +5,7 @@
 
 use crate::kinematics::simulate::SegmentReport;
 use crate::kinematics::{
-    InputKind, Pose, Robot, RobotKind, Run, Simulation, Trajectory, wrap_angle,
+    InputKind, Pose, Robot, RobotKind, Run, SegmentInput, Simulation, Trajectory, pose_error,
 };
 use crate::plot::figure::{COLOR_ORDER, letter};
 use crate::plot::{Axes, Figure, Patch, Series, decimate};
@@ -154,7 +154,7 @@ fn states_plot(cx: &Ctx) -> SummaryPlot {
     cx.time_plot(
         "states",
         "states",
-        "η, [units]",
+        &format!("x, y [{unit}], ψ [rad]"),
         vec![
             series(
                 &format!("x, [{unit}]"),
@@ -173,7 +173,29 @@ fn states_plot(cx: &Ctx) -> SummaryPlot {
     )
 }
 
-/// The path in the plane, with the robot drawn at its start and end and the reference, if any.
+/// The path followers' waypoint paths as a thin black line through squares, as the frames
+/// draw them; one legend entry for all.
+fn waypoint_series(sim: &Simulation) -> Vec<Series> {
+    sim.segments
+        .iter()
+        .filter_map(|s| match &s.input {
+            SegmentInput::Controlled(c) => Some(c.waypoints()),
+            _ => None,
+        })
+        .filter(|w| !w.is_empty())
+        .enumerate()
+        .map(|(i, w)| {
+            let (x, y) = w.iter().map(|p| (p[0], p[1])).unzip();
+            let mut s = Series::new((i == 0).then_some("Waypoints"), x, y, "k-s")
+                .expect("a built-in line spec is valid");
+            s.width = 0.5;
+            s
+        })
+        .collect()
+}
+
+/// The path in the plane, with the robot drawn at its start and end, the reference, if any,
+/// and the waypoints of path followers.
 fn path_plot(cx: &Ctx) -> SummaryPlot {
     let (traj, cfg) = (cx.traj(), cx.cfg);
     let shape = RobotShape::new(
@@ -197,6 +219,7 @@ fn path_plot(cx: &Ctx) -> SummaryPlot {
             .with_color(cfg.reference_color),
         );
     }
+    path_series.extend(waypoint_series(cx.sim));
     path_series.push(
         series(
             "Path",
@@ -234,15 +257,23 @@ fn path_plot(cx: &Ctx) -> SummaryPlot {
 
 /// The body twist against time.
 fn twist_plot(cx: &Ctx) -> SummaryPlot {
-    let traj = cx.traj();
+    let (traj, unit) = (cx.traj(), &cx.cfg.length_unit);
     let t = &traj.t;
+    let speed = format!("[{unit}/s]");
     cx.time_plot(
         "twist",
         "body twist",
-        "ζ, [units]",
+        &format!("u, v {speed}, r [rad/s]"),
         vec![
-            series("u, [m/s]", t, cx.col(&|k| traj.twist[k].u), "-").with_color(COLOR_ORDER[0]),
-            series("v, [m/s]", t, cx.col(&|k| traj.twist[k].v), "--").with_color(COLOR_ORDER[1]),
+            series(&format!("u, {speed}"), t, cx.col(&|k| traj.twist[k].u), "-")
+                .with_color(COLOR_ORDER[0]),
+            series(
+                &format!("v, {speed}"),
+                t,
+                cx.col(&|k| traj.twist[k].v),
+                "--",
+            )
+            .with_color(COLOR_ORDER[1]),
             series("r, [rad/s]", t, cx.col(&|k| traj.twist[k].r), "-").with_color(COLOR_ORDER[2]),
         ],
     )
@@ -272,11 +303,12 @@ fn wheels_plot(cx: &Ctx) -> Option<SummaryPlot> {
 }
 
 /// Position and speed of a profiled move since its segment began: (position, speed, position
-/// label, speed label).
+/// label, speed label), lengths in `unit`.
 fn profile_curves(
     traj: &Trajectory,
     seg: &SegmentReport,
-) -> (Vec<f64>, Vec<f64>, &'static str, &'static str) {
+    unit: &str,
+) -> (Vec<f64>, Vec<f64>, String, String) {
     let rows = seg.first_row..=(seg.first_row + seg.steps).min(traj.len() - 1);
     let rotation =
         traj.twist[seg.first_row].u == 0.0 && traj.twist[rows.clone()].iter().any(|z| z.r != 0.0);
@@ -285,8 +317,8 @@ fn profile_curves(
         (
             rows.clone().map(|k| traj.pose[k].psi - psi0).collect(),
             rows.clone().map(|k| traj.twist[k].r).collect(),
-            "rotation, [rad]",
-            "r, [rad/s]",
+            "rotation, [rad]".into(),
+            "r, [rad/s]".into(),
         )
     } else {
         let mut s = 0.0;
@@ -299,8 +331,8 @@ fn profile_curves(
         (
             d,
             rows.clone().map(|k| traj.twist[k].u).collect(),
-            "distance, [m]",
-            "u, [m/s]",
+            format!("distance, [{unit}]"),
+            format!("u, [{unit}/s]"),
         )
     }
 }
@@ -317,7 +349,7 @@ fn profile_plot(cx: &Ctx) -> Option<SummaryPlot> {
         .find(|(_, s)| s.input == InputKind::Profile)?;
     let rows = seg.first_row..=(seg.first_row + seg.steps).min(traj.len() - 1);
     let ts: Vec<f64> = rows.map(|k| traj.t[k] - seg.start_time).collect();
-    let (pos, speed, unit, vunit) = profile_curves(traj, seg);
+    let (pos, speed, unit, vunit) = profile_curves(traj, seg, &cx.cfg.length_unit);
     let label = seg
         .label
         .clone()
@@ -327,10 +359,14 @@ fn profile_plot(cx: &Ctx) -> Option<SummaryPlot> {
         vec![
             time_axes(
                 format!("{}: motion profile ({label})", cx.sim.name),
-                unit,
-                vec![series(unit, &ts, pos, "b-")],
+                &unit,
+                vec![series(&unit, &ts, pos, "b-")],
             ),
-            time_axes(String::new(), vunit, vec![series(vunit, &ts, speed, "r-")]),
+            time_axes(
+                String::new(),
+                &vunit,
+                vec![series(&vunit, &ts, speed, "r-")],
+            ),
         ],
     ))
 }
@@ -338,7 +374,7 @@ fn profile_plot(cx: &Ctx) -> Option<SummaryPlot> {
 /// The tracking error e = eta_d - eta against time, for a run that tracks a reference.
 fn error_plot(cx: &Ctx) -> Option<SummaryPlot> {
     let (traj, reference) = (cx.traj(), cx.run.reference.as_ref()?);
-    let t = &traj.t;
+    let (t, unit) = (&traj.t, &cx.cfg.length_unit);
     let e = |f: &dyn Fn(Pose, Pose) -> f64| -> Vec<f64> {
         (0..traj.len())
             .map(|k| f(reference[k], traj.pose[k]))
@@ -347,11 +383,13 @@ fn error_plot(cx: &Ctx) -> Option<SummaryPlot> {
     Some(cx.time_plot(
         "error",
         "tracking error",
-        "η_e, [units]",
+        &format!("e_x, e_y [{unit}], e_ψ [rad]"),
         vec![
-            series("x_e, [m]", t, e(&|d, p| d.x - p.x), "-").with_color(COLOR_ORDER[0]),
-            series("y_e, [m]", t, e(&|d, p| d.y - p.y), "-").with_color(COLOR_ORDER[1]),
-            series("ψ_e, [rad]", t, e(&|d, p| wrap_angle(d.psi - p.psi)), "-")
+            series(&format!("e_x, [{unit}]"), t, e(&|d, p| pose_error(d, p).x), "-")
+                .with_color(COLOR_ORDER[0]),
+            series(&format!("e_y, [{unit}]"), t, e(&|d, p| pose_error(d, p).y), "-")
+                .with_color(COLOR_ORDER[1]),
+            series("e_ψ, [rad]", t, e(&|d, p| pose_error(d, p).z), "-")
                 .with_color(COLOR_ORDER[2]),
         ],
     ))
