@@ -344,8 +344,14 @@ fn waypoints_and_lookahead_point_drawn_by(renderer: &common::TestRenderer) {
         [0, 204, 0, 255],
         "the lookahead point, green"
     );
-    // The lookahead circle in red, `radius` from the point.
-    let edge = plan.axes.to_px(lx + radius, ly);
+    // The lookahead circle in red, `radius` from the robot (pure pursuit's circle is centred
+    // on the robot; the point is where it meets the path).
+    let [x, y, _] = plan.frame_poses[2];
+    let robot = plan.map.apply([x, y]);
+    let edge = [
+        robot[0] + (radius * plan.axes.px_per_unit().0) as f32,
+        robot[1],
+    ];
     let near: Vec<[u8; 4]> = (-2i32..=2)
         .map(|d| img.get_pixel((edge[0] as i32 + d) as u32, edge[1] as u32).0)
         .collect();
