@@ -171,6 +171,10 @@ golden_tests! {
     lecture10_body_twist => "lecture10-body-twist",
     lecture10_one_wheel => "lecture10-one-wheel",
     lecture10_spin => "lecture10-spin",
+    car_circle => "car-circle",
+    synchro_square => "synchro-square",
+    swerve_diagonal => "swerve-diagonal",
+    castor_trailing => "castor-trailing",
     lecture10_spiral => "lecture10-spiral",
     lecture10_straight => "lecture10-straight",
     lecture10_tracking => "lecture10-tracking",
@@ -205,8 +209,10 @@ fn the_golden_set_stays_small() {
             }
         }
     }
+    // About 150 KB a scenario per renderer: 20 built-ins take 5.6 MB. The cap keeps a size or
+    // frame-count change from bloating the repository unnoticed.
     assert!(
-        total > 0 && total < 5 * 1024 * 1024,
+        total > 0 && total < 8 * 1024 * 1024,
         "golden images take {total} bytes"
     );
 }

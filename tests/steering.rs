@@ -265,3 +265,105 @@ fn wmr_model_reports_campions_types() {
         );
     }
 }
+
+#[test]
+fn the_cli_warns_of_slip_and_writes_steering_columns_and_summary_keys() {
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(
+        tmp.path().join("slip.toml"),
+        "[robot]\nkind = \"mecanum\"\nwheel_radius = 0.05\nhalf_track = 0.15\nhalf_wheelbase = 0.2\n\
+         [sim]\ndt = 0.1\n[[segment]]\nduration = 1.0\nwheel_speeds = [1.0, 0.0, 0.0, 0.0]\n",
+    )
+    .unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_wmr"))
+        .args(["run", "slip.toml", "--no-render", "--out", "s"])
+        .current_dir(tmp.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("warning: segment 1:") && err.contains("slip up to 0.0250 m/s"),
+        "{err}"
+    );
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(tmp.path().join("s/summary.json")).unwrap())
+            .unwrap();
+    assert!((j["segments"][0]["slip_m_s"].as_f64().unwrap() - 0.025).abs() < 1e-12);
+    // A car: beta columns after the wheel speeds, steering and turning radius in the summary.
+    let o = Command::new(env!("CARGO_BIN_EXE_wmr"))
+        .args(["run", "car-circle", "--no-render", "--out", "c"])
+        .current_dir(tmp.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("warning"));
+    let csv = std::fs::read_to_string(tmp.path().join("c/trajectory.csv")).unwrap();
+    assert_eq!(
+        csv.lines().next().unwrap(),
+        "t,x,y,psi,u,v,r,w1,w2,w3,w4,beta1,beta2"
+    );
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(tmp.path().join("c/summary.json")).unwrap())
+            .unwrap();
+    let seg = &j["segments"][0];
+    let radius = 2.5 / 20f64.to_radians().tan();
+    assert!((seg["rear_axle_turning_radius_m"].as_f64().unwrap() - radius).abs() < 1e-9);
+    assert_eq!(seg["steering_deg"].as_array().unwrap().len(), 2);
+    assert_eq!(
+        j["robot"]["steered_wheels"],
+        serde_json::json!(["front-left", "front-right"])
+    );
+}
+
+#[test]
+fn steering_inputs_are_checked_against_the_robot() {
+    let bad = [
+        (
+            "[robot]\nkind = \"differential\"\nwheel_radius = 0.1\nhalf_track = 0.2\n[sim]\ndt = 0.1\n[[segment]]\nduration = 1.0\nwheel_speeds = [1.0, 1.0]\nsteering_deg = [10.0]\n",
+            "segment[1].steering_deg",
+            "no steerable wheels",
+        ),
+        (
+            "[robot]\nkind = \"bicycle\"\nwheel_radius = 0.3\nwheelbase = 1.2\n[sim]\ndt = 0.1\n[[segment]]\nduration = 1.0\ncar = [1.0, 95.0]\n",
+            "segment[1].car",
+            "between -90 and 90",
+        ),
+        (
+            "[robot]\nkind = \"synchro\"\nwheel_radius = 0.05\nwheels = 3\ncenter_distance = 0.2\n[sim]\ndt = 0.1\n[[segment]]\nduration = 1.0\ncar = [1.0, 10.0]\n",
+            "segment[1].car",
+            "car-like",
+        ),
+        (
+            "[robot]\nkind = \"bicycle\"\nwheel_radius = 0.3\nwheelbase = 1.2\n[sim]\ndt = 0.1\n[[segment]]\nduration = 1.0\nwheel_speeds = [1.0, 2.0]\n",
+            "segment[1].wheel_speeds",
+            "1 driven wheels (rear)",
+        ),
+        (
+            "[robot]\nkind = \"ackermann\"\nwheel_radius = 0.3\nwheelbase = 1.2\ntrack_width = 0.8\n[sim]\ndt = 0.1\n[[segment]]\nduration = 1.0\nreference = { shape = \"circle\", radius = 1.0, period = 10.0 }\n",
+            "segment[1].reference",
+            "steers its wheels",
+        ),
+        (
+            "[robot]\nkind = \"custom\"\n[[robot.wheel]]\nradius = 0.1\nx = 0.0\ny = 0.0\ntype = \"castor\"\n[sim]\ndt = 0.1\n[[segment]]\nduration = 1.0\nwheel_speeds = [1.0]\n",
+            "robot.wheel[1].offset",
+            "needs `offset`",
+        ),
+        (
+            "[robot]\nkind = \"custom\"\n[[robot.wheel]]\nradius = 0.1\nx = 0.0\ny = 0.0\ntype = \"fixed\"\nroller_angle_deg = 45.0\n[sim]\ndt = 0.1\n[[segment]]\nduration = 1.0\nwheel_speeds = [1.0]\n",
+            "robot.wheel[1].roller_angle_deg",
+            "only a swedish wheel",
+        ),
+        (
+            "[robot]\nkind = \"synchro\"\nwheel_radius = 0.05\nwheels = 1\ncenter_distance = 0.2\n[sim]\ndt = 0.1\n[[segment]]\nduration = 1.0\nsynchro = [1.0, 0.0]\n",
+            "robot.wheels",
+            "whole number from 2 to 16",
+        ),
+    ];
+    for (src, key, msg) in bad {
+        let e = Scenario::parse(src, "s.toml", "s").unwrap_err().to_string();
+        assert!(e.contains(&format!("key `{key}`")), "{e}");
+        assert!(e.contains(msg), "{e}");
+        assert!(e.starts_with("s.toml:"), "{e}");
+    }
+}

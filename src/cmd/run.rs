@@ -141,6 +141,9 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
         eprintln!("renderer: {r}");
     }
     if !args.quiet {
+        for w in slip_warnings(&outcome.run) {
+            eprintln!("{w}");
+        }
         print!("{}", describe_run(&outcome));
     }
     match (&args.check, &manifest) {
@@ -496,6 +499,25 @@ pub fn gif_note(o: &RunOutcome) -> Option<String> {
         None => "stride * dt".into(),
     };
     gif_timing(&o.scenario, drawn).note("animation.gif", &cause)
+}
+
+/// Slip above which the terminal warns (m/s): the inputs over-determine the motion.
+pub const SLIP_WARNING_M_S: f64 = 1e-3;
+
+/// One warning per segment whose wheels must slip faster than [`SLIP_WARNING_M_S`].
+pub fn slip_warnings(run: &Run) -> Vec<String> {
+    run.segments
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s.slip > SLIP_WARNING_M_S)
+        .map(|(i, s)| {
+            format!(
+                "warning: segment {}: the inputs over-determine the motion: the wheels slip up to {} m/s (the twist is their least-squares fit)",
+                i + 1,
+                Fixed(s.slip, 4)
+            )
+        })
+        .collect()
 }
 
 /// A few lines for the terminal about a finished run.

@@ -320,10 +320,26 @@ impl Robot {
         }
     }
 
-    /// Rank of the map from inputs to body twist: rank A for wheeled robots, 2 for a unicycle
-    /// (no sideways motion), 3 for a body driven by its twist directly.
+    /// Dimensions of body twist the inputs reach: rank W for wheeled robots whose wheels do
+    /// not steer, 2 for a unicycle (no sideways motion), 3 for a body driven by its twist
+    /// directly. Steering widens the reach: independently steered wheels reach whatever the
+    /// fixed wheels' no-slip rows allow (3 - their rank), a synchro drive only translates (2),
+    /// and a car turns about points on its rear axle's line (2).
     pub fn rank(&self) -> usize {
         match (&self.wheels, self.kind) {
+            (Some(m), _) if self.steerable_count() > 0 => match self.steering {
+                Steering::Synchro => 2,
+                Steering::Independent | Steering::Ackermann { .. } => {
+                    let fixed: Vec<[f64; 3]> = m
+                        .wheels
+                        .iter()
+                        .filter(|w| w.kind == WheelType::Fixed)
+                        .map(|w| w.no_slip_row_at(w.mount_angle))
+                        .collect();
+                    let c1f = nalgebra::DMatrix::from_fn(fixed.len(), 3, |i, j| fixed[i][j]);
+                    3 - super::wheel::rank_of(&c1f)
+                }
+            },
             (Some(m), _) => m.rank,
             (None, RobotKind::Unicycle) => 2,
             (None, _) => 3,

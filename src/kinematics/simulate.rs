@@ -6,7 +6,7 @@
 
 use super::input::{Command, ControlError, ControlReport, ControlStep, InputKind, SegmentInput};
 use super::integrator::Integrator;
-use super::robot::Robot;
+use super::robot::{Robot, Steering};
 use super::steer::{SteeredMotion, SteeringInput, WheelAngles};
 use super::{Pose, Twist};
 
@@ -267,6 +267,17 @@ impl<'a> Stepper<'a> {
             Source::Steered(motion) => angles.motion(&self.sim.robot, model, *motion),
             Source::Constant(_) if self.wheel_input => {
                 angles.from_wheels(model, &step.command.wheel_speeds)
+            }
+            // Independently steered wheels turn to the twist a controller asks for.
+            Source::Controlled(_)
+                if self.sim.robot.steering == Steering::Independent
+                    && self.sim.robot.steerable_count() > 0 =>
+            {
+                angles.motion(
+                    &self.sim.robot,
+                    model,
+                    SteeredMotion::Body(step.command.twist),
+                )
             }
             _ => {
                 let omega = model.wheels_from_twist_at(&angles.angles, step.command.twist);

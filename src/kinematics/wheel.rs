@@ -204,10 +204,13 @@ fn pseudo_inverse(
     svd.pseudo_inverse(tol).ok()
 }
 
+/// For each stacked constraint row, the driven wheel whose rolling it is (None: no-slip).
+type RowOwners = Vec<Option<usize>>;
+
 /// The constraint rows of a set of wheels at given angles: the driven wheels' rolling rows
 /// scaled to m/s (a_i omega_i = a_i A_i zeta) and the no-slip rows of fixed and steerable
 /// wheels (C1 zeta = 0), and for each row the driven wheel it belongs to (None: no-slip).
-fn stacked_rows(wheels: &[Wheel], angles: &[f64]) -> (DMatrix<f64>, Vec<Option<usize>>) {
+fn stacked_rows(wheels: &[Wheel], angles: &[f64]) -> (DMatrix<f64>, RowOwners) {
     let mut rows: Vec<[f64; 3]> = Vec::with_capacity(2 * wheels.len());
     let mut owner = Vec::with_capacity(2 * wheels.len());
     for (i, (w, &angle)) in wheels.iter().zip(angles).enumerate() {
@@ -239,10 +242,7 @@ pub(super) fn rank_of(m: &DMatrix<f64>) -> usize {
 
 /// W at `angles`: the body twist from the wheels' speeds (3 x n; undriven wheels' columns are
 /// zero), by least squares over [`stacked_rows`], and the stacked rows themselves.
-fn w_at(
-    wheels: &[Wheel],
-    angles: &[f64],
-) -> Option<(DMatrix<f64>, DMatrix<f64>, Vec<Option<usize>>)> {
+fn w_at(wheels: &[Wheel], angles: &[f64]) -> Option<(DMatrix<f64>, DMatrix<f64>, RowOwners)> {
     let (m, owner) = stacked_rows(wheels, angles);
     // nalgebra's SVD does not return on non-finite entries.
     if m.nrows() == 0 || !m.iter().all(|v| v.is_finite()) {

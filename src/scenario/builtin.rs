@@ -38,6 +38,10 @@ pub const ALL: &[Builtin] = &[
     builtin!("pucp-kinematic-straight"),
     builtin!("pucp-kinematic-circles"),
     builtin!("pucp-greybox"),
+    builtin!("car-circle"),
+    builtin!("synchro-square"),
+    builtin!("swerve-diagonal"),
+    builtin!("castor-trailing"),
 ];
 
 pub fn find(name: &str) -> Option<&'static Builtin> {

@@ -14,6 +14,7 @@ use super::error::{Located, ScenarioError};
 use super::file::{S, SegmentFile};
 use super::steering;
 use crate::dynamics::drive::PwmDrive;
+use crate::kinematics::robot::Steering;
 use crate::kinematics::{Robot, RobotKind, SegmentInput, SegmentPlan, Twist};
 
 type R<T> = Result<T, ScenarioError>;
@@ -118,7 +119,10 @@ fn resolve(cx: &SegmentContext, seg: &Seg) -> R<SegmentPlan> {
             steering: steering_input,
         });
     };
-    if cx.robot.steerable_count() > 0 && !steering::STEERED_INPUTS.contains(&k) {
+    // Independently steered wheels turn to whatever twist a controller asks for; coupled
+    // steering (a car, a synchro drive) takes its own inputs only.
+    let controllable = cx.robot.steering == Steering::Independent && is_closed_loop(k);
+    if cx.robot.steerable_count() > 0 && !steering::STEERED_INPUTS.contains(&k) && !controllable {
         return Err(cx.loc.at(
             span,
             seg.key(k),

@@ -104,11 +104,10 @@ pub(super) fn motion(
 ) -> R<SegmentInput> {
     let [speed, steer_deg] = numbers(loc, v, key, "[v (m/s), steering angle (deg)]")?;
     let steer = steer_deg.to_radians();
-    let fits = match (k, robot.steering) {
-        ("car", Steering::Ackermann { .. }) => true,
-        ("synchro", Steering::Synchro) => true,
-        _ => false,
-    };
+    let fits = matches!(
+        (k, robot.steering),
+        ("car", Steering::Ackermann { .. }) | ("synchro", Steering::Synchro)
+    );
     if !fits {
         return Err(loc.at(
             v.span(),

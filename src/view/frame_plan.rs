@@ -59,6 +59,9 @@ pub struct FramePlan {
     /// Each frame's desired pose (x, y, psi) on the reference, non-finite where it has none.
     pub desired: Option<Vec<[f64; 3]>>,
     pub reference_color: Rgba,
+    /// Each frame's steering angles (rad, [`RobotShape::steered`]'s order): the steered wheels
+    /// are drawn with the frame's marks, over the robot. Empty when no wheel turns.
+    pub steering: Vec<Vec<f64>>,
     /// Where the legend is, in pixels.
     pub legend: Rect,
 }
@@ -201,6 +204,11 @@ impl FramePlan {
             t: axes.to_px(origin.0, origin.1),
         };
         let (frame_poses, path, path_count) = frame_geometry(traj, &rows, &axes, origin);
+        let steering = if traj.steer_count > 0 {
+            rows.iter().map(|&r| traj.steering_at(r).to_vec()).collect()
+        } else {
+            Vec::new()
+        };
         let robot_local = robot.triangles(sx);
         let (under, over, legend) = static_layers(sim, run, cfg, &axes, reach);
         Self {
@@ -224,6 +232,7 @@ impl FramePlan {
             markers,
             desired,
             reference_color: cfg.reference_color,
+            steering,
             legend,
         }
     }
@@ -235,13 +244,16 @@ impl FramePlan {
         out
     }
 
-    /// Frame `frame`'s marks, clipped to the plot: pure pursuit's lookahead circle about the
-    /// robot with the lookahead point (where it meets the path) on it, and the desired pose on
-    /// the reference.
+    /// Frame `frame`'s marks, clipped to the plot: the steered wheels at their angles, pure
+    /// pursuit's lookahead circle about the robot with the lookahead point (where it meets the
+    /// path) on it, and the desired pose on the reference.
     pub fn marks(&self, frame: usize) -> Vec<Primitive> {
         let clip = self.axes.plot;
         let unit = self.axes.style.unit;
-        let mut out = Vec::new();
+        let mut out = match self.steering.get(frame) {
+            Some(angles) => self.place_parts(&self.robot.steered_parts(angles), frame),
+            None => Vec::new(),
+        };
         if let Some(([x, y], radius)) = self.markers.as_ref().map(|m| m[frame])
             && x.is_finite()
             && y.is_finite()
@@ -358,11 +370,16 @@ impl FramePlan {
     /// The robot's parts at frame `frame`'s pose, as primitives clipped to the plot (the CPU
     /// renderer's; the GPU places the same shapes in a compute pass).
     pub fn robot_primitives(&self, frame: usize) -> Vec<Primitive> {
+        self.place_parts(&self.robot.parts, frame)
+    }
+
+    /// Robot-frame parts at frame `frame`'s pose, as primitives clipped to the plot.
+    fn place_parts(&self, parts: &[super::robot_shape::ShapePart], frame: usize) -> Vec<Primitive> {
         let clip = self.axes.plot;
-        let mut out = Vec::with_capacity(2 * self.robot.parts.len());
+        let mut out = Vec::with_capacity(2 * parts.len());
         let [x, y, psi] = self.frame_poses[frame];
         let (s, c) = psi.sin_cos();
-        for part in &self.robot.parts {
+        for part in parts {
             let points: Vec<[f32; 2]> = part
                 .points
                 .iter()

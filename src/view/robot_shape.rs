@@ -7,12 +7,16 @@
 //! ground at angle phi to the wheel's rolling direction (`kinematics::wheel`'s roller angle)
 //! is at -phi on top (half a turn about the axle mirrors it), so the mecanum preset shows the
 //! "X" its documentation names. An omni wheel (phi = 0, rollers along the rim) shows the gaps
-//! between its rollers, across the wheel. A `custom` wheel with phi = 0 is a plain wheel as
-//! far as the model can tell, and is drawn as one.
+//! between its rollers, across the wheel.
+//!
+//! Steerable wheels and castors turn relative to the body, so they are kept apart
+//! ([`RobotShape::steered`]) and placed per frame at the run's steering angles, a castor with
+//! the link from its steering axis to its wheel.
 
 use crate::draw::color::{Rgba, darker};
 use crate::draw::scene::{tessellate_polygon, tessellate_polyline};
 use crate::draw::{Rect, Vertex};
+use crate::kinematics::wheel::WheelType;
 use crate::kinematics::{Robot, RobotKind, Wheel};
 
 const WHEEL_COLOR: Rgba = [0.2, 0.2, 0.2, 1.0];
@@ -32,9 +36,26 @@ pub struct ShapePart {
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct RobotShape {
-    /// Drawn in order: body, heading mark, then each wheel followed by its rollers.
+    /// Drawn in order: body, heading mark, then each fixed or Swedish wheel followed by its
+    /// rollers.
+    pub parts: Vec<ShapePart>,
+    /// The steerable wheels and castors, in wheel order (the order of the steering angles).
+    pub steered: Vec<SteeredShape>,
+}
+
+/// A wheel that turns about a vertical axis, drawn at its angle of the frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SteeredShape {
+    /// The steering axis in the robot frame (m).
+    pub axis: [f64; 2],
+    /// How far the wheel trails its axis (a castor's offset; 0 for a steerable wheel).
+    pub offset: f64,
+    /// The wheel's parts with its centre at the origin, rolling along +x.
     pub parts: Vec<ShapePart>,
 }
+
+/// Width of a castor's link from its steering axis to its wheel (m per m of wheel radius).
+const LINK_WIDTH: f64 = 0.25;
 
 fn rect(cx: f64, cy: f64, angle: f64, half_len: f64, half_wid: f64) -> Vec<[f64; 2]> {
     let (s, c) = angle.sin_cos();
@@ -52,7 +73,9 @@ fn rect(cx: f64, cy: f64, angle: f64, half_len: f64, half_wid: f64) -> Vec<[f64;
 pub fn roller_stroke_angle(kind: RobotKind, wheel: &Wheel) -> Option<f64> {
     if wheel.roller_angle.abs() > 1e-9 {
         Some(-wheel.roller_angle)
-    } else if matches!(kind, RobotKind::Omni3 | RobotKind::Omni4) {
+    } else if matches!(kind, RobotKind::Omni3 | RobotKind::Omni4)
+        || wheel.kind == WheelType::Swedish
+    {
         Some(std::f64::consts::FRAC_PI_2)
     } else {
         None
@@ -166,20 +189,97 @@ impl RobotShape {
             fill: darker(color, 0.45),
             outline: None,
         });
+        let mut steered = Vec::new();
         if let Some(m) = &robot.wheels {
             for w in &m.wheels {
-                parts.extend(wheel_parts(robot.kind, w, length.min(width)));
+                if !w.kind.is_steered() {
+                    parts.extend(wheel_parts(robot.kind, w, length.min(width)));
+                    continue;
+                }
+                let centred = Wheel {
+                    x: 0.0,
+                    y: 0.0,
+                    mount_angle: 0.0,
+                    ..w.clone()
+                };
+                steered.push(SteeredShape {
+                    axis: [w.x, w.y],
+                    offset: match w.kind {
+                        WheelType::Castor { offset } => offset,
+                        _ => 0.0,
+                    },
+                    parts: wheel_parts(robot.kind, &centred, length.min(width)),
+                });
             }
         }
-        Self { parts }
+        Self { parts, steered }
+    }
+
+    /// The steered wheels' parts in the robot frame with the wheels at `angles` (rad, rolling
+    /// direction in the robot frame, in the order of [`RobotShape::steered`]): each wheel
+    /// turned about its axis, a castor's behind it on its link.
+    pub fn steered_parts(&self, angles: &[f64]) -> Vec<ShapePart> {
+        let mut out = Vec::new();
+        for (wheel, &angle) in self.steered.iter().zip(angles) {
+            let (s, c) = angle.sin_cos();
+            let centre = [
+                wheel.axis[0] - wheel.offset * c,
+                wheel.axis[1] - wheel.offset * s,
+            ];
+            if wheel.offset > 0.0 {
+                let half = 0.5 * wheel.offset;
+                let radius = wheel.parts[0]
+                    .points
+                    .iter()
+                    .map(|p| p[0].abs())
+                    .fold(0.0, f64::max);
+                out.push(ShapePart {
+                    points: rect(
+                        wheel.axis[0] - half * c,
+                        wheel.axis[1] - half * s,
+                        angle,
+                        half,
+                        0.5 * LINK_WIDTH * radius,
+                    ),
+                    fill: WHEEL_EDGE,
+                    outline: None,
+                });
+            }
+            out.extend(wheel.parts.iter().map(|part| {
+                ShapePart {
+                    points: part
+                        .points
+                        .iter()
+                        .map(|p| {
+                            [
+                                centre[0] + c * p[0] - s * p[1],
+                                centre[1] + s * p[0] + c * p[1],
+                            ]
+                        })
+                        .collect(),
+                    ..part.clone()
+                }
+            }));
+        }
+        out
     }
 
     /// Farthest point from the robot's centre, in metres (to fit axes to a run).
     pub fn reach(&self) -> f64 {
+        let steered = self.steered.iter().map(|w| {
+            let size = w
+                .parts
+                .iter()
+                .flat_map(|p| p.points.iter())
+                .map(|q| q[0].hypot(q[1]))
+                .fold(0.0, f64::max);
+            w.axis[0].hypot(w.axis[1]) + w.offset + size
+        });
         self.parts
             .iter()
             .flat_map(|p| p.points.iter())
             .map(|q| q[0].hypot(q[1]))
+            .chain(steered)
             .fold(0.0, f64::max)
     }
 

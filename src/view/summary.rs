@@ -63,11 +63,18 @@ pub fn wheel_labels(robot: &Robot) -> Vec<String> {
 }
 
 /// The robot's outline parts placed at `pose`, as patches in data coordinates.
-fn robot_patches(shape: &RobotShape, pose: Pose, label: Option<&str>) -> Vec<Patch> {
+/// Steered wheels are drawn at `angles` (the run's steering angles at that pose).
+fn robot_patches(
+    shape: &RobotShape,
+    pose: Pose,
+    angles: &[f64],
+    label: Option<&str>,
+) -> Vec<Patch> {
     let (s, c) = pose.psi.sin_cos();
     shape
         .parts
         .iter()
+        .chain(shape.steered_parts(angles).iter())
         .enumerate()
         .map(|(i, part)| Patch {
             label: if i == 0 {
@@ -205,8 +212,14 @@ fn path_plot(cx: &Ctx) -> SummaryPlot {
         cfg.body_color,
     );
     let (start, end) = (traj.pose[0], *traj.pose.last().expect("a run has rows"));
-    let mut patches = robot_patches(&shape, start, Some("MR"));
-    patches.extend(robot_patches(&shape, end, None));
+    let traj = cx.traj();
+    let mut patches = robot_patches(&shape, start, traj.steering_at(0), Some("MR"));
+    patches.extend(robot_patches(
+        &shape,
+        end,
+        traj.steering_at(traj.len() - 1),
+        None,
+    ));
     let mut path_series = Vec::new();
     if let Some(reference) = &cx.run.reference {
         path_series.push(
@@ -299,7 +312,33 @@ fn wheels_plot(cx: &Ctx) -> Option<SummaryPlot> {
             .with_color(COLOR_ORDER[i % COLOR_ORDER.len()])
         })
         .collect();
-    Some(cx.time_plot("wheels", "wheel speeds", "ω, [rad/s]", wheels))
+    if traj.steer_count == 0 {
+        return Some(cx.time_plot("wheels", "wheel speeds", "ω, [rad/s]", wheels));
+    }
+    let title = format!("{}: wheel speeds and steering angles", cx.sim.name);
+    let angles = cx
+        .sim
+        .robot
+        .steered_names()
+        .iter()
+        .enumerate()
+        .map(|(i, name)| {
+            series(
+                &format!("β{} ({name})", i + 1),
+                &traj.t,
+                cx.col(&|k| traj.steering_at(k)[i].to_degrees()),
+                if i % 2 == 0 { "-" } else { "--" },
+            )
+            .with_color(COLOR_ORDER[i % COLOR_ORDER.len()])
+        })
+        .collect();
+    Some(cx.plot(
+        "wheels",
+        vec![
+            time_axes(title, "ω, [rad/s]", wheels),
+            time_axes(String::new(), "β, [deg]", angles),
+        ],
+    ))
 }
 
 /// Position and speed of a profiled move since its segment began: (position, speed, position
