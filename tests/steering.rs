@@ -367,3 +367,59 @@ fn steering_inputs_are_checked_against_the_robot() {
         assert!(e.starts_with("s.toml:"), "{e}");
     }
 }
+
+#[test]
+fn a_steering_rate_turns_the_wheel_linearly_and_the_bicycle_follows_the_changing_curvature() {
+    // Front wheel from 0 at 10 deg/s for 2 s, then a car segment straight ahead.
+    let (_, r) = run(&format!(
+        "{}[[segment]]\nduration = 1.0\ncar = [1.0, 0.0]\n",
+        car(
+            "bicycle",
+            "",
+            "wheel_speeds = [3.0]\nsteering_rate_deg_s = [10.0]"
+        )
+        .replace("duration = 20.0", "duration = 2.0")
+    ));
+    let dt = 0.05;
+    // Rows 0..40 are the turning segment's (its 40 steps of 0.05 s).
+    for k in 0..40 {
+        let want = (10.0 * k as f64 * dt).to_radians();
+        let got = r.trajectory.steering_at(k)[0];
+        assert!((got - want).abs() < 1e-12, "row {k}: {got} vs {want}");
+        // Yaw rate u tan(beta) / L at every row, with u = a omega = 0.9 m/s.
+        let z = r.trajectory.twist[k];
+        assert!(
+            (z.r - 0.9 * want.tan() / 1.2).abs() < 1e-12,
+            "row {k}: {z:?}"
+        );
+    }
+    // The car input then sets the angle back to straight ahead.
+    assert_eq!(r.trajectory.steering_at(40)[0], 0.0);
+}
+
+#[test]
+fn frames_draw_a_steered_wheel_at_the_body_heading_plus_its_steering_angle() {
+    use wmr::draw::Primitive;
+    use wmr::view::FramePlan;
+    let s = Scenario::from_path_or_builtin("car-circle").unwrap();
+    let r = s.simulation.run().unwrap();
+    let plan = FramePlan::new(&s.simulation, &r, &s.render);
+    let frame = plan.rows.len() / 2;
+    let row = plan.rows[frame];
+    let want = r.trajectory.pose[row].psi + r.trajectory.steering_at(row)[0];
+    // The first steered part is the front-left wheel's bar: its long side, in pixels (y down),
+    // points along psi + beta.
+    let marks = plan.marks(frame);
+    let Some(Primitive::FillPolygon { points, .. }) = marks.first() else {
+        panic!("no steered wheel among the marks")
+    };
+    let (dx, dy) = (points[1][0] - points[0][0], -(points[1][1] - points[0][1]));
+    let got = f64::from(dy).atan2(f64::from(dx));
+    let diff = (got - want).sin().abs();
+    assert!(
+        diff < 1e-3,
+        "wheel drawn at {got}, expected {want} (mod pi)"
+    );
+    // The two front wheels turn; the rigid robot shape holds only the rear ones.
+    assert_eq!(plan.robot.steered.len(), 2);
+}
