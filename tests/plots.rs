@@ -375,3 +375,64 @@ fn pursuit_path_plots_draw_the_waypoint_path() {
         );
     }
 }
+
+/// Sizes of the text primitives of `prims`, in order.
+/// The distinct sizes of the text primitives of `prims`, ascending (bigger text leaves room
+/// for fewer ticks, so the counts differ).
+fn text_sizes(prims: &[wmr::draw::Primitive]) -> Vec<f32> {
+    let mut sizes: Vec<f32> = prims
+        .iter()
+        .filter_map(|p| match p {
+            wmr::draw::Primitive::Text { size_px, .. } => Some(*size_px),
+            _ => None,
+        })
+        .collect();
+    sizes.sort_by(f32::total_cmp);
+    sizes.dedup();
+    sizes
+}
+
+#[test]
+fn font_scale_scales_every_text_of_plots_and_frames_and_is_bounded() {
+    let src = |scale: &str| {
+        let s = wmr::scenario::builtin::find("lecture10-spiral")
+            .unwrap()
+            .source;
+        format!("{s}{scale}\n")
+    };
+    let parse = |text: &str| Scenario::parse(text, "f.toml", "f").unwrap();
+    let plain = parse(&src(""));
+    let big = parse(&src("font_scale = 2.0"));
+    assert_eq!(big.render.font_scale, 2.0);
+    let run = plain.simulation.run().unwrap();
+    let sizes = |s: &Scenario| {
+        let plots = summary_plots(&s.simulation, &run, &s.render, 800, 600);
+        let twist = plots.iter().find(|p| p.name == "twist").unwrap();
+        text_sizes(&twist.figure.scene().items)
+    };
+    let (a, b) = (sizes(&plain), sizes(&big));
+    assert!(!a.is_empty() && a.len() == b.len(), "{a:?} {b:?}");
+    for (x, y) in a.iter().zip(&b) {
+        assert!((y - 2.0 * x).abs() < 1e-4, "{x} -> {y}");
+    }
+    // The frames' axes labels, ticks and title too.
+    let frame_sizes = |s: &Scenario| {
+        let plan = wmr::view::FramePlan::new(&s.simulation, &run, &s.render);
+        let mut t = text_sizes(&plan.over);
+        t.extend(text_sizes(&plan.overlay(&run.trajectory, 0)));
+        t
+    };
+    let (a, b) = (frame_sizes(&plain), frame_sizes(&big));
+    assert!(!a.is_empty() && a.len() == b.len());
+    assert!(a.iter().zip(&b).all(|(x, y)| (y - 2.0 * x).abs() < 1e-4));
+    // Out of range or not a number: a located error.
+    for bad in ["font_scale = 0.0", "font_scale = 10.0", "font_scale = nan"] {
+        let e = Scenario::parse(&src(bad), "f.toml", "f")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("key `render.font_scale`") && e.contains("0.25 to 4"),
+            "{e}"
+        );
+    }
+}

@@ -407,7 +407,8 @@ fn render_plots(
 ) -> Result<Vec<String>, Error> {
     let dir = out_dir.join("plots");
     create_dir(&dir)?;
-    let style = crate::plot::Style::for_size(cfg.plot_width, cfg.plot_height);
+    let style =
+        crate::plot::Style::for_size(cfg.plot_width, cfg.plot_height).scaled_text(cfg.font_scale);
     let mut drawer = painter.scenes(cfg.plot_width, cfg.plot_height, style.title_px)?;
     let mut names = Vec::new();
     for p in figures {

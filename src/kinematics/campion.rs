@@ -6,8 +6,6 @@
 //! linkage or a synchro drive turns its wheels with one), and their sum the degree of
 //! maneuverability. Castors and Swedish wheels constrain nothing and count in neither.
 
-use nalgebra::DMatrix;
-
 use super::robot::{Robot, RobotKind, Steering};
 use super::wheel::{WheelType, rank_of as rank};
 
@@ -52,16 +50,10 @@ pub fn classify(robot: &Robot) -> Mobility {
     };
     let angles = model.mount_angles();
     let c1 = model.c1_rows_at(&angles);
-    let steerable: Vec<[f64; 3]> = model
-        .wheels
-        .iter()
-        .filter(|w| w.kind == WheelType::Steerable)
-        .map(|w| w.no_slip_row_at(w.mount_angle))
-        .collect();
-    let c1s = DMatrix::from_fn(steerable.len(), 3, |i, j| steerable[i][j]);
+    let c1s = model.no_slip_rows_of(WheelType::Steerable);
     let inputs = match robot.steering {
-        Steering::Independent => steerable.len(),
-        Steering::Synchro | Steering::Ackermann { .. } => usize::from(!steerable.is_empty()),
+        Steering::Independent => c1s.nrows(),
+        Steering::Synchro | Steering::Ackermann { .. } => usize::from(c1s.nrows() > 0),
     };
     Mobility {
         mobility: 3 - rank(&c1),

@@ -330,14 +330,7 @@ impl Robot {
             (Some(m), _) if self.steerable_count() > 0 => match self.steering {
                 Steering::Synchro => 2,
                 Steering::Independent | Steering::Ackermann { .. } => {
-                    let fixed: Vec<[f64; 3]> = m
-                        .wheels
-                        .iter()
-                        .filter(|w| w.kind == WheelType::Fixed)
-                        .map(|w| w.no_slip_row_at(w.mount_angle))
-                        .collect();
-                    let c1f = nalgebra::DMatrix::from_fn(fixed.len(), 3, |i, j| fixed[i][j]);
-                    3 - super::wheel::rank_of(&c1f)
+                    3 - super::wheel::rank_of(&m.no_slip_rows_of(WheelType::Fixed))
                 }
             },
             (Some(m), _) => m.rank,

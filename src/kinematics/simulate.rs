@@ -409,6 +409,18 @@ impl Run {
 }
 
 impl Simulation {
+    /// Each path follower's waypoints, one list per segment that has them.
+    pub fn waypoint_lists(&self) -> Vec<Vec<[f64; 2]>> {
+        self.segments
+            .iter()
+            .filter_map(|s| match &s.input {
+                SegmentInput::Controlled(c) => Some(c.waypoints()),
+                _ => None,
+            })
+            .filter(|w| !w.is_empty())
+            .collect()
+    }
+
     pub fn total_steps(&self) -> usize {
         self.segments.iter().map(|s| s.steps).sum()
     }

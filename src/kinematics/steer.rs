@@ -148,13 +148,7 @@ impl WheelAngles {
             Steering::Ackermann { wheelbase } => wheelbase,
             _ => 0.0,
         };
-        let rear_x = model
-            .wheels
-            .iter()
-            .filter(|w| w.kind == WheelType::Fixed)
-            .map(|w| w.x)
-            .fold(f64::INFINITY, f64::min);
-        let rear_x = if rear_x.is_finite() { rear_x } else { 0.0 };
+        let rear_x = rear_axle_x(model);
         let t = steer.tan();
         let idx: Vec<usize> = self.steerable(model).collect();
         for i in idx {
@@ -251,6 +245,18 @@ impl WheelAngles {
     }
 }
 
+/// Where a car-like robot's rear axle sits along the body's x axis: its rearmost fixed wheels
+/// (0 without fixed wheels).
+fn rear_axle_x(model: &WheelModel) -> f64 {
+    let x = model
+        .wheels
+        .iter()
+        .filter(|w| w.kind == WheelType::Fixed)
+        .map(|w| w.x)
+        .fold(f64::INFINITY, f64::min);
+    if x.is_finite() { x } else { 0.0 }
+}
+
 /// For a car-like robot, the signed radius of the circle its rear axle's centre drives under
 /// `twist` (+ to the left; None when it does not turn or the robot is not car-like).
 pub fn rear_axle_turning_radius(robot: &Robot, twist: Twist) -> Option<f64> {
@@ -258,12 +264,7 @@ pub fn rear_axle_turning_radius(robot: &Robot, twist: Twist) -> Option<f64> {
         return None;
     }
     let model = robot.wheels.as_ref()?;
-    let rear_x = model
-        .wheels
-        .iter()
-        .filter(|w| w.kind == WheelType::Fixed)
-        .map(|w| w.x)
-        .fold(f64::INFINITY, f64::min);
+    let rear_x = rear_axle_x(model);
     // The rear axle's centre moves at (u, v + r x_rear); along the axle it cannot.
     let (vx, vy) = (twist.u, twist.v + twist.r * rear_x);
     Some(vx.hypot(vy).copysign(vx) / twist.r)

@@ -420,6 +420,18 @@ impl WheelModel {
             .collect()
     }
 
+    /// The no-slip rows, at their mounting angles, of the wheels of type `kind` (C1f for
+    /// fixed wheels, C1s for steerable ones).
+    pub fn no_slip_rows_of(&self, kind: WheelType) -> DMatrix<f64> {
+        let rows: Vec<[f64; 3]> = self
+            .wheels
+            .iter()
+            .filter(|w| w.kind == kind)
+            .map(|w| w.no_slip_row_at(w.mount_angle))
+            .collect();
+        DMatrix::from_fn(rows.len(), 3, |i, j| rows[i][j])
+    }
+
     /// C1 at `angles`, for the mobility analysis.
     pub fn c1_rows_at(&self, angles: &[f64]) -> DMatrix<f64> {
         Self::c1_at(&self.wheels, angles)

@@ -43,6 +43,15 @@ impl Style {
     }
 }
 
+impl Style {
+    /// The same sizes with text (labels, ticks, legend, title) `font_scale` times as large.
+    pub fn scaled_text(mut self, font_scale: f32) -> Self {
+        self.font_px *= font_scale;
+        self.title_px *= font_scale;
+        self
+    }
+}
+
 /// What the axes should show.
 #[derive(Clone, Debug, Default)]
 pub struct AxesSpec {

@@ -105,6 +105,8 @@ pub struct Figure {
     pub width: u32,
     pub height: u32,
     pub axes: Vec<Axes>,
+    /// Text size factor (1: the usual size).
+    pub font_scale: f32,
 }
 
 fn extent(ax: &Axes) -> Option<[f64; 4]> {
@@ -337,6 +339,7 @@ impl Figure {
             width,
             height,
             axes,
+            font_scale: 1.0,
         }
     }
 
@@ -356,8 +359,16 @@ impl Figure {
             .collect()
     }
 
-    fn style(&self) -> Style {
+    /// Text `font_scale` times its usual size (a slide seen from the back of a room).
+    pub fn with_font_scale(mut self, font_scale: f32) -> Self {
+        self.font_scale = font_scale;
+        self
+    }
+
+    /// The sizes every axes of this figure is laid out with.
+    pub fn style(&self) -> Style {
         Style::for_size(self.width, self.height / self.axes.len().max(1) as u32)
+            .scaled_text(self.font_scale)
     }
 
     /// The resolved layout of each axes (data-to-pixel maps, ticks), as [`Figure::scene`] uses.

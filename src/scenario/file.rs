@@ -64,6 +64,8 @@ pub struct RenderFile {
     pub stride: Option<S<i64>>,
     /// Playback rate of the GIF, frames per second (default: real time, 1 / (stride * dt)).
     pub fps: Option<S<f64>>,
+    /// Text size factor (1: the usual size).
+    pub font_scale: Option<S<f64>>,
     pub body: Option<S<BodyFile>>,
     /// Title; `{t}` is replaced by the frame's time.
     pub title: Option<S<String>>,

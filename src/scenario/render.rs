@@ -15,6 +15,9 @@ pub const MAX_SIDE: u32 = 8192;
 /// The highest `[render] fps` accepted (a GIF shows at most 50 frames a second anyway).
 pub const MAX_FPS: f64 = 1000.0;
 
+/// The range of `[render] font_scale`: text from a quarter to four times its usual size.
+pub const FONT_SCALE_RANGE: (f64, f64) = (0.25, 4.0);
+
 /// The longest title accepted, in characters (a title is one line over the frame).
 pub const MAX_TITLE: usize = 200;
 
@@ -30,6 +33,8 @@ pub struct RenderSettings {
     /// How many drawn frames the GIF plays per second; `None` plays in real time (each frame
     /// lasts stride * dt).
     pub fps: Option<f64>,
+    /// Text size factor for frames and plots (1: the usual size), for slides seen from afar.
+    pub font_scale: f32,
     pub body_length: f64,
     pub body_width: f64,
     /// Title template; `{t}` becomes the frame's time, e.g. `t = 12.5 s`.
@@ -99,6 +104,7 @@ impl Default for RenderSettings {
             axis: None,
             stride: 1,
             fps: None,
+            font_scale: 1.0,
             body_length: 0.4,
             body_width: 0.2,
             title: None,
@@ -158,6 +164,18 @@ pub(super) fn resolve(loc: &Located, r: &RenderFile) -> Result<RenderSettings, S
             ));
         }
         cfg.fps = Some(v);
+    }
+    if let Some(f) = &r.font_scale {
+        let v = *f.get_ref();
+        let (lo, hi) = FONT_SCALE_RANGE;
+        if !(v.is_finite() && (lo..=hi).contains(&v)) {
+            return Err(loc.at(
+                f.span(),
+                "render.font_scale",
+                format!("must be a factor from {lo} to {hi} (got {v})"),
+            ));
+        }
+        cfg.font_scale = v as f32;
     }
     if let Some(b) = &r.body {
         let b = b.get_ref();

@@ -6,7 +6,7 @@
 
 use crate::draw::color::Rgba;
 use crate::draw::{Primitive, Rect};
-use crate::kinematics::{Pose, Run, SegmentInput, Simulation};
+use crate::kinematics::{Pose, Run, Simulation};
 use crate::plot::legend::{Legend, LegendEntry, Swatch};
 use crate::plot::{AxesLayout, LineStyle, Marker, decimate, marker};
 use crate::scenario::RenderSettings;
@@ -55,13 +55,8 @@ fn reference_layer(
 
 /// Each path follower's waypoints, in pixels, one list per segment that has them.
 fn waypoint_paths(sim: &Simulation, axes: &AxesLayout) -> Vec<Vec<[f32; 2]>> {
-    sim.segments
+    sim.waypoint_lists()
         .iter()
-        .filter_map(|s| match &s.input {
-            SegmentInput::Controlled(c) => Some(c.waypoints()),
-            _ => None,
-        })
-        .filter(|w| !w.is_empty())
         .map(|w| w.iter().map(|p| axes.to_px(p[0], p[1])).collect())
         .collect()
 }

@@ -178,7 +178,7 @@ impl FramePlan {
     pub fn new(sim: &Simulation, run: &Run, cfg: &RenderSettings) -> Self {
         let traj = &run.trajectory;
         let robot = RobotShape::new(&sim.robot, cfg.body_length, cfg.body_width, cfg.body_color);
-        let style = Style::for_size(cfg.width, cfg.height);
+        let style = Style::for_size(cfg.width, cfg.height).scaled_text(cfg.font_scale);
         let reach = robot.reach();
         let rows = frame_rows(traj.len(), cfg.stride);
         let markers = run

@@ -5,7 +5,7 @@
 
 use crate::kinematics::simulate::SegmentReport;
 use crate::kinematics::{
-    InputKind, Pose, Robot, RobotKind, Run, SegmentInput, Simulation, Trajectory, pose_error,
+    InputKind, Pose, Robot, RobotKind, Run, Simulation, Trajectory, pose_error,
 };
 use crate::plot::figure::{COLOR_ORDER, letter};
 use crate::plot::{Axes, Figure, Patch, Series, decimate};
@@ -115,7 +115,7 @@ impl Ctx<'_> {
     fn plot(&self, name: &'static str, axes: Vec<Axes>) -> SummaryPlot {
         SummaryPlot {
             name,
-            figure: Figure::new(self.width, self.height, axes),
+            figure: Figure::new(self.width, self.height, axes).with_font_scale(self.cfg.font_scale),
         }
     }
 
@@ -183,13 +183,8 @@ fn states_plot(cx: &Ctx) -> SummaryPlot {
 /// The path followers' waypoint paths as a thin black line through squares, as the frames
 /// draw them; one legend entry for all.
 fn waypoint_series(sim: &Simulation) -> Vec<Series> {
-    sim.segments
-        .iter()
-        .filter_map(|s| match &s.input {
-            SegmentInput::Controlled(c) => Some(c.waypoints()),
-            _ => None,
-        })
-        .filter(|w| !w.is_empty())
+    sim.waypoint_lists()
+        .into_iter()
         .enumerate()
         .map(|(i, w)| {
             let (x, y) = w.iter().map(|p| (p[0], p[1])).unzip();
