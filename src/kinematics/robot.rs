@@ -282,26 +282,30 @@ impl Robot {
             .map_or(0, |m| m.wheels.iter().filter(|w| w.driven).count())
     }
 
-    /// Names of the driven wheels, in column order.
-    pub fn driven_names(&self) -> Vec<String> {
+    /// Names of the wheels `keep` selects, in column order.
+    fn names_where(&self, keep: impl Fn(&Wheel) -> bool) -> Vec<String> {
         self.wheels.as_ref().map_or_else(Vec::new, |m| {
             m.wheels
                 .iter()
-                .filter(|w| w.driven)
+                .filter(|w| keep(w))
                 .map(|w| w.name.clone())
                 .collect()
         })
     }
 
+    /// Names of the driven wheels, in column order.
+    pub fn driven_names(&self) -> Vec<String> {
+        self.names_where(|w| w.driven)
+    }
+
     /// Names of the steerable and castor wheels, in the order of the steering columns.
     pub fn steered_names(&self) -> Vec<String> {
-        self.wheels.as_ref().map_or_else(Vec::new, |m| {
-            m.wheels
-                .iter()
-                .filter(|w| w.kind.is_steered())
-                .map(|w| w.name.clone())
-                .collect()
-        })
+        self.names_where(|w| w.kind.is_steered())
+    }
+
+    /// Names of the wheels that take a steering input, in the order of `steering_deg`.
+    pub fn steerable_names(&self) -> Vec<String> {
+        self.names_where(|w| w.kind == WheelType::Steerable)
     }
 
     /// Names of the wheels in column order (empty for wheel-less kinds).

@@ -83,13 +83,7 @@ pub(super) fn resolve(loc: &Located, spanned: &S<RobotFile>) -> R<Robot> {
         }
         RobotKind::Mecanum => {
             let a = t.need(&r.wheel_radius, "wheel_radius", "m")?;
-            let ly = t.half_or_full(&r.half_track, &r.track_width, "half_track", "track_width")?;
-            let lx = t.half_or_full(
-                &r.half_wheelbase,
-                &r.wheelbase,
-                "half_wheelbase",
-                "wheelbase",
-            )?;
+            let (lx, ly) = t.corners(r)?;
             Robot::mecanum(a, lx, ly).map_err(wheel_err)?
         }
         RobotKind::Omni3 | RobotKind::Omni4 => {
@@ -124,13 +118,7 @@ pub(super) fn resolve(loc: &Located, spanned: &S<RobotFile>) -> R<Robot> {
         }
         RobotKind::Swerve => {
             let a = t.need(&r.wheel_radius, "wheel_radius", "m")?;
-            let ly = t.half_or_full(&r.half_track, &r.track_width, "half_track", "track_width")?;
-            let lx = t.half_or_full(
-                &r.half_wheelbase,
-                &r.wheelbase,
-                "half_wheelbase",
-                "wheelbase",
-            )?;
+            let (lx, ly) = t.corners(r)?;
             Robot::swerve(a, lx, ly).map_err(wheel_err)?
         }
         RobotKind::Unicycle => Robot::unicycle(),
@@ -201,6 +189,19 @@ impl RobotTable<'_> {
                 format!("robot kind `{}` needs `{key}` ({unit})", self.kind.name()),
             )),
         }
+    }
+
+    /// Where a four-cornered robot's wheels sit: (half wheelbase, half track), each given as
+    /// a half or a full length.
+    fn corners(&self, r: &RobotFile) -> R<(f64, f64)> {
+        let ly = self.half_or_full(&r.half_track, &r.track_width, "half_track", "track_width")?;
+        let lx = self.half_or_full(
+            &r.half_wheelbase,
+            &r.wheelbase,
+            "half_wheelbase",
+            "wheelbase",
+        )?;
+        Ok((lx, ly))
     }
 
     /// A required whole number within `range`.

@@ -70,7 +70,7 @@ pub(super) fn steering(
             format!(
                 "one value ({unit}) per steerable wheel: robot kind `{}` has {n} ({}), but {} were given",
                 robot.kind.name(),
-                steerable_names(robot).join(", "),
+                robot.steerable_names().join(", "),
                 values.get_ref().len()
             ),
         ));
@@ -81,16 +81,6 @@ pub(super) fn steering(
         SteeringInput::Hold(radians)
     } else {
         SteeringInput::Rate(radians)
-    })
-}
-
-fn steerable_names(robot: &Robot) -> Vec<String> {
-    robot.wheels.as_ref().map_or_else(Vec::new, |m| {
-        m.wheels
-            .iter()
-            .filter(|w| w.kind == crate::kinematics::wheel::WheelType::Steerable)
-            .map(|w| w.name.clone())
-            .collect()
     })
 }
 
