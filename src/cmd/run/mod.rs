@@ -2,7 +2,6 @@
 //! write `trajectory.csv` and `summary.json`; with `--check`, compare what was drawn with
 //! golden images.
 
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use super::Verdict;
@@ -11,14 +10,18 @@ use super::painter::Painter;
 use crate::Error;
 use crate::compare::Coverage;
 use crate::kinematics::{Integrator, Run};
-use crate::numfmt::Fixed;
-use crate::output::frames::{FrameSink, FrameSinkConfig, GifConfig};
-use crate::output::gif::GifTiming;
-use crate::output::summary::{self, RenderReport};
+use crate::output::summary::RenderReport;
 use crate::output::transaction::Transaction;
-use crate::output::{self, create_dir};
 use crate::scenario::{RendererChoice, Scenario, builtin};
-use crate::view::{FramePlan, SummaryPlot, summary_plots};
+
+mod animation;
+mod plots;
+mod report;
+mod write;
+
+pub use animation::gif_timing;
+pub use report::{SLIP_WARNING_M_S, describe_run, gif_note, slip_warnings};
+use write::write_run;
 
 /// `wmr run [SCENARIO] [--out DIR] ...`.
 #[derive(clap::Args, Debug, Clone)]
@@ -328,247 +331,4 @@ fn check_frame_count(scenario: &Scenario) -> Result<(), Error> {
         )));
     }
     Ok(())
-}
-
-/// Writes everything of a run into `dir`: frames, plots, `trajectory.csv`, `summary.json`.
-fn write_run(
-    scenario: &Scenario,
-    run: &Run,
-    painter: Option<&Painter>,
-    dir: &Path,
-    opts: &Options,
-) -> Result<(Option<RenderReport>, Vec<PathBuf>), Error> {
-    let mut files = Vec::new();
-    // The plots are drawn on a thread of their own while the frames are drawn and encoded: the
-    // GPU (on a software rasterizer, the CPU) takes their passes between the frames'.
-    let (render, plots) = std::thread::scope(|s| {
-        let cfg = &scenario.render;
-        let figures = match painter {
-            Some(_) if opts.plots => summary_plots(
-                &scenario.simulation,
-                run,
-                cfg,
-                cfg.plot_width,
-                cfg.plot_height,
-            ),
-            _ => Vec::new(),
-        };
-        let plots = s.spawn(move || {
-            let mut plot_files = Vec::new();
-            let names = match painter {
-                Some(p) if opts.plots => render_plots(p, figures, cfg, dir, &mut plot_files),
-                _ => Ok(Vec::new()),
-            };
-            names.map(|n| (n, plot_files))
-        });
-        let render = match painter {
-            Some(p) if opts.frames => {
-                render_animation(p, scenario, run, dir, opts, &mut files).map(Some)
-            }
-            _ => Ok(None),
-        };
-        let plots = plots
-            .join()
-            .unwrap_or_else(|_| Err(Error::Internal("the plot thread panicked".into())));
-        (render, plots)
-    });
-    let render = render?;
-    let (plots, plot_files) = plots?;
-    files.extend(plot_files);
-    let csv_path = dir.join("trajectory.csv");
-    output::write_atomically(&csv_path, |w| {
-        output::csv::write(w, &run.trajectory, run.reference.as_deref())
-    })?;
-    let json_path = dir.join("summary.json");
-    let summary = summary::build(&scenario.simulation, &scenario.source, run);
-    let doc = summary::Document {
-        summary: &summary,
-        render: render.as_ref(),
-        renderer: painter.map(Painter::kind),
-        adapter: painter.map(Painter::description),
-        plots: &plots,
-        motor_sizing: scenario.sizing.as_ref(),
-    };
-    output::write_atomically(&json_path, |w| {
-        serde_json::to_writer_pretty(&mut *w, &doc)?;
-        writeln!(w)
-    })?;
-    files.splice(0..0, [csv_path, json_path]);
-    Ok((render, files))
-}
-
-/// Draws the summary plots into `DIR/plots/`; returns their paths relative to `DIR`.
-fn render_plots(
-    painter: &Painter,
-    figures: Vec<SummaryPlot>,
-    cfg: &crate::scenario::RenderSettings,
-    out_dir: &Path,
-    files: &mut Vec<PathBuf>,
-) -> Result<Vec<String>, Error> {
-    let dir = out_dir.join("plots");
-    create_dir(&dir)?;
-    let style =
-        crate::plot::Style::for_size(cfg.plot_width, cfg.plot_height).scaled_text(cfg.font_scale);
-    let mut drawer = painter.scenes(cfg.plot_width, cfg.plot_height, style.title_px)?;
-    let mut names = Vec::new();
-    for p in figures {
-        super::interrupt::check()?;
-        let img = drawer.draw(&p.figure.scene())?;
-        let path = dir.join(format!("{}.png", p.name));
-        output::png::write(&path, &img)?;
-        names.push(format!("plots/{}.png", p.name));
-        files.push(path);
-    }
-    Ok(names)
-}
-
-/// Draws every frame into `DIR/frames/` (and `DIR/animation.gif`).
-fn render_animation(
-    painter: &Painter,
-    scenario: &Scenario,
-    run: &Run,
-    out_dir: &Path,
-    opts: &Options,
-    files: &mut Vec<PathBuf>,
-) -> Result<RenderReport, Error> {
-    let start = std::time::Instant::now();
-    let sim = &scenario.simulation;
-    let cfg = &scenario.render;
-    let plan = FramePlan::new(sim, run, cfg);
-    let frame_dir = out_dir.join("frames");
-    let gif_timing = gif_timing(scenario, plan.rows.len());
-    let gif_path = out_dir.join("animation.gif");
-    let sink = FrameSink::new(&FrameSinkConfig {
-        dir: frame_dir.clone(),
-        count: plan.rows.len(),
-        gif: opts.gif.then(|| GifConfig {
-            path: gif_path.clone(),
-            timing: gif_timing.clone(),
-            reserved_colors: crate::view::palette::solid_colors(&plan, &run.trajectory),
-        }),
-        progress: opts.progress.then(|| sim.name.clone()),
-    })?;
-    let wanted = opts.only_frames.as_ref().map(|only| {
-        let mut w = vec![false; plan.rows.len()];
-        for &i in only {
-            if let Some(slot) = w.get_mut(i) {
-                *slot = true;
-            }
-        }
-        w
-    });
-    let result = painter.frames(&plan, &run.trajectory, &sink, wanted.as_deref());
-    // The writers' own error, when they stopped, explains a refused frame.
-    let written = sink.finish()?;
-    super::interrupt::check()?;
-    if !result? {
-        return Err(Error::Internal(
-            "the frame writers stopped without an error".into(),
-        ));
-    }
-    if opts.gif {
-        files.push(gif_path);
-    }
-    files.push(frame_dir);
-    Ok(RenderReport {
-        renderer: painter.kind().into(),
-        adapter: painter.description(),
-        frames: written,
-        size_px: [plan.width, plan.height],
-        stride: cfg.stride,
-        frame_dir: "frames".into(),
-        gif: opts.gif.then(|| "animation.gif".into()),
-        gif_frames: opts.gif.then_some(gif_timing.kept.len()),
-        gif_frame_delay_s: opts.gif.then(|| gif_timing.mean_delay_s()),
-        render_seconds: start.elapsed().as_secs_f64(),
-    })
-}
-
-/// Which of `drawn` frames of `scenario` its GIF keeps, and their delays.
-pub fn gif_timing(scenario: &Scenario, drawn: usize) -> GifTiming {
-    GifTiming::new(
-        drawn,
-        scenario.render.gif_frame_seconds(scenario.simulation.dt),
-    )
-}
-
-/// The note for the terminal when a run's GIF leaves frames out.
-pub fn gif_note(o: &RunOutcome) -> Option<String> {
-    let drawn = o.render.as_ref().filter(|r| r.gif.is_some())?.frames;
-    let cause = match o.scenario.render.fps {
-        Some(fps) => format!("[render] fps = {fps}"),
-        None => "stride * dt".into(),
-    };
-    gif_timing(&o.scenario, drawn).note("animation.gif", &cause)
-}
-
-/// Slip above which the terminal warns (m/s): the inputs over-determine the motion.
-pub const SLIP_WARNING_M_S: f64 = 1e-3;
-
-/// One warning per segment whose wheels must slip faster than [`SLIP_WARNING_M_S`].
-pub fn slip_warnings(run: &Run) -> Vec<String> {
-    run.segments
-        .iter()
-        .enumerate()
-        .filter(|(_, s)| s.slip > SLIP_WARNING_M_S)
-        .map(|(i, s)| {
-            format!(
-                "warning: segment {}: the inputs over-determine the motion: the wheels slip up to {} m/s (the twist is their least-squares fit)",
-                i + 1,
-                Fixed(s.slip, 4)
-            )
-        })
-        .collect()
-}
-
-/// A few lines for the terminal about a finished run.
-pub fn describe_run(o: &RunOutcome) -> String {
-    let sim = &o.scenario.simulation;
-    let end = o.run.trajectory.pose.last().copied().unwrap_or_default();
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "{}: {} robot, {} steps of {} s ({}), {} segment(s){}",
-        sim.name,
-        sim.robot.kind.name(),
-        o.run.steps(),
-        sim.dt,
-        sim.integrator.name(),
-        sim.segments.len(),
-        if o.run.steps() < sim.total_steps() {
-            format!(" (ended early: {} steps planned)", sim.total_steps())
-        } else {
-            String::new()
-        }
-    );
-    let _ = writeln!(
-        s,
-        "final pose: x = {} m, y = {} m, psi = {} rad ({} deg); path length {:.4} m",
-        Fixed(end.x, 4),
-        Fixed(end.y, 4),
-        Fixed(end.psi, 4),
-        Fixed(end.psi.to_degrees(), 2),
-        o.run.trajectory.path_length()
-    );
-    if let Some(z) = &o.scenario.sizing {
-        let _ = writeln!(s, "{}", z.describe());
-    }
-    for (i, seg) in o.run.segments.iter().enumerate() {
-        if let Some(c) = &seg.control {
-            for n in &c.notes {
-                let _ = writeln!(s, "segment {}: {n}", i + 1);
-            }
-        }
-    }
-    if let Some(r) = &o.render {
-        let _ = writeln!(
-            s,
-            "rendered {} frames of {} x {} px in {:.2} s",
-            r.frames, r.size_px[0], r.size_px[1], r.render_seconds
-        );
-    }
-    for f in &o.files {
-        let _ = writeln!(s, "wrote {}", f.display());
-    }
-    s
 }

@@ -1,0 +1,82 @@
+//! The files of one run, written into its staging folder: the frames and the plots drawn side
+//! by side, then `trajectory.csv` and `summary.json`.
+
+use std::path::{Path, PathBuf};
+
+use super::Options;
+use super::animation::render_animation;
+use super::plots::render_plots;
+use crate::Error;
+use crate::cmd::painter::Painter;
+use crate::kinematics::Run;
+use crate::output;
+use crate::output::summary::{self, RenderReport};
+use crate::scenario::Scenario;
+use crate::view::summary_plots;
+
+/// Writes everything of a run into `dir`: frames, plots, `trajectory.csv`, `summary.json`.
+pub(super) fn write_run(
+    scenario: &Scenario,
+    run: &Run,
+    painter: Option<&Painter>,
+    dir: &Path,
+    opts: &Options,
+) -> Result<(Option<RenderReport>, Vec<PathBuf>), Error> {
+    let mut files = Vec::new();
+    // The plots are drawn on a thread of their own while the frames are drawn and encoded: the
+    // GPU (on a software rasterizer, the CPU) takes their passes between the frames'.
+    let (render, plots) = std::thread::scope(|s| {
+        let cfg = &scenario.render;
+        let figures = match painter {
+            Some(_) if opts.plots => summary_plots(
+                &scenario.simulation,
+                run,
+                cfg,
+                cfg.plot_width,
+                cfg.plot_height,
+            ),
+            _ => Vec::new(),
+        };
+        let plots = s.spawn(move || {
+            let mut plot_files = Vec::new();
+            let names = match painter {
+                Some(p) if opts.plots => render_plots(p, figures, cfg, dir, &mut plot_files),
+                _ => Ok(Vec::new()),
+            };
+            names.map(|n| (n, plot_files))
+        });
+        let render = match painter {
+            Some(p) if opts.frames => {
+                render_animation(p, scenario, run, dir, opts, &mut files).map(Some)
+            }
+            _ => Ok(None),
+        };
+        let plots = plots
+            .join()
+            .unwrap_or_else(|_| Err(Error::Internal("the plot thread panicked".into())));
+        (render, plots)
+    });
+    let render = render?;
+    let (plots, plot_files) = plots?;
+    files.extend(plot_files);
+    let csv_path = dir.join("trajectory.csv");
+    output::write_atomically(&csv_path, |w| {
+        output::csv::write(w, &run.trajectory, run.reference.as_deref())
+    })?;
+    let json_path = dir.join("summary.json");
+    let summary = summary::build(&scenario.simulation, &scenario.source, run);
+    let doc = summary::Document {
+        summary: &summary,
+        render: render.as_ref(),
+        renderer: painter.map(Painter::kind),
+        adapter: painter.map(Painter::description),
+        plots: &plots,
+        motor_sizing: scenario.sizing.as_ref(),
+    };
+    output::write_atomically(&json_path, |w| {
+        serde_json::to_writer_pretty(&mut *w, &doc)?;
+        writeln!(w)
+    })?;
+    files.splice(0..0, [csv_path, json_path]);
+    Ok((render, files))
+}
