@@ -63,8 +63,8 @@ fn run_without_arguments_runs_the_lecture_example_into_out_name() {
     assert!((seg["turn_radius_m"].as_f64().unwrap() + 7.0 / 6.0).abs() < 1e-12);
     assert!((json["path_length_m"].as_f64().unwrap() - 7.0).abs() < 1e-9);
     assert!((json["final_pose"]["x_m"].as_f64().unwrap() - last[1]).abs() < 1e-15);
-    // No temporary files left behind: the two files, the frames and plots, and the list of
-    // what wmr wrote (which lets a later run replace the folder).
+    // No temporary files left behind: the two files, the frames and plots, the overview page,
+    // and the list of what wmr wrote (which lets a later run replace the folder).
     let mut names: Vec<_> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().into_string().unwrap())
@@ -75,6 +75,7 @@ fn run_without_arguments_runs_the_lecture_example_into_out_name() {
         [
             ".wmr-run",
             "frames",
+            "index.html",
             "plots",
             "summary.json",
             "trajectory.csv"

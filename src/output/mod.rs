@@ -9,6 +9,8 @@
 pub mod csv;
 pub mod frames;
 pub mod gif;
+pub mod model;
+pub mod overview;
 pub mod png;
 pub mod summary;
 pub mod transaction;

@@ -15,6 +15,7 @@ use crate::output::transaction::Transaction;
 use crate::scenario::{RendererChoice, Scenario, builtin};
 
 mod animation;
+mod page;
 mod plots;
 mod report;
 mod write;

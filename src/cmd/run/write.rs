@@ -1,5 +1,5 @@
 //! The files of one run, written into its staging folder: the frames and the plots drawn side
-//! by side, then `trajectory.csv` and `summary.json`.
+//! by side, then `trajectory.csv`, `summary.json` and the overview page `index.html`.
 
 use std::path::{Path, PathBuf};
 
@@ -14,7 +14,8 @@ use crate::output::summary::{self, RenderReport};
 use crate::scenario::Scenario;
 use crate::view::summary_plots;
 
-/// Writes everything of a run into `dir`: frames, plots, `trajectory.csv`, `summary.json`.
+/// Writes everything of a run into `dir`: frames, plots, `trajectory.csv`, `summary.json`,
+/// `index.html`.
 pub(super) fn write_run(
     scenario: &Scenario,
     run: &Run,
@@ -78,5 +79,13 @@ pub(super) fn write_run(
         writeln!(w)
     })?;
     files.splice(0..0, [csv_path, json_path]);
+    // Last, so that the page shows exactly what the run wrote.
+    files.push(super::page::write_overview(
+        dir,
+        scenario,
+        &summary,
+        render.as_ref(),
+        &plots,
+    )?);
     Ok((render, files))
 }

@@ -1,0 +1,248 @@
+//! `DIR/index.html`, the overview page every run writes, in a real browser. For every built-in
+//! scenario (drawn small and with few frames so CI stays quick), headless Chromium opens a copy
+//! of the page with a checking script appended, in the same folder so its relative links
+//! resolve the same: every `<img>` must have loaded (complete, naturalWidth > 0) and every
+//! `<video>` its data (readyState >= 2, videoWidth > 0); then a screenshot of the page itself
+//! must show ink and the plots' colours. The page needs no script: the one here only reports.
+//! Where Chromium is not installed the browser part is skipped, unless `CI` is set (then it
+//! fails: `.ci/run` installs Chromium).
+
+use std::fs::File;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use wmr::cmd::run::{Options, run_scenario};
+use wmr::scenario::{RendererChoice, Scenario, builtin};
+
+/// Chromium, if installed: `/usr/bin/chromium` or `chromium` on PATH.
+fn chromium() -> Option<PathBuf> {
+    let fixed = PathBuf::from("/usr/bin/chromium");
+    if fixed.is_file() {
+        return Some(fixed);
+    }
+    std::env::split_paths(&std::env::var_os("PATH")?)
+        .map(|d| d.join("chromium"))
+        .find(|p| p.is_file())
+}
+
+/// Runs headless Chromium on `page` with `extra` flags, killed after 60 s; returns its stdout.
+fn headless(browser: &Path, page: &Path, extra: &[String]) -> String {
+    let profile = tempfile::tempdir().unwrap();
+    let logs = tempfile::tempdir().unwrap();
+    let (out, err) = (logs.path().join("out"), logs.path().join("err"));
+    let mut child = Command::new(browser)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-dev-shm-usage",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--hide-scrollbars",
+            "--autoplay-policy=no-user-gesture-required",
+            "--virtual-time-budget=5000",
+        ])
+        .arg(format!("--user-data-dir={}", profile.path().display()))
+        .args(extra)
+        .arg(format!("file://{}", page.display()))
+        .stdin(Stdio::null())
+        .stdout(File::create(&out).unwrap())
+        .stderr(File::create(&err).unwrap())
+        .spawn()
+        .unwrap();
+    let deadline = Instant::now() + Duration::from_secs(60);
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        if Instant::now() > deadline {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!(
+                "chromium ran past 60 s on {}: {}",
+                page.display(),
+                std::fs::read_to_string(&err).unwrap_or_default()
+            );
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    let stderr = std::fs::read_to_string(&err).unwrap_or_default();
+    assert!(status.success(), "chromium failed: {status}\n{stderr}");
+    std::fs::read_to_string(&out).unwrap()
+}
+
+/// Appended to a copy of the page: once the page has loaded and every video has its data (or
+/// gave up), writes what loaded into `#load-status`.
+const CHECK: &str = r#"<div id="load-status" class="pending"></div>
+<script>
+addEventListener("load", () => {
+  const status = document.getElementById("load-status");
+  const images = [...document.images];
+  const videos = [...document.querySelectorAll("video")];
+  let tries = 0;
+  const report = () => {
+    const settled = videos.every(v => v.readyState >= 2 || v.error);
+    if (!settled && tries++ < 50) { setTimeout(report, 100); return; }
+    const loaded = images.filter(i => i.complete && i.naturalWidth > 0);
+    const playable = videos.filter(v => v.readyState >= 2 && v.videoWidth > 0);
+    status.dataset.images = images.length;
+    status.dataset.loaded = loaded.length;
+    status.dataset.videos = videos.length;
+    status.dataset.playable = playable.length;
+    status.dataset.broken = images.filter(i => !loaded.includes(i))
+      .map(i => i.getAttribute("src")).join(" ");
+    status.className = loaded.length === images.length && playable.length === videos.length
+      ? "ok" : "bad";
+  };
+  report();
+});
+</script>
+"#;
+
+/// The value of attribute `attr` of the element whose id is `id`, in serialized HTML.
+fn attribute(html: &str, id: &str, attr: &str) -> Option<String> {
+    let start = html.find(&format!("id=\"{id}\""))?;
+    let tag = &html[html[..start].rfind('<')?..];
+    let tag = &tag[..tag.find('>')?];
+    let at = tag.find(&format!(" {attr}=\""))? + attr.len() + 3;
+    Some(tag[at..at + tag[at..].find('"')?].to_string())
+}
+
+/// Runs built-in scenario `name` into `dir` on the CPU renderer with small pictures and about
+/// eight frames (the page is what is tested, not the drawing).
+fn small_run(name: &str, dir: &Path, gif: bool, frames: bool) {
+    let mut sc = Scenario::from_path_or_builtin(name).unwrap();
+    let rows = sc.simulation.total_steps() + 1;
+    sc.render.stride = rows.div_ceil(8).max(1);
+    sc.render.width = 240;
+    sc.render.height = 240;
+    sc.render.plot_width = 360;
+    sc.render.plot_height = 270;
+    let opts = Options {
+        out: Some(dir.to_path_buf()),
+        frames,
+        gif,
+        renderer: Some(RendererChoice::Cpu),
+        ..Options::default()
+    };
+    let outcome = run_scenario(sc, &opts).unwrap();
+    assert_eq!(
+        outcome.files.last(),
+        Some(&dir.join("index.html")),
+        "the page is the run's last file"
+    );
+}
+
+/// Opens `dir/index.html` (through a checking copy) and asserts that everything loaded;
+/// returns (images, videos).
+fn check_loads(browser: &Path, dir: &Path) -> (usize, usize) {
+    let page = std::fs::read_to_string(dir.join("index.html")).unwrap();
+    let checked = page.replacen("</body>", &format!("{CHECK}</body>"), 1);
+    assert_ne!(checked, page, "the page has a body");
+    let copy = dir.join("index.check.html");
+    std::fs::write(&copy, checked).unwrap();
+    let dom = headless(browser, &copy, &["--dump-dom".to_string()]);
+    std::fs::remove_file(&copy).unwrap();
+    let status = |attr| attribute(&dom, "load-status", attr).unwrap_or_default();
+    let count = |attr| status(attr).parse::<usize>().unwrap();
+    assert_eq!(
+        status("class"),
+        "ok",
+        "{}: broken images [{}], {} of {} videos playable",
+        dir.display(),
+        status("data-broken"),
+        status("data-playable"),
+        status("data-videos")
+    );
+    assert_eq!(count("data-loaded"), count("data-images"));
+    (count("data-images"), count("data-videos"))
+}
+
+/// A screenshot of the page itself: not blank, and showing the plots' and frames' colours.
+fn check_screenshot(browser: &Path, dir: &Path) -> PathBuf {
+    let shot = dir.with_extension("png");
+    headless(
+        browser,
+        &dir.join("index.html"),
+        &[
+            format!("--screenshot={}", shot.display()),
+            "--window-size=1280,1400".to_string(),
+        ],
+    );
+    let img = image::open(&shot).unwrap().to_rgba8();
+    assert_eq!(img.dimensions(), (1280, 1400));
+    let inked = img
+        .pixels()
+        .filter(|p| p.0[..3].iter().any(|&c| c < 160))
+        .count();
+    // Colour, not grey: the path's and the plots' lines.
+    let coloured = img
+        .pixels()
+        .filter(|p| {
+            let [r, g, b, _] = p.0.map(i32::from);
+            r.max(g).max(b) - r.min(g).min(b) > 80
+        })
+        .count();
+    assert!(
+        inked > 1280 * 20 && coloured > 500,
+        "{}: the screenshot shows the page: {inked} dark, {coloured} coloured pixels",
+        shot.display()
+    );
+    shot
+}
+
+#[test]
+fn every_builtin_scenarios_page_loads_in_chromium() {
+    let Some(browser) = chromium() else {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI is set but Chromium is not installed (.ci/run installs it)"
+        );
+        eprintln!("note: Chromium is not installed; skipping the browser check of index.html");
+        return;
+    };
+    let t = tempfile::tempdir().unwrap();
+    for (i, b) in builtin::ALL.iter().enumerate() {
+        let dir = t.path().join(b.name);
+        // A few with a GIF, which then stands in for the video.
+        let gif = i % 5 == 0;
+        small_run(b.name, &dir, gif, true);
+        let page = std::fs::read_to_string(dir.join("index.html")).unwrap();
+        assert_eq!(page.contains("src=\"animation.gif\""), gif, "{}", b.name);
+        let (images, _videos) = check_loads(&browser, &dir);
+        let plots = std::fs::read_dir(dir.join("plots")).unwrap().count();
+        assert_eq!(images, plots + 1, "{}: the plots and the animation", b.name);
+        let shot = check_screenshot(&browser, &dir);
+        if b.name == builtin::DEFAULT {
+            let keep = Path::new(env!("CARGO_TARGET_TMPDIR")).join("overview_page.png");
+            std::fs::copy(&shot, &keep).unwrap();
+            eprintln!("screenshot: {}", keep.display());
+        }
+    }
+}
+
+#[test]
+fn a_page_without_frames_loads_too() {
+    let t = tempfile::tempdir().unwrap();
+    let dir = t.path().join("plots-only");
+    small_run("car-circle", &dir, false, false);
+    let page = std::fs::read_to_string(dir.join("index.html")).unwrap();
+    assert!(page.contains("This run drew no animation frames."));
+    assert!(!page.contains("frames/"));
+    let Some(browser) = chromium() else {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI is set but Chromium is not installed"
+        );
+        return;
+    };
+    let (images, videos) = check_loads(&browser, &dir);
+    assert_eq!(
+        (images, videos),
+        (std::fs::read_dir(dir.join("plots")).unwrap().count(), 0)
+    );
+}
