@@ -203,7 +203,7 @@ pub fn href(path: &str) -> String {
     s
 }
 
-/// The handout's look: readable on a projector and on paper, plots two or three to a row.
+/// The handout's look: readable on a projector and on paper, plots two to a row.
 const STYLE: &str = r#"
 :root { color-scheme: light; }
 body { font: 16px/1.45 system-ui, -apple-system, "Segoe UI", Roboto, sans-serif; margin: 0;
@@ -222,7 +222,8 @@ code { font: .9em ui-monospace, "DejaVu Sans Mono", monospace; }
 .animation img, .animation video { display: block; width: 100%; height: auto;
   border: 1px solid #d0d7de; background: #fff; }
 .glance { flex: 1 1 320px; }
-.grid { display: grid; grid-template-columns: repeat(auto-fill, minmax(380px, 1fr)); gap: 1rem; }
+.grid { display: grid; grid-template-columns: repeat(2, minmax(0, 1fr)); gap: 1rem; }
+@media (max-width: 800px) { .grid { grid-template-columns: 1fr; } }
 .grid figure { margin: 0; border: 1px solid #d0d7de; padding: .4rem; }
 .grid img { display: block; width: 100%; height: auto; }
 figcaption { text-align: center; margin-top: .3rem; }
@@ -233,8 +234,9 @@ tbody tr:nth-child(even) { background: #f8fafc; }
 td.n { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
 th[scope=row] { text-align: left; font-weight: 600; background: #f8fafc; }
 .wide { overflow-x: auto; }
-.matrices { display: flex; flex-wrap: wrap; gap: 2rem; }
-.matrix caption { caption-side: top; text-align: left; font-weight: 600; }
+.matrices { display: flex; flex-wrap: wrap; gap: 2rem; align-items: flex-start; }
+.matrix caption, .matrices caption { caption-side: top; text-align: left; font-weight: 600;
+  white-space: nowrap; padding-bottom: .2rem; }
 .matrix td { border: none; padding: .1rem .5rem; }
 .matrix { border-left: 2px solid #57606a; border-right: 2px solid #57606a; }
 .none { color: #57606a; font-style: italic; }
