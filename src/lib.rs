@@ -24,6 +24,7 @@ pub mod plot;
 pub mod raster;
 pub mod render;
 pub mod scenario;
+pub mod vector;
 pub mod view;
 
 pub use error::Error;

@@ -116,6 +116,23 @@ const FORBIDDEN: &[(&str, &[&str])] = &[
             "render", "output", "compare", "cmd", "scenario", "control", "dynamics",
         ],
     ),
+    // Vector output turns primitives into SVG and PDF: no robots, plots, GPUs, files or commands.
+    (
+        "vector/",
+        &[
+            "kinematics",
+            "control",
+            "dynamics",
+            "plot",
+            "view",
+            "render",
+            "output",
+            "scenario",
+            "compare",
+            "cmd",
+            "error",
+        ],
+    ),
     (
         "compare/",
         &["view", "render", "cmd", "scenario", "kinematics"],

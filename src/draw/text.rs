@@ -4,7 +4,8 @@ use crate::draw::scene::{Anchor, HAnchor, VAnchor, Vertex};
 use std::collections::HashMap;
 use std::sync::OnceLock;
 
-static FONT_BYTES: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+/// The embedded font file (DejaVu Sans), for backends that hand the font to another library.
+pub static FONT_BYTES: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 
 pub fn font() -> &'static fontdue::Font {
     static FONT: OnceLock<fontdue::Font> = OnceLock::new();
@@ -31,7 +32,7 @@ pub struct TextExtent {
 
 /// Pen x offsets of each char (relative to the string origin) and the total advance.
 /// This is the single source of truth for both measurement and layout.
-fn pen_positions(text: &str, size_px: f32) -> (Vec<(char, f32)>, f32) {
+pub fn pen_positions(text: &str, size_px: f32) -> (Vec<(char, f32)>, f32) {
     let f = font();
     let mut x = 0.0f32;
     let mut prev: Option<char> = None;

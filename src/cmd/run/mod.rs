@@ -20,6 +20,7 @@ mod report;
 mod write;
 
 pub use animation::gif_timing;
+pub use plots::VectorFormats;
 pub use report::{SLIP_WARNING_M_S, describe_run, gif_note, slip_warnings};
 use write::write_run;
 
@@ -46,6 +47,12 @@ pub struct Args {
     /// Also write animation.gif (real time: a frame lasts stride * dt, or 1 / [render] fps).
     #[arg(long, conflicts_with_all = ["no_render", "plots_only"])]
     pub gif: bool,
+    /// Also write each summary plot as plots/NAME.svg (text as text, DejaVu Sans).
+    #[arg(long, conflicts_with = "no_render")]
+    pub svg: bool,
+    /// Also write each summary plot as plots/NAME.pdf (one page, 1 px = 0.75 pt, font embedded).
+    #[arg(long, conflicts_with = "no_render")]
+    pub pdf: bool,
     /// Print the renderer (and GPU adapter) used.
     #[arg(long, short)]
     pub verbose: bool,
@@ -107,6 +114,10 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
         frames: !args.no_render && !args.plots_only,
         plots: !args.no_render,
         gif: args.gif,
+        vector: VectorFormats {
+            svg: args.svg,
+            pdf: args.pdf,
+        },
         progress: !args.quiet,
         renderer: args.renderer,
         only_frames: None,
@@ -180,6 +191,8 @@ pub struct Options {
     pub plots: bool,
     /// Also write `animation.gif`.
     pub gif: bool,
+    /// Also write the summary plots as SVG and/or PDF.
+    pub vector: VectorFormats,
     /// Show a progress bar on stderr (only when it is a terminal).
     pub progress: bool,
     /// Overrides the scenario's `[render] renderer`.
@@ -197,6 +210,7 @@ impl Default for Options {
             frames: true,
             plots: true,
             gif: false,
+            vector: VectorFormats::default(),
             progress: false,
             renderer: None,
             only_frames: None,

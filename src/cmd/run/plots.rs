@@ -1,4 +1,5 @@
-//! The summary plots of one run, drawn into `DIR/plots/`.
+//! The summary plots of one run, drawn into `DIR/plots/`: each figure's scene as a PNG and,
+//! when asked, the same scene as SVG and PDF (`--svg`, `--pdf`).
 
 use std::path::{Path, PathBuf};
 
@@ -7,11 +8,22 @@ use crate::cmd::painter::Painter;
 use crate::output::{self, create_dir};
 use crate::view::SummaryPlot;
 
-/// Draws the summary plots into `DIR/plots/`; returns their paths relative to `DIR`.
+/// Which vector files each summary plot gets beside its PNG.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct VectorFormats {
+    /// `plots/NAME.svg`.
+    pub svg: bool,
+    /// `plots/NAME.pdf`.
+    pub pdf: bool,
+}
+
+/// Draws the summary plots into `DIR/plots/`; returns their paths relative to `DIR`, each
+/// plot's PNG, then its SVG and PDF when asked for.
 pub(super) fn render_plots(
     painter: &Painter,
     figures: Vec<SummaryPlot>,
     cfg: &crate::scenario::RenderSettings,
+    vector: VectorFormats,
     out_dir: &Path,
     files: &mut Vec<PathBuf>,
 ) -> Result<Vec<String>, Error> {
@@ -23,11 +35,45 @@ pub(super) fn render_plots(
     let mut names = Vec::new();
     for p in figures {
         crate::cmd::interrupt::check()?;
-        let img = drawer.draw(&p.figure.scene())?;
+        let scene = p.figure.scene();
+        let img = drawer.draw(&scene)?;
         let path = dir.join(format!("{}.png", p.name));
         output::png::write(&path, &img)?;
         names.push(format!("plots/{}.png", p.name));
         files.push(path);
+        write_vector(&scene, p.name, vector, &dir, &mut names, files)?;
     }
     Ok(names)
+}
+
+/// Writes `plots/NAME.svg` and `plots/NAME.pdf` of one scene, as `vector` asks.
+fn write_vector(
+    scene: &crate::draw::Scene,
+    name: &str,
+    vector: VectorFormats,
+    dir: &Path,
+    names: &mut Vec<String>,
+    files: &mut Vec<PathBuf>,
+) -> Result<(), Error> {
+    if !(vector.svg || vector.pdf) {
+        return Ok(());
+    }
+    let svg = crate::vector::to_svg(scene);
+    let mut write = |ext: &str, bytes: &[u8]| -> Result<(), Error> {
+        let path = dir.join(format!("{name}.{ext}"));
+        output::write_atomically(&path, |w| w.write_all(bytes))?;
+        names.push(format!("plots/{name}.{ext}"));
+        files.push(path);
+        Ok(())
+    };
+    if vector.svg {
+        write("svg", svg.as_bytes())?;
+    }
+    if vector.pdf {
+        // wmr's own SVG that usvg or svg2pdf cannot take is a bug in wmr, not bad input.
+        let pdf = crate::vector::svg_to_pdf(&svg)
+            .map_err(|e| Error::Internal(format!("plots/{name}.pdf: {e}")))?;
+        write("pdf", &pdf)?;
+    }
+    Ok(())
 }

@@ -40,7 +40,9 @@ pub(super) fn write_run(
         let plots = s.spawn(move || {
             let mut plot_files = Vec::new();
             let names = match painter {
-                Some(p) if opts.plots => render_plots(p, figures, cfg, dir, &mut plot_files),
+                Some(p) if opts.plots => {
+                    render_plots(p, figures, cfg, opts.vector, dir, &mut plot_files)
+                }
                 _ => Ok(Vec::new()),
             };
             names.map(|n| (n, plot_files))
