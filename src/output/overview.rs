@@ -142,25 +142,33 @@ fn animation(s: &mut String, a: &Animation, name: &str) {
     s.push_str("</figure>\n");
 }
 
-/// Every summary plot, in a grid, captioned by its name.
+/// Every summary plot's PNG, in a grid, captioned by its name with links to its vector copies
+/// (`--svg`, `--pdf`) when the run wrote them.
 fn plots(s: &mut String, plots: &[String]) {
     s.push_str("<section class=\"plots\">\n<h2>Plots</h2>\n");
-    if plots.is_empty() {
+    let stem = |p: &str| p.rsplit_once('.').map_or(p, |(stem, _)| stem).to_owned();
+    let pictures: Vec<&String> = plots.iter().filter(|p| p.ends_with(".png")).collect();
+    if pictures.is_empty() {
         s.push_str("<p class=\"none\">This run drew no plots.</p>\n");
     } else {
         s.push_str("<div class=\"grid\">\n");
-        for p in plots {
-            let name = p
-                .rsplit('/')
-                .next()
-                .and_then(|f| f.rsplit_once('.').map(|(stem, _)| stem))
-                .unwrap_or(p);
+        for p in pictures {
+            let base = stem(p);
+            let name = base.rsplit('/').next().unwrap_or(&base);
+            let mut caption = escape(name);
+            for (ext, label) in [("svg", "SVG"), ("pdf", "PDF")] {
+                let copy = format!("{base}.{ext}");
+                if plots.contains(&copy) {
+                    let _ = write!(caption, " · <a href=\"{}\">{label}</a>", href(&copy));
+                }
+            }
             let _ = writeln!(
                 s,
                 "<figure><a href=\"{0}\"><img src=\"{0}\" alt=\"plot: {1}\"></a>\
-                 <figcaption>{1}</figcaption></figure>",
+                 <figcaption>{2}</figcaption></figure>",
                 href(p),
-                escape(name)
+                escape(name),
+                caption
             );
         }
         s.push_str("</div>\n");

@@ -248,3 +248,21 @@ fn motor_sizing_shows_when_the_scenario_has_it() {
     let (sc, summary) = scenario(EVIL);
     assert!(!page(&sc, &summary, frames(), &[]).contains("Motor sizing"));
 }
+
+#[test]
+fn vector_copies_are_linked_from_their_png_not_shown_as_images() {
+    let (sc, summary) = scenario(EVIL);
+    let plots = [
+        "plots/path.png".to_string(),
+        "plots/path.svg".to_string(),
+        "plots/path.pdf".to_string(),
+        "plots/twist.png".to_string(),
+    ];
+    let html = page(&sc, &summary, frames(), &plots);
+    assert_eq!(html.matches("<img src=\"plots/").count(), 2, "PNGs only");
+    assert!(!html.contains("<img src=\"plots/path.svg\""));
+    assert!(html.contains(
+        "<figcaption>path · <a href=\"plots/path.svg\">SVG</a> · <a href=\"plots/path.pdf\">PDF</a></figcaption>"
+    ));
+    assert!(html.contains("<figcaption>twist</figcaption>"), "no copies, no links");
+}
