@@ -99,7 +99,7 @@ impl Painter {
     /// Draws the frames of `plan` into `sink`; `Ok(false)` when the sink refused a frame (its
     /// writers' error then comes from [`FrameSink::finish`]). The GPU hands frames over in
     /// order to the sink's PNG workers; the CPU renderer's workers encode the frames they
-    /// draw, and copy them in order only for a GIF.
+    /// draw, and copy them in order only for a GIF or a video.
     pub fn frames(
         &self,
         plan: &FramePlan,
@@ -142,8 +142,8 @@ impl Painter {
                     }
                 };
                 let mut spare = || sink.spare();
-                let mut to_gif = |_: usize, img| {
-                    if sink.push_to_gif(img) {
+                let mut in_order_writers = |_: usize, img| {
+                    if sink.push_in_order(img) {
                         Ok(())
                     } else {
                         Err(())
@@ -151,7 +151,7 @@ impl Painter {
                 };
                 let in_order: Option<(&mut dyn FnMut() -> _, &mut dyn FnMut(_, _) -> _)> =
                     match sink.wants_images_in_order() {
-                        true => Some((&mut spare, &mut to_gif)),
+                        true => Some((&mut spare, &mut in_order_writers)),
                         false => None,
                     };
                 let result = raster::frames::render_some_frames_in_place(

@@ -1,5 +1,6 @@
-//! Where rendered frames go: numbered PNG files written by worker threads, an optional GIF
-//! streamed by its own thread, and a progress bar on a terminal, behind one [`FrameSink`]. The
+//! Where rendered frames go: numbered PNG files written by worker threads, an optional GIF and
+//! an optional MP4 each streamed by a thread of its own, and a progress bar on a terminal,
+//! behind one [`FrameSink`]. The
 //! renderer hands each frame over in order and keeps going while the workers encode; at most a
 //! few frames are in memory however long the run.
 
@@ -13,7 +14,7 @@ use std::thread::JoinHandle;
 use super::png::PngPool;
 use super::{AtomicFile, OutputError, WriteError, create_dir};
 
-/// Frames queued for the PNG workers and for the GIF writer, each.
+/// Frames queued for the PNG workers, the GIF writer and the video writer, each.
 const QUEUE: usize = 4;
 
 /// File name of frame `i` of `n` (at least four digits, more when needed).
@@ -31,6 +32,8 @@ pub struct FrameSinkConfig {
     pub count: usize,
     /// Also stream the frames into a GIF.
     pub gif: Option<GifConfig>,
+    /// Also stream the frames into an MP4.
+    pub video: Option<VideoConfig>,
     /// Label of a progress bar on stderr, shown only when stderr is a terminal.
     pub progress: Option<String>,
 }
@@ -46,7 +49,18 @@ pub struct GifConfig {
     pub reserved_colors: Vec<[u8; 3]>,
 }
 
-type GifWriter = (
+/// The MP4 a [`FrameSink`] streams every frame into.
+#[derive(Clone, Debug)]
+pub struct VideoConfig {
+    pub path: PathBuf,
+    /// How long each frame lasts.
+    pub timing: super::video::VideoTiming,
+    /// The colour an odd-sized frame is padded with to even sides (its background).
+    pub pad: [u8; 3],
+}
+
+/// A thread that takes every frame in order (the GIF's or the video's), and its queue.
+type InOrderWriter = (
     SyncSender<Arc<image::RgbaImage>>,
     JoinHandle<Result<(), WriteError>>,
 );
@@ -62,7 +76,8 @@ pub struct FrameSink {
     /// error one of them met.
     written_here: AtomicUsize,
     error_here: Mutex<Option<WriteError>>,
-    gif: Option<GifWriter>,
+    gif: Option<InOrderWriter>,
+    video: Option<InOrderWriter>,
     bar: Option<indicatif::ProgressBar>,
 }
 
@@ -85,7 +100,14 @@ impl FrameSink {
             pool: PngPool::recycling(workers, QUEUE, Some(spare_tx.clone())),
             written_here: AtomicUsize::new(0),
             error_here: Mutex::new(None),
-            gif: cfg.gif.as_ref().map(|g| gif_writer(g.clone(), spare_tx)),
+            gif: cfg
+                .gif
+                .as_ref()
+                .map(|g| gif_writer(g.clone(), spare_tx.clone())),
+            video: cfg
+                .video
+                .as_ref()
+                .map(|v| video_writer(v.clone(), spare_tx)),
             bar,
         })
     }
@@ -125,22 +147,23 @@ impl FrameSink {
         self.error_here.lock().map_or(true, |e| e.is_some())
     }
 
-    /// Whether frames must also come in order as images ([`FrameSink::push_to_gif`]): when a
-    /// GIF is written.
+    /// Whether frames must also come in order as images ([`FrameSink::push_in_order`]): when a
+    /// GIF or a video is written.
     pub fn wants_images_in_order(&self) -> bool {
-        self.gif.is_some()
+        self.gif.is_some() || self.video.is_some()
     }
 
-    /// Hands frame `i` to the GIF writer only (its PNG was written by
-    /// [`FrameSink::write_here`]); frames must come in order. False once the GIF writer stopped.
-    pub fn push_to_gif(&self, img: image::RgbaImage) -> bool {
+    /// Hands frame `i` to the GIF and video writers only (its PNG was written by
+    /// [`FrameSink::write_here`]); frames must come in order. False once one of them stopped.
+    pub fn push_in_order(&self, img: image::RgbaImage) -> bool {
         if super::transaction::interrupted().is_some() {
             return false;
         }
-        match &self.gif {
-            Some((tx, _)) => tx.send(Arc::new(img)).is_ok(),
-            None => true,
-        }
+        let img = Arc::new(img);
+        [&self.gif, &self.video]
+            .into_iter()
+            .flatten()
+            .all(|(tx, _)| tx.send(img.clone()).is_ok())
     }
 
     /// Hands frame `i` over; blocks while the queues are full. False once a writer has stopped
@@ -151,8 +174,8 @@ impl FrameSink {
             return false;
         }
         let img = Arc::new(img);
-        if let Some((tx, _)) = &self.gif {
-            // A GIF writer that stopped reports why from `finish`.
+        for (tx, _) in [&self.gif, &self.video].into_iter().flatten() {
+            // A writer that stopped reports why from `finish`.
             let _ = tx.send(img.clone());
         }
         if let Some(b) = &self.bar {
@@ -167,15 +190,24 @@ impl FrameSink {
         let Self {
             pool,
             gif,
+            video,
             bar,
             written_here,
             error_here,
             ..
         } = self;
-        let gif_result = gif.map(|(tx, handle)| {
-            drop(tx);
-            handle.join()
-        });
+        let join = |w: Option<InOrderWriter>, what: &'static str| match w {
+            None => Ok(()),
+            Some((tx, handle)) => {
+                drop(tx);
+                match handle.join() {
+                    Ok(result) => result.map_err(OutputError::from),
+                    Err(_) => Err(OutputError::Panicked(what)),
+                }
+            }
+        };
+        let gif = join(gif, "GIF writer");
+        let video = join(video, "video writer");
         let written = pool.finish();
         if let Some(b) = bar {
             b.finish_and_clear();
@@ -184,11 +216,7 @@ impl FrameSink {
         if let Some(e) = error_here.into_inner().ok().flatten() {
             return Err(e.into());
         }
-        match gif_result {
-            None | Some(Ok(Ok(()))) => Ok(written),
-            Some(Ok(Err(e))) => Err(e.into()),
-            Some(Err(_)) => Err(OutputError::Panicked("GIF writer")),
-        }
+        gif.and(video).map(|()| written)
     }
 }
 
@@ -204,7 +232,7 @@ fn progress_bar(label: &str, n: usize) -> indicatif::ProgressBar {
 
 /// A thread that streams the frames it is handed (all drawn frames, in order) into the GIF,
 /// keeping those its timing keeps, and renames the GIF into place at the end.
-fn gif_writer(cfg: GifConfig, spare: Sender<image::RgbaImage>) -> GifWriter {
+fn gif_writer(cfg: GifConfig, spare: Sender<image::RgbaImage>) -> InOrderWriter {
     let (tx, rx) = std::sync::mpsc::sync_channel::<Arc<image::RgbaImage>>(QUEUE);
     let handle = std::thread::spawn(move || -> Result<(), WriteError> {
         let GifConfig {
@@ -229,6 +257,32 @@ fn gif_writer(cfg: GifConfig, spare: Sender<image::RgbaImage>) -> GifWriter {
                 super::png::give_back(Some(&spare), img);
             }
         } // dropping the stream writes the GIF trailer
+        file.commit()
+    });
+    (tx, handle)
+}
+
+/// A thread that encodes every frame it is handed, in order, into the MP4 and renames it into
+/// place at the end; the video's size is the first frame's.
+fn video_writer(cfg: VideoConfig, spare: Sender<image::RgbaImage>) -> InOrderWriter {
+    let (tx, rx) = std::sync::mpsc::sync_channel::<Arc<image::RgbaImage>>(QUEUE);
+    let handle = std::thread::spawn(move || -> Result<(), WriteError> {
+        let VideoConfig { path, timing, pad } = cfg;
+        let mut frames = rx.into_iter();
+        let Some(first) = frames.next() else {
+            return Ok(());
+        };
+        let video_err =
+            |e: super::video::VideoError| WriteError::new(&path, std::io::Error::other(e));
+        let mut file = AtomicFile::create(&path)?;
+        let (w, h) = first.dimensions();
+        let mut stream =
+            super::video::Mp4Stream::new(file.writer(), w, h, timing, pad).map_err(video_err)?;
+        for img in std::iter::once(first).chain(frames) {
+            stream.push(&img).map_err(video_err)?;
+            super::png::give_back(Some(&spare), img);
+        }
+        stream.finish().map_err(video_err)?;
         file.commit()
     });
     (tx, handle)

@@ -1,5 +1,5 @@
-//! Files written from a finished run: the trajectory CSV, the JSON summary, PNG frames and GIF
-//! (through one [`frames::FrameSink`]).
+//! Files written from a finished run: the trajectory CSV, the JSON summary, PNG frames, GIF
+//! and MP4 (through one [`frames::FrameSink`]).
 //!
 //! Every file is written under a temporary name in its destination folder and renamed into
 //! place, so a reader never sees half a file and a failed run leaves no partial output. This
@@ -12,6 +12,7 @@ pub mod gif;
 pub mod png;
 pub mod summary;
 pub mod transaction;
+pub mod video;
 
 use std::fs;
 use std::io::{BufWriter, Write};

@@ -138,6 +138,14 @@ pub struct RenderReport {
     /// The GIF frames' mean delay in seconds (their delays are whole centiseconds; the GIF
     /// plays `gif_frames * gif_frame_delay_s` s in all).
     pub gif_frame_delay_s: Option<f64>,
+    /// The H.264 video, relative to the output folder, and its frames (every drawn one).
+    pub video: Option<String>,
+    pub video_frames: Option<usize>,
+    /// Its frames a second: `video_timescale / video_frame_ticks`, each frame lasting exactly
+    /// `video_frame_ticks` ticks of `1 / video_timescale` s.
+    pub video_fps: Option<f64>,
+    pub video_timescale: Option<u32>,
+    pub video_frame_ticks: Option<u32>,
     /// Wall-clock time, for the terminal only: `summary.json` is the same bytes for the same
     /// scenario and renderer.
     #[serde(skip)]

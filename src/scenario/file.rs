@@ -62,8 +62,11 @@ pub struct RenderFile {
     pub axis: Option<S<Vec<f64>>>,
     /// Draw every n-th step.
     pub stride: Option<S<i64>>,
-    /// Playback rate of the GIF, frames per second (default: real time, 1 / (stride * dt)).
+    /// Playback rate of the GIF and the MP4, frames per second (default: real time,
+    /// 1 / (stride * dt)).
     pub fps: Option<S<f64>>,
+    /// Playback speed factor of the GIF and the MP4 (default 1: real time, or `fps`).
+    pub speed: Option<S<f64>>,
     /// Text size factor (1: the usual size).
     pub font_scale: Option<S<f64>>,
     pub body: Option<S<BodyFile>>,

@@ -1,5 +1,6 @@
 //! The `[render]` table: how frames and summary plots are to be drawn, checked into
-//! [`RenderSettings`] (frame and plot size, axis, stride, GIF rate, body, title, colours, length unit).
+//! [`RenderSettings`] (frame and plot size, axis, stride, playback rate and speed, body, title,
+//! colours, length unit).
 //!
 //! This is scenario data, not drawing: it must not know the animation, the plots or the GPU
 //! that consume it.
@@ -14,6 +15,10 @@ pub const MAX_SIDE: u32 = 8192;
 
 /// The highest `[render] fps` accepted (a GIF shows at most 50 frames a second anyway).
 pub const MAX_FPS: f64 = 1000.0;
+
+/// The range of `[render] speed`: from a hundredth of real time (slow motion) to a hundred
+/// times faster.
+pub const SPEED_RANGE: (f64, f64) = (0.01, 100.0);
 
 /// The range of `[render] font_scale`: text from a quarter to four times its usual size.
 pub const FONT_SCALE_RANGE: (f64, f64) = (0.25, 4.0);
@@ -30,9 +35,12 @@ pub struct RenderSettings {
     pub axis: Option<[f64; 4]>,
     /// Every `stride`-th step is drawn (the lecture uses 5).
     pub stride: usize,
-    /// How many drawn frames the GIF plays per second; `None` plays in real time (each frame
-    /// lasts stride * dt).
+    /// How many drawn frames the GIF and the MP4 play per second; `None` plays in real time
+    /// (each frame lasts stride * dt).
     pub fps: Option<f64>,
+    /// Playback speed factor: a frame lasts its time (stride * dt or 1 / fps) divided by this
+    /// (2: twice as fast, 0.5: slow motion).
+    pub speed: f64,
     /// Text size factor for frames and plots (1: the usual size), for slides seen from afar.
     pub font_scale: f32,
     pub body_length: f64,
@@ -86,13 +94,14 @@ impl RendererChoice {
 }
 
 impl RenderSettings {
-    /// How long each drawn frame lasts in a GIF of a run with steps of `dt`: 1 / `fps`, or
-    /// stride * dt (real time).
-    pub fn gif_frame_seconds(&self, dt: f64) -> f64 {
-        match self.fps {
+    /// How long each drawn frame plays in the GIF and the MP4 of a run with steps of `dt`:
+    /// 1 / `fps`, or stride * dt (real time), divided by `speed`.
+    pub fn frame_seconds(&self, dt: f64) -> f64 {
+        let at_speed_1 = match self.fps {
             Some(fps) => 1.0 / fps,
             None => dt * self.stride as f64,
-        }
+        };
+        at_speed_1 / self.speed
     }
 }
 
@@ -104,6 +113,7 @@ impl Default for RenderSettings {
             axis: None,
             stride: 1,
             fps: None,
+            speed: 1.0,
             font_scale: 1.0,
             body_length: 0.4,
             body_width: 0.2,
@@ -164,6 +174,18 @@ pub(super) fn resolve(loc: &Located, r: &RenderFile) -> Result<RenderSettings, S
             ));
         }
         cfg.fps = Some(v);
+    }
+    if let Some(f) = &r.speed {
+        let v = *f.get_ref();
+        let (lo, hi) = SPEED_RANGE;
+        if !(v.is_finite() && (lo..=hi).contains(&v)) {
+            return Err(loc.at(
+                f.span(),
+                "render.speed",
+                format!("must be a playback speed factor from {lo} to {hi} (got {v})"),
+            ));
+        }
+        cfg.speed = v;
     }
     if let Some(f) = &r.font_scale {
         let v = *f.get_ref();

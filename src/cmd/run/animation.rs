@@ -1,18 +1,22 @@
-//! The animation of one run: every frame into `DIR/frames/`, and `animation.gif` when asked.
+//! The animation of one run: every frame into `DIR/frames/`, and `animation.gif` and
+//! `animation.mp4` when asked.
 
 use std::path::{Path, PathBuf};
 
 use super::Options;
 use crate::Error;
 use crate::cmd::painter::Painter;
+use crate::draw::color::WHITE;
 use crate::kinematics::Run;
-use crate::output::frames::{FrameSink, FrameSinkConfig, GifConfig};
+use crate::output::frames::{FrameSink, FrameSinkConfig, GifConfig, VideoConfig};
 use crate::output::gif::GifTiming;
 use crate::output::summary::RenderReport;
+use crate::output::video::VideoTiming;
 use crate::scenario::Scenario;
 use crate::view::FramePlan;
+use crate::view::palette::opaque_rgb8;
 
-/// Draws every frame into `DIR/frames/` (and `DIR/animation.gif`).
+/// Draws every frame into `DIR/frames/` (and `DIR/animation.gif`, `DIR/animation.mp4`).
 pub(super) fn render_animation(
     painter: &Painter,
     scenario: &Scenario,
@@ -24,10 +28,20 @@ pub(super) fn render_animation(
     let start = std::time::Instant::now();
     let sim = &scenario.simulation;
     let cfg = &scenario.render;
+    if opts.video
+        && let Err(e) = crate::output::video::check_size(cfg.width, cfg.height)
+    {
+        return Err(Error::Usage(format!(
+            "{}: key `render.size`: --video: {e}",
+            scenario.source
+        )));
+    }
     let plan = FramePlan::new(sim, run, cfg);
     let frame_dir = out_dir.join("frames");
     let gif_timing = gif_timing(scenario, plan.rows.len());
     let gif_path = out_dir.join("animation.gif");
+    let video_timing = video_timing(scenario);
+    let video_path = out_dir.join("animation.mp4");
     let sink = FrameSink::new(&FrameSinkConfig {
         dir: frame_dir.clone(),
         count: plan.rows.len(),
@@ -35,6 +49,12 @@ pub(super) fn render_animation(
             path: gif_path.clone(),
             timing: gif_timing.clone(),
             reserved_colors: crate::view::palette::solid_colors(&plan, &run.trajectory),
+        }),
+        video: opts.video.then(|| VideoConfig {
+            path: video_path.clone(),
+            timing: video_timing,
+            // The frame's background: what the renderer clears to.
+            pad: opaque_rgb8(WHITE).unwrap_or([255; 3]),
         }),
         progress: opts.progress.then(|| sim.name.clone()),
     })?;
@@ -59,6 +79,9 @@ pub(super) fn render_animation(
     if opts.gif {
         files.push(gif_path);
     }
+    if opts.video {
+        files.push(video_path);
+    }
     files.push(frame_dir);
     Ok(RenderReport {
         renderer: painter.kind().into(),
@@ -70,14 +93,21 @@ pub(super) fn render_animation(
         gif: opts.gif.then(|| "animation.gif".into()),
         gif_frames: opts.gif.then_some(gif_timing.kept.len()),
         gif_frame_delay_s: opts.gif.then(|| gif_timing.mean_delay_s()),
+        video: opts.video.then(|| "animation.mp4".into()),
+        video_frames: opts.video.then_some(written),
+        video_fps: opts.video.then(|| video_timing.fps()),
+        video_timescale: opts.video.then_some(video_timing.timescale),
+        video_frame_ticks: opts.video.then_some(video_timing.frame_ticks),
         render_seconds: start.elapsed().as_secs_f64(),
     })
 }
 
 /// Which of `drawn` frames of `scenario` its GIF keeps, and their delays.
 pub fn gif_timing(scenario: &Scenario, drawn: usize) -> GifTiming {
-    GifTiming::new(
-        drawn,
-        scenario.render.gif_frame_seconds(scenario.simulation.dt),
-    )
+    GifTiming::new(drawn, scenario.render.frame_seconds(scenario.simulation.dt))
+}
+
+/// How long each frame of `scenario`'s MP4 lasts, in exact ticks.
+pub fn video_timing(scenario: &Scenario) -> VideoTiming {
+    VideoTiming::new(scenario.render.frame_seconds(scenario.simulation.dt))
 }

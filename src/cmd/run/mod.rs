@@ -43,9 +43,13 @@ pub struct Args {
     /// Draw the summary plots but no animation frames.
     #[arg(long)]
     pub plots_only: bool,
-    /// Also write animation.gif (real time: a frame lasts stride * dt, or 1 / [render] fps).
+    /// Also write animation.gif (real time: a frame lasts stride * dt, or 1 / [render] fps,
+    /// divided by [render] speed).
     #[arg(long, conflicts_with_all = ["no_render", "plots_only"])]
     pub gif: bool,
+    /// Also write animation.mp4 (H.264, every frame, timed as the GIF but exactly).
+    #[arg(long, conflicts_with_all = ["no_render", "plots_only"])]
+    pub video: bool,
     /// Print the renderer (and GPU adapter) used.
     #[arg(long, short)]
     pub verbose: bool,
@@ -107,6 +111,7 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
         frames: !args.no_render && !args.plots_only,
         plots: !args.no_render,
         gif: args.gif,
+        video: args.video,
         progress: !args.quiet,
         renderer: args.renderer,
         only_frames: None,
@@ -180,6 +185,8 @@ pub struct Options {
     pub plots: bool,
     /// Also write `animation.gif`.
     pub gif: bool,
+    /// Also write `animation.mp4`.
+    pub video: bool,
     /// Show a progress bar on stderr (only when it is a terminal).
     pub progress: bool,
     /// Overrides the scenario's `[render] renderer`.
@@ -197,6 +204,7 @@ impl Default for Options {
             frames: true,
             plots: true,
             gif: false,
+            video: false,
             progress: false,
             renderer: None,
             only_frames: None,

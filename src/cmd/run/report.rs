@@ -10,10 +10,14 @@ use crate::numfmt::Fixed;
 /// The note for the terminal when a run's GIF leaves frames out.
 pub fn gif_note(o: &RunOutcome) -> Option<String> {
     let drawn = o.render.as_ref().filter(|r| r.gif.is_some())?.frames;
-    let cause = match o.scenario.render.fps {
+    let cfg = &o.scenario.render;
+    let mut cause = match cfg.fps {
         Some(fps) => format!("[render] fps = {fps}"),
         None => "stride * dt".into(),
     };
+    if cfg.speed != 1.0 {
+        cause += &format!(" at [render] speed = {}", cfg.speed);
+    }
     gif_timing(&o.scenario, drawn).note("animation.gif", &cause)
 }
 
