@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use wmr::cmd::run::{Options, run_scenario};
+use wmr::cmd::run::{Options, VectorFormats, run_scenario};
 use wmr::scenario::{RendererChoice, Scenario, builtin};
 
 /// Chromium, if installed: `/usr/bin/chromium` or `chromium` on PATH.
@@ -112,9 +112,17 @@ fn attribute(html: &str, id: &str, attr: &str) -> Option<String> {
     Some(tag[at..at + tag[at..].find('"')?].to_string())
 }
 
+/// What a test run writes besides frames and PNG plots.
+#[derive(Clone, Copy, Default)]
+struct Extras {
+    gif: bool,
+    video: bool,
+    vector: bool,
+}
+
 /// Runs built-in scenario `name` into `dir` on the CPU renderer with small pictures and about
 /// eight frames (the page is what is tested, not the drawing).
-fn small_run(name: &str, dir: &Path, gif: bool, frames: bool) {
+fn small_run(name: &str, dir: &Path, extras: Extras, frames: bool) {
     let mut sc = Scenario::from_path_or_builtin(name).unwrap();
     let rows = sc.simulation.total_steps() + 1;
     sc.render.stride = rows.div_ceil(8).max(1);
@@ -125,7 +133,12 @@ fn small_run(name: &str, dir: &Path, gif: bool, frames: bool) {
     let opts = Options {
         out: Some(dir.to_path_buf()),
         frames,
-        gif,
+        gif: extras.gif,
+        video: extras.video,
+        vector: VectorFormats {
+            svg: extras.vector,
+            pdf: extras.vector,
+        },
         renderer: Some(RendererChoice::Cpu),
         ..Options::default()
     };
@@ -208,13 +221,36 @@ fn every_builtin_scenarios_page_loads_in_chromium() {
     let t = tempfile::tempdir().unwrap();
     for (i, b) in builtin::ALL.iter().enumerate() {
         let dir = t.path().join(b.name);
-        // A few with a GIF, which then stands in for the video.
-        let gif = i % 5 == 0;
-        small_run(b.name, &dir, gif, true);
+        // A few with a GIF, some with the MP4 (the GIF inside it as the fallback), some with
+        // SVG and PDF copies of the plots, which the page links but does not show.
+        let extras = Extras {
+            gif: i % 5 == 0,
+            video: i % 3 == 0,
+            vector: i % 4 == 1,
+        };
+        small_run(b.name, &dir, extras, true);
         let page = std::fs::read_to_string(dir.join("index.html")).unwrap();
-        assert_eq!(page.contains("src=\"animation.gif\""), gif, "{}", b.name);
-        let (images, _videos) = check_loads(&browser, &dir);
-        let plots = std::fs::read_dir(dir.join("plots")).unwrap().count();
+        assert_eq!(
+            page.contains("src=\"animation.gif\""),
+            extras.gif,
+            "{}",
+            b.name
+        );
+        assert_eq!(
+            page.contains("src=\"animation.mp4\""),
+            extras.video,
+            "{}",
+            b.name
+        );
+        assert_eq!(page.contains(".pdf\">PDF</a>"), extras.vector, "{}", b.name);
+        let (images, videos) = check_loads(&browser, &dir);
+        assert_eq!(videos, usize::from(extras.video), "{}: the video", b.name);
+        let plots = std::fs::read_dir(dir.join("plots"))
+            .unwrap()
+            .filter(|e| e.as_ref().unwrap().path().extension().unwrap() == "png")
+            .count();
+        // The animation's picture: the first frame or the GIF, which stands inside the video
+        // when there is one (a browser loads it even where it plays the video).
         assert_eq!(images, plots + 1, "{}: the plots and the animation", b.name);
         let shot = check_screenshot(&browser, &dir);
         if b.name == builtin::DEFAULT {
@@ -229,7 +265,7 @@ fn every_builtin_scenarios_page_loads_in_chromium() {
 fn a_page_without_frames_loads_too() {
     let t = tempfile::tempdir().unwrap();
     let dir = t.path().join("plots-only");
-    small_run("car-circle", &dir, false, false);
+    small_run("car-circle", &dir, Extras::default(), false);
     let page = std::fs::read_to_string(dir.join("index.html")).unwrap();
     assert!(page.contains("This run drew no animation frames."));
     assert!(!page.contains("frames/"));

@@ -45,7 +45,8 @@ pub struct Args {
     /// Draw the summary plots but no animation frames.
     #[arg(long)]
     pub plots_only: bool,
-    /// Also write animation.gif (real time: a frame lasts stride * dt, or 1 / [render] fps).
+    /// Also write animation.gif (real time: a frame lasts stride * dt, or 1 / [render] fps,
+    /// divided by [render] speed).
     #[arg(long, conflicts_with_all = ["no_render", "plots_only"])]
     pub gif: bool,
     /// Also write each summary plot as plots/NAME.svg (text as text, DejaVu Sans).
@@ -54,6 +55,9 @@ pub struct Args {
     /// Also write each summary plot as plots/NAME.pdf (one page, 1 px = 0.75 pt, font embedded).
     #[arg(long, conflicts_with = "no_render")]
     pub pdf: bool,
+    /// Also write animation.mp4 (H.264, every frame, timed as the GIF but exactly).
+    #[arg(long, conflicts_with_all = ["no_render", "plots_only"])]
+    pub video: bool,
     /// Print the renderer (and GPU adapter) used.
     #[arg(long, short)]
     pub verbose: bool,
@@ -119,6 +123,7 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
             svg: args.svg,
             pdf: args.pdf,
         },
+        video: args.video,
         progress: !args.quiet,
         renderer: args.renderer,
         only_frames: None,
@@ -194,6 +199,8 @@ pub struct Options {
     pub gif: bool,
     /// Also write the summary plots as SVG and/or PDF.
     pub vector: VectorFormats,
+    /// Also write `animation.mp4`.
+    pub video: bool,
     /// Show a progress bar on stderr (only when it is a terminal).
     pub progress: bool,
     /// Overrides the scenario's `[render] renderer`.
@@ -212,6 +219,7 @@ impl Default for Options {
             plots: true,
             gif: false,
             vector: VectorFormats::default(),
+            video: false,
             progress: false,
             renderer: None,
             only_frames: None,

@@ -264,5 +264,8 @@ fn vector_copies_are_linked_from_their_png_not_shown_as_images() {
     assert!(html.contains(
         "<figcaption>path · <a href=\"plots/path.svg\">SVG</a> · <a href=\"plots/path.pdf\">PDF</a></figcaption>"
     ));
-    assert!(html.contains("<figcaption>twist</figcaption>"), "no copies, no links");
+    assert!(
+        html.contains("<figcaption>twist</figcaption>"),
+        "no copies, no links"
+    );
 }
