@@ -160,6 +160,29 @@ pub struct Document<'a> {
     pub motor_sizing: Option<&'a crate::dynamics::sizing::Sizing>,
 }
 
+/// One run's entry in the `summary.json` of runs drawn together: its name, where its
+/// trajectory is, the single-run summary and its motor sizing.
+#[derive(Serialize)]
+pub struct RunEntry<'a> {
+    pub name: &'a str,
+    /// Its `trajectory.csv`, relative to the output folder.
+    pub trajectory: String,
+    #[serde(flatten)]
+    pub summary: &'a Summary,
+    pub motor_sizing: Option<&'a crate::dynamics::sizing::Sizing>,
+}
+
+/// The `summary.json` of runs drawn together (`wmr run --together`): one entry per run, in the
+/// order drawn, and what was drawn, once.
+#[derive(Serialize)]
+pub struct TogetherDocument<'a> {
+    pub runs: Vec<RunEntry<'a>>,
+    pub render: Option<&'a RenderReport>,
+    pub renderer: Option<&'static str>,
+    pub adapter: Option<String>,
+    pub plots: &'a [String],
+}
+
 /// A and W as nested rows (empty for robots without wheels).
 pub fn matrices(robot: &Robot) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
     robot.wheels.as_ref().map_or((vec![], vec![]), |m| {

@@ -4,7 +4,8 @@
 //!
 //! Only what changed is rasterized: frame 0 is drawn whole, and each later frame redraws, in
 //! full (every layer, clipped to the rectangle), the rectangle covering the robot's previous
-//! and current place and the path's new segments, plus the title's own box when its text
+//! and current place and the path's new segments (and those of the other runs drawn together),
+//! plus the title's own box when its text
 //! changes. Everything outside those rectangles is the same in both frames, so it
 //! is kept from the previous frame. On a software rasterizer this is most of the speed. A
 //! rectangle is rasterized at an offset, whose rounding may, rarely, put an anti-aliased edge
@@ -204,19 +205,21 @@ impl Layers {
         })
     }
 
-    /// Uploads frame `frame`'s robot pose and overlay, and encodes one render pass per
-    /// rectangle; returns the rectangles' read-backs, started.
-    fn encode_frame(
+    /// Tessellates frame `frame`'s per-frame content into the overlay buffer: the other runs
+    /// drawn together first (drawn under the robot), then the overlay (title, marks: over
+    /// everything). Returns how many vertices the other runs take.
+    fn upload_overlay(
         &mut self,
         ctx: &GpuContext,
         plan: &FramePlan,
         traj: &Trajectory,
         frame: usize,
-        rects: &[(u8, Rect)],
-    ) -> Result<Vec<PendingFrame>, RenderError> {
-        let mut enc = ctx.device.create_command_encoder(&Default::default());
-        self.geometry.encode_robot(&ctx.queue, &mut enc, frame);
+    ) -> Result<u32, RenderError> {
         self.overlay_vertices.clear();
+        let companions = plan.companion_primitives(frame);
+        self.renderer
+            .tessellate(&companions, &mut self.overlay_vertices)?;
+        let under_robot = self.overlay_vertices.len() as u32;
         self.renderer
             .tessellate(&plan.overlay(traj, frame), &mut self.overlay_vertices)?;
         if self.overlay_vertices.len() > self.overlay_capacity {
@@ -231,6 +234,22 @@ impl Layers {
                 bytemuck::cast_slice(&self.overlay_vertices),
             );
         }
+        Ok(under_robot)
+    }
+
+    /// Uploads frame `frame`'s robot pose and overlay, and encodes one render pass per
+    /// rectangle; returns the rectangles' read-backs, started.
+    fn encode_frame(
+        &mut self,
+        ctx: &GpuContext,
+        plan: &FramePlan,
+        traj: &Trajectory,
+        frame: usize,
+        rects: &[(u8, Rect)],
+    ) -> Result<Vec<PendingFrame>, RenderError> {
+        let mut enc = ctx.device.create_command_encoder(&Default::default());
+        self.geometry.encode_robot(&ctx.queue, &mut enc, frame);
+        let companions = self.upload_overlay(ctx, plan, traj, frame)?;
         // New glyphs (a character the probe did not cover) go up before this frame's pass.
         self.renderer.upload_atlas(&ctx.queue);
         let segments = (plan.path_count[frame] as usize).saturating_sub(1);
@@ -255,6 +274,12 @@ impl Layers {
                 buffer: path,
                 vertices: v,
             }));
+            if companions > 0 {
+                draws.push(Draw {
+                    buffer: &self.overlay,
+                    vertices: 0..companions,
+                });
+            }
             draws.push(Draw {
                 buffer: &self.geometry.robot,
                 vertices: 0..self.geometry.robot_vertices,
@@ -266,7 +291,7 @@ impl Layers {
             }));
             draws.push(Draw {
                 buffer: &self.overlay,
-                vertices: 0..self.overlay_vertices.len() as u32,
+                vertices: companions..self.overlay_vertices.len() as u32,
             });
             Region {
                 origin,
@@ -437,6 +462,9 @@ fn changed_rects(plan: &FramePlan, traj: &Trajectory, frame: usize) -> Vec<(u8, 
         if let Some(m) = plan.marker_rect(f) {
             r = r.union(m);
         }
+    }
+    if let Some(c) = plan.companion_rect(frame) {
+        r = r.union(c);
     }
     let mut out = vec![(0u8, r)];
     // The title's old and new text, when it changed.

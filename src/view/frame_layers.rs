@@ -188,15 +188,24 @@ fn legend_samples(
     samples
 }
 
+/// The legend of runs drawn together: one entry per run (replacing the single run's "Path"),
+/// and pixel points of the other runs the legend should avoid.
+pub(super) struct LegendRuns {
+    pub entries: Vec<LegendEntry>,
+    pub samples: Vec<[f32; 2]>,
+}
+
 /// The static layers: under the data (background, grid, desired path, waypoints) and over it
 /// (box, ticks, labels and the legend where the whole run covers least), and where the legend
-/// went. A title is left out: it changes per frame.
+/// went. A title is left out: it changes per frame. With `together`, the legend names every
+/// run and avoids every run's path.
 pub(super) fn static_layers(
     sim: &Simulation,
     run: &Run,
     cfg: &RenderSettings,
     axes: &AxesLayout,
     reach: f64,
+    together: Option<&LegendRuns>,
 ) -> (Vec<Primitive>, Vec<Primitive>, Rect) {
     let style = axes.style;
     // The renderer clears to white, the figure's colour: no full-frame rectangle to fill.
@@ -222,6 +231,10 @@ pub(super) fn static_layers(
             },
         },
     ];
+    if let Some(t) = together {
+        entries.truncate(1);
+        entries.extend(t.entries.iter().cloned());
+    }
     // A desired path, where the run has one: dashed, under the path.
     if let Some(reference) = &run.reference {
         let (line, entry) = reference_layer(reference, axes, cfg, style.data_line_px);
@@ -235,7 +248,11 @@ pub(super) fn static_layers(
     }
     entries.extend(mark_entries(run, cfg, style.unit));
     let legend = Legend::new(entries, axes);
-    let place = legend.best_place(axes, &legend_samples(run, axes, reach, &waypoints));
+    let mut samples = legend_samples(run, axes, reach, &waypoints);
+    if let Some(t) = together {
+        samples.extend_from_slice(&t.samples);
+    }
+    let place = legend.best_place(axes, &samples);
     let rect = legend.rect_at(axes, place);
     over.extend(legend.primitives(rect, axes));
     (under, over, rect)

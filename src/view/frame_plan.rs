@@ -14,6 +14,7 @@ use crate::scenario::RenderSettings;
 
 use super::frame_layers::{LOOKAHEAD_CIRCLE, LOOKAHEAD_POINT, static_layers};
 pub use super::robot_shape::{Affine2, RobotShape, place};
+pub use super::together::Companion;
 
 /// Most points of a run's path the frames draw (each becomes 24 vertices of 48 bytes: 144 MiB).
 pub const MAX_PATH_POINTS: usize = 1 << 17;
@@ -64,6 +65,8 @@ pub struct FramePlan {
     pub steering: Vec<Vec<f64>>,
     /// Where the legend is, in pixels.
     pub legend: Rect,
+    /// The other runs drawn in the same frames (`wmr run --together`); empty for one run.
+    pub companions: Vec<Companion>,
 }
 
 /// Length of the desired-pose mark at 800 x 800, in pixels.
@@ -100,7 +103,7 @@ pub fn title_for(template: &str, t: f64, decimals: usize) -> String {
 
 /// The data extent to keep in view: every pose and every finite desired pose, grown by `reach`
 /// (the robot's outline) on each side, as [x0, x1, y0, y1].
-fn view_extent(run: &Run, reach: f64) -> [f64; 4] {
+pub(super) fn view_extent(run: &Run, reach: f64) -> [f64; 4] {
     let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
     let reference = run.reference.iter().flatten().filter(|p| p.is_finite());
     // The desired path belongs in view too.
@@ -118,13 +121,14 @@ fn run_axes(
     run: &Run,
     cfg: &RenderSettings,
     style: Style,
-    reach: f64,
+    extent: [f64; 4],
+    limits: Option<[f64; 4]>,
     decimals: usize,
 ) -> AxesLayout {
     let last_t = run.trajectory.t.last().copied().unwrap_or(0.0);
     let spec = AxesSpec {
-        data: Some(view_extent(run, reach)),
-        limits: cfg.axis,
+        data: Some(extent),
+        limits,
         margin: 0.05,
         equal: true,
         xlabel: format!("x, [{}]", cfg.length_unit),
@@ -141,11 +145,14 @@ fn run_axes(
 
 /// The per-frame geometry relative to `origin`: each frame's pose, the decimated path, and how
 /// many of its points each frame draws.
-fn frame_geometry(
+/// `rows` are strictly increasing; at most `max_points` path points are kept where the frames
+/// allow.
+pub(super) fn frame_geometry(
     traj: &Trajectory,
     rows: &[usize],
     axes: &AxesLayout,
     origin: (f64, f64),
+    max_points: usize,
 ) -> (Vec<[f32; 3]>, Vec<[f32; 2]>, Vec<u32>) {
     let rel = |x: f64, y: f64| [(x - origin.0) as f32, (y - origin.1) as f32];
     let frame_poses = rows
@@ -162,7 +169,7 @@ fn frame_geometry(
     let mut tol = 0.25;
     let (kept, path_count) = loop {
         let (kept, counts) = decimate_path(&all_px, rows, tol);
-        if kept.len() <= MAX_PATH_POINTS || kept.len() <= rows.len() || !tol.is_finite() {
+        if kept.len() <= max_points || kept.len() <= rows.len() || !tol.is_finite() {
             break (kept, counts);
         }
         tol *= 2.0;
@@ -176,6 +183,17 @@ fn frame_geometry(
 
 impl FramePlan {
     pub fn new(sim: &Simulation, run: &Run, cfg: &RenderSettings) -> Self {
+        Self::build(sim, run, cfg, None)
+    }
+
+    /// The plan of `run` with `together`'s other runs drawn in the same frames (see
+    /// [`super::together`]); `None` is [`FramePlan::new`].
+    pub(super) fn build(
+        sim: &Simulation,
+        run: &Run,
+        cfg: &RenderSettings,
+        together: Option<&super::together::Together<'_>>,
+    ) -> Self {
         let traj = &run.trajectory;
         let robot = RobotShape::new(&sim.robot, cfg.body_length, cfg.body_width, cfg.body_color);
         let style = Style::for_size(cfg.width, cfg.height).scaled_text(cfg.font_scale);
@@ -192,7 +210,13 @@ impl FramePlan {
         });
         let frame_dt = sim.dt * cfg.stride as f64;
         let time_decimals = ticks::decimals_for((frame_dt * 1e9).round() / 1e9).min(6);
-        let axes = run_axes(run, cfg, style, reach, time_decimals);
+        let (mut extent, mut limits) = (view_extent(run, reach), cfg.axis);
+        // Runs drawn together: the axes hold every run, fixed limits widened to hold them.
+        if let Some(others) = together.and_then(|t| t.others_extent()) {
+            extent = super::together::union_extent(extent, others);
+            limits = limits.map(|l| super::together::union_extent(l, others));
+        }
+        let axes = run_axes(run, cfg, style, extent, limits, time_decimals);
         let origin = (
             0.5 * (axes.xlim.0 + axes.xlim.1),
             0.5 * (axes.ylim.0 + axes.ylim.1),
@@ -203,14 +227,19 @@ impl FramePlan {
             m1: [0.0, -(sy as f32)],
             t: axes.to_px(origin.0, origin.1),
         };
-        let (frame_poses, path, path_count) = frame_geometry(traj, &rows, &axes, origin);
+        let (frame_poses, path, path_count) =
+            frame_geometry(traj, &rows, &axes, origin, MAX_PATH_POINTS);
         let steering = if traj.steer_count > 0 {
             rows.iter().map(|&r| traj.steering_at(r).to_vec()).collect()
         } else {
             Vec::new()
         };
         let robot_local = robot.triangles(sx);
-        let (under, over, legend) = static_layers(sim, run, cfg, &axes, reach);
+        let times: Vec<f64> = rows.iter().map(|&r| traj.t[r]).collect();
+        let companions = together.map_or_else(Vec::new, |t| t.companions(&times, &axes, origin));
+        let legend_runs = together.map(|t| t.legend_runs(&companions, cfg, &axes, &map));
+        let (under, over, legend) =
+            static_layers(sim, run, cfg, &axes, reach, legend_runs.as_ref());
         Self {
             width: cfg.width,
             height: cfg.height,
@@ -234,6 +263,7 @@ impl FramePlan {
             reference_color: cfg.reference_color,
             steering,
             legend,
+            companions,
         }
     }
 
@@ -375,36 +405,7 @@ impl FramePlan {
 
     /// Robot-frame parts at frame `frame`'s pose, as primitives clipped to the plot.
     fn place_parts(&self, parts: &[super::robot_shape::ShapePart], frame: usize) -> Vec<Primitive> {
-        let clip = self.axes.plot;
-        let mut out = Vec::with_capacity(2 * parts.len());
-        let [x, y, psi] = self.frame_poses[frame];
-        let (s, c) = psi.sin_cos();
-        for part in parts {
-            let points: Vec<[f32; 2]> = part
-                .points
-                .iter()
-                .map(|p| {
-                    let (lx, ly) = (p[0] as f32, p[1] as f32);
-                    self.map.apply([x + c * lx - s * ly, y + s * lx + c * ly])
-                })
-                .collect();
-            out.push(Primitive::FillPolygon {
-                points: points.clone(),
-                color: part.fill,
-                clip: Some(clip),
-            });
-            if let Some((color, width_px)) = part.outline {
-                out.push(Primitive::Polyline {
-                    points,
-                    width_px,
-                    color,
-                    dash: None,
-                    closed: true,
-                    clip: Some(clip),
-                });
-            }
-        }
-        out
+        placed_parts(parts, self.frame_poses[frame], &self.map, self.axes.plot)
     }
 
     /// CPU reference of a frame's dynamic layer: the path up to the frame (pixels) and the
@@ -418,4 +419,43 @@ impl FramePlan {
             place(&self.robot_local, x, y, psi, &self.map, self.axes.plot),
         )
     }
+}
+
+/// Robot-frame parts at `pose` (x, y relative to the plan's origin, psi), mapped to pixels by
+/// `map`, as primitives clipped to `clip`: fills, then their outlines.
+pub(super) fn placed_parts(
+    parts: &[super::robot_shape::ShapePart],
+    pose: [f32; 3],
+    map: &Affine2,
+    clip: Rect,
+) -> Vec<Primitive> {
+    let mut out = Vec::with_capacity(2 * parts.len());
+    let [x, y, psi] = pose;
+    let (s, c) = psi.sin_cos();
+    for part in parts {
+        let points: Vec<[f32; 2]> = part
+            .points
+            .iter()
+            .map(|p| {
+                let (lx, ly) = (p[0] as f32, p[1] as f32);
+                map.apply([x + c * lx - s * ly, y + s * lx + c * ly])
+            })
+            .collect();
+        out.push(Primitive::FillPolygon {
+            points: points.clone(),
+            color: part.fill,
+            clip: Some(clip),
+        });
+        if let Some((color, width_px)) = part.outline {
+            out.push(Primitive::Polyline {
+                points,
+                width_px,
+                color,
+                dash: None,
+                closed: true,
+                clip: Some(clip),
+            });
+        }
+    }
+    out
 }

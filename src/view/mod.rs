@@ -10,7 +10,10 @@ pub mod identification;
 pub mod palette;
 pub mod robot_shape;
 pub mod summary;
+pub mod together;
+pub mod together_plots;
 
 pub use frame_plan::{FramePlan, decimate_path, frame_rows, title_for};
 pub use robot_shape::{Affine2, RobotShape, place};
 pub use summary::{SummaryPlot, summary_plots, wheel_labels};
+pub use together::{MAX_RUNS, RunToDraw, TogetherPlan, plan_together};

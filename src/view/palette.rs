@@ -47,6 +47,9 @@ pub fn solid_colors(plan: &FramePlan, traj: &Trajectory) -> Vec<[u8; 3]> {
     if frames > 0 {
         colors.extend(plan.robot_primitives(0).iter().map(primitive_color));
         colors.extend(plan.robot_local.iter().map(|v| v.color));
+        for frame in [0, frames - 1] {
+            colors.extend(plan.companion_primitives(frame).iter().map(primitive_color));
+        }
         let samples = OVERLAY_SAMPLES.min(frames);
         for k in 0..samples {
             let frame = k * (frames - 1) / (samples - 1).max(1);

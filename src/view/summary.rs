@@ -20,7 +20,7 @@ pub struct SummaryPlot {
 
 /// A series of the run, thinned before layout when it is long (see [`decimate::thin`]), so the
 /// figures of a five-million-step run hold tens of thousands of points.
-fn series(label: &str, x: &[f64], y: Vec<f64>, spec: &str) -> Series {
+pub(super) fn series(label: &str, x: &[f64], y: Vec<f64>, spec: &str) -> Series {
     let keep = decimate::thin(x, &y);
     let (x, y) = if keep.len() == x.len() && keep.len() == y.len() {
         (x.to_vec(), y)
@@ -33,7 +33,7 @@ fn series(label: &str, x: &[f64], y: Vec<f64>, spec: &str) -> Series {
     Series::new(Some(label), x, y, spec).expect("built-in line specs are valid")
 }
 
-fn time_axes(title: String, ylabel: &str, series: Vec<Series>) -> Axes {
+pub(super) fn time_axes(title: String, ylabel: &str, series: Vec<Series>) -> Axes {
     Axes {
         title: (!title.is_empty()).then_some(title),
         xlabel: "t, [s]".into(),
@@ -64,7 +64,7 @@ pub fn wheel_labels(robot: &Robot) -> Vec<String> {
 
 /// The robot's outline parts placed at `pose`, as patches in data coordinates.
 /// Steered wheels are drawn at `angles` (the run's steering angles at that pose).
-fn robot_patches(
+pub(super) fn robot_patches(
     shape: &RobotShape,
     pose: Pose,
     angles: &[f64],
@@ -182,7 +182,7 @@ fn states_plot(cx: &Ctx) -> SummaryPlot {
 
 /// The path followers' waypoint paths as a thin black line through squares, as the frames
 /// draw them; one legend entry for all.
-fn waypoint_series(sim: &Simulation) -> Vec<Series> {
+pub(super) fn waypoint_series(sim: &Simulation) -> Vec<Series> {
     sim.waypoint_lists()
         .into_iter()
         .enumerate()

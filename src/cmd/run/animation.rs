@@ -21,10 +21,24 @@ pub(super) fn render_animation(
     opts: &Options,
     files: &mut Vec<PathBuf>,
 ) -> Result<RenderReport, Error> {
+    let plan = FramePlan::new(&scenario.simulation, run, &scenario.render);
+    render_plan_animation(painter, scenario, run, &plan, out_dir, opts, files)
+}
+
+/// [`render_animation`] of a plan made already (runs drawn together: `run` is the first run as
+/// the plan shows it, `scenario` the first run's).
+pub(super) fn render_plan_animation(
+    painter: &Painter,
+    scenario: &Scenario,
+    run: &Run,
+    plan: &FramePlan,
+    out_dir: &Path,
+    opts: &Options,
+    files: &mut Vec<PathBuf>,
+) -> Result<RenderReport, Error> {
     let start = std::time::Instant::now();
     let sim = &scenario.simulation;
     let cfg = &scenario.render;
-    let plan = FramePlan::new(sim, run, cfg);
     let frame_dir = out_dir.join("frames");
     let gif_timing = gif_timing(scenario, plan.rows.len());
     let gif_path = out_dir.join("animation.gif");
@@ -34,7 +48,7 @@ pub(super) fn render_animation(
         gif: opts.gif.then(|| GifConfig {
             path: gif_path.clone(),
             timing: gif_timing.clone(),
-            reserved_colors: crate::view::palette::solid_colors(&plan, &run.trajectory),
+            reserved_colors: crate::view::palette::solid_colors(plan, &run.trajectory),
         }),
         progress: opts.progress.then(|| sim.name.clone()),
     })?;
@@ -47,7 +61,7 @@ pub(super) fn render_animation(
         }
         w
     });
-    let result = painter.frames(&plan, &run.trajectory, &sink, wanted.as_deref());
+    let result = painter.frames(plan, &run.trajectory, &sink, wanted.as_deref());
     // The writers' own error, when they stopped, explains a refused frame.
     let written = sink.finish()?;
     crate::cmd::interrupt::check()?;

@@ -17,6 +17,7 @@ use crate::scenario::{RendererChoice, Scenario, builtin};
 mod animation;
 mod plots;
 mod report;
+pub mod together;
 mod write;
 
 pub use animation::gif_timing;
@@ -26,14 +27,20 @@ use write::write_run;
 /// `wmr run [SCENARIO] [--out DIR] ...`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct Args {
-    /// Scenario file or built-in name (default: lecture10-spiral).
-    pub scenario: Option<String>,
+    /// Scenario files or built-in names (default: lecture10-spiral); more than one needs
+    /// --together.
+    pub scenario: Vec<String>,
     /// Output folder (default: out/<scenario name>).
     #[arg(long, short)]
     pub out: Option<PathBuf>,
-    /// Override the scenario's integrator.
-    #[arg(long, value_enum)]
-    pub integrator: Option<IntegratorArg>,
+    /// Override the scenario's integrator; a comma list (euler,rk4,exact) makes one run per
+    /// integrator, drawn together.
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub integrator: Vec<IntegratorArg>,
+    /// Draw every run (each scenario, and each integrator of a list) in the same frames and
+    /// plots (default --out: out/<first scenario's name>-together).
+    #[arg(long, conflicts_with = "check")]
+    pub together: bool,
     /// Print nothing on success (and no progress bar).
     #[arg(long, short)]
     pub quiet: bool,
@@ -81,6 +88,15 @@ impl From<IntegratorArg> for Integrator {
 }
 
 pub fn execute(args: &Args) -> Result<Verdict, Error> {
+    if args.scenario.len() > 1 && !args.together {
+        return Err(Error::Usage(format!(
+            "{} scenarios given: add --together to draw them in one picture, or run them one by one",
+            args.scenario.len()
+        )));
+    }
+    if args.together || args.integrator.len() > 1 {
+        return execute_together(args);
+    }
     if let Some(golden) = &args.check
         && !golden.is_dir()
     {
@@ -101,9 +117,9 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
         None => None,
     };
     let opts = Options {
-        scenario: args.scenario.clone(),
+        scenario: args.scenario.first().cloned(),
         out: args.out.clone(),
-        integrator: args.integrator.map(Integrator::from),
+        integrator: args.integrator.first().copied().map(Integrator::from),
         frames: !args.no_render && !args.plots_only,
         plots: !args.no_render,
         gif: args.gif,
@@ -163,6 +179,36 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
         }
         (None, _) => Ok(Verdict::Pass),
     }
+}
+
+/// `wmr run A B ... --together` (or an integrator list): every run in one picture.
+fn execute_together(args: &Args) -> Result<Verdict, Error> {
+    super::interrupt::install();
+    let opts = Options {
+        out: args.out.clone(),
+        frames: !args.no_render && !args.plots_only,
+        plots: !args.no_render,
+        gif: args.gif,
+        progress: !args.quiet,
+        renderer: args.renderer,
+        ..Options::default()
+    };
+    let integrators: Vec<Integrator> = args.integrator.iter().map(|&i| i.into()).collect();
+    let outcome = together::run_together(&args.scenario, &integrators, &opts)?;
+    if !args.quiet
+        && let Some(why) = &outcome.renderer_fallback
+    {
+        eprintln!("note: no hardware GPU ({why}): drawing with the embedded CPU renderer");
+    }
+    if args.verbose
+        && let Some(r) = &outcome.renderer
+    {
+        eprintln!("renderer: {r}");
+    }
+    if !args.quiet {
+        print!("{}", together::describe_together(&outcome));
+    }
+    Ok(Verdict::Pass)
 }
 
 /// What `wmr run` was asked to do.
