@@ -48,6 +48,10 @@ pub struct Animation<'a> {
 
 /// One run's model report and summary tables.
 pub struct RunSection<'a> {
+    /// The run's name in the pictures' legends (the scenario's name for a single run).
+    pub name: &'a str,
+    /// Its `trajectory.csv`, relative to the run folder.
+    pub trajectory: &'a str,
     pub summary: &'a Summary,
     pub model: &'a ModelJson,
     pub motor_sizing: Option<&'a Sizing>,
@@ -67,11 +71,24 @@ pub fn render(page: &Overview) -> String {
     if let Some(d) = page.description.filter(|d| !d.trim().is_empty()) {
         let _ = writeln!(s, "<p class=\"description\">{}</p>", escape(d.trim()));
     }
+    let trajectories: Vec<String> = page
+        .runs
+        .iter()
+        .map(|r| {
+            let label = if page.runs.len() > 1 {
+                escape(r.name)
+            } else {
+                "trajectory.csv".into()
+            };
+            format!("<a href=\"{}\">{label}</a>", href(r.trajectory))
+        })
+        .collect();
     let _ = writeln!(
         s,
         "<p class=\"source\">Scenario <code>{}</code> · numbers in <a href=\"summary.json\">summary.json</a> \
-         and <a href=\"trajectory.csv\">trajectory.csv</a></p>\n</header>\n<main>",
-        escape(page.source)
+         and {}</p>\n</header>\n<main>",
+        escape(page.source),
+        trajectories.join(", ")
     );
     s.push_str("<section class=\"top\">\n");
     animation(&mut s, &page.animation, page.name);

@@ -18,6 +18,7 @@ mod animation;
 mod page;
 mod plots;
 mod report;
+pub mod together;
 mod write;
 
 pub use animation::gif_timing;
@@ -28,14 +29,20 @@ use write::write_run;
 /// `wmr run [SCENARIO] [--out DIR] ...`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct Args {
-    /// Scenario file or built-in name (default: lecture10-spiral).
-    pub scenario: Option<String>,
+    /// Scenario files or built-in names (default: lecture10-spiral); more than one needs
+    /// --together.
+    pub scenario: Vec<String>,
     /// Output folder (default: out/<scenario name>).
     #[arg(long, short)]
     pub out: Option<PathBuf>,
-    /// Override the scenario's integrator.
-    #[arg(long, value_enum)]
-    pub integrator: Option<IntegratorArg>,
+    /// Override the scenario's integrator; a comma list (euler,rk4,exact) makes one run per
+    /// integrator, drawn together.
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub integrator: Vec<IntegratorArg>,
+    /// Draw every run (each scenario, and each integrator of a list) in the same frames and
+    /// plots (default --out: out/<first scenario's name>-together).
+    #[arg(long, conflicts_with = "check")]
+    pub together: bool,
     /// Print nothing on success (and no progress bar).
     #[arg(long, short)]
     pub quiet: bool,
@@ -93,6 +100,15 @@ impl From<IntegratorArg> for Integrator {
 }
 
 pub fn execute(args: &Args) -> Result<Verdict, Error> {
+    if args.scenario.len() > 1 && !args.together {
+        return Err(Error::Usage(format!(
+            "{} scenarios given: add --together to draw them in one picture, or run them one by one",
+            args.scenario.len()
+        )));
+    }
+    if args.together || args.integrator.len() > 1 {
+        return execute_together(args);
+    }
     if let Some(golden) = &args.check
         && !golden.is_dir()
     {
@@ -112,22 +128,7 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
         Some(dir) => super::golden::manifest_in(dir)?,
         None => None,
     };
-    let opts = Options {
-        scenario: args.scenario.clone(),
-        out: args.out.clone(),
-        integrator: args.integrator.map(Integrator::from),
-        frames: !args.no_render && !args.plots_only,
-        plots: !args.no_render,
-        gif: args.gif,
-        vector: VectorFormats {
-            svg: args.svg,
-            pdf: args.pdf,
-        },
-        video: args.video,
-        progress: !args.quiet,
-        renderer: args.renderer,
-        only_frames: None,
-    };
+    let opts = Options::from_args(args);
     let outcome = match &manifest {
         Some(m) => {
             let mut s = load(opts.scenario.as_deref())?;
@@ -182,6 +183,33 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
     }
 }
 
+/// `wmr run A B ... --together` (or an integrator list): every run in one picture.
+fn execute_together(args: &Args) -> Result<Verdict, Error> {
+    super::interrupt::install();
+    // Every run of the picture comes from the scenario list and the integrator list.
+    let opts = Options {
+        scenario: None,
+        integrator: None,
+        ..Options::from_args(args)
+    };
+    let integrators: Vec<Integrator> = args.integrator.iter().map(|&i| i.into()).collect();
+    let outcome = together::run_together(&args.scenario, &integrators, &opts)?;
+    if !args.quiet
+        && let Some(why) = &outcome.renderer_fallback
+    {
+        eprintln!("note: no hardware GPU ({why}): drawing with the embedded CPU renderer");
+    }
+    if args.verbose
+        && let Some(r) = &outcome.renderer
+    {
+        eprintln!("renderer: {r}");
+    }
+    if !args.quiet {
+        print!("{}", together::describe_together(&outcome));
+    }
+    Ok(Verdict::Pass)
+}
+
 /// What `wmr run` was asked to do.
 #[derive(Clone, Debug)]
 pub struct Options {
@@ -207,6 +235,28 @@ pub struct Options {
     pub renderer: Option<RendererChoice>,
     /// Write only these frames (by index; all when `None`), as a golden set needs.
     pub only_frames: Option<Vec<usize>>,
+}
+
+impl Options {
+    /// What the command line asks for (a single run: the first scenario and integrator).
+    pub fn from_args(args: &Args) -> Self {
+        Self {
+            scenario: args.scenario.first().cloned(),
+            out: args.out.clone(),
+            integrator: args.integrator.first().copied().map(Integrator::from),
+            frames: !args.no_render && !args.plots_only,
+            plots: !args.no_render,
+            gif: args.gif,
+            vector: VectorFormats {
+                svg: args.svg,
+                pdf: args.pdf,
+            },
+            video: args.video,
+            progress: !args.quiet,
+            renderer: args.renderer,
+            only_frames: None,
+        }
+    }
 }
 
 impl Default for Options {

@@ -1,5 +1,6 @@
-//! The overview page of one run, `DIR/index.html`: written last, from the files the run wrote
-//! before it (so it shows exactly what the folder holds) and the numbers of `summary.json`.
+//! The overview page of a run folder, `DIR/index.html`: written last, from the files the run
+//! wrote before it (so it shows exactly what the folder holds) and the numbers of
+//! `summary.json`, one section per run (several for runs drawn together).
 
 use std::path::{Path, PathBuf};
 
@@ -9,14 +10,28 @@ use crate::output::overview::{Animation, Overview, RunSection};
 use crate::output::summary::{RenderReport, Summary};
 use crate::scenario::Scenario;
 
-/// Writes `dir/index.html` for the run whose summary, render report and plots are given.
+/// One run of the folder, as the page shows it.
+pub(super) struct PageRun<'a> {
+    /// Its name in the legends.
+    pub name: &'a str,
+    /// Its `trajectory.csv`, relative to the folder.
+    pub trajectory: &'a str,
+    pub scenario: &'a Scenario,
+    pub summary: &'a Summary,
+}
+
+/// Writes `dir/index.html` for the runs (the first gives the page its title) whose render
+/// report and plots are given.
 pub(super) fn write_overview(
     dir: &Path,
-    scenario: &Scenario,
-    summary: &Summary,
+    title: &str,
+    runs: &[PageRun],
     render: Option<&RenderReport>,
     plots: &[String],
 ) -> Result<PathBuf, Error> {
+    let Some(first) = runs.first() else {
+        return Err(Error::Internal("an overview page of no run".into()));
+    };
     // Each animation file only when this run wrote it into its (fresh) staging folder.
     let written = |rel: String| dir.join(&rel).is_file().then_some(rel);
     let first_frame = render.and_then(|r| {
@@ -28,11 +43,21 @@ pub(super) fn write_overview(
     });
     let gif = written("animation.gif".into());
     let video = written("animation.mp4".into());
-    let model = output::model::model_json(&scenario.simulation.robot);
+    let models: Vec<_> = runs
+        .iter()
+        .map(|r| output::model::model_json(&r.scenario.simulation.robot))
+        .collect();
+    let mut sources: Vec<&str> = Vec::new();
+    for r in runs {
+        if !sources.contains(&r.scenario.source.as_str()) {
+            sources.push(&r.scenario.source);
+        }
+    }
+    let sources = sources.join(", ");
     let page = Overview {
-        name: &scenario.simulation.name,
-        source: &scenario.source,
-        description: scenario.description.as_deref(),
+        name: title,
+        source: &sources,
+        description: first.scenario.description.as_deref(),
         animation: Animation {
             video: video.as_deref(),
             gif: gif.as_deref(),
@@ -41,11 +66,17 @@ pub(super) fn write_overview(
             frames: render.map(|r| (r.frames, r.frame_dir.as_str())),
         },
         plots,
-        runs: vec![RunSection {
-            summary,
-            model: &model,
-            motor_sizing: scenario.sizing.as_ref(),
-        }],
+        runs: runs
+            .iter()
+            .zip(&models)
+            .map(|(r, model)| RunSection {
+                name: r.name,
+                trajectory: r.trajectory,
+                summary: r.summary,
+                model,
+                motor_sizing: r.scenario.sizing.as_ref(),
+            })
+            .collect(),
     };
     let path = dir.join("index.html");
     output::write_atomically(&path, |w| {

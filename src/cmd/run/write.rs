@@ -82,10 +82,16 @@ pub(super) fn write_run(
     })?;
     files.splice(0..0, [csv_path, json_path]);
     // Last, so that the page shows exactly what the run wrote.
+    let page_run = super::page::PageRun {
+        name: &scenario.simulation.name,
+        trajectory: "trajectory.csv",
+        scenario,
+        summary: &summary,
+    };
     files.push(super::page::write_overview(
         dir,
-        scenario,
-        &summary,
+        &scenario.simulation.name,
+        &[page_run],
         render.as_ref(),
         &plots,
     )?);

@@ -36,7 +36,7 @@ fn opt_num(x: Option<f64>, decimals: usize) -> String {
 pub(super) fn at_a_glance(s: &mut String, runs: &[RunSection], first: &Summary) {
     s.push_str("<div class=\"glance\">\n<h2>At a glance</h2>\n<table>\n<thead><tr><th></th>");
     for r in runs {
-        let _ = write!(s, "<th scope=\"col\">{}</th>", escape(&r.summary.scenario));
+        let _ = write!(s, "<th scope=\"col\">{}</th>", escape(r.name));
     }
     s.push_str("</tr></thead>\n<tbody>\n");
     let mut row = |label: &str, cell: &dyn Fn(&Summary) -> String| {
@@ -77,7 +77,7 @@ pub(super) fn run_section(s: &mut String, run: &RunSection, several: bool) {
     let h = if several { "h3" } else { "h2" };
     s.push_str("<section class=\"run\">\n");
     if several {
-        let _ = writeln!(s, "<h2>{}</h2>", escape(&run.summary.scenario));
+        let _ = writeln!(s, "<h2>{}</h2>", escape(run.name));
     }
     let _ = writeln!(s, "<{h}>Robot model</{h}>");
     model(s, run);

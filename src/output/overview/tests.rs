@@ -46,6 +46,8 @@ fn page(sc: &Scenario, summary: &Summary, animation: Animation, plots: &[String]
         animation,
         plots,
         runs: vec![RunSection {
+            name: &sc.simulation.name,
+            trajectory: "trajectory.csv",
             summary,
             model: &model,
             motor_sizing: sc.sizing.as_ref(),
