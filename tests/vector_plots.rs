@@ -244,8 +244,15 @@ fn svg_holds_the_plot_strings_as_text_in_the_embedded_font() {
     }
 }
 
+/// Whether poppler's tool `name` is installed; with `CI` set it must be (`.ci/run` installs
+/// poppler-utils), so a missing one fails rather than skips there.
 fn tool(name: &str) -> bool {
-    Command::new(name).arg("-v").output().is_ok()
+    let found = Command::new(name).arg("-v").output().is_ok();
+    assert!(
+        found || std::env::var_os("CI").is_none(),
+        "CI is set but {name} is not installed (.ci/run installs poppler-utils)"
+    );
+    found
 }
 
 #[test]

@@ -337,6 +337,10 @@ fn ffprobe(path: &Path) -> Option<serde_json::Value> {
         .output();
     match o {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            assert!(
+                std::env::var_os("CI").is_none(),
+                "CI is set but ffprobe is not installed (.ci/run installs ffmpeg)"
+            );
             eprintln!("ffprobe is not installed: its checks are skipped");
             None
         }
@@ -369,4 +373,33 @@ fn ffprobe_reads_h264_yuv420p_with_every_frame_and_the_right_duration() {
     assert_eq!(st["r_frame_rate"], "30/1", "{json}");
     let duration: f64 = st["duration"].as_str().unwrap().parse().unwrap();
     assert!((duration - 21.0 / 30.0).abs() < 1e-3, "{duration} s");
+}
+
+/// The check, on the lecture scene as it is built in (800 x 800, dt = 0.1 s, stride 1):
+/// one H.264 frame per drawn frame, at 1 / (stride * dt) frames a second, and a duration of
+/// frames / fps.
+#[test]
+fn ffprobe_on_the_lecture_scenes_video() {
+    let tmp = tempfile::tempdir().unwrap();
+    let s = Scenario::from_path_or_builtin("lecture10-spiral").unwrap();
+    let o = run_with_video(s, &tmp.path().join("lecture"));
+    let render = o.render.as_ref().unwrap();
+    let frames = render.frames;
+    let fps = summary(&o.out_dir)["render"]["video_fps"].as_f64().unwrap();
+    // A frame per stride * dt of simulated time, played in real time.
+    let cfg = &o.scenario.render;
+    let expected_fps = 1.0 / (cfg.stride as f64 * o.scenario.simulation.dt);
+    assert!((fps - expected_fps).abs() < 1e-9, "{fps} fps");
+    let Some(json) = ffprobe(&o.out_dir.join("animation.mp4")) else {
+        return;
+    };
+    let st = &json["streams"][0];
+    assert_eq!(st["codec_name"], "h264", "{json}");
+    assert_eq!(st["pix_fmt"], "yuv420p", "{json}");
+    assert_eq!(st["nb_read_frames"], frames.to_string(), "{json}");
+    let duration: f64 = st["duration"].as_str().unwrap().parse().unwrap();
+    assert!(
+        (duration - frames as f64 / fps).abs() < 1e-3,
+        "{duration} s for {frames} frames at {fps} fps"
+    );
 }
