@@ -282,3 +282,63 @@ fn a_page_without_frames_loads_too() {
         (std::fs::read_dir(dir.join("plots")).unwrap().count(), 0)
     );
 }
+
+#[test]
+fn a_page_of_runs_drawn_together_has_a_section_per_run_and_loads() {
+    let t = tempfile::tempdir().unwrap();
+    let scenario = |name: &str, speeds: &str| {
+        let path = t.path().join(format!("{name}.toml"));
+        let text = format!(
+            "name = \"{name}\"\ndescription = \"wheels {speeds}\"\n[robot]\nkind = \"differential\"\n\
+             wheel_radius = 0.2\nhalf_track = 0.5\n[sim]\ndt = 0.5\n[[segment]]\nduration = 5.0\n\
+             wheel_speeds = [{speeds}]\n[render]\nsize = [240, 240]\nplot_size = [360, 270]\n"
+        );
+        std::fs::write(&path, text).unwrap();
+        path.display().to_string()
+    };
+    let sources = [scenario("left", "0.5, 0.2"), scenario("right", "0.2, 0.5")];
+    let dir = t.path().join("together");
+    let opts = Options {
+        out: Some(dir.clone()),
+        video: true,
+        vector: VectorFormats {
+            svg: true,
+            pdf: false,
+        },
+        renderer: Some(RendererChoice::Cpu),
+        ..Options::default()
+    };
+    let integrators = [
+        wmr::kinematics::Integrator::Euler,
+        wmr::kinematics::Integrator::Exact,
+    ];
+    let outcome = wmr::cmd::run::together::run_together(&sources, &integrators, &opts).unwrap();
+    assert_eq!(outcome.files.last(), Some(&dir.join("index.html")));
+    let page = std::fs::read_to_string(dir.join("index.html")).unwrap();
+    for name in [
+        "left (euler)",
+        "left (exact)",
+        "right (euler)",
+        "right (exact)",
+    ] {
+        assert!(page.contains(&format!("<h2>{name}</h2>")), "{name}");
+        assert!(
+            page.contains(&format!("<th scope=\"col\">{name}</th>")),
+            "{name}"
+        );
+    }
+    assert!(page.contains("href=\"runs/right-exact/trajectory.csv\""));
+    assert!(page.contains("src=\"animation.mp4\""));
+    let Some(browser) = chromium() else {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI is set but Chromium is not installed"
+        );
+        return;
+    };
+    let (images, videos) = check_loads(&browser, &dir);
+    assert_eq!(videos, 1);
+    let plots = ["path", "states", "twist"].len();
+    assert_eq!(images, plots + 1, "the plots and the first frame");
+    check_screenshot(&browser, &dir);
+}
