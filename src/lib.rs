@@ -18,6 +18,7 @@ pub mod draw;
 pub mod dynamics;
 pub mod error;
 pub mod kinematics;
+pub mod markup;
 pub mod numfmt;
 pub mod output;
 pub mod plot;

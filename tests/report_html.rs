@@ -3,11 +3,12 @@
 //! its absence fails the test); the page's own script reports on `load` whether every `<img>`
 //! loaded and is visible, and the screenshot must not be blank.
 
-use std::fs::File;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
+mod common;
 
+use std::path::Path;
+use std::process::{Command, Output};
+
+use common::browser::{chromium, headless};
 use image::{Rgba, RgbaImage};
 
 fn wmr(dir: &Path, args: &[&str]) -> Output {
@@ -112,64 +113,6 @@ fn the_page_embeds_the_failing_pictures_and_escapes_names() {
 fn run_check_takes_html_too() {
     let o = wmr(Path::new("."), &["run", "--help"]);
     assert!(String::from_utf8_lossy(&o.stdout).contains("--html"));
-}
-
-/// Chromium, if installed: `/usr/bin/chromium` or `chromium` on PATH.
-fn chromium() -> Option<PathBuf> {
-    let fixed = PathBuf::from("/usr/bin/chromium");
-    if fixed.is_file() {
-        return Some(fixed);
-    }
-    std::env::split_paths(&std::env::var_os("PATH")?)
-        .map(|d| d.join("chromium"))
-        .find(|p| p.is_file())
-}
-
-/// Runs headless Chromium on `page` with `extra` flags, killed after 30 s; returns its stdout.
-fn headless(browser: &Path, page: &Path, extra: &[String]) -> String {
-    let profile = tempfile::tempdir().unwrap();
-    let logs = tempfile::tempdir().unwrap();
-    let (out, err) = (logs.path().join("out"), logs.path().join("err"));
-    let mut child = Command::new(browser)
-        .args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--disable-dev-shm-usage",
-            "--disable-quic",
-            "--no-first-run",
-            "--disable-background-networking",
-            "--disable-component-update",
-            "--disable-sync",
-            "--hide-scrollbars",
-            "--virtual-time-budget=5000",
-        ])
-        .arg(format!("--user-data-dir={}", profile.path().display()))
-        .args(extra)
-        .arg(format!("file://{}", page.display()))
-        .stdin(Stdio::null())
-        .stdout(File::create(&out).unwrap())
-        .stderr(File::create(&err).unwrap())
-        .spawn()
-        .unwrap();
-    let deadline = Instant::now() + Duration::from_secs(30);
-    let status = loop {
-        if let Some(s) = child.try_wait().unwrap() {
-            break s;
-        }
-        if Instant::now() > deadline {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!(
-                "chromium ran past 30 s: {}",
-                std::fs::read_to_string(&err).unwrap_or_default()
-            );
-        }
-        std::thread::sleep(Duration::from_millis(50));
-    };
-    let stderr = std::fs::read_to_string(&err).unwrap_or_default();
-    assert!(status.success(), "chromium failed: {status}\n{stderr}");
-    std::fs::read_to_string(&out).unwrap()
 }
 
 #[test]

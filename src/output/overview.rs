@@ -193,21 +193,7 @@ fn plots(s: &mut String, plots: &[String]) {
     s.push_str("</section>\n");
 }
 
-/// `text` escaped for HTML text and attribute values.
-pub fn escape(text: &str) -> String {
-    let mut s = String::with_capacity(text.len());
-    for c in text.chars() {
-        match c {
-            '&' => s.push_str("&amp;"),
-            '<' => s.push_str("&lt;"),
-            '>' => s.push_str("&gt;"),
-            '"' => s.push_str("&quot;"),
-            '\'' => s.push_str("&#39;"),
-            c => s.push(c),
-        }
-    }
-    s
-}
+pub use crate::markup::escape;
 
 /// A path relative to the run folder as a URL: every byte but letters, digits, `-._~` and the
 /// `/` between folders percent-encoded, so a name can neither leave the attribute nor be read

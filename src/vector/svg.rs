@@ -67,25 +67,7 @@ fn opacity(name: &str, c: [f32; 4]) -> String {
     format!(" {name}-opacity=\"{a}\"")
 }
 
-/// Text for XML character data and attribute values: markup characters escaped, and characters
-/// XML 1.0 cannot hold (control characters other than tab, newline and carriage return)
-/// replaced by U+FFFD, one for one, so each character keeps its x.
-pub fn escape(text: &str) -> String {
-    let mut out = String::with_capacity(text.len());
-    for c in text.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&apos;"),
-            '\t' | '\n' | '\r' => out.push(c),
-            c if (c as u32) < 0x20 || c == '\u{FFFE}' || c == '\u{FFFF}' => out.push('\u{FFFD}'),
-            c => out.push(c),
-        }
-    }
-    out
-}
+pub use crate::markup::escape;
 
 /// `x0,y0 x1,y1 ...`; `None` when a coordinate is not finite (the rasterizer draws nothing then).
 fn points_attr(points: &[[f32; 2]]) -> Option<String> {
@@ -351,7 +333,7 @@ mod tests {
     fn markup_and_control_characters_are_escaped_one_for_one() {
         assert_eq!(
             escape("a<b & \"c\" 'd'>"),
-            "a&lt;b &amp; &quot;c&quot; &apos;d&apos;&gt;"
+            "a&lt;b &amp; &quot;c&quot; &#39;d&#39;&gt;"
         );
         assert_eq!(escape("x\u{1}y").chars().count(), 3);
         assert_eq!(escape("ψ, [rad]"), "ψ, [rad]");

@@ -249,18 +249,34 @@ fn path_plot(cx: &Ctx) -> SummaryPlot {
     );
     cx.plot(
         "path",
-        vec![Axes {
-            title: Some(format!("{}: path", cx.sim.name)),
-            xlabel: format!("x, [{}]", cfg.length_unit),
-            ylabel: format!("y, [{}]", cfg.length_unit),
-            equal: true,
-            grid: true,
-            legend: true,
+        vec![path_axes(
+            &cx.sim.name,
+            &cfg.length_unit,
             patches,
-            series: path_series,
-            limits: None,
-        }],
+            path_series,
+        )],
     )
+}
+
+/// The path plot's axes, titled `TITLE: path`: equal scales, grid and legend, no fixed limits
+/// (a single run's and the runs drawn together's).
+pub(super) fn path_axes(
+    title: &str,
+    length_unit: &str,
+    patches: Vec<Patch>,
+    series: Vec<Series>,
+) -> Axes {
+    Axes {
+        title: Some(format!("{title}: path")),
+        xlabel: format!("x, [{length_unit}]"),
+        ylabel: format!("y, [{length_unit}]"),
+        equal: true,
+        grid: true,
+        legend: true,
+        patches,
+        series,
+        limits: None,
+    }
 }
 
 /// The body twist against time.

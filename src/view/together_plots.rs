@@ -138,15 +138,5 @@ fn path_axes(runs: &[RunToDraw<'_>], title: &str) -> Axes {
             .filled(letter("w")),
     );
     paths.extend(ends);
-    Axes {
-        title: Some(format!("{title}: path")),
-        xlabel: format!("x, [{}]", cfg.length_unit),
-        ylabel: format!("y, [{}]", cfg.length_unit),
-        equal: true,
-        grid: true,
-        legend: true,
-        patches,
-        series: paths,
-        limits: None,
-    }
+    super::summary::path_axes(title, &cfg.length_unit, patches, paths)
 }

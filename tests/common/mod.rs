@@ -3,6 +3,9 @@
 
 use wmr::render::GpuContext;
 
+#[allow(dead_code)] // only the browser tests use it
+pub mod browser;
+
 /// A context on the machine's adapter. Without one the test is skipped with a note, except
 /// when `CI` is set: there a missing adapter is a failure, so CI cannot pass without rendering.
 #[allow(dead_code)] // a test crate may share this module for its other helpers only
