@@ -27,10 +27,12 @@ pub const MAX_RUNS: usize = 16;
 /// Most path points a companion keeps (it is tessellated again for every frame).
 const COMPANION_PATH_POINTS: usize = 4096;
 
-/// The colour of run `index` (0-based) drawn after the first: MATLAB's `lines` order, cycling.
-/// The first run keeps its scenario's own colours.
+/// The colour of run `index` (0-based) drawn after the first: MATLAB's `lines` colour number
+/// `index + 1`, cycling, as if the first run had taken colour 1 the way a `hold on` plot does.
+/// The first run keeps its scenario's own colours (a blue path by default), so the second run
+/// is orange rather than a second blue.
 pub fn run_color(index: usize) -> Rgba {
-    COLOR_ORDER[index.saturating_sub(1) % COLOR_ORDER.len()]
+    COLOR_ORDER[index % COLOR_ORDER.len()]
 }
 
 /// One of the runs drawn together: its name (the legend's), scenario and run.
