@@ -11,7 +11,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use common::browser::{chromium, headless};
+use common::browser::{chromium_for, headless};
 use wmr::cmd::run::{Options, VectorFormats, run_scenario};
 use wmr::scenario::{RendererChoice, Scenario, builtin};
 
@@ -150,12 +150,7 @@ fn check_screenshot(browser: &Path, dir: &Path) -> PathBuf {
 
 #[test]
 fn every_builtin_scenarios_page_loads_in_chromium() {
-    let Some(browser) = chromium() else {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI is set but Chromium is not installed (.ci/run installs it)"
-        );
-        eprintln!("note: Chromium is not installed; skipping the browser check of index.html");
+    let Some(browser) = chromium_for("index.html") else {
         return;
     };
     let t = tempfile::tempdir().unwrap();
@@ -209,11 +204,7 @@ fn a_page_without_frames_loads_too() {
     let page = std::fs::read_to_string(dir.join("index.html")).unwrap();
     assert!(page.contains("This run drew no animation frames."));
     assert!(!page.contains("frames/"));
-    let Some(browser) = chromium() else {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI is set but Chromium is not installed"
-        );
+    let Some(browser) = chromium_for("a plots-only index.html") else {
         return;
     };
     let (images, videos) = check_loads(&browser, &dir);
@@ -269,11 +260,7 @@ fn a_page_of_runs_drawn_together_has_a_section_per_run_and_loads() {
     }
     assert!(page.contains("href=\"runs/right-exact/trajectory.csv\""));
     assert!(page.contains("src=\"animation.mp4\""));
-    let Some(browser) = chromium() else {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI is set but Chromium is not installed"
-        );
+    let Some(browser) = chromium_for("a together index.html") else {
         return;
     };
     let (images, videos) = check_loads(&browser, &dir);

@@ -8,7 +8,7 @@ mod common;
 use std::path::Path;
 use std::process::{Command, Output};
 
-use common::browser::{chromium, headless};
+use common::browser::{chromium_for, headless};
 use image::{Rgba, RgbaImage};
 
 fn wmr(dir: &Path, args: &[&str]) -> Output {
@@ -117,12 +117,7 @@ fn run_check_takes_html_too() {
 
 #[test]
 fn chromium_shows_every_picture_of_the_page() {
-    let Some(browser) = chromium() else {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI is set but Chromium is not installed (.ci/run installs it)"
-        );
-        eprintln!("note: Chromium is not installed; skipping the browser check of --html");
+    let Some(browser) = chromium_for("--html") else {
         return;
     };
     let t = tempfile::tempdir().unwrap();

@@ -7,7 +7,7 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 /// Chromium, if installed: `/usr/bin/chromium` or `chromium` on PATH.
-pub fn chromium() -> Option<PathBuf> {
+fn chromium() -> Option<PathBuf> {
     let fixed = PathBuf::from("/usr/bin/chromium");
     if fixed.is_file() {
         return Some(fixed);
@@ -15,6 +15,21 @@ pub fn chromium() -> Option<PathBuf> {
     std::env::split_paths(&std::env::var_os("PATH")?)
         .map(|d| d.join("chromium"))
         .find(|p| p.is_file())
+}
+
+/// Chromium for the browser check of `what`; `None` (the check skipped, with a note) where it
+/// is not installed, except with `CI` set: there its absence fails the test (`.ci/run`
+/// installs it), so CI cannot pass without the browser checks.
+pub fn chromium_for(what: &str) -> Option<PathBuf> {
+    let found = chromium();
+    if found.is_none() {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI is set but Chromium is not installed (.ci/run installs it)"
+        );
+        eprintln!("note: Chromium is not installed; skipping the browser check of {what}");
+    }
+    found
 }
 
 /// Runs headless Chromium on `page` with `extra` flags, killed after 60 s; returns its stdout.
