@@ -11,7 +11,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use common::browser::{chromium_for, headless};
+use common::browser::{chromium_for, headless, screenshot};
 use wmr::cmd::run::{Options, VectorFormats, run_scenario};
 use wmr::scenario::{RendererChoice, Scenario, builtin};
 
@@ -118,16 +118,7 @@ fn check_loads(browser: &Path, dir: &Path) -> (usize, usize) {
 /// A screenshot of the page itself: not blank, and showing the plots' and frames' colours.
 fn check_screenshot(browser: &Path, dir: &Path) -> PathBuf {
     let shot = dir.with_extension("png");
-    headless(
-        browser,
-        &dir.join("index.html"),
-        &[
-            format!("--screenshot={}", shot.display()),
-            "--window-size=1280,1400".to_string(),
-        ],
-    );
-    let img = image::open(&shot).unwrap().to_rgba8();
-    assert_eq!(img.dimensions(), (1280, 1400));
+    let img = screenshot(browser, &dir.join("index.html"), &shot, (1280, 1400));
     let inked = img
         .pixels()
         .filter(|p| p.0[..3].iter().any(|&c| c < 160))

@@ -8,7 +8,7 @@ mod common;
 use std::path::Path;
 use std::process::{Command, Output};
 
-use common::browser::{chromium_for, headless};
+use common::browser::{chromium_for, headless, screenshot};
 use image::{Rgba, RgbaImage};
 
 fn wmr(dir: &Path, args: &[&str]) -> Output {
@@ -173,16 +173,7 @@ fn chromium_shows_every_picture_of_the_page() {
     }
 
     let shot = t.path().join("shot.png");
-    headless(
-        &browser,
-        &page,
-        &[
-            format!("--screenshot={}", shot.display()),
-            "--window-size=1200,900".to_string(),
-        ],
-    );
-    let img = image::open(&shot).unwrap().to_rgba8();
-    assert_eq!(img.dimensions(), (1200, 900));
+    let img = screenshot(&browser, &page, &shot, (1200, 900));
     let inked = img
         .pixels()
         .filter(|p| p.0[..3].iter().any(|&c| c < 200))

@@ -80,3 +80,23 @@ pub fn headless(browser: &Path, page: &Path, extra: &[String]) -> String {
     assert!(status.success(), "chromium failed: {status}\n{stderr}");
     std::fs::read_to_string(&out).unwrap()
 }
+
+/// A `width` x `height` screenshot of `page` by headless Chromium, saved as `shot` and read back.
+pub fn screenshot(
+    browser: &Path,
+    page: &Path,
+    shot: &Path,
+    (width, height): (u32, u32),
+) -> image::RgbaImage {
+    headless(
+        browser,
+        page,
+        &[
+            format!("--screenshot={}", shot.display()),
+            format!("--window-size={width},{height}"),
+        ],
+    );
+    let img = image::open(shot).unwrap().to_rgba8();
+    assert_eq!(img.dimensions(), (width, height));
+    img
+}

@@ -23,7 +23,7 @@ mod write;
 
 pub use animation::gif_timing;
 pub use plots::VectorFormats;
-pub use report::{SLIP_WARNING_M_S, describe_run, gif_note, slip_warnings};
+pub use report::{SLIP_WARNING_M_S, describe_run, describe_simulation, gif_note, slip_warnings};
 use write::write_run;
 
 /// `wmr run [SCENARIO] [--out DIR] ...`.

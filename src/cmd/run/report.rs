@@ -6,6 +6,7 @@ use std::fmt::Write as _;
 use super::{RunOutcome, gif_timing};
 use crate::kinematics::Run;
 use crate::numfmt::Fixed;
+use crate::scenario::Scenario;
 
 /// The note for the terminal when a run's GIF leaves frames out.
 pub fn gif_note(o: &RunOutcome) -> Option<String> {
@@ -42,19 +43,36 @@ pub fn slip_warnings(run: &Run) -> Vec<String> {
 
 /// A few lines for the terminal about a finished run.
 pub fn describe_run(o: &RunOutcome) -> String {
-    let sim = &o.scenario.simulation;
-    let end = o.run.trajectory.pose.last().copied().unwrap_or_default();
+    let mut s = describe_simulation(&o.scenario, &o.run);
+    if let Some(r) = &o.render {
+        let _ = writeln!(
+            s,
+            "rendered {} frames of {} x {} px in {:.2} s",
+            r.frames, r.size_px[0], r.size_px[1], r.render_seconds
+        );
+    }
+    for f in &o.files {
+        let _ = writeln!(s, "wrote {}", f.display());
+    }
+    s
+}
+
+/// The lines of [`describe_run`] about what was simulated (robot, steps, final pose, motor
+/// sizing, controller notes), for a single run and for each run drawn together.
+pub fn describe_simulation(scenario: &Scenario, run: &Run) -> String {
+    let sim = &scenario.simulation;
+    let end = run.trajectory.pose.last().copied().unwrap_or_default();
     let mut s = String::new();
     let _ = writeln!(
         s,
         "{}: {} robot, {} steps of {} s ({}), {} segment(s){}",
         sim.name,
         sim.robot.kind.name(),
-        o.run.steps(),
+        run.steps(),
         sim.dt,
         sim.integrator.name(),
         sim.segments.len(),
-        if o.run.steps() < sim.total_steps() {
+        if run.steps() < sim.total_steps() {
             format!(" (ended early: {} steps planned)", sim.total_steps())
         } else {
             String::new()
@@ -67,27 +85,17 @@ pub fn describe_run(o: &RunOutcome) -> String {
         Fixed(end.y, 4),
         Fixed(end.psi, 4),
         Fixed(end.psi.to_degrees(), 2),
-        o.run.trajectory.path_length()
+        run.trajectory.path_length()
     );
-    if let Some(z) = &o.scenario.sizing {
+    if let Some(z) = &scenario.sizing {
         let _ = writeln!(s, "{}", z.describe());
     }
-    for (i, seg) in o.run.segments.iter().enumerate() {
+    for (i, seg) in run.segments.iter().enumerate() {
         if let Some(c) = &seg.control {
             for n in &c.notes {
                 let _ = writeln!(s, "segment {}: {n}", i + 1);
             }
         }
-    }
-    if let Some(r) = &o.render {
-        let _ = writeln!(
-            s,
-            "rendered {} frames of {} x {} px in {:.2} s",
-            r.frames, r.size_px[0], r.size_px[1], r.render_seconds
-        );
-    }
-    for f in &o.files {
-        let _ = writeln!(s, "wrote {}", f.display());
     }
     s
 }

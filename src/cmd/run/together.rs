@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use super::animation::render_plan_animation;
 use super::page::{PageRun, write_overview};
 use super::plots::render_plots;
-use super::{Options, RunOutcome, check_frame_count, describe_run, load, slip_warnings};
+use super::{Options, check_frame_count, describe_simulation, load, slip_warnings};
 use crate::Error;
 use crate::cmd::painter::Painter;
 use crate::kinematics::{Integrator, Run};
@@ -316,19 +316,14 @@ fn write_together(
 pub fn describe_together(o: &TogetherOutcome) -> String {
     let mut s = String::new();
     for r in &o.runs {
-        let one = RunOutcome {
-            scenario: r.scenario.clone(),
-            run: r.run.clone(),
-            out_dir: o.out_dir.clone(),
-            files: Vec::new(),
-            render: None,
-            renderer: None,
-            renderer_fallback: None,
-        };
         for w in slip_warnings(&r.run) {
             s.push_str(&format!("{}: {w}\n", r.name));
         }
-        s.push_str(&format!("[{}] {}", r.name, describe_run(&one)));
+        s.push_str(&format!(
+            "[{}] {}",
+            r.name,
+            describe_simulation(&r.scenario, &r.run)
+        ));
     }
     if let Some(r) = &o.render {
         s.push_str(&format!(
