@@ -53,6 +53,13 @@ pub enum Error {
         crate::cmd::interrupt::signal_name(*.0)
     )]
     Interrupted(i32),
+    /// A sweep ran and wrote its table, but some variants' runs failed (their rows say why).
+    #[error("{failed} of {rows} variants failed: their `error` cells in {} say why", table.display())]
+    VariantsFailed {
+        failed: usize,
+        rows: usize,
+        table: PathBuf,
+    },
     /// A worker thread panicked or an invariant broke: a bug in wmr, not in the input.
     #[error("internal error: {0}")]
     Internal(String),
@@ -98,6 +105,7 @@ impl Error {
             | Self::Simulation(_)
             | Self::Render(_)
             | Self::Raster(_)
+            | Self::VariantsFailed { .. }
             | Self::Internal(_) => 1,
             Self::Interrupted(sig) => 128 + sig,
         }

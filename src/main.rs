@@ -36,6 +36,10 @@ enum WmrCommand {
     Check(cmd::golden::CheckDirArgs),
     /// Print a robot's wheel table, A, W, rank of A and whether it is omnidirectional.
     Model(cmd::model::Args),
+    /// Run every variant of a sweep file (a base scenario and the keys that vary) on all
+    /// cores: sweep.csv, plots of each metric against each key; `--shard K/N` runs a share and
+    /// `wmr sweep merge` joins the shares.
+    Sweep(cmd::sweep::Args),
     /// List the built-in scenarios.
     List(cmd::list::Args),
     /// Identify the grey-box PWM model from an encoder record (CSV columns
@@ -50,6 +54,7 @@ fn main() -> ExitCode {
         WmrCommand::Golden(a) => cmd::golden::execute_golden(&a),
         WmrCommand::Check(a) => cmd::golden::execute_check(&a),
         WmrCommand::Model(a) => cmd::model::execute(&a),
+        WmrCommand::Sweep(a) => cmd::sweep::execute(&a),
         WmrCommand::List(a) => cmd::list::execute(&a),
         WmrCommand::Identify(a) => cmd::identify::execute(&a),
     };

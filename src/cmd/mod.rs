@@ -12,6 +12,7 @@ pub mod list;
 pub mod model;
 pub mod painter;
 pub mod run;
+pub mod sweep;
 
 /// How a command that checks something ended when it did not fail.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -16,7 +16,24 @@ pub fn font() -> &'static fontdue::Font {
             load_substitutions: false,
             ..fontdue::FontSettings::default()
         };
-        fontdue::Font::from_bytes(FONT_BYTES, settings).expect("embedded DejaVuSans.ttf parses")
+        let load = || {
+            fontdue::Font::from_bytes(FONT_BYTES, settings).expect("embedded DejaVuSans.ttf parses")
+        };
+        // fontdue loads on rayon threads: here on a pool of its own, entered from a plain
+        // thread. Workers of the global pool (a sweep's variants) may be waiting for the font,
+        // so the loading must neither need them nor run on one of them (a waiting worker
+        // steals work, and stolen work that asks for the font would wait on itself).
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        std::thread::scope(|s| {
+            s.spawn(
+                || match rayon::ThreadPoolBuilder::new().num_threads(cores).build() {
+                    Ok(pool) => pool.install(load),
+                    Err(_) => load(),
+                },
+            )
+            .join()
+            .expect("loading the embedded font does not panic")
+        })
     })
 }
 

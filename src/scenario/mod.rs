@@ -18,6 +18,7 @@ mod robot;
 mod segment;
 mod sim;
 mod steering;
+pub mod sweep;
 
 use std::path::Path;
 

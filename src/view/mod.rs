@@ -10,6 +10,7 @@ pub mod identification;
 pub mod palette;
 pub mod robot_shape;
 pub mod summary;
+pub mod sweep_plots;
 pub mod together;
 pub mod together_plots;
 

@@ -19,7 +19,7 @@ mod page;
 mod plots;
 mod report;
 pub mod together;
-mod write;
+pub(crate) mod write;
 
 pub use animation::gif_timing;
 pub use plots::VectorFormats;
@@ -391,7 +391,7 @@ pub const MAX_FRAMES: usize = 100_000;
 
 /// Refuses, before anything runs, a run whose frames would fill a disk (a typo in `dt` with
 /// the default stride of 1, say); `--plots-only` and `--no-render` are not limited.
-fn check_frame_count(scenario: &Scenario) -> Result<(), Error> {
+pub(crate) fn check_frame_count(scenario: &Scenario) -> Result<(), Error> {
     let rows = scenario.simulation.total_steps() + 1;
     let stride = scenario.render.stride.max(1);
     let frames = rows.div_ceil(stride);

@@ -16,7 +16,7 @@ use crate::view::summary_plots;
 
 /// Writes everything of a run into `dir`: frames, plots, `trajectory.csv`, `summary.json`,
 /// `index.html`.
-pub(super) fn write_run(
+pub(crate) fn write_run(
     scenario: &Scenario,
     run: &Run,
     painter: Option<&Painter>,

@@ -1,0 +1,202 @@
+//! The plots of a sweep: each metric against each swept key whose values are numbers, one
+//! line per combination of the other keys' values (in the order the variants first show it),
+//! from the table alone, so a merged sweep draws what the unsharded one drew. Pure layout over
+//! table cells; knows nothing of runs, files or renderers.
+
+use crate::plot::{Axes, Figure, Series};
+
+/// Plot size in pixels: fixed, so every sweep of the same table draws the same bytes.
+pub const SWEEP_PLOT_SIZE: (u32, u32) = (800, 600);
+/// The most lines a plot names in its legend; more are drawn unnamed.
+const MAX_LEGEND: usize = 8;
+
+/// A column of `sweep.csv`: its header and its cells, one per variant, in variant order.
+pub struct Column<'a> {
+    pub name: &'a str,
+    pub cells: Vec<&'a str>,
+}
+
+/// One sweep plot: `name` is the PNG's stem in `plots/`.
+pub struct SweepPlot {
+    pub name: String,
+    pub figure: Figure,
+}
+
+/// `segment[0].wheel_speeds[1]` -> `segment_0_wheel_speeds_1`, for file names.
+pub fn slug(key: &str) -> String {
+    let mut out = String::new();
+    for c in key.chars() {
+        if c.is_ascii_alphanumeric() {
+            out.push(c);
+        } else if !out.ends_with('_') {
+            out.push('_');
+        }
+    }
+    out.trim_matches('_').to_string()
+}
+
+fn numbers(cells: &[&str]) -> Option<Vec<f64>> {
+    cells
+        .iter()
+        .map(|c| c.parse::<f64>().ok().filter(|x| x.is_finite()))
+        .collect()
+}
+
+/// Every metric against every numeric key; a metric with no value in any variant, and a key
+/// whose values are not all numbers (an integrator's name, say), get no plot.
+pub fn sweep_plots(keys: &[Column], metrics: &[Column]) -> Vec<SweepPlot> {
+    let mut out = Vec::new();
+    for (k, key) in keys.iter().enumerate() {
+        let Some(x) = numbers(&key.cells) else {
+            continue;
+        };
+        let others: Vec<&Column> = keys
+            .iter()
+            .enumerate()
+            .filter(|&(j, _)| j != k)
+            .map(|(_, c)| c)
+            .collect();
+        let groups = group_rows(&others, x.len());
+        for m in metrics {
+            let y: Vec<f64> = m
+                .cells
+                .iter()
+                .map(|c| c.parse().unwrap_or(f64::NAN))
+                .collect();
+            if !y.iter().any(|v: &f64| v.is_finite()) {
+                continue;
+            }
+            out.push(SweepPlot {
+                name: format!("{}-vs-{}", m.name, slug(key.name)),
+                figure: figure(key.name, m.name, &x, &y, &groups),
+            });
+        }
+    }
+    out
+}
+
+/// Rows grouped by the other keys' cells: (label, rows), groups in order of first row.
+fn group_rows(others: &[&Column], rows: usize) -> Vec<(String, Vec<usize>)> {
+    let mut groups: Vec<(String, Vec<usize>)> = Vec::new();
+    let mut index = std::collections::HashMap::new();
+    for r in 0..rows {
+        let label = others
+            .iter()
+            .map(|c| format!("{} = {}", c.name, c.cells[r]))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let g = *index.entry(label.clone()).or_insert_with(|| {
+            groups.push((label, Vec::new()));
+            groups.len() - 1
+        });
+        groups[g].1.push(r);
+    }
+    groups
+}
+
+fn figure(
+    key: &str,
+    metric: &str,
+    x: &[f64],
+    y: &[f64],
+    groups: &[(String, Vec<usize>)],
+) -> Figure {
+    let named = groups.len() > 1 && groups.len() <= MAX_LEGEND;
+    let series = groups
+        .iter()
+        .map(|(label, rows)| {
+            let mut pts: Vec<(f64, f64)> = rows
+                .iter()
+                .map(|&r| (x[r], y[r]))
+                .filter(|(_, v)| v.is_finite())
+                .collect();
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let label = named.then_some(label.as_str());
+            let spec = if pts.len() > 200 { "-" } else { "-o" };
+            Series::new(
+                label,
+                pts.iter().map(|p| p.0).collect(),
+                pts.iter().map(|p| p.1).collect(),
+                spec,
+            )
+            .expect("built-in line specs are valid")
+        })
+        .collect();
+    let (w, h) = SWEEP_PLOT_SIZE;
+    Figure::new(
+        w,
+        h,
+        vec![Axes {
+            title: Some(format!("{metric} against {key}")),
+            xlabel: key.to_string(),
+            ylabel: metric.to_string(),
+            grid: true,
+            legend: named,
+            series,
+            ..Default::default()
+        }],
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn col<'a>(name: &'a str, cells: &[&'a str]) -> Column<'a> {
+        Column {
+            name,
+            cells: cells.to_vec(),
+        }
+    }
+
+    #[test]
+    fn one_line_per_value_of_the_other_keys() {
+        let keys = [
+            col("a", &["1", "1", "2", "2", "3", "3"]),
+            col(
+                "sim.integrator",
+                &["euler", "rk4", "euler", "rk4", "euler", "rk4"],
+            ),
+        ];
+        let metrics = [
+            col("m", &["10", "11", "20", "21", "30", ""]),
+            col("none", &["", "", "", "", "", ""]),
+        ];
+        let plots = sweep_plots(&keys, &metrics);
+        // `sim.integrator` is not numeric and `none` has no value: one plot.
+        assert_eq!(plots.len(), 1);
+        assert_eq!(plots[0].name, "m-vs-a");
+        let ax = &plots[0].figure.axes[0];
+        assert_eq!(ax.series.len(), 2);
+        assert_eq!(
+            ax.series[0].label.as_deref(),
+            Some("sim.integrator = euler")
+        );
+        assert_eq!(ax.series[0].x, [1.0, 2.0, 3.0]);
+        assert_eq!(ax.series[0].y, [10.0, 20.0, 30.0]);
+        // The empty cell is left out, not drawn as zero.
+        assert_eq!(ax.series[1].x, [1.0, 2.0]);
+        assert_eq!(ax.series[1].y, [11.0, 21.0]);
+        assert!(ax.legend);
+    }
+
+    #[test]
+    fn a_single_key_draws_one_unnamed_line_sorted_by_value() {
+        let plots = sweep_plots(&[col("k", &["3", "1", "2"])], &[col("m", &["9", "1", "4"])]);
+        let ax = &plots[0].figure.axes[0];
+        assert_eq!(ax.series.len(), 1);
+        assert_eq!(ax.series[0].label, None);
+        assert_eq!(ax.series[0].x, [1.0, 2.0, 3.0]);
+        assert_eq!(ax.series[0].y, [1.0, 4.0, 9.0]);
+        assert!(!ax.legend);
+    }
+
+    #[test]
+    fn slugs_are_plain_file_names() {
+        assert_eq!(
+            slug("segment[0].wheel_speeds[1]"),
+            "segment_0_wheel_speeds_1"
+        );
+        assert_eq!(slug("sim.dt"), "sim_dt");
+    }
+}
