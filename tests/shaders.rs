@@ -14,7 +14,7 @@ fn validate(src: &str) -> Result<(), String> {
 
 #[test]
 fn every_embedded_shader_validates() {
-    assert_eq!(wmr::render::SHADERS.len(), 3);
+    assert_eq!(wmr::render::SHADERS.len(), 4);
     for (name, src) in wmr::render::SHADERS {
         if let Err(e) = validate(src) {
             panic!("{name}:\n{e}");

@@ -11,6 +11,8 @@ pub mod angle;
 pub mod campion;
 pub mod input;
 pub mod integrator;
+pub mod monte_carlo;
+pub mod noise;
 pub mod robot;
 pub mod simulate;
 pub mod steer;

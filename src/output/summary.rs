@@ -166,6 +166,47 @@ pub struct Document<'a> {
     pub plots: &'a [String],
     /// The paper's motor sizing, from `[dynamics]`.
     pub motor_sizing: Option<&'a crate::dynamics::sizing::Sizing>,
+    /// The Monte Carlo samples' statistics (`[noise]`); absent without the table, so every
+    /// other summary stays as it was.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub monte_carlo: Option<MonteCarloJson>,
+}
+
+/// `monte_carlo` in `summary.json`: the noise, which path stepped the samples, and the mean
+/// and sample covariance (n - 1) of the samples' final poses [x (m), y (m), psi (rad)].
+#[derive(Serialize)]
+pub struct MonteCarloJson {
+    pub samples: usize,
+    pub seed: u32,
+    pub wheel_speed_std_rad_s: f64,
+    /// "cpu" (f64 threads) or "gpu" (the f32 compute pass).
+    pub computed_on: &'static str,
+    pub final_pose_mean: [f64; 3],
+    pub final_pose_cov: [[f64; 3]; 3],
+    /// Square roots of the covariance's diagonal.
+    pub final_pose_std: [f64; 3],
+    /// The encoder-tick odometry's final error (with `encoder_ticks_per_rev`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub odometry: Option<crate::kinematics::monte_carlo::OdometryError>,
+}
+
+impl MonteCarloJson {
+    pub fn new(
+        mc: &crate::kinematics::monte_carlo::MonteCarloRun,
+        noise: &crate::kinematics::monte_carlo::NoiseModel,
+        computed_on: &'static str,
+    ) -> Self {
+        Self {
+            samples: mc.samples,
+            seed: noise.seed,
+            wheel_speed_std_rad_s: noise.wheel_speed_std,
+            computed_on,
+            final_pose_mean: mc.final_mean,
+            final_pose_cov: mc.final_cov,
+            final_pose_std: std::array::from_fn(|i| mc.final_cov[i][i].max(0.0).sqrt()),
+            odometry: mc.odometry,
+        }
+    }
 }
 
 /// One run's entry in the `summary.json` of runs drawn together: its name, where its

@@ -49,7 +49,7 @@ impl PassUniforms {
     }
 }
 
-fn buffer(
+pub(super) fn buffer(
     device: &wgpu::Device,
     label: &str,
     data: &[u8],
@@ -76,7 +76,7 @@ fn output(device: &wgpu::Device, label: &str, vertices: u32) -> wgpu::Buffer {
 }
 
 /// The compute pipeline of `file`'s `entry`, made once per device.
-fn pipeline(ctx: &GpuContext, file: &'static str, entry: &str) -> wgpu::ComputePipeline {
+pub(super) fn pipeline(ctx: &GpuContext, file: &'static str, entry: &str) -> wgpu::ComputePipeline {
     ctx.compute_pipeline(file, || {
         let device = &ctx.device;
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {

@@ -11,6 +11,7 @@
 pub mod compute;
 pub mod frames;
 pub mod gpu;
+pub mod monte_carlo;
 pub mod pipeline;
 
 pub use gpu::GpuContext;
@@ -35,6 +36,7 @@ pub const SHADERS: &[(&str, &str)] = &[
     ("scene.wgsl", with_common!("scene.wgsl")),
     ("pose_body.wgsl", with_common!("pose_body.wgsl")),
     ("pose_path.wgsl", with_common!("pose_path.wgsl")),
+    ("monte_carlo.wgsl", with_common!("monte_carlo.wgsl")),
 ];
 
 /// Refuses a buffer of `bytes` that the adapter cannot hold (as vertex or storage buffer),

@@ -42,6 +42,7 @@ pub const ALL: &[Builtin] = &[
     builtin!("synchro-square"),
     builtin!("swerve-diagonal"),
     builtin!("castor-trailing"),
+    builtin!("lecture10-noisy"),
 ];
 
 pub fn find(name: &str) -> Option<&'static Builtin> {

@@ -22,6 +22,18 @@ pub struct ScenarioFile {
     pub segment: Option<S<Vec<S<SegmentFile>>>>,
     pub render: Option<S<RenderFile>>,
     pub dynamics: Option<S<DynamicsFile>>,
+    pub noise: Option<S<NoiseFile>>,
+}
+
+/// `[noise]`: Monte Carlo samples with noisy wheel speeds (see `scenario/noise.rs`).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NoiseFile {
+    /// Standard deviation of each wheel's speed noise, rad/s, drawn per step.
+    pub wheel_speed_std: S<f64>,
+    pub samples: S<i64>,
+    pub seed: Option<S<i64>>,
+    pub encoder_ticks_per_rev: Option<S<i64>>,
 }
 
 #[derive(Debug, Deserialize)]

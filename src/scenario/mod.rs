@@ -12,6 +12,7 @@ mod control;
 mod dynamics;
 pub mod error;
 pub mod file;
+mod noise;
 mod reference;
 mod render;
 mod robot;
@@ -41,6 +42,8 @@ pub struct Scenario {
     pub render: RenderSettings,
     /// Motor sizing from `[dynamics]`, when it gives the sizing keys.
     pub sizing: Option<crate::dynamics::sizing::Sizing>,
+    /// Monte Carlo samples with noisy wheels (`[noise]`), when the file has the table.
+    pub noise: Option<crate::kinematics::monte_carlo::NoiseModel>,
 }
 
 impl Scenario {
@@ -97,7 +100,7 @@ impl Scenario {
 }
 
 /// Checks the tables in a fixed order (name, robot, sim, segment list, dynamics, each segment,
-/// render), so the first error reported does not depend on how the file is laid out.
+/// render, noise), so the first error reported does not depend on how the file is laid out.
 fn resolve(
     loc: &Located,
     raw: ScenarioFile,
@@ -125,19 +128,25 @@ fn resolve(
         Some(r) => render::resolve(loc, r.get_ref())?,
         None => RenderSettings::default(),
     };
+    let simulation = Simulation {
+        name,
+        robot,
+        dt: sim.dt,
+        integrator: sim.integrator,
+        initial_pose: sim.initial_pose,
+        segments,
+    };
+    let noise = match &raw.noise {
+        Some(n) => Some(noise::resolve(loc, n, &simulation)?),
+        None => None,
+    };
     Ok(Scenario {
         source: loc.file.to_string(),
         description: raw.description,
         render,
         sizing: dynamics.sizing,
-        simulation: Simulation {
-            name,
-            robot,
-            dt: sim.dt,
-            integrator: sim.integrator,
-            initial_pose: sim.initial_pose,
-            segments,
-        },
+        simulation,
+        noise,
     })
 }
 

@@ -67,6 +67,8 @@ pub struct FramePlan {
     pub legend: Rect,
     /// The other runs drawn in the same frames (`wmr run --together`); empty for one run.
     pub companions: Vec<Companion>,
+    /// The Monte Carlo samples' cloud and ellipse per frame (`[noise]`), drawn with the marks.
+    pub monte_carlo: Option<super::monte_carlo::CloudFrames>,
 }
 
 /// Length of the desired-pose mark at 800 x 800, in pixels.
@@ -264,6 +266,7 @@ impl FramePlan {
             steering,
             legend,
             companions,
+            monte_carlo: None,
         }
     }
 
@@ -276,7 +279,7 @@ impl FramePlan {
 
     /// Frame `frame`'s marks, clipped to the plot: the steered wheels at their angles, pure
     /// pursuit's lookahead circle about the robot with the lookahead point (where it meets the
-    /// path) on it, and the desired pose on the reference.
+    /// path) on it, the desired pose on the reference, and the Monte Carlo cloud and ellipse.
     pub fn marks(&self, frame: usize) -> Vec<Primitive> {
         let clip = self.axes.plot;
         let unit = self.axes.style.unit;
@@ -336,6 +339,7 @@ impl FramePlan {
             );
             out.extend(mark.into_iter().map(|p| p.with_clip(clip)));
         }
+        out.extend(self.cloud_marks(frame));
         out
     }
 

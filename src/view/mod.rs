@@ -7,6 +7,7 @@
 mod frame_layers;
 pub mod frame_plan;
 pub mod identification;
+pub mod monte_carlo;
 pub mod palette;
 pub mod robot_shape;
 pub mod summary;

@@ -16,16 +16,21 @@ use crate::scenario::Scenario;
 use crate::view::FramePlan;
 use crate::view::palette::opaque_rgb8;
 
-/// Draws every frame into `DIR/frames/` (and `DIR/animation.gif`, `DIR/animation.mp4`).
+/// Draws every frame into `DIR/frames/` (and `DIR/animation.gif`, `DIR/animation.mp4`), with
+/// the Monte Carlo samples' cloud and ellipse when there are samples.
 pub(super) fn render_animation(
     painter: &Painter,
     scenario: &Scenario,
     run: &Run,
+    monte_carlo: Option<&crate::kinematics::monte_carlo::MonteCarloRun>,
     out_dir: &Path,
     opts: &Options,
     files: &mut Vec<PathBuf>,
 ) -> Result<RenderReport, Error> {
-    let plan = FramePlan::new(&scenario.simulation, run, &scenario.render);
+    let mut plan = FramePlan::new(&scenario.simulation, run, &scenario.render);
+    if let Some(mc) = monte_carlo {
+        plan = plan.with_monte_carlo(mc);
+    }
     render_plan_animation(painter, scenario, run, &plan, out_dir, opts, files)
 }
 

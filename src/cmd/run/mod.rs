@@ -15,6 +15,7 @@ use crate::output::transaction::Transaction;
 use crate::scenario::{RendererChoice, Scenario, builtin};
 
 mod animation;
+pub mod monte_carlo;
 mod page;
 mod plots;
 mod report;
@@ -161,6 +162,11 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
     {
         eprintln!("renderer: {r}");
     }
+    if !args.quiet
+        && let Some(note) = outcome.monte_carlo.as_ref().and_then(|m| m.note.as_ref())
+    {
+        eprintln!("{note}");
+    }
     if !args.quiet {
         for w in slip_warnings(&outcome.run) {
             eprintln!("{w}");
@@ -288,6 +294,8 @@ pub struct RunOutcome {
     pub renderer: Option<String>,
     /// Why `auto` drew with the CPU renderer, when it did.
     pub renderer_fallback: Option<String>,
+    /// The Monte Carlo samples' statistics, for a scenario with `[noise]`.
+    pub monte_carlo: Option<monte_carlo::MonteCarloOutcome>,
 }
 
 /// A scenario by file path or built-in name (`None`: the default one).
@@ -366,7 +374,7 @@ pub fn write_run_outcome(
     super::interrupt::check()?;
     let tx = Transaction::folder(&target)?;
     let staging = tx.path().to_path_buf();
-    let (render, mut files) = write_run(&scenario, &run, painter, &staging, opts)?;
+    let (render, mut files, monte_carlo) = write_run(&scenario, &run, painter, &staging, opts)?;
     super::interrupt::check()?;
     tx.commit()?;
     // Name the files where they are now.
@@ -383,6 +391,7 @@ pub fn write_run_outcome(
         render,
         renderer: painter.map(Painter::description),
         renderer_fallback: None,
+        monte_carlo,
     })
 }
 

@@ -1,5 +1,6 @@
-//! The files of one run, written into its staging folder: the frames and the plots drawn side
-//! by side, then `trajectory.csv`, `summary.json` and the overview page `index.html`.
+//! The files of one run, written into its staging folder: the Monte Carlo samples first (with
+//! `[noise]`), the frames and the plots drawn side by side, then `trajectory.csv`,
+//! `summary.json` and the overview page `index.html`.
 
 use std::path::{Path, PathBuf};
 
@@ -14,6 +15,13 @@ use crate::output::summary::{self, RenderReport};
 use crate::scenario::Scenario;
 use crate::view::summary_plots;
 
+/// What a run wrote: the render report, the files, and the Monte Carlo samples' outcome.
+pub(super) type Written = (
+    Option<RenderReport>,
+    Vec<PathBuf>,
+    Option<super::monte_carlo::MonteCarloOutcome>,
+);
+
 /// Writes everything of a run into `dir`: frames, plots, `trajectory.csv`, `summary.json`,
 /// `index.html`.
 pub(super) fn write_run(
@@ -22,13 +30,17 @@ pub(super) fn write_run(
     painter: Option<&Painter>,
     dir: &Path,
     opts: &Options,
-) -> Result<(Option<RenderReport>, Vec<PathBuf>), Error> {
+) -> Result<Written, Error> {
     let mut files = Vec::new();
+    let frame_rows = (painter.is_some() && opts.frames)
+        .then(|| crate::view::frame_rows(run.trajectory.len(), scenario.render.stride));
+    let mc = super::monte_carlo::run_monte_carlo(scenario, run, frame_rows.as_deref(), painter)?;
+    let mc_run = mc.as_ref().map(|m| &m.run);
     // The plots are drawn on a thread of their own while the frames are drawn and encoded: the
     // GPU (on a software rasterizer, the CPU) takes their passes between the frames'.
     let (render, plots) = std::thread::scope(|s| {
         let cfg = &scenario.render;
-        let figures = match painter {
+        let mut figures = match painter {
             Some(_) if opts.plots => summary_plots(
                 &scenario.simulation,
                 run,
@@ -38,6 +50,13 @@ pub(super) fn write_run(
             ),
             _ => Vec::new(),
         };
+        if let (Some(_), true, Some(m)) = (painter, opts.plots, mc_run) {
+            figures.push(crate::view::monte_carlo::spread_plot(
+                &scenario.simulation,
+                m,
+                cfg,
+            ));
+        }
         let plots = s.spawn(move || {
             let mut plot_files = Vec::new();
             let names = match painter {
@@ -50,7 +69,7 @@ pub(super) fn write_run(
         });
         let render = match painter {
             Some(p) if opts.frames => {
-                render_animation(p, scenario, run, dir, opts, &mut files).map(Some)
+                render_animation(p, scenario, run, mc_run, dir, opts, &mut files).map(Some)
             }
             _ => Ok(None),
         };
@@ -75,6 +94,10 @@ pub(super) fn write_run(
         adapter: painter.map(Painter::description),
         plots: &plots,
         motor_sizing: scenario.sizing.as_ref(),
+        monte_carlo: mc
+            .as_ref()
+            .zip(scenario.noise.as_ref())
+            .map(|(m, noise)| m.json(noise)),
     };
     output::write_atomically(&json_path, |w| {
         serde_json::to_writer_pretty(&mut *w, &doc)?;
@@ -95,5 +118,5 @@ pub(super) fn write_run(
         render.as_ref(),
         &plots,
     )?);
-    Ok((render, files))
+    Ok((render, files, mc))
 }
