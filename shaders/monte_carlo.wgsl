@@ -1,7 +1,8 @@
 // Monte Carlo samples of an open-loop run with noisy wheel speeds, one invocation per sample,
 // in f32 (the CPU path in `kinematics::monte_carlo` is the f64 reference). The random numbers
-// are `pcg4d` keyed by (sample, step, wheel, seed), bit for bit the Rust
-// `kinematics::noise::pcg4d`, so a sample's noise does not depend on which path draws it.
+// are `pcg4d` keyed by (sample, step, wheel, seed word), bit for bit the Rust
+// `kinematics::noise::pcg4d`, so a sample's noise does not depend on which path draws it. The
+// seed word (`kinematics::noise::seed_word` of the seed) comes in the uniforms.
 
 // pcg4d (Jarzynski and Olano, JCGT 2020): wrapping 32-bit arithmetic, as in Rust.
 fn pcg4d(key: vec4<u32>) -> vec4<u32> {
@@ -46,6 +47,7 @@ struct McParams {
     n_wheels: u32,
     n_segments: u32,
     n_rows: u32,
+    // seed_word(seed), computed on the CPU.
     seed: u32,
     dt: f32,
     sigma: f32,

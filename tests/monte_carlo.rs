@@ -72,7 +72,11 @@ fn heading_variance_is_the_closed_form_exactly_and_in_the_sample() {
         .map(|k| standard_normal(noise_key(11, 3, k, 1)) - standard_normal(noise_key(11, 3, k, 0)))
         .sum();
     let expected = DT * A / (2.0 * D) * SIGMA * sum;
-    assert!((one.end.psi - expected).abs() < 1e-12, "{} vs {expected}", one.end.psi);
+    assert!(
+        (one.end.psi - expected).abs() < 1e-12,
+        "{} vs {expected}",
+        one.end.psi
+    );
     // In the sample: var(psi) = K dt^2 a^2 sigma^2 / (2 d^2) = 3.125e-3 rad^2; the sample
     // variance of N normals is within 4 standard deviations (4 sqrt(2 / (N - 1)) = 6.3 %).
     let (_, mc) = monte_carlo(&sim, &nz, 2);
@@ -80,7 +84,11 @@ fn heading_variance_is_the_closed_form_exactly_and_in_the_sample() {
     assert!((exact - 3.125e-3).abs() < 1e-15);
     let rel = (mc.final_cov[2][2] - exact) / exact;
     let bound = 4.0 * (2.0 / (N as f64 - 1.0)).sqrt();
-    assert!(rel.abs() < bound, "var(psi) {} vs {exact}: {rel:+.4}", mc.final_cov[2][2]);
+    assert!(
+        rel.abs() < bound,
+        "var(psi) {} vs {exact}: {rel:+.4}",
+        mc.final_cov[2][2]
+    );
     // The mean heading is 0 to within 4 standard errors.
     assert!(mc.final_mean[2].abs() < 4.0 * (exact / N as f64).sqrt());
 }
@@ -126,21 +134,35 @@ fn position_variances_match_an_independent_monte_carlo_and_show_the_second_order
     for (i, name) in [(0, "x"), (1, "y"), (2, "psi")] {
         let (ours, theirs) = (mc.final_cov[i][i], variance(&reference, i));
         let rel = (ours - theirs) / theirs;
-        assert!(rel.abs() < bound, "var({name}): {ours} vs {theirs} ({rel:+.4})");
+        assert!(
+            rel.abs() < bound,
+            "var({name}): {ours} vs {theirs} ({rel:+.4})"
+        );
     }
     // First order, var(x) = K dt^2 a^2 sigma^2 / 2; the heading noise adds about 16 % (1.158
     // measured with 20,000 samples): both estimates sit well above 1 (5 standard deviations of
     // 1.58 % each side of 1.08).
     let first_order = K as f64 * DT * DT * A * A * SIGMA * SIGMA / 2.0;
-    for (who, v) in [("wmr", mc.final_cov[0][0]), ("independent", variance(&reference, 0))] {
+    for (who, v) in [
+        ("wmr", mc.final_cov[0][0]),
+        ("independent", variance(&reference, 0)),
+    ] {
         let ratio = v / first_order;
-        assert!(ratio > 1.08 && ratio < 1.24, "{who}: var(x) / first order = {ratio}");
+        assert!(
+            ratio > 1.08 && ratio < 1.24,
+            "{who}: var(x) / first order = {ratio}"
+        );
     }
 }
 
 #[test]
 fn without_noise_every_sample_is_the_nominal_run_even_under_a_controller() {
-    for name in ["lecture10-spiral", "pucp-pursuit", "diff-waypoints", "pucp-profile"] {
+    for name in [
+        "lecture10-spiral",
+        "pucp-pursuit",
+        "diff-waypoints",
+        "pucp-profile",
+    ] {
         let s = Scenario::from_path_or_builtin(name).unwrap();
         let sim = &s.simulation;
         let (run, mc) = monte_carlo(sim, &noise(3, 0.0, None, 0), 1);
@@ -181,7 +203,10 @@ fn encoder_odometry_is_within_one_tick_and_vanishes_with_fine_ticks() {
         // The closed form: x = a * (5 rad/s * 10 s) is 50 rad of wheel, floor(50 / tick) ticks.
         let tick = std::f64::consts::TAU / f64::from(ticks);
         let exact = A * (50.0 - (50.0 / tick).floor() * tick);
-        assert!((o.position_error_mean_m - exact).abs() < 1e-9, "{ticks}: {o:?} vs {exact}");
+        assert!(
+            (o.position_error_mean_m - exact).abs() < 1e-9,
+            "{ticks}: {o:?} vs {exact}"
+        );
     }
     // With noise on a turning run, coarse ticks leave centimetres and fine ticks nothing.
     let s = Scenario::from_path_or_builtin("lecture10-spiral").unwrap();
@@ -260,9 +285,7 @@ fn frames_draw_the_cloud_around_the_mean_and_the_ellipse() {
         img.enumerate_pixels()
             .filter(|(x, y, p)| {
                 near(p, c)
-                    && around.is_none_or(|(m, r)| {
-                        (*x as f32 - m[0]).hypot(*y as f32 - m[1]) <= r
-                    })
+                    && around.is_none_or(|(m, r)| (*x as f32 - m[0]).hypot(*y as f32 - m[1]) <= r)
             })
             .count()
     };
@@ -275,7 +298,11 @@ fn frames_draw_the_cloud_around_the_mean_and_the_ellipse() {
     assert!(inside > 200, "cloud pixels near the mean: {inside}");
     assert!(count(&img, ellipse, None) > 200, "ellipse pixels");
     assert_eq!(count(&plain, cloud, None), 0, "no cloud without samples");
-    assert_eq!(count(&plain, ellipse, None), 0, "no ellipse without samples");
+    assert_eq!(
+        count(&plain, ellipse, None),
+        0,
+        "no ellipse without samples"
+    );
 }
 
 #[test]
@@ -320,26 +347,48 @@ fn bad_noise_tables_name_the_key() {
     };
     let diff = "kind = \"differential\"\nwheel_radius = 0.1\nhalf_track = 0.2";
     let cases = [
-        ("wheel_speed_std = -1.0\nsamples = 10", "noise.wheel_speed_std"),
-        ("wheel_speed_std = nan\nsamples = 10", "noise.wheel_speed_std"),
+        (
+            "wheel_speed_std = -1.0\nsamples = 10",
+            "noise.wheel_speed_std",
+        ),
+        (
+            "wheel_speed_std = nan\nsamples = 10",
+            "noise.wheel_speed_std",
+        ),
         ("wheel_speed_std = 0.1\nsamples = 0", "noise.samples"),
         ("wheel_speed_std = 0.1\nsamples = 100001", "noise.samples"),
-        ("wheel_speed_std = 0.1\nsamples = 10\nseed = -1", "noise.seed"),
-        ("wheel_speed_std = 0.1\nsamples = 10\nencoder_ticks_per_rev = 0", "noise.encoder_ticks_per_rev"),
+        (
+            "wheel_speed_std = 0.1\nsamples = 10\nseed = -1",
+            "noise.seed",
+        ),
+        (
+            "wheel_speed_std = 0.1\nsamples = 10\nencoder_ticks_per_rev = 0",
+            "noise.encoder_ticks_per_rev",
+        ),
         ("wheel_speed_std = 0.1\nsamples = 10\nsigma = 1", "sigma"),
     ];
     for (noise, key) in cases {
         let e = Scenario::parse(&base(noise, diff), "bad.toml", "bad").unwrap_err();
         let text = e.to_string();
-        assert!(text.contains(key) && text.contains("bad.toml:"), "{noise}: {text}");
+        assert!(
+            text.contains(key) && text.contains("bad.toml:"),
+            "{noise}: {text}"
+        );
     }
     // Too much work, refused before anything runs: 100,000 samples of 50,000 steps.
     let long = "[robot]\nkind = \"differential\"\nwheel_radius = 0.1\nhalf_track = 0.2\n[sim]\ndt = 0.001\n[[segment]]\nduration = 50.0\nwheel_speeds = [1.0, 1.0]\n[noise]\nwheel_speed_std = 0.1\nsamples = 100000\n";
-    let e = Scenario::parse(long, "long.toml", "long").unwrap_err().to_string();
-    assert!(e.contains("noise.samples") && e.contains("sample-steps"), "{e}");
+    let e = Scenario::parse(long, "long.toml", "long")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("noise.samples") && e.contains("sample-steps"),
+        "{e}"
+    );
     // A robot without wheels cannot have noisy wheels.
     let body = "[robot]\nkind = \"body\"\n[sim]\ndt = 0.1\n[[segment]]\nduration = 1.0\nbody_velocity = [1.0, 0.0, 0.0]\n[noise]\nwheel_speed_std = 0.1\nsamples = 10\n";
-    let e = Scenario::parse(body, "body.toml", "body").unwrap_err().to_string();
+    let e = Scenario::parse(body, "body.toml", "body")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("`noise`") || e.contains("noise"), "{e}");
     // Through the binary: exit 2 and the key on stderr.
     let dir = tempfile::tempdir().unwrap();

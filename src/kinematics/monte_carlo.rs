@@ -44,7 +44,9 @@ pub fn unsupported(sim: &Simulation) -> Option<&'static str> {
         return Some("the robot has no wheels whose speeds could be noisy");
     };
     if model.is_steered() {
-        return Some("robots with steerable or castor wheels are not covered (W changes with the steering angles)");
+        return Some(
+            "robots with steerable or castor wheels are not covered (W changes with the steering angles)",
+        );
     }
     if sim
         .segments
@@ -125,13 +127,13 @@ pub fn run_sample(
             let command = match &mut source {
                 Source::Constant(c) => &*c,
                 Source::Controlled(ctl) => {
-                    let s = ctl
-                        .step(k as f64 * dt, dt, pose, robot)
-                        .map_err(|error| RunError::Control {
+                    let s = ctl.step(k as f64 * dt, dt, pose, robot).map_err(|error| {
+                        RunError::Control {
                             segment: index + 1,
                             t: step as f64 * dt,
                             error,
-                        })?;
+                        }
+                    })?;
                     if s.done {
                         break;
                     }
@@ -205,7 +207,11 @@ impl Moments {
     }
 
     fn add(&mut self, p: Pose) {
-        let d = [p.x - self.about[0], p.y - self.about[1], p.psi - self.about[2]];
+        let d = [
+            p.x - self.about[0],
+            p.y - self.about[1],
+            p.psi - self.about[2],
+        ];
         for i in 0..3 {
             self.sum[i] += d[i];
             for j in 0..3 {

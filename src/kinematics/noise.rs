@@ -26,9 +26,19 @@ pub fn pcg4d(key: [u32; 4]) -> [u32; 4] {
 }
 
 /// The key of the noise on `wheel` during step `step` (0-based, counted over the whole run) of
-/// Monte Carlo sample `sample`, under `seed`.
+/// Monte Carlo sample `sample`, under `seed`. The seed goes in through [`seed_word`]: pcg4d
+/// carries a key's high bits into few output bits (multiplies only move bits up), and sample,
+/// step and wheel stay small, while a seed may differ in any bit.
 pub fn noise_key(seed: u32, sample: u32, step: u32, wheel: u32) -> [u32; 4] {
-    [sample, step, wheel, seed]
+    [sample, step, wheel, seed_word(seed)]
+}
+
+/// The seed's key word: O'Neill's PCG output permutation of one LCG step ("pcg_hash"), which
+/// makes every bit of the seed reach the low bits.
+pub fn seed_word(seed: u32) -> u32 {
+    let state = seed.wrapping_mul(747_796_405).wrapping_add(2_891_336_453);
+    let word = ((state >> ((state >> 28) + 4)) ^ state).wrapping_mul(277_803_737);
+    (word >> 22) ^ word
 }
 
 /// Two uniforms from a hash: the first in (0, 1] (so its logarithm is finite), the second in
@@ -52,24 +62,42 @@ mod tests {
     use super::*;
 
     #[test]
-    fn one_flipped_key_bit_flips_about_half_the_output_bits() {
-        // Avalanche: over 4,000 keys and each of the 128 key bits, the mean number of output
-        // bits that change is 64 for an ideal hash; pcg4d stays within a few bits of it.
-        let mut total = 0u64;
-        let mut count = 0u64;
-        for i in 0..4000u32 {
-            let key = noise_key(i.wrapping_mul(2_654_435_761), i, i / 7, i % 3);
-            let h = pcg4d(key);
-            for bit in 0..128 {
-                let mut k = key;
-                k[bit / 32] ^= 1 << (bit % 32);
-                let g = pcg4d(k);
-                total += (0..4).map(|l| u64::from((h[l] ^ g[l]).count_ones())).sum::<u64>();
-                count += 1;
+    fn one_flipped_key_bit_flips_about_half_the_bits_the_normals_use() {
+        // Avalanche over the bits a run can vary (sample < 2^17, step < 2^23, wheel < 2^4, and
+        // every bit of the seed, through `seed_word`) and the 48 output bits the uniforms take
+        // (the top 24 of lanes 0 and 1): an ideal hash flips 24 of them on average, and no
+        // single bit's mean falls below 20 (pcg4d alone gives 15.9 for the seed's bit 31).
+        let used = [17, 23, 4, 32];
+        let mut worst = f64::MAX;
+        let mut total = 0.0;
+        let mut bits = 0.0;
+        for (lane, &width) in used.iter().enumerate() {
+            for bit in 0..width {
+                let mut flips = 0u64;
+                for i in 0..2000u32 {
+                    let mut parts = [
+                        i % 100_000,
+                        i * 7 % 5_000_000,
+                        i % 3,
+                        i.wrapping_mul(2_654_435_761),
+                    ];
+                    let key = noise_key(parts[3], parts[0], parts[1], parts[2]);
+                    parts[lane] ^= 1 << bit;
+                    let k = noise_key(parts[3], parts[0], parts[1], parts[2]);
+                    let (h, g) = (pcg4d(key), pcg4d(k));
+                    flips += u64::from(
+                        ((h[0] ^ g[0]) >> 8).count_ones() + ((h[1] ^ g[1]) >> 8).count_ones(),
+                    );
+                }
+                let mean = flips as f64 / 2000.0;
+                worst = worst.min(mean);
+                total += mean;
+                bits += 1.0;
             }
         }
-        let mean = total as f64 / count as f64;
-        assert!((mean - 64.0).abs() < 3.0, "mean flipped bits {mean}");
+        let mean = total / bits;
+        assert!((mean - 24.0).abs() < 1.0, "mean flipped bits {mean}");
+        assert!(worst > 20.0, "worst key bit {worst} (mean {mean})");
     }
 
     #[test]

@@ -68,13 +68,21 @@ pub fn covers(sim: &Simulation, noise: &NoiseModel) -> Result<(), &'static str> 
 }
 
 /// A storage buffer the pass reads.
-fn read_only(ctx: &GpuContext, what: &'static str, data: &[u8]) -> Result<wgpu::Buffer, RenderError> {
+fn read_only(
+    ctx: &GpuContext,
+    what: &'static str,
+    data: &[u8],
+) -> Result<wgpu::Buffer, RenderError> {
     check_buffer(ctx, what, data.len() as u64)?;
     Ok(buffer(&ctx.device, what, data, wgpu::BufferUsages::STORAGE))
 }
 
 /// A bind group of `entries` (binding number, buffer) for `p`.
-fn bind(ctx: &GpuContext, p: &wgpu::ComputePipeline, entries: &[(u32, &wgpu::Buffer)]) -> wgpu::BindGroup {
+fn bind(
+    ctx: &GpuContext,
+    p: &wgpu::ComputePipeline,
+    entries: &[(u32, &wgpu::Buffer)],
+) -> wgpu::BindGroup {
     let entries: Vec<wgpu::BindGroupEntry> = entries
         .iter()
         .map(|(binding, b)| wgpu::BindGroupEntry {
@@ -162,7 +170,13 @@ pub fn run_gpu(
     let group = bind(
         ctx,
         &p,
-        &[(2, &uniform), (3, &seg_buf), (4, &w_buf), (5, &row_buf), (6, &out)],
+        &[
+            (2, &uniform),
+            (3, &seg_buf),
+            (4, &w_buf),
+            (5, &row_buf),
+            (6, &out),
+        ],
     );
     let start = sim.initial_pose;
     let mut first = 0usize;
@@ -174,7 +188,8 @@ pub fn run_gpu(
             n_wheels: w.len() as u32,
             n_segments: segments.len() as u32,
             n_rows: rows.len() as u32,
-            seed: noise.seed,
+            // The key's seed word, as `noise_key` makes it.
+            seed: crate::kinematics::noise::seed_word(noise.seed),
             dt: sim.dt as f32,
             sigma: noise.wheel_speed_std as f32,
             psi0: start.psi as f32,

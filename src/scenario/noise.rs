@@ -43,9 +43,7 @@ pub(super) fn resolve(
         None => 0,
     };
     let encoder_ticks_per_rev = match &n.encoder_ticks_per_rev {
-        Some(t) => {
-            Some(whole(t, "noise.encoder_ticks_per_rev", 1, MAX_TICKS_PER_REV)? as u32)
-        }
+        Some(t) => Some(whole(t, "noise.encoder_ticks_per_rev", 1, MAX_TICKS_PER_REV)? as u32),
         None => None,
     };
     if let Some(why) = unsupported(sim) {

@@ -107,7 +107,10 @@ impl FramePlan {
         let r = DOT_PX * unit.max(0.75);
         let mut out = Vec::with_capacity(cloud.dots + 1);
         let points = &cloud.points[frame * cloud.dots..(frame + 1) * cloud.dots];
-        for p in points.iter().filter(|p| p[0].is_finite() && p[1].is_finite()) {
+        for p in points
+            .iter()
+            .filter(|p| p[0].is_finite() && p[1].is_finite())
+        {
             let c = self.axes.to_px(p[0], p[1]);
             let dot = (0..6)
                 .map(|i| {
@@ -140,7 +143,8 @@ impl FramePlan {
 /// `plots/spread.png`: the samples' standard deviations of x, y and psi against t.
 pub fn spread_plot(sim: &Simulation, mc: &MonteCarloRun, cfg: &RenderSettings) -> SummaryPlot {
     let t: Vec<f64> = mc.rows.iter().map(|&r| r as f64 * sim.dt).collect();
-    let sd = |i: usize| -> Vec<f64> { mc.row_cov.iter().map(|c| c[i][i].max(0.0).sqrt()).collect() };
+    let sd =
+        |i: usize| -> Vec<f64> { mc.row_cov.iter().map(|c| c[i][i].max(0.0).sqrt()).collect() };
     let unit = &cfg.length_unit;
     let title = format!("{}: spread of {} samples", sim.name, mc.samples);
     let axes = time_axes(
