@@ -169,6 +169,7 @@ golden_tests! {
     diff_waypoints => "diff-waypoints",
     firda_two_trajectories => "firda-two-trajectories",
     lecture10_body_twist => "lecture10-body-twist",
+    lecture10_noisy => "lecture10-noisy",
     lecture10_one_wheel => "lecture10-one-wheel",
     lecture10_spin => "lecture10-spin",
     car_circle => "car-circle",
