@@ -403,3 +403,55 @@ fn bad_noise_tables_name_the_key() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("noise.samples"), "{err}");
 }
+
+#[test]
+fn the_gpu_redraw_box_covers_the_cloud() {
+    use wmr::render::frames::{Redraw, render_frames_as};
+    let Some(ctx) = common::gpu() else { return };
+    let mut s = Scenario::from_path_or_builtin("lecture10-noisy").unwrap();
+    (s.render.width, s.render.height, s.render.stride) = (400, 400, 20);
+    let sim = &s.simulation;
+    let run = sim.run().unwrap();
+    let plan = wmr::view::FramePlan::new(sim, &run, &s.render);
+    let rows = wmr::cmd::run::monte_carlo::statistics_rows(run.trajectory.len(), Some(&plan.rows));
+    let nz = s.noise.clone().unwrap();
+    let acc = wmr::cmd::run::monte_carlo::accumulator(&run, rows, true, &nz);
+    let plan =
+        plan.with_monte_carlo(&wmr::render::monte_carlo::run_gpu(&ctx, sim, &nz, acc).unwrap());
+    let frames = |redraw| {
+        let mut out = Vec::new();
+        render_frames_as::<()>(&ctx, &plan, &run.trajectory, redraw, |_, img| {
+            out.push(img);
+            Ok(())
+        })
+        .unwrap_or_else(|_| panic!("render failed"));
+        out
+    };
+    let (changed, whole) = (frames(Redraw::Changed), frames(Redraw::Whole));
+    // As tests/render.rs allows: a handful of edge pixels off by part of a sample, no stale
+    // dots (a dot left behind differs by far more than 80 levels over several pixels).
+    for (i, (a, b)) in changed.iter().zip(&whole).enumerate() {
+        let diff = |p: &image::Rgba<u8>, q: &image::Rgba<u8>| {
+            p.0.iter()
+                .zip(&q.0)
+                .map(|(x, y)| x.abs_diff(*y))
+                .max()
+                .unwrap_or(0)
+        };
+        let differing = a
+            .pixels()
+            .zip(b.pixels())
+            .filter(|(p, q)| diff(p, q) > 0)
+            .count();
+        let max = a
+            .pixels()
+            .zip(b.pixels())
+            .map(|(p, q)| diff(p, q))
+            .max()
+            .unwrap_or(0);
+        assert!(
+            differing <= 4 && max <= 80,
+            "frame {i}: {differing} pixels, up to {max}"
+        );
+    }
+}
