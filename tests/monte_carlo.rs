@@ -276,7 +276,7 @@ fn frames_draw_the_cloud_around_the_mean_and_the_ellipse() {
     let mc = run_cpu(sim, &nz, acc, 2).unwrap();
     let frame = plan.rows.len() - 1;
     let plain = wmr::raster::frames::render_frame_whole(&plan, &run.trajectory, frame).unwrap();
-    let plan = plan.with_monte_carlo(&mc);
+    let plan = wmr::view::FramePlan::with_monte_carlo(sim, &run, &s.render, &mc);
     let img = wmr::raster::frames::render_frame_whole(&plan, &run.trajectory, frame).unwrap();
     let rgb = |c: [f32; 4]| c.map(|v| (v * 255.0).round() as u8);
     let (cloud, ellipse) = (rgb(CLOUD_COLOR), rgb(ELLIPSE_COLOR));
@@ -416,8 +416,8 @@ fn the_gpu_redraw_box_covers_the_cloud() {
     let rows = wmr::cmd::run::monte_carlo::statistics_rows(run.trajectory.len(), Some(&plan.rows));
     let nz = s.noise.clone().unwrap();
     let acc = wmr::cmd::run::monte_carlo::accumulator(&run, rows, true, &nz);
-    let plan =
-        plan.with_monte_carlo(&wmr::render::monte_carlo::run_gpu(&ctx, sim, &nz, acc).unwrap());
+    let mc = wmr::render::monte_carlo::run_gpu(&ctx, sim, &nz, acc).unwrap();
+    let plan = wmr::view::FramePlan::with_monte_carlo(sim, &run, &s.render, &mc);
     let frames = |redraw| {
         let mut out = Vec::new();
         render_frames_as::<()>(&ctx, &plan, &run.trajectory, redraw, |_, img| {

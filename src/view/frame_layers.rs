@@ -206,6 +206,7 @@ pub(super) fn static_layers(
     axes: &AxesLayout,
     reach: f64,
     together: Option<&LegendRuns>,
+    extra: &[LegendEntry],
 ) -> (Vec<Primitive>, Vec<Primitive>, Rect) {
     let style = axes.style;
     // The renderer clears to white, the figure's colour: no full-frame rectangle to fill.
@@ -247,6 +248,7 @@ pub(super) fn static_layers(
         entries.push(entry);
     }
     entries.extend(mark_entries(run, cfg, style.unit));
+    entries.extend_from_slice(extra);
     let legend = Legend::new(entries, axes);
     let mut samples = legend_samples(run, axes, reach, &waypoints);
     if let Some(t) = together {

@@ -185,7 +185,7 @@ pub(super) fn frame_geometry(
 
 impl FramePlan {
     pub fn new(sim: &Simulation, run: &Run, cfg: &RenderSettings) -> Self {
-        Self::build(sim, run, cfg, None)
+        Self::build(sim, run, cfg, None, None)
     }
 
     /// The plan of `run` with `together`'s other runs drawn in the same frames (see
@@ -195,6 +195,7 @@ impl FramePlan {
         run: &Run,
         cfg: &RenderSettings,
         together: Option<&super::together::Together<'_>>,
+        monte_carlo: Option<&crate::kinematics::monte_carlo::MonteCarloRun>,
     ) -> Self {
         let traj = &run.trajectory;
         let robot = RobotShape::new(&sim.robot, cfg.body_length, cfg.body_width, cfg.body_color);
@@ -240,8 +241,20 @@ impl FramePlan {
         let times: Vec<f64> = rows.iter().map(|&r| traj.t[r]).collect();
         let companions = together.map_or_else(Vec::new, |t| t.companions(&times, &axes, origin));
         let legend_runs = together.map(|t| t.legend_runs(&companions, cfg, &axes, &map));
-        let (under, over, legend) =
-            static_layers(sim, run, cfg, &axes, reach, legend_runs.as_ref());
+        let cloud = monte_carlo.map(|mc| super::monte_carlo::CloudFrames::new(mc, &rows));
+        let cloud_entries = match monte_carlo {
+            Some(_) => super::monte_carlo::legend_entries(style.unit),
+            None => Vec::new(),
+        };
+        let (under, over, legend) = static_layers(
+            sim,
+            run,
+            cfg,
+            &axes,
+            reach,
+            legend_runs.as_ref(),
+            &cloud_entries,
+        );
         Self {
             width: cfg.width,
             height: cfg.height,
@@ -266,7 +279,7 @@ impl FramePlan {
             steering,
             legend,
             companions,
-            monte_carlo: None,
+            monte_carlo: cloud,
         }
     }
 

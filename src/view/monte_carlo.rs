@@ -8,9 +8,10 @@
 //! `[noise]` has no cloud and draws exactly as before.
 
 use crate::draw::{Primitive, Rect, color::Rgba};
-use crate::kinematics::Simulation;
 use crate::kinematics::monte_carlo::MonteCarloRun;
-use crate::plot::Figure;
+use crate::kinematics::{Run, Simulation};
+use crate::plot::legend::{LegendEntry, Swatch};
+use crate::plot::{Figure, Marker};
 use crate::scenario::RenderSettings;
 
 use super::FramePlan;
@@ -89,11 +90,40 @@ pub fn ellipse_points(mean: [f64; 2], cov: [f64; 3], n: usize) -> Option<Vec<[f6
     )
 }
 
+/// The legend's entries for the cloud and the ellipse.
+pub(super) fn legend_entries(unit: f32) -> Vec<LegendEntry> {
+    vec![
+        LegendEntry {
+            label: "Samples".into(),
+            swatch: Swatch::Marker {
+                marker: Marker::Point,
+                color: CLOUD_COLOR,
+                width_px: unit.max(1.0),
+                fill: Some(CLOUD_COLOR),
+                line: None,
+            },
+        },
+        LegendEntry {
+            label: "95 % ellipse".into(),
+            swatch: Swatch::Line {
+                color: ELLIPSE_COLOR,
+                width_px: (1.5 * unit).max(1.0),
+                dash: None,
+            },
+        },
+    ]
+}
+
 impl FramePlan {
-    /// The plan with `mc`'s cloud and ellipse drawn in every frame.
-    pub fn with_monte_carlo(mut self, mc: &MonteCarloRun) -> Self {
-        self.monte_carlo = Some(CloudFrames::new(mc, &self.rows));
-        self
+    /// The plan of `run` with `mc`'s cloud and ellipse drawn in every frame and named in the
+    /// legend; `mc`'s rows must include the frames' rows.
+    pub fn with_monte_carlo(
+        sim: &Simulation,
+        run: &Run,
+        cfg: &RenderSettings,
+        mc: &MonteCarloRun,
+    ) -> Self {
+        Self::build(sim, run, cfg, None, Some(mc))
     }
 
     /// Frame `frame`'s cloud of sampled positions and their 95 % ellipse, clipped to the plot;

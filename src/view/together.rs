@@ -64,7 +64,7 @@ pub fn plan_together(runs: &[RunToDraw<'_>]) -> TogetherPlan {
         first_name: head.name,
         others: &runs[1..],
     };
-    let plan = FramePlan::build(head.sim, &first, head.cfg, Some(&together));
+    let plan = FramePlan::build(head.sim, &first, head.cfg, Some(&together), None);
     TogetherPlan { plan, first }
 }
 

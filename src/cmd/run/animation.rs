@@ -27,10 +27,11 @@ pub(super) fn render_animation(
     opts: &Options,
     files: &mut Vec<PathBuf>,
 ) -> Result<RenderReport, Error> {
-    let mut plan = FramePlan::new(&scenario.simulation, run, &scenario.render);
-    if let Some(mc) = monte_carlo {
-        plan = plan.with_monte_carlo(mc);
-    }
+    let (sim, cfg) = (&scenario.simulation, &scenario.render);
+    let plan = match monte_carlo {
+        Some(mc) => FramePlan::with_monte_carlo(sim, run, cfg, mc),
+        None => FramePlan::new(sim, run, cfg),
+    };
     render_plan_animation(painter, scenario, run, &plan, out_dir, opts, files)
 }
 
