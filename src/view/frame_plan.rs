@@ -67,6 +67,8 @@ pub struct FramePlan {
     pub legend: Rect,
     /// The other runs drawn in the same frames (`wmr run --together`); empty for one run.
     pub companions: Vec<Companion>,
+    /// The Monte Carlo samples' cloud and ellipse per frame (`[noise]`), drawn with the marks.
+    pub monte_carlo: Option<super::monte_carlo::CloudFrames>,
 }
 
 /// Length of the desired-pose mark at 800 x 800, in pixels.
@@ -183,7 +185,7 @@ pub(super) fn frame_geometry(
 
 impl FramePlan {
     pub fn new(sim: &Simulation, run: &Run, cfg: &RenderSettings) -> Self {
-        Self::build(sim, run, cfg, None)
+        Self::build(sim, run, cfg, None, None)
     }
 
     /// The plan of `run` with `together`'s other runs drawn in the same frames (see
@@ -193,6 +195,7 @@ impl FramePlan {
         run: &Run,
         cfg: &RenderSettings,
         together: Option<&super::together::Together<'_>>,
+        monte_carlo: Option<&crate::kinematics::monte_carlo::MonteCarloRun>,
     ) -> Self {
         let traj = &run.trajectory;
         let robot = RobotShape::new(&sim.robot, cfg.body_length, cfg.body_width, cfg.body_color);
@@ -238,8 +241,20 @@ impl FramePlan {
         let times: Vec<f64> = rows.iter().map(|&r| traj.t[r]).collect();
         let companions = together.map_or_else(Vec::new, |t| t.companions(&times, &axes, origin));
         let legend_runs = together.map(|t| t.legend_runs(&companions, cfg, &axes, &map));
-        let (under, over, legend) =
-            static_layers(sim, run, cfg, &axes, reach, legend_runs.as_ref());
+        let cloud = monte_carlo.map(|mc| super::monte_carlo::CloudFrames::new(mc, &rows));
+        let cloud_entries = match monte_carlo {
+            Some(_) => super::monte_carlo::legend_entries(style.unit),
+            None => Vec::new(),
+        };
+        let (under, over, legend) = static_layers(
+            sim,
+            run,
+            cfg,
+            &axes,
+            reach,
+            legend_runs.as_ref(),
+            &cloud_entries,
+        );
         Self {
             width: cfg.width,
             height: cfg.height,
@@ -264,6 +279,7 @@ impl FramePlan {
             steering,
             legend,
             companions,
+            monte_carlo: cloud,
         }
     }
 
@@ -276,7 +292,7 @@ impl FramePlan {
 
     /// Frame `frame`'s marks, clipped to the plot: the steered wheels at their angles, pure
     /// pursuit's lookahead circle about the robot with the lookahead point (where it meets the
-    /// path) on it, and the desired pose on the reference.
+    /// path) on it, the desired pose on the reference, and the Monte Carlo cloud and ellipse.
     pub fn marks(&self, frame: usize) -> Vec<Primitive> {
         let clip = self.axes.plot;
         let unit = self.axes.style.unit;
@@ -336,6 +352,7 @@ impl FramePlan {
             );
             out.extend(mark.into_iter().map(|p| p.with_clip(clip)));
         }
+        out.extend(self.cloud_marks(frame));
         out
     }
 
