@@ -139,6 +139,17 @@ pub fn write_atomically(
     f.commit()
 }
 
+/// [`write_atomically`] for a file inside a transaction's staging folder: not synced on its
+/// own, as the transaction's commit syncs the whole folder once.
+pub fn write_in_staging(
+    path: &Path,
+    fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<(), WriteError> {
+    let mut f = AtomicFile::create_in_staging(path)?;
+    fill(f.writer()).map_err(|e| WriteError::new(path, e))?;
+    f.commit()
+}
+
 /// Flushes everything written under `dir` to the disk: one `syncfs` of its filesystem on
 /// Linux, each file's own sync elsewhere.
 pub(crate) fn sync_contents(dir: &Path) -> std::io::Result<()> {

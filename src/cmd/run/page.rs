@@ -79,7 +79,7 @@ pub(super) fn write_overview(
             .collect(),
     };
     let path = dir.join("index.html");
-    output::write_atomically(&path, |w| {
+    output::write_in_staging(&path, |w| {
         w.write_all(output::overview::render(&page).as_bytes())
     })?;
     Ok(path)

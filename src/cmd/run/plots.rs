@@ -38,7 +38,7 @@ pub(super) fn render_plots(
         let scene = p.figure.scene();
         let img = drawer.draw(&scene)?;
         let path = dir.join(format!("{}.png", p.name));
-        output::png::write(&path, &img)?;
+        output::png::write_in_staging(&path, &img)?;
         names.push(format!("plots/{}.png", p.name));
         files.push(path);
         write_vector(&scene, p.name, vector, &dir, &mut names, files)?;
@@ -61,7 +61,7 @@ fn write_vector(
     let svg = crate::vector::to_svg(scene);
     let mut write = |ext: &str, bytes: &[u8]| -> Result<(), Error> {
         let path = dir.join(format!("{name}.{ext}"));
-        output::write_atomically(&path, |w| w.write_all(bytes))?;
+        output::write_in_staging(&path, |w| w.write_all(bytes))?;
         names.push(format!("plots/{name}.{ext}"));
         files.push(path);
         Ok(())

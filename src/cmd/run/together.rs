@@ -253,7 +253,7 @@ fn write_together(
         let run_dir = runs_dir.join(&r.slug);
         create_dir(&run_dir)?;
         let path = run_dir.join("trajectory.csv");
-        output::write_atomically(&path, |w| {
+        output::write_in_staging(&path, |w| {
             output::csv::write(w, &r.run.trajectory, r.run.reference.as_deref())
         })?;
         csvs.push(path);
@@ -279,7 +279,7 @@ fn write_together(
         plots: &plots,
     };
     let json_path = dir.join("summary.json");
-    output::write_atomically(&json_path, |w| {
+    output::write_in_staging(&json_path, |w| {
         serde_json::to_writer_pretty(&mut *w, &doc)?;
         writeln!(w)
     })?;

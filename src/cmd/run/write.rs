@@ -82,7 +82,7 @@ pub(crate) fn write_run(
     let (plots, plot_files) = plots?;
     files.extend(plot_files);
     let csv_path = dir.join("trajectory.csv");
-    output::write_atomically(&csv_path, |w| {
+    output::write_in_staging(&csv_path, |w| {
         output::csv::write(w, &run.trajectory, run.reference.as_deref())
     })?;
     let json_path = dir.join("summary.json");
@@ -99,7 +99,7 @@ pub(crate) fn write_run(
             .zip(scenario.noise.as_ref())
             .map(|(m, noise)| m.json(noise)),
     };
-    output::write_atomically(&json_path, |w| {
+    output::write_in_staging(&json_path, |w| {
         serde_json::to_writer_pretty(&mut *w, &doc)?;
         writeln!(w)
     })?;

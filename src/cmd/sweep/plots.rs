@@ -38,7 +38,7 @@ pub(super) fn draw(
     let (w, h) = SWEEP_PLOT_SIZE;
     let style = crate::plot::Style::for_size(w, h);
     let write = |name: &str, img: &image::RgbaImage| -> Result<String, Error> {
-        output::png::write(&plot_dir.join(format!("{name}.png")), img)?;
+        output::png::write_in_staging(&plot_dir.join(format!("{name}.png")), img)?;
         Ok(format!("plots/{name}.png"))
     };
     match painter {

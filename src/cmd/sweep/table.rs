@@ -61,8 +61,9 @@ pub fn header(keys: &[String], metrics: &[String]) -> Vec<String> {
 }
 
 impl Table {
+    /// Writes into a staging folder (the transaction syncs it).
     pub fn write(&self, path: &Path) -> Result<(), Error> {
-        output::write_atomically(path, |w| {
+        output::write_in_staging(path, |w| {
             let mut csv = csv::Writer::from_writer(w);
             csv.write_record(&self.header)?;
             for (_, row) in &self.rows {
@@ -129,9 +130,10 @@ impl Table {
 }
 
 impl SweepInfo {
+    /// Writes into a staging folder (the transaction syncs it).
     pub fn write(&self, path: &Path) -> Result<(), Error> {
         let text = crate::cmd::to_json(self)?;
-        output::write_atomically(path, |w| writeln!(w, "{text}"))?;
+        output::write_in_staging(path, |w| writeln!(w, "{text}"))?;
         Ok(())
     }
 
