@@ -22,6 +22,11 @@ pub enum Painter {
     },
 }
 
+/// The one line a command prints when `auto` drew with the CPU renderer, `why` the reason.
+pub fn fallback_note(why: &str) -> String {
+    format!("note: no hardware GPU ({why}): drawing with the embedded CPU renderer")
+}
+
 /// What `auto` fell back from, for the one line it prints.
 pub struct Opened {
     pub painter: Painter,
@@ -57,8 +62,9 @@ impl Painter {
 
     /// The CPU renderer on every core.
     pub fn cpu() -> Painter {
-        let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-        Painter::Cpu { threads }
+        Painter::Cpu {
+            threads: crate::compare::parallel::workers(),
+        }
     }
 
     /// "gpu" or "cpu".

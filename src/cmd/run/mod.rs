@@ -150,7 +150,7 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
     if !args.quiet
         && let Some(why) = &outcome.renderer_fallback
     {
-        eprintln!("note: no hardware GPU ({why}): drawing with the embedded CPU renderer");
+        eprintln!("{}", super::painter::fallback_note(why));
     }
     if !args.quiet
         && let Some(note) = gif_note(&outcome)
@@ -203,7 +203,7 @@ fn execute_together(args: &Args) -> Result<Verdict, Error> {
     if !args.quiet
         && let Some(why) = &outcome.renderer_fallback
     {
-        eprintln!("note: no hardware GPU ({why}): drawing with the embedded CPU renderer");
+        eprintln!("{}", super::painter::fallback_note(why));
     }
     if args.verbose
         && let Some(r) = &outcome.renderer

@@ -66,11 +66,6 @@ pub fn accumulator(run: &Run, rows: Vec<usize>, cloud: bool, noise: &NoiseModel)
     )
 }
 
-/// Every core, for the CPU path.
-pub fn cpu_threads() -> usize {
-    std::thread::available_parallelism().map_or(1, |n| n.get())
-}
-
 /// Steps `scenario`'s samples, if it has `[noise]`: on the GPU when `painter` is one and the
 /// scenario is one the compute pass covers, on the CPU otherwise. `frame_rows` are the rows the
 /// frames draw (None when none are drawn).
@@ -105,7 +100,7 @@ pub fn run_monte_carlo(
             }
         }
     }
-    let mc = run_cpu(sim, noise, acc, cpu_threads())?;
+    let mc = run_cpu(sim, noise, acc, crate::compare::parallel::workers())?;
     Ok(Some(MonteCarloOutcome {
         run: mc,
         path: "cpu",

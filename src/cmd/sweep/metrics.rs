@@ -4,21 +4,30 @@
 
 use crate::kinematics::Run;
 
-/// The value of `column` (one of `scenario::sweep::METRIC_GROUPS`' columns) for `run`, `None`
+/// The values of `columns` (`scenario::sweep::METRIC_GROUPS`' columns) for `run`, `None`
 /// where the run has nothing to measure (no reference to track, no goal, no wheel limit).
-pub fn metric(run: &Run, dt: f64, column: &str) -> Option<f64> {
-    let last = *run.trajectory.pose.last()?;
-    match column {
-        "final_x_m" => Some(last.x),
-        "final_y_m" => Some(last.y),
-        "final_psi_rad" => Some(last.psi),
-        "path_length_m" => Some(run.trajectory.path_length()),
-        "tracking_error_max_m" => tracking_errors(run).map(|(max, _)| max),
-        "tracking_error_rms_m" => tracking_errors(run).map(|(_, rms)| rms),
-        "time_to_goal_s" => time_to_goal(run, dt),
-        "saturation_time_s" => saturation_time(run),
-        _ => None,
-    }
+pub fn metrics(run: &Run, dt: f64, columns: &[&str]) -> Vec<Option<f64>> {
+    let last = run.trajectory.pose.last().copied();
+    // Both tracking columns come from one pass over the reference.
+    let tracking = columns
+        .iter()
+        .any(|c| c.starts_with("tracking_error_"))
+        .then(|| tracking_errors(run))
+        .flatten();
+    columns
+        .iter()
+        .map(|&column| match column {
+            "final_x_m" => last.map(|p| p.x),
+            "final_y_m" => last.map(|p| p.y),
+            "final_psi_rad" => last.map(|p| p.psi),
+            "path_length_m" => Some(run.trajectory.path_length()),
+            "tracking_error_max_m" => tracking.map(|(max, _)| max),
+            "tracking_error_rms_m" => tracking.map(|(_, rms)| rms),
+            "time_to_goal_s" => time_to_goal(run, dt),
+            "saturation_time_s" => saturation_time(run),
+            _ => None,
+        })
+        .collect()
 }
 
 /// The largest and the RMS distance between the robot's position and the reference's, over

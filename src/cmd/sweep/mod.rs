@@ -115,7 +115,7 @@ pub(super) fn finish(outcome: &SweepOutcome, quiet: bool) -> Result<Verdict, Err
     let info = &outcome.info;
     if !quiet {
         if let Some(why) = &outcome.renderer_fallback {
-            eprintln!("note: no hardware GPU ({why}): drawing with the embedded CPU renderer");
+            eprintln!("{}", super::painter::fallback_note(why));
         }
         let share = match info.shard {
             Some(s) => format!(" (shard {s} of {} variants)", info.variants),
@@ -254,10 +254,9 @@ fn variant_row(
         }
     };
     row.extend(
-        sweep
-            .metrics
-            .iter()
-            .map(|m| metrics::number_cell(metrics::metric(&run, dt, m))),
+        metrics::metrics(&run, dt, &sweep.metrics)
+            .into_iter()
+            .map(metrics::number_cell),
     );
     row.push(String::new());
     if sweep.render != SweepRender::None {
