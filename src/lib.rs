@@ -17,6 +17,7 @@ pub mod control;
 pub mod draw;
 pub mod dynamics;
 pub mod error;
+pub mod infile;
 pub mod kinematics;
 pub mod markup;
 pub mod numfmt;
@@ -25,6 +26,7 @@ pub mod plot;
 pub mod raster;
 pub mod render;
 pub mod scenario;
+pub mod shown;
 pub mod vector;
 pub mod view;
 

@@ -63,7 +63,8 @@ fn main() -> ExitCode {
         Ok(Verdict::Differ) => ExitCode::from(1),
         Err(e) => {
             let code = e.exit_code();
-            eprintln!("error: {:#}", anyhow::Error::from(e));
+            let msg = format!("error: {:#}", anyhow::Error::from(e));
+            eprintln!("{}", wmr::shown::lines(&msg));
             ExitCode::from(code as u8)
         }
     }

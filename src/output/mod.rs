@@ -22,7 +22,7 @@ use std::path::{Path, PathBuf};
 
 /// A file or folder that could not be written, with the reason.
 #[derive(Debug, thiserror::Error)]
-#[error("cannot write {}", path.display())]
+#[error("cannot write {}", crate::shown::path(path))]
 pub struct WriteError {
     pub path: PathBuf,
     #[source]

@@ -24,17 +24,19 @@ impl std::error::Error for ScenarioError {}
 
 impl fmt::Display for ScenarioError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", self.file)?;
+        // Names from outside (the file's path, a key the file spelled) are shown escaped, so
+        // neither can start a line of its own in a terminal or a CI log.
+        write!(f, "{}", crate::shown::text(&self.file))?;
         if let (Some(l), Some(c)) = (self.line, self.column) {
             write!(f, ":{l}:{c}")?;
         }
         write!(f, ": ")?;
         if let Some(k) = &self.key {
-            write!(f, "key `{k}`: ")?;
+            write!(f, "key `{}`: ", crate::shown::text(k))?;
         }
         write!(f, "{}", self.message)?;
         if let (Some(l), Some(src)) = (self.line, &self.source_line) {
-            write!(f, "\n{l:>5} | {src}")?;
+            write!(f, "\n{l:>5} | {}", crate::shown::text(src))?;
         }
         Ok(())
     }

@@ -27,6 +27,9 @@ pub use error::ScenarioError;
 pub use render::{MAX_SIDE, RenderSettings, RendererChoice};
 pub use segment::MAX_STEPS;
 
+/// Largest scenario file read, in bytes (the built-in scenarios are under 4 KiB).
+pub const MAX_FILE_BYTES: u64 = 1 << 20;
+
 use crate::kinematics::Simulation;
 use error::Located;
 use file::{S, ScenarioFile};
@@ -51,12 +54,12 @@ impl Scenario {
     /// Reads a scenario from a file.
     pub fn from_path(path: &Path) -> Result<Self, ScenarioError> {
         let label = path.display().to_string();
-        let src = std::fs::read_to_string(path).map_err(|e| ScenarioError {
+        let src = crate::infile::read_text(path, MAX_FILE_BYTES).map_err(|why| ScenarioError {
             file: label.clone(),
             line: None,
             column: None,
             key: None,
-            message: format!("cannot read the scenario file: {e}"),
+            message: format!("the scenario file {why}"),
             source_line: None,
         })?;
         let stem = path

@@ -127,25 +127,16 @@ pub struct Sweep {
     pub sha256: String,
 }
 
-/// Reads a text file of at most [`MAX_FILE_BYTES`].
+/// Reads a text file of at most [`MAX_FILE_BYTES`] (a regular file: never a FIFO or device).
 fn read_bounded(path: &Path, label: &str, what: &str) -> Result<String, ScenarioError> {
-    let fail = |message: String| ScenarioError {
+    crate::infile::read_text(path, MAX_FILE_BYTES).map_err(|why| ScenarioError {
         file: label.to_string(),
         line: None,
         column: None,
         key: None,
-        message,
+        message: format!("the {what} {why}"),
         source_line: None,
-    };
-    let len = std::fs::metadata(path)
-        .map_err(|e| fail(format!("cannot read the {what}: {e}")))?
-        .len();
-    if len > MAX_FILE_BYTES {
-        return Err(fail(format!(
-            "the {what} is {len} bytes, over the limit of {MAX_FILE_BYTES}"
-        )));
-    }
-    std::fs::read_to_string(path).map_err(|e| fail(format!("cannot read the {what}: {e}")))
+    })
 }
 
 impl Sweep {
