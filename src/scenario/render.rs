@@ -16,6 +16,11 @@ pub const MAX_SIDE: u32 = 8192;
 /// The highest `[render] fps` accepted (a GIF shows at most 50 frames a second anyway).
 pub const MAX_FPS: f64 = 1000.0;
 
+/// The range of `[render] fps`: from a frame every 100 s to 1000 a second. With `speed`'s
+/// range, a frame then lasts 1e-5 s to 10^4 s, which the MP4's timescale holds exactly and the
+/// GIF's centiseconds as whole delays (or every m-th frame).
+pub const FPS_RANGE: (f64, f64) = (0.01, MAX_FPS);
+
 /// The range of `[render] speed`: from a hundredth of real time (slow motion) to a hundred
 /// times faster.
 pub const SPEED_RANGE: (f64, f64) = (0.01, 100.0);
@@ -164,12 +169,18 @@ pub(super) fn resolve(loc: &Located, r: &RenderFile) -> Result<RenderSettings, S
     }
     if let Some(f) = &r.fps {
         let v = *f.get_ref();
-        if !(v.is_finite() && v > 0.0 && v <= MAX_FPS) {
+        let (lo, hi) = FPS_RANGE;
+        if !(v.is_finite() && (lo..=hi).contains(&v)) {
             return Err(loc.at(
                 f.span(),
                 "render.fps",
                 format!(
-                    "must be a number of frames per second above 0 and at most {MAX_FPS} (got {v})"
+                    "must be a number of frames per second from {lo} to {hi} (got {})",
+                    if (1e-3..1e6).contains(&v.abs()) {
+                        format!("{v}")
+                    } else {
+                        format!("{v:e}")
+                    }
                 ),
             ));
         }

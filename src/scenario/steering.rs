@@ -56,6 +56,24 @@ pub(super) fn steering(
             ),
         ));
     }
+    // Coupled steering turns its wheels together, by its own input: angles given wheel by
+    // wheel would break the coupling (two front wheels of a car at angles Ackermann's
+    // geometry does not give). A bicycle's single front wheel is its one steering input.
+    if robot.steering != Steering::Independent && n > 1 {
+        let own = if robot.steering == Steering::Synchro {
+            "synchro = [v, steer_deg]"
+        } else {
+            "car = [v, steer_deg]"
+        };
+        return Err(loc.at(
+            values.span(),
+            key(name),
+            format!(
+                "robot kind `{}` steers its {n} steerable wheels together, so they take no angle or rate each: steer it with `{own}` (its inputs: {own}, or wheel_speeds or motor_rpm with the steering held)",
+                robot.kind.name()
+            ),
+        ));
+    }
     if let Some(k) = input.filter(|k| matches!(*k, "car" | "synchro" | "body_velocity")) {
         return Err(loc.at(
             values.span(),

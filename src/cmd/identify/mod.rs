@@ -20,7 +20,7 @@ use record::{MAX_RECORD_SAMPLES, MIN_RECORD_SAMPLES, Record, bad, read_record, s
 #[derive(clap::Args, Debug, Clone)]
 pub struct Args {
     /// The record to fit (not with --synthesize).
-    #[arg(required_unless_present = "synthesize")]
+    #[arg(required_unless_present = "synthesize", conflicts_with = "synthesize")]
     pub data: Option<PathBuf>,
     /// Write a synthetic record from p1,p2,p3,p4,p5,p6 (or a TOML file with [dynamics.model]) to --out.
     #[arg(long, value_name = "PARAMS", requires = "out")]
@@ -42,7 +42,7 @@ pub struct Args {
     /// Moving-average window (0: off; at most 10000, and shorter than the record).
     #[arg(long, default_value_t = 12, value_parser = window)]
     pub average: usize,
-    /// Samples of a synthetic record (20 to 10000000).
+    /// Samples of a synthetic record (20 to 2000000).
     #[arg(long, default_value_t = 750, value_parser = at_least_min_samples)]
     pub samples: usize,
     /// Sample time of a synthetic record, s.
@@ -101,7 +101,7 @@ fn check_windows(data: &Path, samples: usize, p: &Processing) -> Result<(), Erro
         if n >= samples {
             return Err(Error::Usage(format!(
                 "{flag} {n} is not shorter than the record: {} has {samples} samples",
-                data.display()
+                crate::shown::path(data)
             )));
         }
     }
@@ -131,7 +131,7 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
         let tx = Transaction::file(out)?;
         record::synthesize_file(&input, params, out, tx.path())?;
         tx.commit()?;
-        println!(
+        crate::say!(
             "wrote {} ({} samples every {} s)",
             out.display(),
             args.samples,
@@ -157,9 +157,9 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
     if args.json {
         println!("{}", super::to_json(&report)?);
     } else {
-        print!("{}", describe(&report));
+        crate::say!("{}", describe(&report).trim_end());
         for f in files {
-            println!("wrote {}", f.display());
+            crate::say!("wrote {}", f.display());
         }
     }
     Ok(Verdict::Pass)
@@ -361,7 +361,7 @@ pub fn run(
     let dir = tx.path().to_path_buf();
     let (model, json, plot) = outputs(&dir);
     output::write_atomically(&model, |w| {
-        w.write_all(model_toml(&fit, &data.display().to_string()).as_bytes())
+        w.write_all(model_toml(&fit, &crate::shown::path(data)).as_bytes())
     })?;
     output::write_atomically(&json, |w| {
         serde_json::to_writer_pretty(&mut *w, &report)?;

@@ -41,47 +41,61 @@ pub struct Record {
     pub pwm_right: Vec<f64>,
 }
 
-/// Most samples a record may have (and `--synthesize` may write).
-pub const MAX_RECORD_SAMPLES: usize = 10_000_000;
+/// Most samples a record may have (and `--synthesize` may write): two million, an hour at
+/// 555 samples a second; the columns kept then take 80 MB, and the fit a few times that.
+pub const MAX_RECORD_SAMPLES: usize = 2_000_000;
 
-/// Largest record file read, in bytes (1 GiB: ten million samples of a synthetic record).
-pub const MAX_RECORD_BYTES: u64 = 1 << 30;
+/// Largest record file read, in bytes (256 MiB: two million rows of up to 134 bytes).
+pub const MAX_RECORD_BYTES: u64 = 256 << 20;
+
+/// Longest row of a record, in bytes (give or take the reader's 8 KiB buffer): five numbers
+/// need far less, and the CSV reader holds one row at a time, so this bounds what a row of a
+/// million cells could make it allocate.
+pub const MAX_ROW_BYTES: u64 = 16 << 10;
 
 /// Largest parameter file `--synthesize` reads, in bytes.
 pub const MAX_PARAMS_BYTES: u64 = 1 << 20;
 
-/// Opens a regular file of at most `limit` bytes, refusing folders, FIFOs, devices and larger
-/// files before anything is read; the reader stops one byte past `limit` however the file grows.
+/// A file's text as the CSV reader reads it, failing once the row being read (from `start`,
+/// which the caller moves past each row it has read) runs past [`MAX_ROW_BYTES`], or the file
+/// past `limit` bytes. The reader asks for more only when its buffer is used up, so what was
+/// read past `start` is the row so far.
+struct RowBound<R> {
+    inner: R,
+    read: u64,
+    limit: u64,
+    start: std::rc::Rc<std::cell::Cell<u64>>,
+    tripped: std::rc::Rc<std::cell::Cell<Option<&'static str>>>,
+}
+
+impl<R: std::io::Read> std::io::Read for RowBound<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let trip = |why: &'static str, cell: &std::cell::Cell<Option<&'static str>>| {
+            cell.set(Some(why));
+            Err(std::io::Error::new(std::io::ErrorKind::InvalidData, why))
+        };
+        if self.read.saturating_sub(self.start.get()) > MAX_ROW_BYTES {
+            return trip("row", &self.tripped);
+        }
+        if self.read > self.limit {
+            return trip("file", &self.tripped);
+        }
+        let n = self.inner.read(buf)?;
+        self.read += n as u64;
+        Ok(n)
+    }
+}
+
+/// Opens a regular file of at most `limit` bytes (through [`crate::infile`]: never a FIFO, a
+/// device or a `/proc` file), refusing it before anything is read.
 pub(crate) fn open_bounded(
     path: &Path,
     what: &str,
     limit: u64,
-) -> Result<std::io::Take<std::fs::File>, RecordError> {
-    let meta = std::fs::metadata(path).map_err(|e| bad(path, None, format!("cannot read: {e}")))?;
-    if !meta.is_file() {
-        return Err(bad(
-            path,
-            None,
-            format!(
-                "is {}, not {what}",
-                crate::compare::input::kind_of(&meta.file_type())
-            ),
-        ));
-    }
-    if meta.len() > limit {
-        return Err(bad(
-            path,
-            None,
-            format!(
-                "is {} bytes, over the {} MiB limit for {what}",
-                meta.len(),
-                limit >> 20
-            ),
-        ));
-    }
-    let file =
-        std::fs::File::open(path).map_err(|e| bad(path, None, format!("cannot read: {e}")))?;
-    Ok(std::io::Read::take(file, limit + 1))
+) -> Result<std::fs::File, RecordError> {
+    crate::infile::open_regular(path, limit)
+        .map(|(f, _)| f)
+        .map_err(|e| bad(path, None, format!("{what}: {e}")))
 }
 
 /// At most `max` characters of a cell or header, escaped, for an error message on one line.
@@ -95,13 +109,39 @@ fn quoted(s: &str) -> String {
 }
 
 /// Reads a record: a header naming the five columns (in any order), then one sample a line;
-/// at most [`MAX_RECORD_BYTES`] and [`MAX_RECORD_SAMPLES`].
+/// at most [`MAX_RECORD_BYTES`], [`MAX_RECORD_SAMPLES`] rows and [`MAX_ROW_BYTES`] a row. The
+/// file is streamed: only the five typed columns are kept.
 pub fn read_record(path: &Path) -> Result<Record, RecordError> {
     let file = open_bounded(path, "an encoder record (CSV)", MAX_RECORD_BYTES)?;
+    read_from(file, path, MAX_RECORD_SAMPLES, MAX_RECORD_BYTES)
+}
+
+fn read_from<R: std::io::Read>(
+    inner: R,
+    path: &Path,
+    max_rows: usize,
+    max_bytes: u64,
+) -> Result<Record, RecordError> {
+    let start = std::rc::Rc::new(std::cell::Cell::new(0));
+    let tripped = std::rc::Rc::new(std::cell::Cell::new(None));
+    let bounded = RowBound {
+        inner,
+        read: 0,
+        limit: max_bytes,
+        start: start.clone(),
+        tripped: tripped.clone(),
+    };
     let rdr = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
-        .from_reader(file);
-    read_rows(rdr, path, MAX_RECORD_SAMPLES, MAX_RECORD_BYTES)
+        .buffer_capacity(8 << 10)
+        .from_reader(bounded);
+    read_rows(rdr, path, max_rows, max_bytes, &Bounds { start, tripped })
+}
+
+/// The shared state of a [`RowBound`]: where the current row starts, and why it stopped.
+struct Bounds {
+    start: std::rc::Rc<std::cell::Cell<u64>>,
+    tripped: std::rc::Rc<std::cell::Cell<Option<&'static str>>>,
 }
 
 fn column_indices<R: std::io::Read>(
@@ -136,17 +176,28 @@ fn read_rows<R: std::io::Read>(
     path: &Path,
     max_rows: usize,
     max_bytes: u64,
+    bounds: &Bounds,
 ) -> Result<Record, RecordError> {
-    let idx = column_indices(&mut rdr, path)?;
+    let idx = column_indices(&mut rdr, path).map_err(|e| stopped(bounds, path, 1, max_bytes, e))?;
+    let width = rdr.headers().map_or(0, |h| h.len());
     let mut rec = Record::default();
-    for row in rdr.records() {
-        let row = row.map_err(|e| {
-            bad(
-                path,
-                e.position().map(|p| p.line()),
-                format!("malformed CSV: {e}"),
-            )
+    let mut row = csv::StringRecord::new();
+    loop {
+        bounds.start.set(rdr.position().byte());
+        let next_line = rdr.position().line();
+        let more = rdr.read_record(&mut row).map_err(|e| {
+            let line = e.position().map_or(next_line, |p| p.line());
+            let msg = match e.kind() {
+                csv::ErrorKind::UnequalLengths { len, .. } => format!(
+                    "a ragged row: {len} cells where the header has {width} (every row needs one cell per column)"
+                ),
+                _ => format!("malformed CSV: {e}"),
+            };
+            stopped(bounds, path, line, max_bytes, bad(path, Some(line), msg))
         })?;
+        if !more {
+            break;
+        }
         let line = row.position().map(|p| p.line());
         if rec.t.len() == max_rows {
             return Err(bad(
@@ -193,16 +244,39 @@ fn read_rows<R: std::io::Read>(
         rec.pwm_right.push(vals[4]);
     }
     if rdr.position().byte() > max_bytes {
-        return Err(bad(
-            path,
-            None,
-            format!(
-                "grew past the {} MiB limit while being read",
-                max_bytes >> 20
-            ),
-        ));
+        return Err(grew(path, max_bytes));
     }
     Ok(rec)
+}
+
+fn grew(path: &Path, max_bytes: u64) -> RecordError {
+    bad(
+        path,
+        None,
+        format!(
+            "grew past the {} MiB limit while being read",
+            max_bytes >> 20
+        ),
+    )
+}
+
+/// The error to report when reading stopped at `line`: the bound that tripped, if one did.
+fn stopped(
+    bounds: &Bounds,
+    path: &Path,
+    line: u64,
+    max_bytes: u64,
+    other: RecordError,
+) -> RecordError {
+    match bounds.tripped.get() {
+        Some("row") => bad(
+            path,
+            Some(line),
+            format!("a row longer than {MAX_ROW_BYTES} bytes (a record's rows are five numbers)"),
+        ),
+        Some(_) => grew(path, max_bytes),
+        None => other,
+    }
 }
 
 /// The sample time of a record (its mean step), refusing irregular sampling.
@@ -257,15 +331,8 @@ pub fn parse_params(arg: &str) -> Result<Params, crate::Error> {
             p5: f64,
             p6: f64,
         }
-        let mut text = String::new();
-        std::io::Read::read_to_string(
-            &mut open_bounded(path, "a parameter file (TOML)", MAX_PARAMS_BYTES)?,
-            &mut text,
-        )
-        .map_err(|e| bad(path, None, format!("cannot read: {e}")))?;
-        if text.len() as u64 > MAX_PARAMS_BYTES {
-            return Err(bad(path, None, "grew past the 1 MiB limit while being read").into());
-        }
+        let text = crate::infile::read_text(path, MAX_PARAMS_BYTES)
+            .map_err(|e| bad(path, None, format!("a parameter file (TOML): {e}")))?;
         let f: F = toml::from_str(&text).map_err(|e| {
             bad(
                 path,
@@ -328,10 +395,7 @@ mod tests {
     use super::*;
 
     fn rows(text: &str, max_rows: usize, max_bytes: u64) -> Result<Record, RecordError> {
-        let rdr = csv::ReaderBuilder::new()
-            .trim(csv::Trim::All)
-            .from_reader(text.as_bytes());
-        read_rows(rdr, Path::new("r.csv"), max_rows, max_bytes)
+        read_from(text.as_bytes(), Path::new("r.csv"), max_rows, max_bytes)
     }
 
     #[test]

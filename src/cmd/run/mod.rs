@@ -38,8 +38,14 @@ pub struct Args {
     pub out: Option<PathBuf>,
     /// Override the scenario's integrator; a comma list (euler,rk4,exact) makes one run per
     /// integrator, drawn together.
-    #[arg(long, value_enum, value_delimiter = ',')]
-    pub integrator: Vec<IntegratorArg>,
+    #[arg(
+        long,
+        value_name = "euler|rk4|exact[,...]",
+        value_parser = IntegratorListParser,
+        default_value = "",
+        hide_default_value = true
+    )]
+    pub integrator: IntegratorList,
     /// Draw every run (each scenario, and each integrator of a list) in the same frames and
     /// plots (default --out: out/<first scenario's name>-together).
     #[arg(long, conflicts_with = "check")]
@@ -88,6 +94,77 @@ pub enum IntegratorArg {
     Euler,
     Rk4,
     Exact,
+}
+
+/// `--integrator`'s comma list (empty: the scenario's own integrator).
+#[derive(Clone, Debug, Default)]
+pub struct IntegratorList(pub Vec<IntegratorArg>);
+
+impl std::ops::Deref for IntegratorList {
+    type Target = [IntegratorArg];
+    fn deref(&self) -> &[IntegratorArg] {
+        &self.0
+    }
+}
+
+/// Parses `--integrator LIST`, naming an empty or unknown item by its place in the list.
+pub fn parse_integrators(list: &str) -> Result<IntegratorList, String> {
+    let give = "give euler, rk4 or exact, or a comma list of them";
+    if list.is_empty() {
+        return Err(format!("--integrator is empty; {give}"));
+    }
+    let shown = crate::shown::text(list);
+    list.split(',')
+        .enumerate()
+        .map(|(k, item)| match item.trim() {
+            "euler" => Ok(IntegratorArg::Euler),
+            "rk4" => Ok(IntegratorArg::Rk4),
+            "exact" => Ok(IntegratorArg::Exact),
+            "" => Err(format!(
+                "--integrator: item {} of `{shown}` is empty; {give}",
+                k + 1
+            )),
+            other => Err(format!(
+                "--integrator: item {} of `{shown}` is `{}`, not an integrator; {give}",
+                k + 1,
+                crate::shown::text(other)
+            )),
+        })
+        .collect::<Result<Vec<_>, _>>()
+        .map(IntegratorList)
+}
+
+/// Clap's parser for `--integrator`: the hidden default (no list) is the scenario's own.
+#[derive(Clone)]
+struct IntegratorListParser;
+
+impl clap::builder::TypedValueParser for IntegratorListParser {
+    type Value = IntegratorList;
+
+    fn parse_ref(
+        &self,
+        cmd: &clap::Command,
+        arg: Option<&clap::Arg>,
+        value: &std::ffi::OsStr,
+    ) -> Result<IntegratorList, clap::Error> {
+        self.parse_ref_(cmd, arg, value, clap::parser::ValueSource::CommandLine)
+    }
+
+    fn parse_ref_(
+        &self,
+        cmd: &clap::Command,
+        _arg: Option<&clap::Arg>,
+        value: &std::ffi::OsStr,
+        source: clap::parser::ValueSource,
+    ) -> Result<IntegratorList, clap::Error> {
+        if source == clap::parser::ValueSource::DefaultValue && value.is_empty() {
+            return Ok(IntegratorList::default());
+        }
+        let text = value.to_string_lossy();
+        parse_integrators(&text).map_err(|m| {
+            clap::Error::raw(clap::error::ErrorKind::InvalidValue, format!("{m}\n")).with_cmd(cmd)
+        })
+    }
 }
 
 impl From<IntegratorArg> for Integrator {

@@ -121,13 +121,16 @@ pub(super) fn finish(outcome: &SweepOutcome, quiet: bool) -> Result<Verdict, Err
             Some(s) => format!(" (shard {s} of {} variants)", info.variants),
             None => String::new(),
         };
-        println!(
+        crate::say!(
             "sweep {}: {} variants{share} in {:.2} s, {} failed",
-            info.sweep, info.rows, outcome.seconds, info.failed
+            info.sweep,
+            info.rows,
+            outcome.seconds,
+            info.failed
         );
-        println!("  {}", outcome.out_dir.join("sweep.csv").display());
+        crate::say!("  {}", outcome.out_dir.join("sweep.csv").display());
         if !info.plots.is_empty() {
-            println!(
+            crate::say!(
                 "  {} plots in {}",
                 info.plots.len(),
                 outcome.out_dir.join("plots").display()
@@ -144,26 +147,71 @@ pub(super) fn finish(outcome: &SweepOutcome, quiet: bool) -> Result<Verdict, Err
     Ok(Verdict::Pass)
 }
 
+/// The most simulation steps one sweep (or one shard of it) runs over all its variants, about
+/// a minute's work on two cores: a sweep that asks for more is refused before it runs.
+pub const MAX_SWEEP_STEPS: u64 = 2_000_000_000;
+
+/// The memory the variants running at one time may hold in their trajectories: fewer run at
+/// once when each is long.
+const MAX_CONCURRENT_TRAJECTORY_BYTES: u64 = 2 << 30;
+
+/// Checks every variant (refusing the sweep at the first invalid one, in variant order, before
+/// anything runs) and returns the steps of this shard's variants; refuses a shard that would
+/// run more than [`MAX_SWEEP_STEPS`].
+fn check_variants(sweep: &Sweep, shard: Option<Shard>) -> Result<(u64, u64), Error> {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    let frames = sweep.render == SweepRender::Frames;
+    let (total, longest) = (AtomicU64::new(0), AtomicU64::new(0));
+    let first_bad = (0..sweep.count).into_par_iter().find_map_first(|i| {
+        if let Err(e) = super::interrupt::check() {
+            return Some(e);
+        }
+        let checked = sweep.scenario(i).map_err(Error::from).and_then(|s| {
+            if frames {
+                check_frame_count(&s)?;
+            }
+            Ok(s)
+        });
+        match checked {
+            Ok(s) if shard.is_none_or(|k| k.has(i)) => {
+                let steps: u64 = s.simulation.segments.iter().map(|p| p.steps as u64).sum();
+                total.fetch_add(steps, Ordering::Relaxed);
+                longest.fetch_max(steps, Ordering::Relaxed);
+                None
+            }
+            Ok(_) => None,
+            Err(e) => Some(e),
+        }
+    });
+    if let Some(e) = first_bad {
+        return Err(e);
+    }
+    let total = total.into_inner();
+    if total > MAX_SWEEP_STEPS {
+        return Err(Error::Usage(format!(
+            "sweep {}: its {} variants{} run {total} simulation steps in all, over the limit of {MAX_SWEEP_STEPS} for one process: split it with --shard K/N, raise sim.dt or shorten the segments",
+            crate::shown::text(&sweep.source),
+            shard.map_or(sweep.count, |s| s.len(sweep.count)),
+            shard.map_or(String::new(), |s| format!(" of shard {s}"))
+        )));
+    }
+    Ok((total, longest.into_inner()))
+}
+
+/// How many variants of `longest` steps may run at one time.
+fn concurrent_variants(longest: u64) -> usize {
+    // t, pose, twist and the per-row command, plus each wheel's speed and steering angle.
+    let per_row = 8 + 24 + 24 + 48 + 16 * 16;
+    let each = longest.saturating_mul(per_row).max(1);
+    let fit = (MAX_CONCURRENT_TRAJECTORY_BYTES / each).max(1) as usize;
+    fit.min(rayon::current_num_threads())
+}
+
 /// Checks every variant (refusing the sweep at the first invalid one, in variant order, before
 /// anything runs), then runs this shard's variants on all cores and writes the sweep.
 pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> Result<SweepOutcome, Error> {
     let start = Instant::now();
-    let frames = sweep.render == SweepRender::Frames;
-    let first_bad = (0..sweep.count)
-        .into_par_iter()
-        .filter_map(|i| {
-            let checked = sweep.scenario(i).map_err(Error::from).and_then(|s| {
-                if frames {
-                    check_frame_count(&s)?;
-                }
-                Ok(())
-            });
-            checked.err().map(|e| (i, e))
-        })
-        .min_by_key(|(i, _)| *i);
-    if let Some((_, e)) = first_bad {
-        return Err(e);
-    }
+    let (_, longest) = check_variants(sweep, opts.shard)?;
     let whole = opts.shard.is_none();
     let needs_painter = whole || sweep.render != SweepRender::None;
     let (painter, renderer_fallback) = if needs_painter {
@@ -181,17 +229,22 @@ pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> Result<SweepOutcome, Err
     if sweep.render != SweepRender::None {
         create_dir(&staging.join("variants"))?;
     }
-    let rows: Vec<Vec<String>> = mine
-        .par_iter()
-        .map(|&i| variant_row(sweep, i, painter.as_ref(), &staging))
-        .collect::<Result<_, Error>>()?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(concurrent_variants(longest))
+        .build()
+        .map_err(|e| Error::Internal(format!("cannot start the sweep's threads: {e}")))?;
+    let rows: Vec<csv::StringRecord> = pool.install(|| {
+        mine.par_iter()
+            .map(|&i| variant_row(sweep, i, painter.as_ref(), &staging))
+            .collect::<Result<_, Error>>()
+    })?;
     let keys: Vec<String> = sweep.vary.iter().map(|v| v.key.to_string()).collect();
     let metrics: Vec<String> = sweep.metrics.iter().map(|m| m.to_string()).collect();
     let table = Table {
         header: table::header(&keys, &metrics),
         rows: mine.iter().copied().zip(rows).collect(),
     };
-    table.write(&staging.join("sweep.csv"))?;
+    let rows_sha256 = table.write(&staging.join("sweep.csv"))?;
     let plots = match (&painter, whole) {
         (Some(p), true) => plots::draw(p, &table, &keys, &metrics, &staging)?,
         _ => Vec::new(),
@@ -208,6 +261,7 @@ pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> Result<SweepOutcome, Err
         metrics,
         shard: opts.shard,
         rows: table.rows.len(),
+        rows_sha256,
         failed: failed_rows(&table),
         plots,
         renderer: painter.as_ref().map(|p| p.kind().to_string()),
@@ -228,7 +282,7 @@ pub(super) fn failed_rows(table: &Table) -> usize {
     table
         .rows
         .iter()
-        .filter(|(_, r)| r.last().is_some_and(|e| !e.is_empty()))
+        .filter(|(_, r)| r.iter().last().is_some_and(|e| !e.is_empty()))
         .count()
 }
 
@@ -239,7 +293,7 @@ fn variant_row(
     i: usize,
     painter: Option<&Painter>,
     staging: &Path,
-) -> Result<Vec<String>, Error> {
+) -> Result<csv::StringRecord, Error> {
     super::interrupt::check()?;
     let mut scenario = sweep.scenario(i)?;
     let mut row = vec![Sweep::variant_name(i)];
@@ -250,7 +304,7 @@ fn variant_row(
         Err(e) => {
             row.extend(sweep.metrics.iter().map(|_| String::new()));
             row.push(e.to_string());
-            return Ok(row);
+            return Ok(row.into());
         }
     };
     row.extend(
@@ -272,5 +326,5 @@ fn variant_row(
         scenario.source = format!("{} ({})", sweep.source, Sweep::variant_name(i));
         write_run(&scenario, &run, painter, &dir, &opts)?;
     }
-    Ok(row)
+    Ok(row.into())
 }

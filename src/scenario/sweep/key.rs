@@ -11,6 +11,8 @@ use toml_edit::{DocumentMut, Item, Table, Value};
 
 /// The most parts a key may have (`a.b[0].c` has three names and one index).
 pub const MAX_PARTS: usize = 16;
+/// The longest key accepted, in bytes.
+pub const MAX_KEY_BYTES: usize = 256;
 
 /// One part of a key: a name in a table, or an index into an array.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -41,6 +43,8 @@ pub enum KeyError {
     Syntax(String),
     #[error("`{0}` has more than {MAX_PARTS} parts")]
     TooLong(String),
+    #[error("a key of {0} bytes: at most {MAX_KEY_BYTES}")]
+    TooManyBytes(usize),
     #[error(
         "the base scenario has no key `{missing}`{hint} (a swept key must be in the base scenario, with any value)"
     )]
@@ -63,6 +67,9 @@ pub enum KeyError {
 
 impl KeyPath {
     pub fn parse(text: &str) -> Result<Self, KeyError> {
+        if text.len() > MAX_KEY_BYTES {
+            return Err(KeyError::TooManyBytes(text.len()));
+        }
         let syntax = || KeyError::Syntax(text.to_string());
         let mut parts = Vec::new();
         for piece in text.split('.') {

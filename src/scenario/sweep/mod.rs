@@ -27,8 +27,17 @@ pub const MAX_VARIANTS: usize = 1_000_000;
 /// The most variants a sweep that writes per-variant folders (`render = "plots"` or
 /// `"frames"`) has.
 pub const MAX_RENDERED_VARIANTS: usize = 10_000;
-/// The largest sweep or base scenario file read, in bytes.
+/// The largest sweep or base scenario file read, in bytes; a variant's scenario text (the
+/// base with every key at its longest value) must fit it too.
 pub const MAX_FILE_BYTES: u64 = 1 << 20;
+/// The largest `sweep.csv` a sweep may write (and a merge reads): a sweep whose table, at its
+/// values' longest cells, could be larger is refused before anything runs.
+pub const MAX_TABLE_BYTES: u64 = 512 << 20;
+/// The most scenario text a sweep checks and parses over all its variants (variants times the
+/// variant's length), about a minute's work on two cores.
+pub const MAX_SWEEP_TEXT_BYTES: u64 = 4 << 30;
+/// Bytes of a metric cell at most: the shortest round-trip text of an `f64`.
+const METRIC_CELL_BYTES: u64 = 24;
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -178,6 +187,7 @@ impl Sweep {
             )));
         }
         let metrics = resolve_metrics(&loc, output.and_then(|o| o.metrics.as_ref()))?;
+        check_sizes(&loc, &raw, &vary, count, base_text.len(), metrics.len())?;
         let mut hash = Sha256::new();
         for part in [src, "\0", &base_text] {
             hash.update(part.as_bytes());
@@ -286,7 +296,13 @@ fn base_scenario(
 ) -> Result<(String, String, String), ScenarioError> {
     let given = name.get_ref();
     let path = dir.join(given);
-    if path.is_file() {
+    // Anything at that path but a folder is meant as the file: a FIFO or a device is refused
+    // by the bounded read, not taken for a built-in's name.
+    let there = std::fs::metadata(&path).map_or_else(
+        |_| std::fs::symlink_metadata(&path).is_ok(),
+        |m| !m.is_dir(),
+    );
+    if there {
         let label = path.display().to_string();
         let text = read_bounded(&path, &label, "scenario file")?;
         let stem = path
@@ -460,6 +476,58 @@ fn variant_count(
                 )
             }),
     }
+}
+
+/// The sizes a sweep asks for, bounded before anything is allocated for its variants: each
+/// variant's scenario text (the base with every key at its longest value) within a scenario
+/// file's limit, all variants' text within [`MAX_SWEEP_TEXT_BYTES`] (each is checked and run
+/// from its text), and `sweep.csv` at its longest cells within [`MAX_TABLE_BYTES`].
+fn check_sizes(
+    loc: &Located,
+    raw: &SweepFile,
+    vary: &[Vary],
+    count: usize,
+    base_len: usize,
+    metrics: usize,
+) -> Result<(), ScenarioError> {
+    let span = raw.vary.as_ref().map(|v| v.span());
+    let mut text = base_len as u64;
+    // `v0000,` then each key's cell and comma, the metrics, an empty error and the newline.
+    let mut row = Sweep::variant_name(count.saturating_sub(1)).len() as u64 + 1;
+    for v in vary {
+        let longest_text = v.values.iter().map(|x| x.to_string().len()).max();
+        let longest_cell = v
+            .values
+            .iter()
+            .map(|x| {
+                let c = cell(x);
+                // CSV doubles quotes and quotes the cell.
+                c.len() + c.bytes().filter(|&b| b == b'"').count() + 2
+            })
+            .max();
+        text += longest_text.unwrap_or(0) as u64;
+        row += longest_cell.unwrap_or(0) as u64 + 1;
+    }
+    row += metrics as u64 * (METRIC_CELL_BYTES + 1) + 1;
+    if text > MAX_FILE_BYTES {
+        return Err(loc.error(span, Some("vary".into()), format!(
+            "a variant's scenario would be {text} bytes (the base's {base_len} and each key's longest value), over a scenario file's limit of {MAX_FILE_BYTES}"
+        )));
+    }
+    let count = count as u64;
+    if count.saturating_mul(text) > MAX_SWEEP_TEXT_BYTES {
+        return Err(loc.error(span, Some("vary".into()), format!(
+            "{count} variants of a {text}-byte scenario are {} bytes of scenario text to check and run, over the limit of {MAX_SWEEP_TEXT_BYTES}: use fewer values, or a shorter base scenario",
+            count.saturating_mul(text)
+        )));
+    }
+    if count.saturating_mul(row) > MAX_TABLE_BYTES {
+        return Err(loc.error(span, Some("vary".into()), format!(
+            "{count} rows of up to {row} bytes could make sweep.csv {} bytes, over the limit of {MAX_TABLE_BYTES}: use fewer values or shorter ones",
+            count.saturating_mul(row)
+        )));
+    }
+    Ok(())
 }
 
 fn resolve_metrics(
