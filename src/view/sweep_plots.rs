@@ -9,6 +9,11 @@ use crate::plot::{Axes, Figure, Series};
 pub const SWEEP_PLOT_SIZE: (u32, u32) = (800, 600);
 /// The most lines a plot names in its legend; more are drawn unnamed.
 const MAX_LEGEND: usize = 8;
+/// The most lines a plot draws (the first, in variant order; the title says how many are
+/// left out), so that a sweep of many combinations draws in bounded time and memory.
+pub const MAX_LINES: usize = 400;
+/// The most points a plot marks with circles; past that, lines only.
+pub const MAX_MARKED_POINTS: usize = 2000;
 
 /// A column of `sweep.csv`: its header and its cells, one per variant, in variant order.
 pub struct Column<'a> {
@@ -102,7 +107,9 @@ fn figure(
     groups: &[(String, Vec<usize>)],
 ) -> Figure {
     let named = groups.len() > 1 && groups.len() <= MAX_LEGEND;
-    let series = groups
+    let drawn = &groups[..groups.len().min(MAX_LINES)];
+    let marked = drawn.iter().map(|(_, rows)| rows.len()).sum::<usize>() <= MAX_MARKED_POINTS;
+    let series = drawn
         .iter()
         .map(|(label, rows)| {
             let mut pts: Vec<(f64, f64)> = rows
@@ -112,7 +119,11 @@ fn figure(
                 .collect();
             pts.sort_by(|a, b| a.0.total_cmp(&b.0));
             let label = named.then_some(label.as_str());
-            let spec = if pts.len() > 200 { "-" } else { "-o" };
+            let spec = if pts.len() > 200 || !marked {
+                "-"
+            } else {
+                "-o"
+            };
             Series::new(
                 label,
                 pts.iter().map(|p| p.0).collect(),
@@ -127,7 +138,15 @@ fn figure(
         w,
         h,
         vec![Axes {
-            title: Some(format!("{metric} against {key}")),
+            title: Some(if drawn.len() < groups.len() {
+                format!(
+                    "{metric} against {key} (first {} of {} lines)",
+                    drawn.len(),
+                    groups.len()
+                )
+            } else {
+                format!("{metric} against {key}")
+            }),
             xlabel: key.to_string(),
             ylabel: metric.to_string(),
             grid: true,

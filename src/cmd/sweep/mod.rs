@@ -147,9 +147,9 @@ pub(super) fn finish(outcome: &SweepOutcome, quiet: bool) -> Result<Verdict, Err
     Ok(Verdict::Pass)
 }
 
-/// The most simulation steps one sweep (or one shard of it) runs over all its variants, about
+/// The most simulation steps one sweep (or one shard of it) runs over all its variants, under
 /// a minute's work on two cores: a sweep that asks for more is refused before it runs.
-pub const MAX_SWEEP_STEPS: u64 = 2_000_000_000;
+pub const MAX_SWEEP_STEPS: u64 = 1_000_000_000;
 
 /// The memory the variants running at one time may hold in their trajectories: fewer run at
 /// once when each is long.

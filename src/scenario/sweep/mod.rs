@@ -34,8 +34,9 @@ pub const MAX_FILE_BYTES: u64 = 1 << 20;
 /// values' longest cells, could be larger is refused before anything runs.
 pub const MAX_TABLE_BYTES: u64 = 512 << 20;
 /// The most scenario text a sweep checks and parses over all its variants (variants times the
-/// variant's length), about a minute's work on two cores.
-pub const MAX_SWEEP_TEXT_BYTES: u64 = 4 << 30;
+/// variant's length): every shard checks every variant, and 256 MiB is some 350,000 variants
+/// of the 700-byte lecture scenario, under a minute's checking on two cores.
+pub const MAX_SWEEP_TEXT_BYTES: u64 = 256 << 20;
 /// Bytes of a metric cell at most: the shortest round-trip text of an `f64`.
 const METRIC_CELL_BYTES: u64 = 24;
 
