@@ -25,7 +25,7 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
     if args.json {
         println!("{}", super::to_json(&model_json(&sc))?);
     } else {
-        print!("{}", model_text(&sc));
+        print!("{}", crate::shown::lines(&model_text(&sc)));
     }
     Ok(Verdict::Pass)
 }

@@ -62,10 +62,24 @@ impl Scenario {
             message: format!("the scenario file {why}"),
             source_line: None,
         })?;
-        let stem = path
+        // The file's stem names the output when the file has no `name`: only the characters a
+        // `name` may hold survive, so a file name cannot put a newline or `..` into paths and
+        // messages.
+        let stem: String = path
             .file_stem()
-            .and_then(|s| s.to_str())
-            .unwrap_or("scenario");
+            .map(|s| s.to_string_lossy())
+            .unwrap_or_default()
+            .chars()
+            .take(MAX_NAME)
+            .map(|c| match c {
+                c if c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.') => c,
+                _ => '_',
+            })
+            .collect();
+        let stem = match stem.trim_start_matches('.') {
+            "" => "scenario",
+            s => s,
+        };
         Self::parse(&src, &label, stem)
     }
 

@@ -155,7 +155,7 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
     if !args.quiet
         && let Some(note) = gif_note(&outcome)
     {
-        eprintln!("{note}");
+        eprintln!("{}", crate::shown::lines(&note));
     }
     if args.verbose
         && let Some(r) = &outcome.renderer
@@ -165,13 +165,13 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
     if !args.quiet
         && let Some(note) = outcome.monte_carlo.as_ref().and_then(|m| m.note.as_ref())
     {
-        eprintln!("{note}");
+        eprintln!("{}", crate::shown::lines(&note));
     }
     if !args.quiet {
         for w in slip_warnings(&outcome.run) {
-            eprintln!("{w}");
+            eprintln!("{}", crate::shown::lines(&w.to_string()));
         }
-        print!("{}", describe_run(&outcome));
+        print!("{}", crate::shown::lines(&describe_run(&outcome)));
     }
     match (&args.check, &manifest) {
         (Some(golden), Some(m)) => super::golden::check_run(
@@ -211,7 +211,7 @@ fn execute_together(args: &Args) -> Result<Verdict, Error> {
         eprintln!("renderer: {r}");
     }
     if !args.quiet {
-        print!("{}", together::describe_together(&outcome));
+        print!("{}", crate::shown::lines(&together::describe_together(&outcome)));
     }
     Ok(Verdict::Pass)
 }
