@@ -211,7 +211,10 @@ fn execute_together(args: &Args) -> Result<Verdict, Error> {
         eprintln!("renderer: {r}");
     }
     if !args.quiet {
-        print!("{}", crate::shown::lines(&together::describe_together(&outcome)));
+        print!(
+            "{}",
+            crate::shown::lines(&together::describe_together(&outcome))
+        );
     }
     Ok(Verdict::Pass)
 }
