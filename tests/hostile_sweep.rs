@@ -395,7 +395,7 @@ fn sweeps_that_ask_for_huge_sizes_are_refused_before_they_allocate() {
         "long.toml",
         &["long.toml", "key `vary`", "over the limit"],
     );
-    // The largest product of ranges: a million variants of sixteen keys.
+    // The largest product of ranges: a million variants of six keys, each value 300 digits.
     let mut many = String::from("scenario = \"lecture10-spiral\"\n");
     for key in [
         "segment[0].wheel_speeds[0]",
@@ -414,7 +414,12 @@ fn sweeps_that_ask_for_huge_sizes_are_refused_before_they_allocate() {
     sweep_file_refused(
         d,
         "many.toml",
-        &["many.toml", "sweep.csv", "over the limit"],
+        &[
+            "many.toml",
+            "1000000 variants",
+            "bytes of scenario text",
+            "over the limit",
+        ],
     );
     // A variant count the limit refuses before any value list is combined.
     write(

@@ -188,12 +188,26 @@ fn inconsistent_wheel_speeds_report_the_slip_they_need() {
         r.segments[0].slip
     );
     assert!(r.segments[1].slip < 1e-15);
-    // Ackermann with both front wheels held parallel instead of by Ackermann's geometry: the
-    // two front no-slip rows cannot both hold while the body turns.
-    let (_, r) = run(&car(
-        "ackermann",
-        "track_width = 0.8",
-        "steering_deg = [20.0, 20.0]\nwheel_speeds = [5.0, 5.0]",
+    // A car's wheel layout with both front wheels held parallel instead of by Ackermann's
+    // geometry: the two front no-slip rows cannot both hold while the body turns. (An
+    // `ackermann` robot refuses angles wheel by wheel; a custom robot steers each on its own.)
+    let wheel = |name: &str, x: f64, y: f64, steered: bool| {
+        format!(
+            "[[robot.wheel]]\nname = \"{name}\"\nradius = 0.3\nx = {x}\ny = {y}\n{}",
+            if steered {
+                "type = \"steerable\"\ndriven = false\n"
+            } else {
+                ""
+            }
+        )
+    };
+    let (_, r) = run(&format!(
+        "[robot]\nkind = \"custom\"\n{}{}{}{}[sim]\ndt = 0.05\n[[segment]]\nduration = 20.0\n\
+         steering_deg = [20.0, 20.0]\nwheel_speeds = [5.0, 5.0]\n",
+        wheel("rear-left", -0.6, 0.4, false),
+        wheel("rear-right", -0.6, -0.4, false),
+        wheel("front-left", 0.6, 0.4, true),
+        wheel("front-right", 0.6, -0.4, true),
     ));
     assert!(r.segments[0].slip > 1e-3, "{}", r.segments[0].slip);
 }

@@ -282,7 +282,7 @@ pub(super) fn failed_rows(table: &Table) -> usize {
     table
         .rows
         .iter()
-        .filter(|(_, r)| r.iter().last().is_some_and(|e| !e.is_empty()))
+        .filter(|(_, r)| r.iter().next_back().is_some_and(|e| !e.is_empty()))
         .count()
 }
 

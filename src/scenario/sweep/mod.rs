@@ -6,6 +6,7 @@
 //! a variant is refused exactly as the same file would be, at the base file's line. Knows
 //! nothing of running, drawing or writing; `cmd::sweep` does that.
 
+mod bounds;
 pub mod key;
 
 use std::path::Path;
@@ -38,7 +39,7 @@ pub const MAX_TABLE_BYTES: u64 = 512 << 20;
 /// of the 700-byte lecture scenario, under a minute's checking on two cores.
 pub const MAX_SWEEP_TEXT_BYTES: u64 = 256 << 20;
 /// Bytes of a metric cell at most: the shortest round-trip text of an `f64`.
-const METRIC_CELL_BYTES: u64 = 24;
+pub(super) const METRIC_CELL_BYTES: u64 = 24;
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -188,7 +189,8 @@ impl Sweep {
             )));
         }
         let metrics = resolve_metrics(&loc, output.and_then(|o| o.metrics.as_ref()))?;
-        check_sizes(&loc, &raw, &vary, count, base_text.len(), metrics.len())?;
+        let span = raw.vary.as_ref().map(|v| v.span());
+        bounds::check_sizes(&loc, span, &vary, count, base_text.len(), metrics.len())?;
         let mut hash = Sha256::new();
         for part in [src, "\0", &base_text] {
             hash.update(part.as_bytes());
@@ -477,58 +479,6 @@ fn variant_count(
                 )
             }),
     }
-}
-
-/// The sizes a sweep asks for, bounded before anything is allocated for its variants: each
-/// variant's scenario text (the base with every key at its longest value) within a scenario
-/// file's limit, all variants' text within [`MAX_SWEEP_TEXT_BYTES`] (each is checked and run
-/// from its text), and `sweep.csv` at its longest cells within [`MAX_TABLE_BYTES`].
-fn check_sizes(
-    loc: &Located,
-    raw: &SweepFile,
-    vary: &[Vary],
-    count: usize,
-    base_len: usize,
-    metrics: usize,
-) -> Result<(), ScenarioError> {
-    let span = raw.vary.as_ref().map(|v| v.span());
-    let mut text = base_len as u64;
-    // `v0000,` then each key's cell and comma, the metrics, an empty error and the newline.
-    let mut row = Sweep::variant_name(count.saturating_sub(1)).len() as u64 + 1;
-    for v in vary {
-        let longest_text = v.values.iter().map(|x| x.to_string().len()).max();
-        let longest_cell = v
-            .values
-            .iter()
-            .map(|x| {
-                let c = cell(x);
-                // CSV doubles quotes and quotes the cell.
-                c.len() + c.bytes().filter(|&b| b == b'"').count() + 2
-            })
-            .max();
-        text += longest_text.unwrap_or(0) as u64;
-        row += longest_cell.unwrap_or(0) as u64 + 1;
-    }
-    row += metrics as u64 * (METRIC_CELL_BYTES + 1) + 1;
-    if text > MAX_FILE_BYTES {
-        return Err(loc.error(span, Some("vary".into()), format!(
-            "a variant's scenario would be {text} bytes (the base's {base_len} and each key's longest value), over a scenario file's limit of {MAX_FILE_BYTES}"
-        )));
-    }
-    let count = count as u64;
-    if count.saturating_mul(text) > MAX_SWEEP_TEXT_BYTES {
-        return Err(loc.error(span, Some("vary".into()), format!(
-            "{count} variants of a {text}-byte scenario are {} bytes of scenario text to check and run, over the limit of {MAX_SWEEP_TEXT_BYTES}: use fewer values, or a shorter base scenario",
-            count.saturating_mul(text)
-        )));
-    }
-    if count.saturating_mul(row) > MAX_TABLE_BYTES {
-        return Err(loc.error(span, Some("vary".into()), format!(
-            "{count} rows of up to {row} bytes could make sweep.csv {} bytes, over the limit of {MAX_TABLE_BYTES}: use fewer values or shorter ones",
-            count.saturating_mul(row)
-        )));
-    }
-    Ok(())
 }
 
 fn resolve_metrics(
