@@ -69,6 +69,7 @@ impl From<TransactionError> for Error {
     fn from(e: TransactionError) -> Self {
         match e {
             TransactionError::Write(w) => Self::Write(w),
+            TransactionError::Interrupted(sig) => Self::Interrupted(sig),
             other => Self::Transaction(other),
         }
     }

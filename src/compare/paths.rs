@@ -18,8 +18,28 @@ fn write_png(path: &Path, img: &RgbaImage) -> Result<(), CompareError> {
     crate::output::png::write(path, img).map_err(|e| w(e.source))
 }
 
+/// An image's name as a relative path that stays inside the folder it is joined to: only its
+/// plain components (no root, no `.` or `..`, no empty ones), control characters made `_`.
+pub(crate) fn confined_name(name: &str) -> String {
+    let parts: Vec<String> = name
+        .split(['/', '\\'])
+        .filter(|c| !c.is_empty() && *c != "." && *c != "..")
+        .map(|c| {
+            c.chars()
+                .map(|ch| if ch.is_control() { '_' } else { ch })
+                .collect()
+        })
+        .collect();
+    if parts.is_empty() {
+        "image".into()
+    } else {
+        parts.join("/")
+    }
+}
+
 /// Writes the difference image and strip of a failed comparison into `dir` and names them in
-/// `report`.
+/// `report`. Their names come from the image's name made to stay inside `dir`
+/// ([`confined_name`]), whatever paths the compared images had.
 pub(crate) fn write_diff_images(
     dir: &Path,
     report: &mut ImageReport,
@@ -28,10 +48,8 @@ pub(crate) fn write_diff_images(
     marks: &[u8],
 ) -> Result<(), CompareError> {
     let d = super::diff_image(e, marks);
-    let stem = report
-        .name
-        .trim_end_matches(".png")
-        .trim_end_matches(".PNG");
+    let name = confined_name(&report.name);
+    let stem = name.trim_end_matches(".png").trim_end_matches(".PNG");
     let diff_rel = format!("{stem}.diff.png");
     let strip_rel = format!("{stem}.strip.png");
     write_png(&dir.join(&diff_rel), &d)?;

@@ -2,13 +2,17 @@
 //! and MP4 (through one [`frames::FrameSink`]).
 //!
 //! Every file is written under a temporary name in its destination folder and renamed into
-//! place, so a reader never sees half a file and a failed run leaves no partial output. This
+//! place, so a reader never sees half a file and a failed run leaves no partial output (the
+//! temporary file is created exclusively, never through a link, and removed when the write or
+//! the rename fails). This
 //! module formats data and reports its own [`WriteError`]s; it does not simulate, parse
 //! scenarios or draw, and knows nothing of the commands.
 
 pub mod csv;
 pub mod frames;
 pub mod gif;
+pub mod leftovers;
+pub mod lock;
 pub mod model;
 pub mod overview;
 pub mod png;
@@ -75,7 +79,14 @@ impl AtomicFile {
             .and_then(|n| n.to_str())
             .unwrap_or("output");
         let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-        let file = fs::File::create(&tmp).map_err(|e| WriteError::new(path, e))?;
+        // A file of this name is this process's own, or a dead one's of the same number: its
+        // name goes (a link is not followed) and the file is made anew.
+        let _ = fs::remove_file(&tmp);
+        let file = fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)
+            .map_err(|e| WriteError::new(path, e))?;
         Ok(Self {
             path: path.to_path_buf(),
             tmp,
@@ -97,7 +108,8 @@ impl AtomicFile {
         self.writer.as_mut().expect("not yet committed")
     }
 
-    /// Flushes, syncs and renames the file into place.
+    /// Flushes, syncs and renames the file into place; on failure the temporary file is
+    /// removed.
     pub fn commit(mut self) -> Result<(), WriteError> {
         let w = self.writer.take().expect("committed once");
         let result = (|| {
@@ -107,7 +119,10 @@ impl AtomicFile {
             }
             fs::rename(&self.tmp, &self.path)
         })();
-        result.map_err(|e| WriteError::new(&self.path, e))
+        result.map_err(|e| {
+            let _ = fs::remove_file(&self.tmp);
+            WriteError::new(&self.path, e)
+        })
     }
 }
 

@@ -9,27 +9,34 @@
 //!   destination holds the previous complete run or the new complete run, never a mix.
 //! - **One writer.** An advisory lock on `.NAME.wmr-lock` beside the destination is taken
 //!   before any work; a second run into the same destination exits at once, naming the process
-//!   that holds it. The lock file is removed when the run ends.
+//!   that holds it. The lock file is removed when the run ends; it is never written through a
+//!   link ([`super::lock`]).
 //! - **Leftovers.** Holding the lock, a run removes what killed runs left beside its
-//!   destination (`.NAME.wmr-staging-*`, `.NAME.wmr-old-*`).
+//!   destination (`.NAME.wmr-staging-*`, `.NAME.wmr-old-*`), and what dead processes left beside
+//!   the other destinations in the same folder ([`super::leftovers`]).
 //! - **Only wmr's own folders.** Every run folder holds `.wmr-run`, the list of what wmr wrote
 //!   there. A destination folder that holds anything else (or has no `.wmr-run` and is not
-//!   empty) is never modified or deleted: the run is refused before it starts.
+//!   empty) is never modified or deleted: the run is refused before it starts. The list is read
+//!   within bounds (a regular file of at most [`MAX_MARKER_BYTES`]); one that is a link, a FIFO
+//!   or too large is refused.
 //! - **Signals.** [`interrupt`] makes writers stop and the command return instead of
-//!   committing, so the staging folder goes with the dropped transaction; [`abandon_all`]
-//!   removes every staging folder and lock of this process for a handler that must exit at
-//!   once. A commit in progress finishes first.
+//!   committing, so the staging folder goes with the dropped transaction; a commit asked for
+//!   after the signal is refused. [`abandon_all`] removes every staging folder, lock and
+//!   scratch folder of this process for a handler that must exit at once. A commit in progress
+//!   finishes first.
 //!
 //! This module moves and deletes files; it does not know what a run contains.
 
 use std::collections::BTreeSet;
 use std::fs;
-use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicI32, Ordering};
 
+use super::leftovers::{self, remove_any};
+use super::lock::Lock;
 use super::{WriteError, sync_contents, sync_dir};
+use crate::shown;
 
 /// The file in every run folder that lists what wmr wrote there.
 pub const MARKER: &str = ".wmr-run";
@@ -37,30 +44,46 @@ pub const MARKER: &str = ".wmr-run";
 /// Most entries a run folder may hold for wmr to check it before replacing it.
 const MAX_ENTRIES: usize = 1_000_000;
 
+/// The largest `.wmr-run` read: room for [`MAX_ENTRIES`] names of a usual length.
+pub const MAX_MARKER_BYTES: u64 = 64 << 20;
+
 /// Why a run could not start or end.
 #[derive(Debug, thiserror::Error)]
 pub enum TransactionError {
     #[error(
         "{} is being written by another wmr run (process {pid}); wait for it to finish or choose another --out",
-        path.display()
+        shown::path(path)
     )]
     Busy { path: PathBuf, pid: String },
     #[error(
         "{} holds `{}`, which wmr did not write; wmr only replaces its own run folders: choose another --out, or remove the folder",
-        path.display(),
-        foreign
+        shown::path(path),
+        shown::text(foreign)
     )]
     Foreign { path: PathBuf, foreign: String },
-    #[error("{} exists and is not a {want}", path.display())]
+    #[error(
+        "{}: its list of what wmr wrote there, {MARKER}, {why}; wmr only replaces its own run folders: choose another --out, or remove the folder",
+        shown::path(path)
+    )]
+    BadMarker { path: PathBuf, why: String },
+    #[error("{} exists and is not a {want}", shown::path(path))]
     WrongKind { path: PathBuf, want: &'static str },
-    #[error("{} is a symbolic link; give the path it points to", path.display())]
+    #[error("{} is a symbolic link; give the path it points to", shown::path(path))]
     Symlink { path: PathBuf },
     #[error(
         "`{}` does not end in a name: give the output a folder of its own, e.g. `{}`",
-        path.display(),
-        path.join("run").display()
+        shown::path(path),
+        shown::path(&path.join("run"))
     )]
     NoName { path: PathBuf },
+    #[error(
+        "{}, the lock of the output beside it, {why}: remove it",
+        shown::path(path)
+    )]
+    LockRefused { path: PathBuf, why: String },
+    /// SIGINT or SIGTERM came before the commit: nothing was put in place.
+    #[error("interrupted by signal {0}")]
+    Interrupted(i32),
     #[error(transparent)]
     Write(#[from] WriteError),
 }
@@ -72,9 +95,11 @@ impl TransactionError {
         matches!(
             self,
             Self::Foreign { .. }
+                | Self::BadMarker { .. }
                 | Self::WrongKind { .. }
                 | Self::Symlink { .. }
                 | Self::NoName { .. }
+                | Self::LockRefused { .. }
         )
     }
 }
@@ -110,8 +135,9 @@ fn active() -> std::sync::MutexGuard<'static, Vec<(PathBuf, PathBuf)>> {
     ACTIVE.lock().unwrap_or_else(|e| e.into_inner())
 }
 
-/// Removes every staging path and lock of this process (after a commit in progress finishes)
-/// and returns the destinations' lock paths. For a signal handler that exits next.
+/// Removes every staging path, lock and scratch folder of this process (after a commit in
+/// progress finishes) and returns how many transactions were abandoned. For a signal handler
+/// that exits next.
 pub fn abandon_all() -> usize {
     let list = active();
     for (staging, lock) in list.iter() {
@@ -133,92 +159,12 @@ pub fn abandon_all() -> usize {
         }
         let _ = fs::remove_file(lock);
     }
+    leftovers::abandon_scratch();
     list.len()
 }
 
-fn remove_any(path: &Path) -> std::io::Result<()> {
-    match fs::symlink_metadata(path) {
-        Ok(m) if m.is_dir() => fs::remove_dir_all(path),
-        Ok(_) => fs::remove_file(path),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
-        Err(e) => Err(e),
-    }
-}
-
-/// The advisory lock beside a destination; released and removed on drop.
-struct Lock {
-    path: PathBuf,
-    file: Option<fs::File>,
-}
-
-impl Lock {
-    /// Takes the lock or says who holds it. The file is removed by its holder on release, so
-    /// after locking, the path must still name the locked file (else another run removed and
-    /// recreated it in between: try again).
-    fn take(path: PathBuf) -> Result<Self, TransactionError> {
-        let w = |e| WriteError::new(&path, e);
-        for _ in 0..100 {
-            let mut file = fs::OpenOptions::new()
-                .read(true)
-                .write(true)
-                .create(true)
-                .truncate(false)
-                .open(&path)
-                .map_err(w)?;
-            match file.try_lock() {
-                Ok(()) => {}
-                Err(fs::TryLockError::WouldBlock) => {
-                    let mut pid = String::new();
-                    let _ = file.read_to_string(&mut pid);
-                    let pid = pid.trim();
-                    return Err(TransactionError::Busy {
-                        path: path.with_file_name(dest_name(&path)),
-                        pid: if pid.is_empty() {
-                            "unknown".into()
-                        } else {
-                            pid.into()
-                        },
-                    });
-                }
-                Err(fs::TryLockError::Error(e)) => return Err(w(e).into()),
-            }
-            if same_file(&file, &path) {
-                file.set_len(0).map_err(w)?;
-                write!(file, "{}", std::process::id()).map_err(w)?;
-                return Ok(Self {
-                    path,
-                    file: Some(file),
-                });
-            }
-        }
-        Err(WriteError::new(&path, std::io::Error::other("the lock file keeps changing")).into())
-    }
-}
-
-#[cfg(unix)]
-fn same_file(file: &fs::File, path: &Path) -> bool {
-    use std::os::unix::fs::MetadataExt;
-    match (file.metadata(), fs::metadata(path)) {
-        (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
-        _ => false,
-    }
-}
-
-#[cfg(not(unix))]
-fn same_file(_file: &fs::File, path: &Path) -> bool {
-    path.exists()
-}
-
-impl Drop for Lock {
-    fn drop(&mut self) {
-        // Remove while still holding the lock, so a waiting run re-checks the path.
-        let _ = fs::remove_file(&self.path);
-        self.file = None;
-    }
-}
-
 /// The destination's name, from a hidden sibling `.NAME.wmr-...`.
-fn dest_name(sibling: &Path) -> String {
+pub(crate) fn dest_name(sibling: &Path) -> String {
     let n = sibling
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
@@ -253,12 +199,13 @@ impl Transaction {
         let lock = Lock::take(parent.join(format!(".{name}.wmr-lock")))?;
         let target = parent.join(&name);
         recover(&parent, &name, &target)?;
+        leftovers::sweep_siblings(&parent, &name);
         check_destination(&target, kind)?;
         // A file is staged inside a staging folder too, so its own temporary files (and
         // anything else of the run) go with the folder.
         let staging = parent.join(format!(".{name}.wmr-staging-{}", std::process::id()));
         // Listed before it exists, so a signal at any moment after this finds it.
-        active().push((staging.clone(), lock.path.clone()));
+        active().push((staging.clone(), lock.path().to_path_buf()));
         fs::create_dir(&staging).map_err(|e| WriteError::new(&staging, e))?;
         let write_path = match kind {
             Kind::Folder => staging.clone(),
@@ -283,8 +230,9 @@ impl Transaction {
         &self.target
     }
 
-    /// Replaces the destination with what was written, in one step.
-    pub fn commit(mut self) -> Result<(), WriteError> {
+    /// Replaces the destination with what was written, in one step; refused (and nothing
+    /// put in place) once a signal asked the process to stop.
+    pub fn commit(mut self) -> Result<(), TransactionError> {
         if self.kind == Kind::Folder {
             write_marker(&self.staging)?;
             // Files written inside the staging folder are not synced one by one: their data
@@ -292,8 +240,12 @@ impl Transaction {
             sync_contents(&self.staging).map_err(|e| WriteError::new(&self.staging, e))?;
         }
         let old = {
-            // A signal handler waits for the renames (it takes the same list).
+            // A signal handler waits for the renames (it takes the same list), and one that
+            // came before them stops the commit.
             let _guard = active();
+            if let Some(sig) = interrupted() {
+                return Err(TransactionError::Interrupted(sig));
+            }
             let old = swap_into_place(&self.write_path, &self.target, self.kind)?;
             sync_dir(self.target.parent().unwrap_or(Path::new(".")));
             old
@@ -344,8 +296,8 @@ fn split(target: &Path) -> Result<(PathBuf, String), TransactionError> {
 }
 
 /// Removes what killed runs left beside `target`, putting back an old run that a two-rename
-/// replace had moved aside when the new one did not land.
-fn recover(parent: &Path, name: &str, target: &Path) -> Result<(), TransactionError> {
+/// replace had moved aside when the new one did not land. The caller holds `target`'s lock.
+pub(crate) fn recover(parent: &Path, name: &str, target: &Path) -> Result<(), TransactionError> {
     let Ok(entries) = fs::read_dir(parent) else {
         return Ok(());
     };
@@ -379,40 +331,63 @@ fn check_destination(target: &Path, kind: Kind) -> Result<(), TransactionError> 
             path,
             want: "folder",
         }),
-        Kind::Folder => match first_foreign(target) {
+        Kind::Folder => match first_foreign(target)? {
             Some(foreign) => Err(TransactionError::Foreign { path, foreign }),
             None => Ok(()),
         },
     }
 }
 
+/// Refuses, without a lock and without writing anything, a folder destination that a
+/// [`Transaction::folder`] into it would refuse (to check many destinations before any work).
+pub fn refuse_foreign_folder(target: &Path) -> Result<(), TransactionError> {
+    check_destination(target, Kind::Folder)
+}
+
+/// What run folder `dir`'s `.wmr-run` lists (nothing when it has none or it does not parse),
+/// read within bounds: a marker that is not a regular file of at most [`MAX_MARKER_BYTES`]
+/// is refused unread.
+fn listed(dir: &Path) -> Result<BTreeSet<String>, TransactionError> {
+    let path = dir.join(MARKER);
+    let bad = |why: String| TransactionError::BadMarker {
+        path: dir.to_path_buf(),
+        why,
+    };
+    match fs::symlink_metadata(&path) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(BTreeSet::new()),
+        Err(e) => return Err(bad(format!("cannot be read ({e})"))),
+        Ok(m) if m.file_type().is_symlink() => return Err(bad("is a symbolic link".into())),
+        Ok(_) => {}
+    }
+    let text = crate::infile::read_text(&path, MAX_MARKER_BYTES).map_err(|r| bad(r.to_string()))?;
+    Ok(serde_json::from_str::<Marker>(&text)
+        .map(|m| m.entries.into_iter().collect())
+        .unwrap_or_default())
+}
+
 /// The first entry of run folder `dir` that its `.wmr-run` does not list (everything, when it
 /// has none); None when the folder is empty or all wmr's.
-fn first_foreign(dir: &Path) -> Option<String> {
-    let listed: BTreeSet<String> = fs::read_to_string(dir.join(MARKER))
-        .ok()
-        .and_then(|t| serde_json::from_str::<Marker>(&t).ok())
-        .map(|m| m.entries.into_iter().collect())
-        .unwrap_or_default();
+fn first_foreign(dir: &Path) -> Result<Option<String>, TransactionError> {
+    let listed = listed(dir)?;
     let mut seen = 0usize;
     let mut stack = vec![PathBuf::new()];
     while let Some(rel) = stack.pop() {
         let Ok(entries) = fs::read_dir(dir.join(&rel)) else {
-            return Some(rel.display().to_string());
+            return Ok(Some(rel.display().to_string()));
         };
         for e in entries.flatten() {
             seen += 1;
             let r = rel.join(e.file_name());
             let key = r.to_string_lossy().replace('\\', "/");
             if seen > MAX_ENTRIES || (key != MARKER && !listed.contains(&key)) {
-                return Some(key);
+                return Ok(Some(key));
             }
             if e.file_type().is_ok_and(|t| t.is_dir()) {
                 stack.push(r);
             }
         }
     }
-    None
+    Ok(None)
 }
 
 #[derive(serde::Serialize, serde::Deserialize)]

@@ -152,6 +152,7 @@ fn compare_outcome(
         ));
     }
     for rec in &m.images {
+        crate::cmd::interrupt::check()?;
         checked
             .images
             .push(check_image(dir, rec, m, label, &outcome.out_dir, diff_dir)?);
@@ -356,39 +357,55 @@ pub fn execute_check(args: &CheckDirArgs) -> Result<Verdict, Error> {
     if !args.dir.is_dir() {
         return Err(Error::Usage(format!(
             "{}: no such folder of golden sets",
-            args.dir.display()
+            crate::shown::path(&args.dir)
         )));
     }
+    crate::cmd::interrupt::install();
+    // Every output claimed before the check, so one wmr must not write is refused first.
+    let outputs = super::outputs::CheckOutputs::begin(args)?;
     let kept = args.html.as_ref().map(|_| Scratch::new(usize::MAX));
-    let report = check_dir(args, kept.as_ref().map(|k| k.0.as_path()))?;
+    // The difference images go into the diff folder's staging folder.
+    let mut inner = args.clone();
+    inner.diff_dir = outputs.diff.as_ref().map(|t| t.path().to_path_buf());
+    let report = check_dir(&inner, kept.as_ref().map(|k| k.0.as_path()))?;
+    crate::cmd::interrupt::check()?;
     let failed = report.images.iter().filter(|i| !i.passed).count();
-    if args.json {
-        println!("{}", crate::cmd::to_json(&report)?);
-    } else if !args.quiet || failed > 0 {
-        println!("{}", summary_line(&report));
-    }
-    if let Some(md) = &args.report {
+    if let (Some(md), Some(tx)) = (&args.report, &outputs.report) {
         let text = crate::compare::report::markdown(&report, md, args.diff_dir.as_deref());
-        crate::output::write_atomically(md, |w| w.write_all(text.as_bytes()))?;
-        if !args.quiet || failed > 0 {
-            println!("report: {}", md.display());
-        }
+        crate::output::write_atomically(tx.path(), |w| w.write_all(text.as_bytes()))?;
     }
-    if let (Some(page), Some(kept)) = (&args.html, &kept) {
+    if let (Some(tx), Some(kept)) = (&outputs.html, &kept) {
         let src = crate::compare::html::Sources {
             expected: &args.dir,
             actual: &kept.0,
-            diff_dir: args.diff_dir.as_deref(),
+            diff_dir: inner.diff_dir.as_deref(),
         };
-        crate::output::write_atomically(page, |w| crate::compare::html::write(&report, &src, w))?;
-        if !args.quiet || failed > 0 {
-            println!("page: {}", page.display());
+        crate::output::write_atomically(tx.path(), |w| {
+            crate::compare::html::write(&report, &src, w)
+        })?;
+    }
+    outputs.commit()?;
+    // With --json, stdout holds the JSON document alone; the other lines go to stderr.
+    let note = |line: String| {
+        if args.json {
+            crate::say_err!("{line}");
+        } else {
+            crate::say!("{line}");
+        }
+    };
+    if args.json {
+        println!("{}", crate::cmd::to_json(&report)?);
+    } else if !args.quiet || failed > 0 {
+        crate::say!("{}", summary_line(&report));
+    }
+    let loud = !args.quiet || failed > 0;
+    for (path, what) in [(&args.report, "report"), (&args.html, "page")] {
+        if let Some(p) = path.as_ref().filter(|_| loud) {
+            note(format!("{what}: {}", crate::shown::path(p)));
         }
     }
-    if let Some(d) = &args.diff_dir
-        && failed > 0
-    {
-        println!("difference images: {}", d.display());
+    if let Some(d) = args.diff_dir.as_ref().filter(|_| failed > 0) {
+        note(format!("difference images: {}", crate::shown::path(d)));
     }
     Ok(Verdict::from_passed(report.passed))
 }

@@ -2,8 +2,15 @@
 //! a `golden.toml` manifest per scenario); [`check`] is `wmr check`, which finds every manifest
 //! under a folder, draws each scenario again with the manifest's settings in one process (one
 //! renderer of each kind, opened once) and compares exactly the images the manifest lists.
+//!
+//! `wmr golden` is a transaction: every scenario is loaded, checked and simulated, and its
+//! `--frames` selection checked against the run's frame count, and every destination checked,
+//! before anything is written or any folder made; each set is then drawn in a [`Scratch`]
+//! folder, copied into its set's staging folder, and the sets are put in place one after the
+//! other once all of them are complete.
 
 pub mod check;
+mod outputs;
 
 pub use check::{
     CheckDirArgs, apply_manifest, check_run, execute_check, manifest_in, manifest_renderer,
@@ -17,7 +24,10 @@ use super::run::{Options, RunOutcome, run_scenario_on, simulate, write_run_outco
 use crate::Error;
 use crate::compare::manifest::{self, ImageRecord, Manifest, RenderRecord};
 use crate::compare::{Tolerances, load_png};
-use crate::output::transaction::Transaction;
+use crate::kinematics::simulate::Run;
+use crate::output::WriteError;
+use crate::output::leftovers::ScratchRoot;
+use crate::output::transaction::{self, Transaction};
 use crate::scenario::{RendererChoice, Scenario};
 
 /// `wmr golden SCENARIO... --out DIR`.
@@ -104,20 +114,18 @@ pub fn frame_selection(spec: &str, n: usize) -> Result<Vec<usize>, Error> {
     Ok(out)
 }
 
-/// A folder for one scenario's full render, removed when dropped.
-struct Scratch(PathBuf);
+/// Where one scenario's full render goes (`.0`, not yet made): a folder inside a scratch
+/// folder of this process in the temporary folder ([`ScratchRoot`]: locked while it lives,
+/// removed when dropped, by the signal handler, or after a kill by the next wmr command).
+struct Scratch(PathBuf, #[allow(dead_code)] Option<ScratchRoot>);
 
 impl Scratch {
     fn new(tag: usize) -> Self {
-        let p = std::env::temp_dir().join(format!("wmr-scratch-{}-{tag}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&p);
-        Scratch(p)
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
+        match ScratchRoot::new() {
+            Ok(root) => Scratch(root.path().join("run"), Some(root)),
+            // The render into it then fails, naming it.
+            Err(e) => Scratch(e.path.join(format!("run-{tag}")), None),
+        }
     }
 }
 
@@ -195,14 +203,40 @@ fn relative(from: &Path, to: &Path) -> PathBuf {
     rel
 }
 
-pub fn execute_golden(args: &GoldenArgs) -> Result<Verdict, Error> {
-    super::interrupt::install();
-    std::fs::create_dir_all(&args.out)
-        .map_err(|e| Error::Write(crate::output::WriteError::new(&args.out, e)))?;
-    let painter = Painter::open(args.renderer)?.painter;
-    for (k, arg) in args.scenarios.iter().enumerate() {
+/// One scenario of `wmr golden`, loaded, checked and simulated before anything is written.
+struct Planned {
+    scenario: Scenario,
+    run: Run,
+    /// The set's folder, and the scenario as its manifest names it.
+    folder: PathBuf,
+    source: String,
+    /// The frames the run draws, and those the set keeps.
+    frame_count: usize,
+    frames: Vec<usize>,
+}
+
+/// Loads, checks and simulates every scenario, checks its `--frames` selection against its
+/// run and its set's destination: everything that can refuse the command, before anything is
+/// written.
+fn plan(args: &GoldenArgs) -> Result<Vec<Planned>, Error> {
+    if std::fs::metadata(&args.out).is_ok_and(|m| !m.is_dir()) {
+        return Err(Error::Usage(format!(
+            "--out {}: exists and is not a folder",
+            crate::shown::path(&args.out)
+        )));
+    }
+    let mut names = std::collections::BTreeSet::new();
+    let mut plans = Vec::with_capacity(args.scenarios.len());
+    for arg in &args.scenarios {
+        super::interrupt::check()?;
         let mut scenario = super::run::load(Some(arg))?;
         let name = scenario.simulation.name.clone();
+        if !names.insert(name.clone()) {
+            return Err(Error::Usage(format!(
+                "{} is named `{name}` as an earlier scenario is: their golden sets would be one folder; give one another `name`",
+                crate::shown::text(arg)
+            )));
+        }
         if let Some((w, h)) = args.size {
             (scenario.render.width, scenario.render.height) = (w, h);
         }
@@ -210,6 +244,7 @@ pub fn execute_golden(args: &GoldenArgs) -> Result<Verdict, Error> {
             (scenario.render.plot_width, scenario.render.plot_height) = (w, h);
         }
         let folder = args.out.join(&name);
+        transaction::refuse_foreign_folder(&folder)?;
         let source = if Path::new(arg).is_file() {
             relative(&folder, Path::new(arg))
                 .to_string_lossy()
@@ -217,57 +252,85 @@ pub fn execute_golden(args: &GoldenArgs) -> Result<Verdict, Error> {
         } else {
             arg.clone()
         };
-        let record_base = RenderRecord {
-            renderer: painter.kind().into(),
-            adapter: painter.description(),
-            size: [scenario.render.width, scenario.render.height],
-            plot_size: [scenario.render.plot_width, scenario.render.plot_height],
-            stride: scenario.render.stride,
-            frame_count: 0,
-            frames: Vec::new(),
-        };
         // Simulated first: which frames to keep depends on how many the run has.
-        let scratch = Scratch::new(k);
-        let mut opts = scratch_options(&scratch.0, Vec::new());
-        let run = simulate(&mut scenario, &opts)?;
-        let n = frame_count(run.trajectory.len(), scenario.render.stride);
-        let frames = frame_selection(&args.frames, n)?;
-        opts.only_frames = Some(frames.clone());
-        let outcome = write_run_outcome(scenario, run, &opts, Some(&painter))?;
-        let kept = kept_images(&outcome, &frames, n);
-        let tx = Transaction::folder(&folder)?;
-        let mut images = Vec::with_capacity(kept.len());
-        for rel in &kept {
-            let (from, to) = (outcome.out_dir.join(rel), tx.path().join(rel));
-            crate::output::create_dir(to.parent().unwrap_or(tx.path()))?;
-            std::fs::copy(&from, &to)
-                .map_err(|e| Error::Write(crate::output::WriteError::new(&to, e)))?;
-            images.push(ImageRecord {
-                path: rel.clone(),
-                sha256: file_hash(&to)?,
-            });
-        }
-        let m = Manifest {
-            wmr_version: env!("CARGO_PKG_VERSION").into(),
-            scenario: source,
-            render: RenderRecord {
-                frame_count: n,
-                frames,
-                ..record_base
-            },
-            tolerances: golden_tolerances(painter.kind()),
-            images,
-        };
-        crate::output::write_atomically(&tx.path().join(manifest::FILE), |w| {
-            w.write_all(m.to_toml().as_bytes())
+        let run = simulate(&mut scenario, &scratch_options(&folder, Vec::new()))?;
+        let frame_count = frame_count(run.trajectory.len(), scenario.render.stride);
+        let frames = frame_selection(&args.frames, frame_count).map_err(|e| match e {
+            Error::Usage(m) => Error::Usage(format!("{}: {m}", crate::shown::text(&name))),
+            other => other,
         })?;
+        plans.push(Planned {
+            scenario,
+            run,
+            folder,
+            source,
+            frame_count,
+            frames,
+        });
+    }
+    Ok(plans)
+}
+
+/// Draws a planned set in a scratch folder and copies what it keeps, with its manifest, into
+/// the set's staging folder `tx`; returns how many images it holds.
+fn stage_set(p: Planned, painter: &Painter, tx: &Transaction) -> Result<usize, Error> {
+    let record_base = RenderRecord {
+        renderer: painter.kind().into(),
+        adapter: painter.description(),
+        size: [p.scenario.render.width, p.scenario.render.height],
+        plot_size: [p.scenario.render.plot_width, p.scenario.render.plot_height],
+        stride: p.scenario.render.stride,
+        frame_count: p.frame_count,
+        frames: p.frames.clone(),
+    };
+    let scratch = Scratch::new(0);
+    let opts = scratch_options(&scratch.0, p.frames.clone());
+    let outcome = write_run_outcome(p.scenario, p.run, &opts, Some(painter))?;
+    let kept = kept_images(&outcome, &p.frames, p.frame_count);
+    let mut images = Vec::with_capacity(kept.len());
+    for rel in &kept {
         super::interrupt::check()?;
+        let (from, to) = (outcome.out_dir.join(rel), tx.path().join(rel));
+        crate::output::create_dir(to.parent().unwrap_or(tx.path()))?;
+        std::fs::copy(&from, &to).map_err(|e| Error::Write(WriteError::new(&to, e)))?;
+        images.push(ImageRecord {
+            path: rel.clone(),
+            sha256: file_hash(&to)?,
+        });
+    }
+    let m = Manifest {
+        wmr_version: env!("CARGO_PKG_VERSION").into(),
+        scenario: p.source,
+        render: record_base,
+        tolerances: golden_tolerances(painter.kind()),
+        images,
+    };
+    crate::output::write_in_staging(&tx.path().join(manifest::FILE), |w| {
+        w.write_all(m.to_toml().as_bytes())
+    })?;
+    Ok(m.images.len())
+}
+
+pub fn execute_golden(args: &GoldenArgs) -> Result<Verdict, Error> {
+    super::interrupt::install();
+    let plans = plan(args)?;
+    let painter = Painter::open(args.renderer)?.painter;
+    // Every set's destination claimed before any drawing: a busy one stops the command early.
+    let mut staged = Vec::with_capacity(plans.len());
+    for p in &plans {
+        staged.push((Transaction::folder(&p.folder)?, p.folder.clone(), 0usize));
+    }
+    for (p, (tx, _, count)) in plans.into_iter().zip(staged.iter_mut()) {
+        super::interrupt::check()?;
+        *count = stage_set(p, &painter, tx)?;
+    }
+    super::interrupt::check()?;
+    for (tx, folder, count) in staged {
         tx.commit()?;
         if !args.quiet {
-            println!(
-                "wrote {} ({} images, {})",
-                folder.display(),
-                m.images.len(),
+            crate::say!(
+                "wrote {} ({count} images, {})",
+                crate::shown::path(&folder),
                 painter.kind()
             );
         }
