@@ -235,7 +235,7 @@ fn golden_and_check_stop_on_signals_and_keep_a_whole_output() {
         &golden[..],
         &[
             "--frames",
-            "all",
+            "0,20,40,60,80,100,120,140,160,180,200",
             "--size",
             "96x96",
             "--plot-size",

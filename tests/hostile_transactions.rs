@@ -204,11 +204,14 @@ fn a_planted_lock_link_is_never_written_through() {
     assert_clean(&p);
 }
 
+/// Puts a hostile `.wmr-run` at the path it is given.
+type Plant = dyn Fn(&Path);
+
 #[cfg(unix)]
 #[test]
 fn markers_are_read_within_bounds() {
     let p = Place::new();
-    let cases: [(&str, &dyn Fn(&Path), &str); 3] = [
+    let cases: [(&str, &Plant, &str); 3] = [
         (
             "fifo",
             &|m| {

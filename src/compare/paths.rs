@@ -15,7 +15,9 @@ fn write_png(path: &Path, img: &RgbaImage) -> Result<(), CompareError> {
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).map_err(w)?;
     }
-    crate::output::png::write(path, img).map_err(|e| w(e.source))
+    // Renamed into place whole but not synced one by one: difference images can be drawn
+    // again, and `wmr check` writes them into a staging folder whose commit syncs it once.
+    crate::output::png::write_in_staging(path, img).map_err(|e| w(e.source))
 }
 
 /// An image's name as a relative path that stays inside the folder it is joined to: only its
