@@ -26,6 +26,8 @@ const SCENARIO: &str = "name = \"spin-test\"\n[robot]\nkind = \"differential\"\n
 /// A scenario file and its golden set (small images) in a fresh folder.
 fn golden_set() -> tempfile::TempDir {
     let t = tempfile::tempdir().unwrap();
+    // A repository: the root a check confines the manifests' paths to (`../../spin.toml`).
+    std::fs::create_dir(t.path().join(".git")).unwrap();
     std::fs::write(t.path().join("spin.toml"), SCENARIO).unwrap();
     let o = wmr(
         t.path(),

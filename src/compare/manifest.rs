@@ -4,6 +4,10 @@
 //! passes without a pixel comparison, whatever its PNG bytes). Written by `wmr golden`, read by
 //! `wmr check` and `wmr run --check`. Knows nothing of scenarios or renderers beyond their
 //! names.
+//!
+//! Manifests come from outside (a pull request can change them): [`Manifest::read`] reads one
+//! within bounds and checks every value with errors that name the file, line, column and key
+//! ([`validate`]); [`find`] looks for them below a folder without leaving the root it is given.
 
 use std::path::{Path, PathBuf};
 
@@ -11,6 +15,13 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 use super::Tolerances;
+use crate::scenario::ScenarioError;
+use crate::scenario::error::Located;
+
+mod find;
+mod validate;
+
+pub use find::{Found, find, is_wmr_scratch};
 
 /// The manifest's file name inside a golden folder.
 pub const FILE: &str = "golden.toml";
@@ -65,13 +76,23 @@ pub struct ImageRecord {
     pub sha256: String,
 }
 
-/// Why a manifest cannot be used.
+/// Why a manifest cannot be used (all bad input: exit 2).
 #[derive(Debug, thiserror::Error)]
 pub enum ManifestError {
-    #[error("{}: {why}", path.display())]
+    /// The file (or a folder searched for manifests) could not be read.
+    #[error("{}: {why}", crate::shown::path(path))]
     Read { path: PathBuf, why: String },
-    #[error("{}: {why}", path.display())]
-    Invalid { path: PathBuf, why: String },
+    /// A manifest that reads but does not hold a valid set: `FILE:LINE:COL: key `K`: ...`.
+    #[error(transparent)]
+    Invalid(#[from] ScenarioError),
+    /// A manifest (or a folder) that names something outside the trust boundary: a file
+    /// outside the root, not a regular file, or too large. Nothing of it was read.
+    #[error("{}: key `{key}`: {why}", crate::shown::path(path))]
+    Refused {
+        path: PathBuf,
+        key: String,
+        why: String,
+    },
 }
 
 /// The SHA-256 of an image's decoded pixels, as lowercase hex.
@@ -84,79 +105,23 @@ pub fn pixel_hash(img: &image::RgbaImage) -> String {
 }
 
 impl Manifest {
-    /// Reads and checks `path` (size bounded before reading; image paths relative, inside
-    /// the folder, and unique).
+    /// Reads and checks `path`: a regular file of at most [`MAX_BYTES`] (refused before it is
+    /// read otherwise), valid TOML of a manifest, every value in range (see [`validate`]).
     pub fn read(path: &Path) -> Result<Self, ManifestError> {
-        let read = |why: String| ManifestError::Read {
-            path: path.to_path_buf(),
-            why,
-        };
-        let len = std::fs::metadata(path)
-            .map_err(|e| read(e.to_string()))?
-            .len();
-        if len > MAX_BYTES {
-            return Err(read(format!("{len} bytes, over the limit of {MAX_BYTES}")));
-        }
-        let text = std::fs::read_to_string(path).map_err(|e| read(e.to_string()))?;
-        let m: Manifest = toml::from_str(&text).map_err(|e| ManifestError::Invalid {
-            path: path.to_path_buf(),
-            why: e.to_string().trim_end().to_string(),
-        })?;
-        m.check(path)?;
-        Ok(m)
+        let text =
+            crate::infile::read_text(path, MAX_BYTES).map_err(|why| ManifestError::Read {
+                path: path.to_path_buf(),
+                why: format!("the manifest {why}"),
+            })?;
+        Self::parse(&text, &path.display().to_string())
     }
 
-    fn check(&self, path: &Path) -> Result<(), ManifestError> {
-        let invalid = |why: String| {
-            Err(ManifestError::Invalid {
-                path: path.to_path_buf(),
-                why,
-            })
-        };
-        if self.images.len() > MAX_IMAGES {
-            return invalid(format!(
-                "key `image`: {} images, over the limit of {MAX_IMAGES}",
-                self.images.len()
-            ));
-        }
-        let mut seen = std::collections::BTreeSet::new();
-        for i in &self.images {
-            let p = Path::new(&i.path);
-            let plain = !i.path.is_empty()
-                && p.components()
-                    .all(|c| matches!(c, std::path::Component::Normal(_)));
-            if !plain {
-                return invalid(format!(
-                    "key `image.path`: `{}` must be a relative path inside the folder",
-                    i.path
-                ));
-            }
-            if !seen.insert(i.path.as_str()) {
-                return invalid(format!("key `image.path`: `{}` is listed twice", i.path));
-            }
-            if i.sha256.len() != 64 || !i.sha256.bytes().all(|b| b.is_ascii_hexdigit()) {
-                return invalid(format!(
-                    "key `image.sha256` of `{}`: not a SHA-256 in hex",
-                    i.path
-                ));
-            }
-        }
-        if !matches!(self.render.renderer.as_str(), "cpu" | "gpu") {
-            return invalid(format!(
-                "key `render.renderer`: `{}` is not cpu or gpu",
-                self.render.renderer
-            ));
-        }
-        let t = &self.tolerances;
-        if !(0.0..=1.0).contains(&t.threshold)
-            || !(0.0..=1.0).contains(&t.max_diff_ratio)
-            || !(0.0..=1.0).contains(&t.flip_mean)
-        {
-            return invalid(
-                "key `tolerances`: threshold, max_diff_ratio and flip_mean are 0 to 1".into(),
-            );
-        }
-        Ok(())
+    /// Parses and checks manifest text; `file` names it in errors.
+    pub fn parse(text: &str, file: &str) -> Result<Self, ManifestError> {
+        let loc = Located { file, src: text };
+        let m: Manifest = toml::from_str(text).map_err(|e| loc.from_toml(&e))?;
+        validate::check(&m, &loc)?;
+        Ok(m)
     }
 
     /// The manifest as TOML, with a header comment.
@@ -167,34 +132,4 @@ impl Manifest {
              # these settings and compares the images listed here.\n{body}"
         )
     }
-}
-
-/// Every manifest under `dir` (itself included), sorted; at most `limit`, descending at most
-/// `depth` folders.
-pub fn find(dir: &Path, depth: usize, limit: usize) -> Result<Vec<PathBuf>, ManifestError> {
-    let mut found = Vec::new();
-    let mut stack = vec![(dir.to_path_buf(), 0usize)];
-    while let Some((d, level)) = stack.pop() {
-        let entries = std::fs::read_dir(&d).map_err(|e| ManifestError::Read {
-            path: d.clone(),
-            why: e.to_string(),
-        })?;
-        for e in entries.flatten() {
-            let p = e.path();
-            let Ok(kind) = e.file_type() else { continue };
-            if kind.is_dir() && level < depth {
-                stack.push((p, level + 1));
-            } else if kind.is_file() && e.file_name() == FILE {
-                found.push(p);
-                if found.len() > limit {
-                    return Err(ManifestError::Read {
-                        path: dir.to_path_buf(),
-                        why: format!("more than {limit} manifests"),
-                    });
-                }
-            }
-        }
-    }
-    found.sort();
-    Ok(found)
 }

@@ -1,6 +1,11 @@
 //! `wmr check DIR`, and `wmr run SCEN --check DIR` where DIR holds a manifest: draw each golden
 //! set's scenario again with its manifest's settings and compare the images it lists
-//! (identical pixel hashes pass at once; a missing or unlisted image fails).
+//! (identical pixel hashes pass at once; a missing or unlisted image fails). Every path a
+//! manifest names stays inside the check's root ([`trust`]), and a set rewritten while it is
+//! checked is checked again whole ([`set`]).
+
+mod set;
+mod trust;
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -13,12 +18,18 @@ use crate::cmd::run::RunOutcome;
 use crate::compare::manifest::{self, ImageRecord, Manifest};
 use crate::compare::{ImageReport, Report, Tolerances, compare_images, load_png};
 use crate::scenario::{RendererChoice, Scenario};
+use crate::shown;
 
 /// `wmr check DIR`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct CheckDirArgs {
     /// Folder searched for `golden.toml` manifests (itself and below).
     pub dir: PathBuf,
+    /// The folder every scenario and image a manifest names must lie in (after `..` and
+    /// links); default: the repository holding DIR (the nearest folder above it with a
+    /// `.git`), else DIR itself.
+    #[arg(long, value_name = "DIR")]
+    pub root: Option<PathBuf>,
     /// Print nothing on success, and only the failures otherwise.
     #[arg(long, short)]
     pub quiet: bool,
@@ -39,7 +50,7 @@ pub struct CheckDirArgs {
 
 /// Most manifests one check reads, and how deep it looks for them.
 const MAX_MANIFESTS: usize = 10_000;
-const MAX_DEPTH: usize = 8;
+const MAX_DEPTH: usize = 16;
 
 /// What one manifest's check found.
 struct Checked {
@@ -76,63 +87,46 @@ impl Painters {
     }
 }
 
-/// Loads the scenario a manifest names: a file relative to the manifest when there is one,
-/// else a built-in name.
-fn manifest_scenario(dir: &Path, m: &Manifest) -> Result<Scenario, Error> {
-    let file = dir.join(&m.scenario);
-    let arg = if file.is_file() {
-        file.to_string_lossy().into_owned()
-    } else {
-        m.scenario.clone()
-    };
-    let mut s = crate::cmd::run::load(Some(&arg))?;
-    apply_manifest(&mut s, m);
-    Ok(s)
+/// Draws a set's scenario again with its manifest's settings.
+fn draw(set: &set::Set, painters: &mut Painters, scratch: &Path) -> Result<RunOutcome, Error> {
+    let m = &set.manifest;
+    let painter = painters.get(&m.render.renderer)?;
+    render_into(set.scenario.clone(), painter, scratch, &m.render.frames)
 }
 
-/// Draws a manifest's scenario again and compares what it lists; `label` prefixes image names.
-fn check_one(
-    path: &Path,
-    m: &Manifest,
+/// Copies the drawn images of failures out of the scratch folder (which goes with the set's
+/// check) into `keep`, when a page will show them.
+fn keep_failing_images(
+    checked: &Checked,
     label: &str,
-    painters: &mut Painters,
-    scratch: &Path,
-    diff_dir: Option<&Path>,
-    keep_failing: Option<&Path>,
-) -> Result<Checked, Error> {
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let scenario = manifest_scenario(dir, m)?;
-    let painter = painters.get(&m.render.renderer)?;
-    let outcome = render_into(scenario, painter, scratch, &m.render.frames)?;
-    let n = planned_frames(&outcome);
-    let checked = compare_outcome(dir, m, label, &outcome, n, diff_dir)?;
-    // The drawn images of failures outlive the scratch folder when a page will show them.
-    if let Some(keep) = keep_failing {
-        for i in checked.images.iter().filter(|i| !i.passed) {
-            let Some(rel) = i.name.strip_prefix(&format!("{label}/")) else {
-                continue;
-            };
-            let (from, to) = (outcome.out_dir.join(rel), keep.join(&i.name));
-            if from.is_file() {
-                crate::output::create_dir(to.parent().unwrap_or(keep))?;
-                std::fs::copy(&from, &to)
-                    .map_err(|e| Error::Write(crate::output::WriteError::new(&to, e)))?;
-            }
+    outcome: &RunOutcome,
+    keep: &Path,
+) -> Result<(), Error> {
+    for i in checked.images.iter().filter(|i| !i.passed) {
+        let Some(rel) = i.name.strip_prefix(&format!("{label}/")) else {
+            continue;
+        };
+        let (from, to) = (outcome.out_dir.join(rel), keep.join(&i.name));
+        if from.is_file() {
+            crate::output::create_dir(to.parent().unwrap_or(keep))?;
+            std::fs::copy(&from, &to)
+                .map_err(|e| Error::Write(crate::output::WriteError::new(&to, e)))?;
         }
     }
-    Ok(checked)
+    Ok(())
 }
 
-/// Compares a finished render (`outcome`, drawn with `m`'s settings) with the golden set in
-/// `dir` that `m` describes.
+/// Compares a finished render (`outcome`, drawn with `m`'s settings) with the golden set that
+/// `m`, at `path`, describes.
 fn compare_outcome(
-    dir: &Path,
+    path: &Path,
     m: &Manifest,
     label: &str,
     outcome: &RunOutcome,
     n: usize,
     diff_dir: Option<&Path>,
 ) -> Result<Checked, Error> {
+    let dir = path.parent().unwrap_or(Path::new("."));
     let mut checked = Checked {
         images: Vec::with_capacity(m.images.len()),
         scenario_failures: Vec::new(),
@@ -147,16 +141,24 @@ fn compare_outcome(
     let adapter = outcome.renderer.clone().unwrap_or_default();
     if m.render.renderer == "gpu" && adapter != m.render.adapter {
         checked.adapter_note = Some(format!(
-            "{label}: golden images drawn on {}, checked on {adapter}",
-            m.render.adapter
+            "{}: golden images drawn on {}, checked on {}",
+            shown::text(label),
+            shown::text(&m.render.adapter),
+            shown::text(&adapter)
         ));
     }
-    for rec in &m.images {
-        checked
-            .images
-            .push(check_image(dir, rec, m, label, &outcome.out_dir, diff_dir)?);
+    for (k, rec) in m.images.iter().enumerate() {
+        let golden = trust::golden_image(path, dir, k, &rec.path)?;
+        checked.images.push(check_image(
+            golden.as_deref(),
+            rec,
+            m,
+            label,
+            &outcome.out_dir,
+            diff_dir,
+        )?);
     }
-    for extra in unlisted_images(dir, m)? {
+    for extra in set::unlisted_images(dir, m, MAX_DEPTH) {
         checked.images.push(failed(
             format!("{label}/{extra}"),
             "in the golden folder but not in its manifest".into(),
@@ -170,11 +172,13 @@ fn compare_outcome(
 /// before the run, when there is one.
 pub fn manifest_in(dir: &Path) -> Result<Option<Manifest>, Error> {
     let path = dir.join(manifest::FILE);
-    if path.is_file() {
-        Ok(Some(Manifest::read(&path)?))
-    } else {
-        Ok(None)
+    if std::fs::symlink_metadata(&path).is_err() {
+        return Ok(None);
     }
+    // The run's scenario comes from the command line; the manifest and its images must stay
+    // inside the repository of the golden folder, as for `wmr check`.
+    let boundary = trust::Boundary::new(dir, None)?;
+    Ok(Some(boundary.manifest(&path)?))
 }
 
 /// Applies a manifest's render settings to a scenario about to run.
@@ -204,7 +208,7 @@ pub fn check_run(
         .file_name()
         .map_or_else(|| "golden".into(), |n| n.to_string_lossy().into_owned());
     let n = planned_frames(outcome);
-    let checked = compare_outcome(dir, m, &label, outcome, n, diff_dir)?;
+    let checked = compare_outcome(&dir.join(manifest::FILE), m, &label, outcome, n, diff_dir)?;
     let mut images: Vec<ImageReport> = checked
         .scenario_failures
         .iter()
@@ -212,7 +216,7 @@ pub fn check_run(
         .collect();
     images.extend(checked.images);
     if let Some(n) = checked.adapter_note.filter(|_| !quiet) {
-        println!("note: {n}");
+        crate::say!("note: {n}");
     }
     let report = Report {
         expected: dir.display().to_string(),
@@ -224,7 +228,7 @@ pub fn check_run(
         missing_in_expected: Vec::new(),
     };
     for i in report.images.iter().filter(|i| !i.passed) {
-        print!("{}", failure_line(i));
+        print!("{}", shown::lines(&failure_line(i)));
     }
     if !quiet || !report.passed {
         println!("{}", summary_line(&report));
@@ -268,7 +272,7 @@ fn unmeasured(name: String) -> ImageReport {
 /// One listed image: identical pixel hashes pass at once; otherwise the golden file is
 /// compared pixel by pixel with the manifest's tolerances.
 fn check_image(
-    dir: &Path,
+    golden: Option<&Path>,
     rec: &ImageRecord,
     m: &Manifest,
     label: &str,
@@ -276,16 +280,15 @@ fn check_image(
     diff_dir: Option<&Path>,
 ) -> Result<ImageReport, Error> {
     let name = format!("{label}/{}", rec.path);
-    let golden = dir.join(&rec.path);
-    if !golden.is_file() {
+    let Some(golden) = golden else {
         return Ok(failed(name, "listed in the manifest but missing".into()));
-    }
+    };
     let rendered = rendered_dir.join(&rec.path);
     if !rendered.is_file() {
         return Ok(failed(name, "not drawn by this run".into()));
     }
     let unavailable = |e: crate::compare::CompareError| Error::Unavailable(e.to_string());
-    let (expected, _) = load_png(&golden).map_err(unavailable)?;
+    let (expected, _) = load_png(golden).map_err(unavailable)?;
     if manifest::pixel_hash(&expected) != rec.sha256 {
         return Ok(failed(
             name,
@@ -318,38 +321,6 @@ fn check_image(
         crate::compare::write_diff_images(d, &mut report, &expected, &actual, &marks)?;
     }
     Ok(report)
-}
-
-/// PNG files in a golden folder that its manifest does not list.
-fn unlisted_images(dir: &Path, m: &Manifest) -> Result<Vec<String>, Error> {
-    let listed: std::collections::BTreeSet<&str> =
-        m.images.iter().map(|i| i.path.as_str()).collect();
-    let mut extra = Vec::new();
-    let mut stack = vec![(dir.to_path_buf(), 0usize)];
-    while let Some((d, level)) = stack.pop() {
-        for e in std::fs::read_dir(&d).into_iter().flatten().flatten() {
-            let p = e.path();
-            let Ok(kind) = e.file_type() else { continue };
-            // A nested golden folder has its own manifest and is checked on its own.
-            if kind.is_dir() && level < MAX_DEPTH && !p.join(manifest::FILE).exists() {
-                stack.push((p, level + 1));
-            } else if kind.is_file() && p.extension().is_some_and(|x| x == "png") {
-                let rel = p
-                    .strip_prefix(dir)
-                    .map_or_else(|_| p.clone(), Path::to_path_buf)
-                    .to_string_lossy()
-                    .replace('\\', "/");
-                if !listed.contains(rel.as_str()) {
-                    extra.push(rel);
-                }
-            }
-            if extra.len() > manifest::MAX_IMAGES {
-                break;
-            }
-        }
-    }
-    extra.sort();
-    Ok(extra)
 }
 
 pub fn execute_check(args: &CheckDirArgs) -> Result<Verdict, Error> {
@@ -393,12 +364,17 @@ pub fn execute_check(args: &CheckDirArgs) -> Result<Verdict, Error> {
     Ok(Verdict::from_passed(report.passed))
 }
 
-/// A failing image's line: its measures when it was compared, else why it was not.
+/// A failing image's line: its measures when it was compared, else why it was not. The name
+/// (from file names and the manifest) is shown escaped: it cannot start a line of its own.
 fn failure_line(i: &ImageReport) -> String {
+    let name = shown::text(&i.name);
     if i.width == 0 {
-        format!("FAIL {}: {}\n", i.name, i.failures.join("; "))
+        format!("FAIL {name}: {}\n", shown::text(&i.failures.join("; ")))
     } else {
-        crate::compare::report::image_line(i)
+        crate::compare::report::image_line(&ImageReport {
+            name: name.into_owned(),
+            ..i.clone()
+        })
     }
 }
 
@@ -437,21 +413,23 @@ pub fn summary_line(r: &Report) -> String {
 
 /// Checks every manifest under `args.dir`, printing each failing image as it is found.
 fn check_dir(args: &CheckDirArgs, keep_failing: Option<&Path>) -> Result<Report, Error> {
-    let paths = manifest::find(&args.dir, MAX_DEPTH, MAX_MANIFESTS)?;
+    let boundary = trust::Boundary::new(&args.dir, args.root.as_deref())?;
+    let paths = manifest::find(&args.dir, boundary.root(), MAX_DEPTH, MAX_MANIFESTS)?;
     if paths.is_empty() {
         return Err(Error::Usage(format!(
             "{}: no {} under it (write golden sets with `wmr golden`)",
-            args.dir.display(),
+            shown::path(&args.dir),
             manifest::FILE
         )));
     }
-    let manifests = paths
+    // Every manifest and scenario is read, and refused, before anything is drawn.
+    let sets = paths
         .iter()
-        .map(|p| Manifest::read(p).map(|m| (p.clone(), m)))
+        .map(|p| set::read(&boundary, p))
         .collect::<Result<Vec<_>, _>>()?;
     crate::cmd::interrupt::install();
     let bar = (!args.quiet && !args.json && std::io::stderr().is_terminal()).then(|| {
-        let b = indicatif::ProgressBar::new(manifests.len() as u64);
+        let b = indicatif::ProgressBar::new(sets.len() as u64);
         b.set_style(
             indicatif::ProgressStyle::with_template("checking [{bar:40}] {pos}/{len} {msg}")
                 .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
@@ -460,8 +438,8 @@ fn check_dir(args: &CheckDirArgs, keep_failing: Option<&Path>) -> Result<Report,
     });
     let mut painters = Painters::default();
     // The report states one set of tolerances: the manifests', when they all agree.
-    let first = manifests[0].1.tolerances.clone();
-    let shared = manifests.iter().all(|(_, m)| m.tolerances == first);
+    let first = sets[0].manifest.tolerances.clone();
+    let shared = sets.iter().all(|s| s.manifest.tolerances == first);
     let mut report = Report {
         expected: args.dir.display().to_string(),
         actual: "drawn again".into(),
@@ -471,9 +449,9 @@ fn check_dir(args: &CheckDirArgs, keep_failing: Option<&Path>) -> Result<Report,
         missing_in_actual: Vec::new(),
         missing_in_expected: Vec::new(),
     };
-    for (k, (path, m)) in manifests.iter().enumerate() {
+    for (k, set) in sets.into_iter().enumerate() {
         crate::cmd::interrupt::check()?;
-        let dir = path.parent().unwrap_or(Path::new("."));
+        let dir = set.path.parent().unwrap_or(Path::new("."));
         let label = dir
             .strip_prefix(&args.dir)
             .ok()
@@ -482,18 +460,17 @@ fn check_dir(args: &CheckDirArgs, keep_failing: Option<&Path>) -> Result<Report,
             .to_string_lossy()
             .replace('\\', "/");
         if let Some(b) = &bar {
-            b.set_message(label.clone());
+            b.set_message(shown::text(&label).into_owned());
         }
         let scratch = Scratch::new(k);
         let diff_dir = args.diff_dir.as_deref();
-        let mut checked = check_one(
-            path,
-            m,
+        let mut checked = check_stable(
+            &boundary,
+            set,
             &label,
             &mut painters,
             &scratch.0,
-            diff_dir,
-            keep_failing,
+            (diff_dir, keep_failing),
         )?;
         let start = report.images.len();
         for why in &checked.scenario_failures {
@@ -518,7 +495,7 @@ fn check_dir(args: &CheckDirArgs, keep_failing: Option<&Path>) -> Result<Report,
             .unwrap_or_default();
         let anything = !(lines.is_empty() && note.is_empty());
         if anything && !args.json {
-            let out = format!("{note}{lines}");
+            let out = shown::lines(&format!("{note}{lines}")).into_owned();
             match &bar {
                 Some(b) => b.suspend(|| print!("{out}")),
                 None => print!("{out}"),
@@ -533,4 +510,36 @@ fn check_dir(args: &CheckDirArgs, keep_failing: Option<&Path>) -> Result<Report,
     }
     report.passed = report.images.iter().all(|i| i.passed);
     Ok(report)
+}
+
+/// Draws a set again and compares what it lists; `label` prefixes image names. When `wmr
+/// golden` replaced the set meanwhile (its fingerprint changed), the set is read again from
+/// scratch and compared again (drawn again only when its manifest changed), so the check
+/// compares the old set or the new one, never a mix.
+fn check_stable(
+    boundary: &trust::Boundary,
+    mut set: set::Set,
+    label: &str,
+    painters: &mut Painters,
+    scratch: &Path,
+    (diff_dir, keep_failing): (Option<&Path>, Option<&Path>),
+) -> Result<Checked, Error> {
+    let mut outcome = draw(&set, painters, scratch)?;
+    for _ in 0..set::TRIES {
+        let n = planned_frames(&outcome);
+        let checked = compare_outcome(&set.path, &set.manifest, label, &outcome, n, diff_dir);
+        if set::fingerprint(&set.path) == set.stamp {
+            let checked = checked?;
+            if let Some(keep) = keep_failing {
+                keep_failing_images(&checked, label, &outcome, keep)?;
+            }
+            return Ok(checked);
+        }
+        let again = set::read(boundary, &set.path)?;
+        if again.manifest != set.manifest {
+            outcome = draw(&again, painters, scratch)?;
+        }
+        set = again;
+    }
+    Err(set::changing(&set.path))
 }
