@@ -65,11 +65,16 @@ fn repo() -> tempfile::TempDir {
 }
 
 fn golden(dir: &Path, out: &str) {
+    golden_of(dir, "small.toml", out, "first,last");
+}
+
+/// `wmr golden SCENARIO --out OUT --frames FRAMES` at 64 x 64 px on the CPU.
+fn golden_of(dir: &Path, scenario: &str, out: &str, frames: &str) {
     let o = wmr(
         dir,
         &[
             "golden",
-            "small.toml",
+            scenario,
             "--out",
             out,
             "--size",
@@ -77,7 +82,7 @@ fn golden(dir: &Path, out: &str) {
             "--plot-size",
             "64x64",
             "--frames",
-            "first,last",
+            frames,
             "--renderer",
             "cpu",
             "-q",
@@ -177,7 +182,7 @@ fn proc_devices_fifos_and_huge_files_are_refused_at_once() {
     assert!(start.elapsed() < Duration::from_secs(20), "{text}");
     assert!(text.contains("FIFO"), "{text}");
     // A 2 MiB scenario file: over the bound, refused from its size.
-    let big = "# padding padding padding padding padding padding padding\n".repeat(36_000);
+    let big = "# padding padding padding padding padding padding padding\n".repeat(40_000);
     assert!(big.len() > 2 << 20);
     std::fs::write(t.path().join("big.toml"), big).unwrap();
     set_scenario(&t, "../../big.toml");
@@ -398,9 +403,18 @@ fn impossible_manifest_values_are_located_bad_input() {
     }
 }
 
+/// A set of 61 frames and the plots: rewriting it keeps its staging folder long enough for a
+/// check to meet it (before staging folders were skipped, about a third of the checks failed on
+/// `.small.wmr-staging-PID/frames/...: listed in the manifest but missing`).
 #[test]
 fn a_check_during_a_rewrite_sees_the_old_or_the_new_set() {
-    let t = repo();
+    let t = tempfile::tempdir().unwrap();
+    std::fs::create_dir(t.path().join(".git")).unwrap();
+    let many = SCENARIO
+        .replace("duration = 2.0", "duration = 6.0")
+        .replace("stride = 5", "stride = 1");
+    std::fs::write(t.path().join("many.toml"), many).unwrap();
+    golden_of(t.path(), "many.toml", "g", "all");
     let dir = t.path().to_path_buf();
     let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
     let writer = {
@@ -408,27 +422,25 @@ fn a_check_during_a_rewrite_sees_the_old_or_the_new_set() {
         std::thread::spawn(move || {
             let mut rewrites = 0;
             while !stop.load(std::sync::atomic::Ordering::Relaxed) {
-                golden(&dir, "g");
+                golden_of(&dir, "many.toml", "g", "all");
                 rewrites += 1;
             }
             rewrites
         })
     };
-    let start = Instant::now();
-    let mut checks = 0;
-    while checks < 12 || start.elapsed() < Duration::from_secs(4) {
+    for check in 0..15 {
         let o = wmr(&dir, &["check", "g"]);
-        assert_eq!(o.status.code(), Some(0), "check {checks}: {}", all(&o));
-        assert!(!all(&o).contains("staging"), "{}", all(&o));
-        checks += 1;
-        if checks > 200 {
-            break;
-        }
+        assert_eq!(o.status.code(), Some(0), "check {check}: {}", all(&o));
+        assert!(
+            all(&o).contains("all 65 images match in 1 scenarios"),
+            "{}",
+            all(&o)
+        );
     }
     stop.store(true, std::sync::atomic::Ordering::Relaxed);
     let rewrites = writer.join().unwrap();
     assert!(
-        rewrites >= 2,
+        rewrites >= 5,
         "the set was rewritten during the checks ({rewrites})"
     );
 }

@@ -91,7 +91,9 @@ impl Painters {
 fn draw(set: &set::Set, painters: &mut Painters, scratch: &Path) -> Result<RunOutcome, Error> {
     let m = &set.manifest;
     let painter = painters.get(&m.render.renderer)?;
-    render_into(set.scenario.clone(), painter, scratch, &m.render.frames)
+    let mut scenario = set.scenario.clone();
+    apply_manifest(&mut scenario, m);
+    render_into(scenario, painter, scratch, &m.render.frames)
 }
 
 /// Copies the drawn images of failures out of the scratch folder (which goes with the set's

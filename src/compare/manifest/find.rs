@@ -61,9 +61,14 @@ pub fn find(dir: &Path, root: &Path, depth: usize, limit: usize) -> Result<Found
             }
             let p = e.path();
             let kind = e.file_type().map_err(|e| read(&p, e.to_string()))?;
+            // A link to a folder or a link named golden.toml must stay inside the root; other
+            // links are files a manifest may name, checked where it names them.
             let is_dir = if kind.is_symlink() {
-                let to = linked(&root, &p)?;
-                to.is_dir()
+                let to_dir = p.is_dir();
+                if to_dir || name == FILE {
+                    linked(&root, &p)?;
+                }
+                to_dir
             } else {
                 kind.is_dir()
             };

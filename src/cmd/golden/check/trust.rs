@@ -89,12 +89,16 @@ impl Boundary {
 
     /// Reads the manifest at `path` if it (after links) lies inside the root.
     pub fn manifest(&self, path: &Path) -> Result<Manifest, Error> {
-        infile::within(&self.root, path).map_err(|e| {
-            refused(
+        infile::within(&self.root, path).map_err(|e| match e {
+            Escape::Unresolved(why) => Error::Manifest(ManifestError::Read {
+                path: path.to_path_buf(),
+                why: format!("cannot read: {why}"),
+            }),
+            outside => refused(
                 path,
                 "symbolic link",
-                self.escape(&path.to_string_lossy(), e),
-            )
+                self.escape(&path.to_string_lossy(), outside),
+            ),
         })?;
         Ok(Manifest::read(path)?)
     }
