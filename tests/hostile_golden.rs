@@ -95,13 +95,6 @@ fn manifest(t: &tempfile::TempDir) -> PathBuf {
     t.path().join("g/small/golden.toml")
 }
 
-/// The manifest with `from` replaced by `to` (which must occur).
-fn edit(t: &tempfile::TempDir, from: &str, to: &str) {
-    let text = std::fs::read_to_string(manifest(t)).unwrap();
-    assert!(text.contains(from), "{from} in {text}");
-    std::fs::write(manifest(t), text.replacen(from, to, 1)).unwrap();
-}
-
 fn set_scenario(t: &tempfile::TempDir, value: &str) {
     let text = std::fs::read_to_string(manifest(t)).unwrap();
     let line = text.lines().find(|l| l.starts_with("scenario =")).unwrap();
