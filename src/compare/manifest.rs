@@ -15,13 +15,14 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 use super::Tolerances;
-use crate::scenario::ScenarioError;
-use crate::scenario::error::Located;
 
 mod find;
+mod located;
 mod validate;
 
 pub use find::{Found, find, is_wmr_scratch};
+pub use located::Located;
+pub use validate::{MAX_FRAME_COUNT, MAX_RENDER_SIDE};
 
 /// The manifest's file name inside a golden folder.
 pub const FILE: &str = "golden.toml";
@@ -84,7 +85,7 @@ pub enum ManifestError {
     Read { path: PathBuf, why: String },
     /// A manifest that reads but does not hold a valid set: `FILE:LINE:COL: key `K`: ...`.
     #[error(transparent)]
-    Invalid(#[from] ScenarioError),
+    Invalid(#[from] Located),
     /// A manifest (or a folder) that names something outside the trust boundary: a file
     /// outside the root, not a regular file, or too large. Nothing of it was read.
     #[error("{}: key `{key}`: {why}", crate::shown::path(path))]
@@ -118,7 +119,7 @@ impl Manifest {
 
     /// Parses and checks manifest text; `file` names it in errors.
     pub fn parse(text: &str, file: &str) -> Result<Self, ManifestError> {
-        let loc = Located { file, src: text };
+        let loc = located::Source { file, src: text };
         let m: Manifest = toml::from_str(text).map_err(|e| loc.from_toml(&e))?;
         validate::check(&m, &loc)?;
         Ok(m)

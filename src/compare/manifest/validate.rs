@@ -10,9 +10,8 @@ use serde::Deserialize;
 use serde::de::IgnoredAny;
 use toml::Spanned;
 
+use super::located::{Located, Source};
 use super::{MAX_IMAGES, Manifest};
-use crate::scenario::ScenarioError;
-use crate::scenario::error::Located;
 use crate::shown::text;
 
 /// Where a value is in the file (its contents are not kept).
@@ -61,11 +60,16 @@ fn span(p: &Option<Place>) -> Option<Range<usize>> {
     p.as_ref().map(Spanned::span)
 }
 
-/// Most frames a set may have been made from: one per step of the longest run.
-pub const MAX_FRAME_COUNT: usize = crate::scenario::MAX_STEPS + 1;
+/// Most frames a set may have been made from: one per step of the longest run a scenario
+/// allows (its step limit + 1; `cmd::golden` checks that the two agree).
+pub const MAX_FRAME_COUNT: usize = 5_000_001;
+
+/// Largest frame or plot side a set may have been drawn at (the scenario limit, which
+/// `cmd::golden` checks this agrees with).
+pub const MAX_RENDER_SIDE: u32 = 8192;
 
 /// Checks every value of `m`, parsed from `loc.src`.
-pub(super) fn check(m: &Manifest, loc: &Located) -> Result<(), ScenarioError> {
+pub(super) fn check(m: &Manifest, loc: &Source) -> Result<(), Located> {
     let places: Places = toml::from_str(loc.src).unwrap_or_default();
     let err = |s: Option<Range<usize>>, key: &str, msg: String| loc.error(s, Some(key.into()), msg);
     if m.wmr_version.trim().is_empty() {
@@ -87,9 +91,9 @@ pub(super) fn check(m: &Manifest, loc: &Located) -> Result<(), ScenarioError> {
     check_images(m, &places.image, &err)
 }
 
-type Err<'a> = &'a dyn Fn(Option<Range<usize>>, &str, String) -> ScenarioError;
+type Err<'a> = &'a dyn Fn(Option<Range<usize>>, &str, String) -> Located;
 
-fn check_render(m: &Manifest, p: RenderPlaces, err: Err) -> Result<(), ScenarioError> {
+fn check_render(m: &Manifest, p: RenderPlaces, err: Err) -> Result<(), Located> {
     let r = &m.render;
     if !matches!(r.renderer.as_str(), "cpu" | "gpu") {
         return Err(err(
@@ -162,8 +166,8 @@ fn side_pair(
     v: &[u32; 2],
     p: Option<&Spanned<Vec<Place>>>,
     err: Err,
-) -> Result<(), ScenarioError> {
-    let max = crate::scenario::MAX_SIDE;
+) -> Result<(), Located> {
+    let max = MAX_RENDER_SIDE;
     if let Some(p) = p
         && p.get_ref().len() != 2
     {
@@ -192,7 +196,7 @@ fn side_pair(
     Ok(())
 }
 
-fn check_tolerances(m: &Manifest, p: TolerancePlaces, err: Err) -> Result<(), ScenarioError> {
+fn check_tolerances(m: &Manifest, p: TolerancePlaces, err: Err) -> Result<(), Located> {
     let t = &m.tolerances;
     let fraction = |v: f64| v.is_finite() && (0.0..=1.0).contains(&v);
     for (key, v, at) in [
@@ -226,7 +230,7 @@ fn check_tolerances(m: &Manifest, p: TolerancePlaces, err: Err) -> Result<(), Sc
     Ok(())
 }
 
-fn check_images(m: &Manifest, places: &[ImagePlaces], err: Err) -> Result<(), ScenarioError> {
+fn check_images(m: &Manifest, places: &[ImagePlaces], err: Err) -> Result<(), Located> {
     if m.images.len() > MAX_IMAGES {
         return Err(err(
             None,

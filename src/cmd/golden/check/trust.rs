@@ -205,4 +205,11 @@ mod tests {
         assert!(Boundary::new(&g, Some(&real.join("repo"))).is_ok());
         assert!(Boundary::new(&real, Some(&g)).is_err());
     }
+
+    #[test]
+    fn manifest_limits_are_the_scenario_limits() {
+        use crate::compare::manifest;
+        assert_eq!(manifest::MAX_RENDER_SIDE, crate::scenario::MAX_SIDE);
+        assert_eq!(manifest::MAX_FRAME_COUNT, crate::scenario::MAX_STEPS + 1);
+    }
 }
