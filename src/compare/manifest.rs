@@ -120,7 +120,7 @@ impl Manifest {
     /// Parses and checks manifest text; `file` names it in errors.
     pub fn parse(text: &str, file: &str) -> Result<Self, ManifestError> {
         let loc = located::Source { file, src: text };
-        let m: Manifest = toml::from_str(text).map_err(|e| loc.from_toml(&e))?;
+        let m: Manifest = toml::from_str(text).map_err(|e| loc.toml_error(&e))?;
         validate::check(&m, &loc)?;
         Ok(m)
     }

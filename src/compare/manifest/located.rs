@@ -91,7 +91,7 @@ impl Source<'_> {
 
     /// A TOML or serde error, located; the key is the missing or unknown one when the message
     /// names it, else the key of the line the error is on.
-    pub fn from_toml(&self, e: &toml::de::Error) -> Located {
+    pub fn toml_error(&self, e: &toml::de::Error) -> Located {
         let msg = e.message().trim().to_string();
         let named = |prefix: &str| {
             msg.strip_prefix(prefix)
