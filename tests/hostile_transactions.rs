@@ -47,6 +47,8 @@ impl Place {
         let (root, tmp) = (dir.path().join("root"), dir.path().join("tmp"));
         std::fs::create_dir_all(&root).unwrap();
         std::fs::create_dir_all(&tmp).unwrap();
+        // A repository: the root `wmr check` confines the manifests' paths to.
+        std::fs::create_dir(root.join(".git")).unwrap();
         std::fs::write(root.join("small.toml"), SMALL).unwrap();
         Self {
             _dir: dir,
