@@ -125,7 +125,8 @@ mod tests {
 
     #[test]
     fn no_line_begins_with_a_runner_command() {
-        let msg = "error: bad\n::error title=pwned::x\n  ::add-mask::secret\n##vso[task.setvariable]\nok";
+        let msg =
+            "error: bad\n::error title=pwned::x\n  ::add-mask::secret\n##vso[task.setvariable]\nok";
         let out = lines(msg);
         for l in out.lines() {
             assert!(!l.trim_start().starts_with("::"), "{l}");

@@ -148,6 +148,7 @@ impl CheckArgs {
             Progress::Compared(i) => {
                 if !json && (!quiet || !i.passed) {
                     let line = crate::compare::report::image_line(i);
+                    let line = crate::shown::lines(&line);
                     match &bar {
                         Some(b) => b.suspend(|| print!("{line}")),
                         None => print!("{line}"),
@@ -177,10 +178,12 @@ impl CheckArgs {
             if report.images.len() == 1 && !std::path::Path::new(expected).is_dir() {
                 let i = &report.images[0];
                 if !quiet || !i.passed {
-                    print!("{}", crate::compare::report::image_line(i));
+                    let line = crate::compare::report::image_line(i);
+                    print!("{}", crate::shown::lines(&line));
                 }
             }
-            print!("{}", crate::compare::report::tail(&report));
+            let tail = crate::compare::report::tail(&report);
+            print!("{}", crate::shown::lines(&tail));
         }
         if !self.json && (!quiet || !report.passed) {
             // Where the reader finds the details.
@@ -194,7 +197,7 @@ impl CheckArgs {
                 ),
             ] {
                 if let Some(p) = path {
-                    println!("{what}: {}", p.display());
+                    crate::say!("{what}: {}", crate::shown::path(p));
                 }
             }
         }

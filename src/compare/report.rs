@@ -11,12 +11,14 @@ fn flip_mean(i: &ImageReport) -> String {
         .map_or_else(|| "not needed".to_string(), |m| format!("{m:.5}"))
 }
 
-/// One image's line of the text report.
+/// One image's line of the text report. The name is shown with its control characters
+/// escaped ([`crate::shown::text`]), so a file name holding a newline or an escape sequence
+/// stays on this one line and moves no cursor (the JSON report keeps it as it is).
 pub fn image_line(i: &ImageReport) -> String {
     format!(
         "{} {}: max channel diff {}, {} pixels over threshold ({:.4} %), {} anti-aliased, FLIP mean {}{}\n",
         if i.passed { "PASS" } else { "FAIL" },
-        i.name,
+        crate::shown::text(&i.name),
         i.max_channel_diff,
         i.diff_pixels,
         100.0 * i.diff_ratio,
@@ -33,11 +35,17 @@ pub fn image_line(i: &ImageReport) -> String {
 /// What the text report says after the images' lines: the missing files and the verdict.
 pub fn tail(r: &Report) -> String {
     let mut s = String::new();
+    let shown = crate::shown::text;
     for m in &r.missing_in_actual {
-        let _ = writeln!(s, "FAIL {m}: missing from {}", r.actual);
+        let _ = writeln!(s, "FAIL {}: missing from {}", shown(m), shown(&r.actual));
     }
     for m in &r.missing_in_expected {
-        let _ = writeln!(s, "FAIL {m}: not in {} (new file)", r.expected);
+        let _ = writeln!(
+            s,
+            "FAIL {}: not in {} (new file)",
+            shown(m),
+            shown(&r.expected)
+        );
     }
     let failed = r.images.iter().filter(|i| !i.passed).count()
         + r.missing_in_actual.len()

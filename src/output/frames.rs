@@ -2,7 +2,8 @@
 //! an optional MP4 each streamed by a thread of its own, and a progress bar on a terminal,
 //! behind one [`FrameSink`]. The
 //! renderer hands each frame over in order and keeps going while the workers encode; at most a
-//! few frames are in memory however long the run.
+//! few frames are in memory however long the run, and fewer the larger they are
+//! ([`QUEUE_BUDGET_BYTES`]).
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -14,8 +15,24 @@ use std::thread::JoinHandle;
 use super::png::PngPool;
 use super::{AtomicFile, OutputError, WriteError, create_dir};
 
-/// Frames queued for the PNG workers, the GIF writer and the video writer, each.
-const QUEUE: usize = 4;
+/// Frames queued for the PNG workers, the GIF writer and the video writer, each, at most.
+pub const QUEUE: usize = 4;
+
+/// Most PNG worker threads.
+pub const MAX_PNG_WORKERS: usize = 4;
+
+/// Bytes of frames each queue holds at most, and the PNG workers encode at once (the same
+/// frame goes to every queue, so the queues together hold no more): frames up to 16 MiB get
+/// [`QUEUE`] places, larger ones fewer, at least one.
+pub const QUEUE_BUDGET_BYTES: u64 = 64 << 20;
+
+/// How many frames of `width` x `height` fit [`QUEUE_BUDGET_BYTES`], from 1 to `most`.
+pub fn frames_within_budget(width: u32, height: u32, most: usize) -> usize {
+    let frame = (4 * u64::from(width) * u64::from(height)).max(1);
+    usize::try_from(QUEUE_BUDGET_BYTES / frame)
+        .unwrap_or(usize::MAX)
+        .clamp(1, most.max(1))
+}
 
 /// File name of frame `i` of `n` (at least four digits, more when needed).
 pub fn frame_name(i: usize, n: usize) -> String {
@@ -82,11 +99,28 @@ pub struct FrameSink {
 }
 
 impl FrameSink {
+    /// A sink for frames of a size not known in advance: [`QUEUE`] places a queue.
     pub fn new(cfg: &FrameSinkConfig) -> Result<Self, WriteError> {
+        Self::with_depth(cfg, QUEUE, MAX_PNG_WORKERS)
+    }
+
+    /// A sink for frames of `width` x `height`: the queues and the PNG workers hold at most
+    /// [`QUEUE_BUDGET_BYTES`] of frames each (one frame each when frames are larger).
+    pub fn for_frames(cfg: &FrameSinkConfig, width: u32, height: u32) -> Result<Self, WriteError> {
+        let depth = frames_within_budget(width, height, QUEUE);
+        let workers = frames_within_budget(width, height, MAX_PNG_WORKERS);
+        Self::with_depth(cfg, depth, workers)
+    }
+
+    fn with_depth(
+        cfg: &FrameSinkConfig,
+        depth: usize,
+        most_workers: usize,
+    ) -> Result<Self, WriteError> {
         create_dir(&cfg.dir)?;
         let workers = std::thread::available_parallelism()
             .map_or(2, |n| n.get())
-            .clamp(1, 4);
+            .clamp(1, most_workers.max(1));
         let bar = cfg
             .progress
             .as_ref()
@@ -97,17 +131,17 @@ impl FrameSink {
             dir: cfg.dir.clone(),
             spare: Mutex::new(spare),
             count: cfg.count,
-            pool: PngPool::recycling(workers, QUEUE, Some(spare_tx.clone())),
+            pool: PngPool::recycling(workers, depth, Some(spare_tx.clone())),
             written_here: AtomicUsize::new(0),
             error_here: Mutex::new(None),
             gif: cfg
                 .gif
                 .as_ref()
-                .map(|g| gif_writer(g.clone(), spare_tx.clone())),
+                .map(|g| gif_writer(g.clone(), depth, spare_tx.clone())),
             video: cfg
                 .video
                 .as_ref()
-                .map(|v| video_writer(v.clone(), spare_tx)),
+                .map(|v| video_writer(v.clone(), depth, spare_tx)),
             bar,
         })
     }
@@ -232,8 +266,8 @@ fn progress_bar(label: &str, n: usize) -> indicatif::ProgressBar {
 
 /// A thread that streams the frames it is handed (all drawn frames, in order) into the GIF,
 /// keeping those its timing keeps, and renames the GIF into place at the end.
-fn gif_writer(cfg: GifConfig, spare: Sender<image::RgbaImage>) -> InOrderWriter {
-    let (tx, rx) = std::sync::mpsc::sync_channel::<Arc<image::RgbaImage>>(QUEUE);
+fn gif_writer(cfg: GifConfig, depth: usize, spare: Sender<image::RgbaImage>) -> InOrderWriter {
+    let (tx, rx) = std::sync::mpsc::sync_channel::<Arc<image::RgbaImage>>(depth);
     let handle = std::thread::spawn(move || -> Result<(), WriteError> {
         let GifConfig {
             path,
@@ -264,8 +298,8 @@ fn gif_writer(cfg: GifConfig, spare: Sender<image::RgbaImage>) -> InOrderWriter 
 
 /// A thread that encodes every frame it is handed, in order, into the MP4 and renames it into
 /// place at the end; the video's size is the first frame's.
-fn video_writer(cfg: VideoConfig, spare: Sender<image::RgbaImage>) -> InOrderWriter {
-    let (tx, rx) = std::sync::mpsc::sync_channel::<Arc<image::RgbaImage>>(QUEUE);
+fn video_writer(cfg: VideoConfig, depth: usize, spare: Sender<image::RgbaImage>) -> InOrderWriter {
+    let (tx, rx) = std::sync::mpsc::sync_channel::<Arc<image::RgbaImage>>(depth);
     let handle = std::thread::spawn(move || -> Result<(), WriteError> {
         let VideoConfig { path, timing, pad } = cfg;
         let mut frames = rx.into_iter();

@@ -14,6 +14,26 @@ pub const MAX_COLORS: usize = 256;
 /// shorter down to 10.
 pub const MIN_DELAY_CS: u16 = 2;
 
+/// The most pixels a GIF frame may have (4096 x 4096, or e.g. 8192 x 2048). The GIF is made
+/// from whole frames in order: the writer keeps the previous frame (for the rectangle that
+/// changed) and the frame's palette indices besides the frames in flight, and the renderers
+/// keep their own layers. At this size `wmr run --gif` stays within 1 GiB (measured peak in
+/// the README); frames of 8192 x 8192 took 2.6 GB, so larger GIF frames are refused before
+/// anything is drawn. The PNG frames and the MP4 have limits of their own.
+pub const MAX_PIXELS: u64 = 4096 * 4096;
+
+/// Whether frames of `width` x `height` may be made into a GIF: at most [`MAX_PIXELS`], and
+/// each side within the format's 16 bits.
+pub fn check_size(width: u32, height: u32) -> Result<(), String> {
+    let pixels = u64::from(width) * u64::from(height);
+    if pixels > MAX_PIXELS || width > u32::from(u16::MAX) || height > u32::from(u16::MAX) {
+        return Err(format!(
+            "{width} x {height} px is {pixels} pixels, over the GIF limit of {MAX_PIXELS} (4096 x 4096), which keeps a GIF run within 1 GiB of memory; make the frames smaller or leave out --gif (the PNG frames may be up to 8192 x 8192)"
+        ));
+    }
+    Ok(())
+}
+
 /// Which of a run's drawn frames the GIF keeps and how long each kept one shows.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GifTiming {
@@ -288,14 +308,17 @@ impl<W: Write> GifStream<W> {
             Some(prev) => changed_box(img.as_raw(), prev.as_raw(), w, h),
             None => (0, 0, w, h),
         };
-        let rect: Vec<[u8; 3]> = (y0..y1)
-            .flat_map(|y| img.as_raw()[4 * (y * w + x0)..4 * (y * w + x1)].chunks_exact(4))
-            .map(|p| [p[0], p[1], p[2]])
-            .collect();
+        // The rectangle's pixels, read in place (no copy of them: a frame can be 64 MiB).
+        let raw = img.as_raw();
+        let rect = || {
+            (y0..y1)
+                .flat_map(move |y| raw[4 * (y * w + x0)..4 * (y * w + x1)].chunks_exact(4))
+                .map(|p| [p[0], p[1], p[2]])
+        };
         // Neighbouring pixels are mostly the same colour: each run is looked up once.
         let mut distinct = HashSet::new();
         let mut last = None;
-        for &c in &rect {
+        for c in rect() {
             if last != Some(c) {
                 distinct.insert(c);
                 last = Some(c);
@@ -309,17 +332,15 @@ impl<W: Write> GifStream<W> {
         }
         let palette = local.as_mut().unwrap_or(&mut self.global);
         let mut last = None;
-        let sub: Vec<u8> = rect
-            .iter()
-            .map(|&c| match last {
-                Some((l, i)) if l == c => i,
-                _ => {
-                    let i = palette.index_of(c).0;
-                    last = Some((c, i));
-                    i
-                }
-            })
-            .collect();
+        let mut sub = Vec::with_capacity((x1 - x0) * (y1 - y0));
+        sub.extend(rect().map(|c| match last {
+            Some((l, i)) if l == c => i,
+            _ => {
+                let i = palette.index_of(c).0;
+                last = Some((c, i));
+                i
+            }
+        }));
         let local_table = local.map(|p| p.rgb_table());
         let mut frame =
             gif::Frame::from_indexed_pixels((x1 - x0) as u16, (y1 - y0) as u16, sub, None);

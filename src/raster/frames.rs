@@ -14,7 +14,8 @@
 //! pixels follow from the plan alone (the same layers, the same pieces of path in the same
 //! order) whichever worker takes it, so the bytes do not depend on the number of threads or
 //! their timing. At most [`WINDOW_PER_THREAD`] frames per worker are ahead of the sink, so
-//! memory stays bounded however long the run.
+//! memory stays bounded however long the run, and large frames are drawn by fewer workers
+//! ([`workers_within_budget`]), so it stays bounded however large the frames.
 
 use std::collections::BTreeMap;
 use std::sync::mpsc::sync_channel;
@@ -28,6 +29,21 @@ use crate::view::FramePlan;
 
 /// Frames each worker may have rendered ahead of the one the sink takes next.
 pub const WINDOW_PER_THREAD: usize = 2;
+
+/// Bytes the workers' own canvases (two frames each: the frame and the path so far) and the
+/// frames they may have ahead of an ordered sink take at most, all workers together: frames
+/// of 800 x 800 are drawn on every core, frames of 4096 x 4096 or more by one worker.
+pub const WORKER_BUDGET_BYTES: u64 = 384 << 20;
+
+/// How many of `threads` workers draw frames of `width` x `height` (at least one), so that
+/// their frames stay within [`WORKER_BUDGET_BYTES`]; `ordered` when the frames are also
+/// handed over in order (each worker then has up to [`WINDOW_PER_THREAD`] more).
+pub fn workers_within_budget(width: u32, height: u32, threads: usize, ordered: bool) -> usize {
+    let frame = 4 * u64::from(width) * u64::from(height);
+    let per_worker = frame.max(1) * (2 + if ordered { WINDOW_PER_THREAD as u64 } else { 0 });
+    let fit = usize::try_from(WORKER_BUDGET_BYTES / per_worker).unwrap_or(usize::MAX);
+    fit.clamp(1, threads.max(1))
+}
 
 /// A failure while rendering frames: the rasterizer's, a worker's panic, or the sink's.
 #[derive(Debug)]
@@ -129,12 +145,13 @@ fn run<E: Send>(
 ) -> Result<(), FrameError<E>> {
     let layers = FrameLayers::new(plan).map_err(FrameError::Raster)?;
     let count = plan.rows.len();
-    let threads = threads.clamp(1, count.max(1));
     let Outputs {
         each,
         wanted,
         ordered,
     } = outputs;
+    let threads = workers_within_budget(plan.width, plan.height, threads, ordered.is_some())
+        .clamp(1, count.max(1));
     // Without an ordered sink nothing waits for frames in order: no window.
     let window = match ordered {
         Some(_) => WINDOW_PER_THREAD * threads,

@@ -31,6 +31,9 @@ pub const MAX_TITLE: usize = 200;
 pub struct RenderSettings {
     pub width: u32,
     pub height: u32,
+    /// Where the file gives `size`, for the frame-size limits that depend on the outputs asked
+    /// for (`--gif`, `--video`), checked after parsing; `None` for the default size.
+    pub size_at: Option<SizeAt>,
     /// Fixed limits [xmin, xmax, ymin, ymax]; `None` fits the whole run with a margin.
     pub axis: Option<[f64; 4]>,
     /// Every `stride`-th step is drawn (the lecture uses 5).
@@ -93,7 +96,29 @@ impl RendererChoice {
     }
 }
 
+/// Where a scenario file gives `[render] size`: 1-based line and column and that line's text.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SizeAt {
+    pub line: usize,
+    pub column: usize,
+    pub source_line: String,
+}
+
 impl RenderSettings {
+    /// An error about the frame size (`render.size`) of the scenario `file`, located at the
+    /// file's `size` key when it has one (the default size has no place in the file).
+    pub fn size_error(&self, file: &str, message: impl Into<String>) -> ScenarioError {
+        let at = self.size_at.as_ref();
+        ScenarioError {
+            file: file.to_string(),
+            line: at.map(|a| a.line),
+            column: at.map(|a| a.column),
+            key: Some("render.size".into()),
+            message: message.into(),
+            source_line: at.map(|a| a.source_line.clone()),
+        }
+    }
+
     /// How long each drawn frame plays in the GIF and the MP4 of a run with steps of `dt`:
     /// 1 / `fps`, or stride * dt (real time), divided by `speed`.
     pub fn frame_seconds(&self, dt: f64) -> f64 {
@@ -110,6 +135,7 @@ impl Default for RenderSettings {
         Self {
             width: 800,
             height: 800,
+            size_at: None,
             axis: None,
             stride: 1,
             fps: None,
@@ -134,6 +160,7 @@ pub(super) fn resolve(loc: &Located, r: &RenderFile) -> Result<RenderSettings, S
     let mut cfg = RenderSettings::default();
     if let Some(s) = size(loc, &r.size, "render.size")? {
         (cfg.width, cfg.height) = s;
+        cfg.size_at = r.size.as_ref().and_then(|v| size_at(loc, v.span()));
     }
     if let Some(s) = size(loc, &r.plot_size, "render.plot_size")? {
         (cfg.plot_width, cfg.plot_height) = s;
@@ -256,6 +283,16 @@ fn size(
         ));
     }
     Ok(Some((w, h)))
+}
+
+/// Where `span` starts in the file, as [`Located`] names places.
+fn size_at(loc: &Located, span: std::ops::Range<usize>) -> Option<SizeAt> {
+    let e = loc.error(Some(span), None, "");
+    Some(SizeAt {
+        line: e.line?,
+        column: e.column?,
+        source_line: e.source_line?,
+    })
 }
 
 /// A MATLAB colour letter or name; `default` when the key is absent.

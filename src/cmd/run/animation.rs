@@ -49,35 +49,32 @@ pub(super) fn render_plan_animation(
     let start = std::time::Instant::now();
     let sim = &scenario.simulation;
     let cfg = &scenario.render;
-    if opts.video
-        && let Err(e) = crate::output::video::check_size(cfg.width, cfg.height)
-    {
-        return Err(Error::Usage(format!(
-            "{}: key `render.size`: --video: {e}",
-            scenario.source
-        )));
-    }
+    check_output_size(scenario, opts)?;
     let frame_dir = out_dir.join("frames");
     let gif_timing = gif_timing(scenario, plan.rows.len());
     let gif_path = out_dir.join("animation.gif");
     let video_timing = video_timing(scenario);
     let video_path = out_dir.join("animation.mp4");
-    let sink = FrameSink::new(&FrameSinkConfig {
-        dir: frame_dir.clone(),
-        count: plan.rows.len(),
-        gif: opts.gif.then(|| GifConfig {
-            path: gif_path.clone(),
-            timing: gif_timing.clone(),
-            reserved_colors: crate::view::palette::solid_colors(plan, &run.trajectory),
-        }),
-        video: opts.video.then(|| VideoConfig {
-            path: video_path.clone(),
-            timing: video_timing,
-            // The frame's background: what the renderer clears to.
-            pad: opaque_rgb8(WHITE).unwrap_or([255; 3]),
-        }),
-        progress: opts.progress.then(|| sim.name.clone()),
-    })?;
+    let sink = FrameSink::for_frames(
+        &FrameSinkConfig {
+            dir: frame_dir.clone(),
+            count: plan.rows.len(),
+            gif: opts.gif.then(|| GifConfig {
+                path: gif_path.clone(),
+                timing: gif_timing.clone(),
+                reserved_colors: crate::view::palette::solid_colors(plan, &run.trajectory),
+            }),
+            video: opts.video.then(|| VideoConfig {
+                path: video_path.clone(),
+                timing: video_timing,
+                // The frame's background: what the renderer clears to.
+                pad: opaque_rgb8(WHITE).unwrap_or([255; 3]),
+            }),
+            progress: opts.progress.then(|| sim.name.clone()),
+        },
+        plan.width,
+        plan.height,
+    )?;
     let wanted = opts.only_frames.as_ref().map(|only| {
         let mut w = vec![false; plan.rows.len()];
         for &i in only {
@@ -120,6 +117,28 @@ pub(super) fn render_plan_animation(
         video_frame_ticks: opts.video.then_some(video_timing.frame_ticks),
         render_seconds: start.elapsed().as_secs_f64(),
     })
+}
+
+/// Refuses, before anything is simulated or drawn, frames too large for the files asked for:
+/// a GIF over [`crate::output::gif::MAX_PIXELS`], a video over H.264's limits. The error
+/// points at the scenario's `size` key (exit 2).
+pub(super) fn check_output_size(scenario: &Scenario, opts: &Options) -> Result<(), Error> {
+    let cfg = &scenario.render;
+    let (w, h) = (cfg.width, cfg.height);
+    let gif = opts
+        .gif
+        .then(|| crate::output::gif::check_size(w, h).err())
+        .flatten()
+        .map(|e| format!("--gif: {e}"));
+    let video = opts
+        .video
+        .then(|| crate::output::video::check_size(w, h).err())
+        .flatten()
+        .map(|e| format!("--video: {e}"));
+    match gif.or(video) {
+        Some(why) if opts.frames => Err(cfg.size_error(&scenario.source, why).into()),
+        _ => Ok(()),
+    }
 }
 
 /// Which of `drawn` frames of `scenario` its GIF keeps, and their delays.

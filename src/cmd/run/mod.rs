@@ -321,6 +321,7 @@ pub fn run_scenario(mut scenario: Scenario, opts: &Options) -> Result<RunOutcome
     }
     if opts.frames {
         check_frame_count(&scenario)?;
+        animation::check_output_size(&scenario, opts)?;
     }
     let run = scenario.simulation.run()?;
     let (painter, renderer_fallback) = if opts.frames || opts.plots {
@@ -354,6 +355,7 @@ pub fn simulate(scenario: &mut Scenario, opts: &Options) -> Result<Run, Error> {
     }
     if opts.frames {
         check_frame_count(scenario)?;
+        animation::check_output_size(scenario, opts)?;
     }
     Ok(scenario.simulation.run()?)
 }

@@ -98,6 +98,7 @@ pub fn plan_runs(
         .iter()
         .map(|s| load(Some(s)))
         .collect::<Result<Vec<_>, _>>()?;
+    check_together_rows(&loaded, integrators.len().max(1))?;
     let mut runs = Vec::with_capacity(count);
     for scenario in loaded {
         if integrators.is_empty() {
@@ -122,6 +123,37 @@ pub fn plan_runs(
         .zip(runs)
         .map(|(n, (_, s))| (n, s))
         .collect())
+}
+
+/// Most rows (steps and the start) all runs drawn together hold in all: as many as one run
+/// may have, so that a together run needs no more memory for its trajectories than the
+/// longest single run (16 runs of 5,000,000 steps would need about 6 GB).
+pub const MAX_TOGETHER_ROWS: usize = MAX_STEPS + 1;
+
+/// Refuses, before anything is simulated, runs whose trajectories would hold more than
+/// [`MAX_TOGETHER_ROWS`] rows in all (each scenario run `per_scenario` times).
+fn check_together_rows(scenarios: &[Scenario], per_scenario: usize) -> Result<(), Error> {
+    let rows: Vec<usize> = scenarios
+        .iter()
+        .map(|s| s.simulation.total_steps().saturating_add(1))
+        .collect();
+    let total = rows.iter().fold(0usize, |t, r| {
+        t.saturating_add(r.saturating_mul(per_scenario))
+    });
+    if total <= MAX_TOGETHER_ROWS {
+        return Ok(());
+    }
+    let (longest, at) = rows
+        .iter()
+        .zip(scenarios)
+        .max_by_key(|(r, _)| **r)
+        .map(|(r, s)| (*r, s.source.as_str()))
+        .unwrap_or((0, ""));
+    Err(Error::Usage(format!(
+        "{} runs drawn together would hold {total} rows in all, over the limit of {MAX_TOGETHER_ROWS} (as many as one run may have); the longest, {}, has {longest}: raise its dt, shorten it, or draw fewer runs together",
+        scenarios.len() * per_scenario,
+        crate::shown::text(at)
+    )))
 }
 
 /// Refuses together frames that would be too many: the first run's frame spacing over the
@@ -158,6 +190,8 @@ pub fn run_together(
     let planned = plan_runs(sources, integrators)?;
     if opts.frames {
         check_together_frames(&planned)?;
+        // The frames are the first run's size.
+        super::animation::check_output_size(&planned[0].1, opts)?;
     }
     let slugs = unique(planned.iter().map(|(n, _)| slug(n)).collect(), |n, k| {
         format!("{n}-{k}")
