@@ -70,6 +70,7 @@ fn seventeen_runs_of_one_scenario_together_are_refused_before_anything_runs() {
     let mut args = vec!["run"];
     args.extend(["s.toml"; 6]);
     args.extend([
+        "--together",
         "--integrator",
         "euler,rk4,exact",
         "--no-render",
