@@ -197,7 +197,8 @@ mod tests {
     fn a_fifo_is_refused_without_blocking() {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("pipe");
-        rustix::fs::mkfifoat(rustix::fs::CWD, &p, rustix::fs::Mode::from_raw_mode(0o600)).unwrap();
+        rustix::fs::mkfifoat(rustix::fs::CWD, &p, rustix::fs::Mode::from_raw_mode(0o600))
+            .unwrap();
         assert_eq!(
             read_text(&p, 100),
             Err(Refusal::NotRegular("a FIFO (named pipe)"))

@@ -18,7 +18,7 @@ pub const MIN_DELAY_CS: u16 = 2;
 /// from whole frames in order: the writer keeps the previous frame (for the rectangle that
 /// changed) and the frame's palette indices besides the frames in flight, and the renderers
 /// keep their own layers. At this size `wmr run --gif` stays within 1 GiB (measured peak in
-/// the README); frames of 8192 x 8192 took 2.6 GB, so larger GIF frames are refused before
+/// the README); frames of 8192 x 8192 took 2.6 to 3.5 GB, so larger GIF frames are refused before
 /// anything is drawn. The PNG frames and the MP4 have limits of their own.
 pub const MAX_PIXELS: u64 = 4096 * 4096;
 
