@@ -45,6 +45,12 @@ pub fn workers_within_budget(width: u32, height: u32, threads: usize, ordered: b
     fit.clamp(1, threads.max(1))
 }
 
+/// The workers that draw `plan`'s frames: at most `threads`, the frames and the budget allow.
+fn worker_count(plan: &FramePlan, threads: usize, ordered: bool) -> usize {
+    let fit = workers_within_budget(plan.width, plan.height, threads, ordered);
+    fit.clamp(1, plan.rows.len().max(1))
+}
+
 /// A failure while rendering frames: the rasterizer's, a worker's panic, or the sink's.
 #[derive(Debug)]
 pub enum FrameError<E> {
@@ -150,8 +156,7 @@ fn run<E: Send>(
         wanted,
         ordered,
     } = outputs;
-    let threads = workers_within_budget(plan.width, plan.height, threads, ordered.is_some())
-        .clamp(1, count.max(1));
+    let threads = worker_count(plan, threads, ordered.is_some());
     // Without an ordered sink nothing waits for frames in order: no window.
     let window = match ordered {
         Some(_) => WINDOW_PER_THREAD * threads,
