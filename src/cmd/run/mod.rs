@@ -165,7 +165,7 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
     if !args.quiet
         && let Some(note) = outcome.monte_carlo.as_ref().and_then(|m| m.note.as_ref())
     {
-        eprintln!("{}", crate::shown::lines(&note));
+        eprintln!("{}", crate::shown::lines(note));
     }
     if !args.quiet {
         for w in slip_warnings(&outcome.run) {
