@@ -22,14 +22,23 @@ pub const MIN_DELAY_CS: u16 = 2;
 /// anything is drawn. The PNG frames and the MP4 have limits of their own.
 pub const MAX_PIXELS: u64 = 4096 * 4096;
 
+/// Frames too large for a GIF ([`MAX_PIXELS`]).
+#[derive(Debug, thiserror::Error)]
+#[error(
+    "{width} x {height} px is {} pixels, over the GIF limit of {MAX_PIXELS} (4096 x 4096), which keeps a GIF run within 1 GiB of memory; make the frames smaller or leave out --gif (the PNG frames may be up to 8192 x 8192)",
+    u64::from(*width) * u64::from(*height)
+)]
+pub struct TooLarge {
+    pub width: u32,
+    pub height: u32,
+}
+
 /// Whether frames of `width` x `height` may be made into a GIF: at most [`MAX_PIXELS`], and
 /// each side within the format's 16 bits.
-pub fn check_size(width: u32, height: u32) -> Result<(), String> {
+pub fn check_size(width: u32, height: u32) -> Result<(), TooLarge> {
     let pixels = u64::from(width) * u64::from(height);
     if pixels > MAX_PIXELS || width > u32::from(u16::MAX) || height > u32::from(u16::MAX) {
-        return Err(format!(
-            "{width} x {height} px is {pixels} pixels, over the GIF limit of {MAX_PIXELS} (4096 x 4096), which keeps a GIF run within 1 GiB of memory; make the frames smaller or leave out --gif (the PNG frames may be up to 8192 x 8192)"
-        ));
+        return Err(TooLarge { width, height });
     }
     Ok(())
 }
