@@ -272,3 +272,45 @@ fn errors_are_typed() {
         }
     }
 }
+
+/// Files from outside are read only through `infile` (or `compare::input`, for PNGs, by the
+/// same rules): no other code calls the unbounded readers. Test modules and the files that
+/// only open folders wmr itself wrote (to sync them) are left out.
+#[test]
+fn files_from_outside_are_read_through_infile() {
+    const READERS: &[&str] = &["infile.rs", "compare/input.rs"];
+    // Opens only folders and files of its own staging folders, to sync them.
+    const OWN_FILES: &[&str] = &["output/mod.rs"];
+    let calls = [
+        "fs::read_to_string(",
+        "fs::read(",
+        "File::open(",
+        "read_to_string(&mut",
+    ];
+    for (path, text) in sources() {
+        if READERS.contains(&path.as_str())
+            || OWN_FILES.contains(&path.as_str())
+            || path.ends_with("/tests.rs")
+            || path.contains("/tests/")
+        {
+            continue;
+        }
+        let text = code(&text);
+        let end = ["#[cfg(test)]", "#[cfg(all(test"]
+            .iter()
+            .filter_map(|m| text.find(m))
+            .min()
+            .unwrap_or(text.len());
+        let text = &text[..end];
+        for (i, l) in text.lines().enumerate() {
+            for c in calls {
+                assert!(
+                    !l.contains(c),
+                    "src/{path}:{}: `{}` reads a file without infile's bounds",
+                    i + 1,
+                    l.trim()
+                );
+            }
+        }
+    }
+}
