@@ -19,6 +19,7 @@ pub mod dynamics;
 pub mod error;
 pub mod infile;
 pub mod kinematics;
+pub mod located;
 pub mod markup;
 pub mod numfmt;
 pub mod output;

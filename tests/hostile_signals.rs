@@ -4,6 +4,8 @@
 //! (or the command's own when it had finished first), the output is the previous complete one
 //! or the new complete one, and nothing is left beside it or in the temporary folder.
 
+mod common;
+
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
@@ -98,46 +100,8 @@ fn err(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
-fn tree(dir: &Path) -> BTreeSet<String> {
-    let mut out = BTreeSet::new();
-    let mut stack = vec![PathBuf::new()];
-    while let Some(rel) = stack.pop() {
-        let Ok(entries) = std::fs::read_dir(dir.join(&rel)) else {
-            continue;
-        };
-        for e in entries.flatten() {
-            let r = rel.join(e.file_name());
-            if e.file_type().unwrap().is_dir() {
-                stack.push(r.clone());
-            }
-            out.insert(r.to_string_lossy().replace('\\', "/"));
-        }
-    }
-    out
-}
-
-/// Asserts that run folder `dir` holds exactly what its `.wmr-run` lists.
-fn whole(dir: &Path) {
-    let text = std::fs::read_to_string(dir.join(".wmr-run"))
-        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
-    let marker: serde_json::Value = serde_json::from_str(&text).unwrap();
-    let listed: BTreeSet<String> = marker["entries"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_str().unwrap().to_string())
-        .chain([".wmr-run".to_string()])
-        .collect();
-    assert_eq!(
-        tree(dir),
-        listed,
-        "{} holds what its list says",
-        dir.display()
-    );
-}
-
 fn assert_clean(p: &Place, what: &str) {
-    let left: Vec<String> = tree(&p.root)
+    let left: Vec<String> = common::tree(&p.root)
         .into_iter()
         .filter(|n| {
             let n = n.rsplit('/').next().unwrap();
@@ -146,7 +110,7 @@ fn assert_clean(p: &Place, what: &str) {
         .collect();
     assert_eq!(left, Vec::<String>::new(), "{what}: beside the outputs");
     assert_eq!(
-        tree(&p.tmp),
+        common::tree(&p.tmp),
         BTreeSet::new(),
         "{what}: in the temporary folder"
     );
@@ -215,10 +179,10 @@ fn run_and_sweep_stop_on_signals_and_keep_a_whole_output() {
         "cpu",
         "-q",
     ];
-    let n = trials(&p, &run, &[0], &|p| whole(&p.root.join("o")));
+    let n = trials(&p, &run, &[0], &|p| common::whole(&p.root.join("o")));
     assert!(n > 0, "some signal landed while `run` was going");
     let sweep = ["sweep", "s.toml", "--out", "sw", "--renderer", "cpu", "-q"];
-    let n = trials(&p, &sweep, &[0], &|p| whole(&p.root.join("sw")));
+    let n = trials(&p, &sweep, &[0], &|p| common::whole(&p.root.join("sw")));
     assert!(n > 0, "some signal landed while `sweep` was going");
 }
 
@@ -247,7 +211,7 @@ fn golden_and_check_stop_on_signals_and_keep_a_whole_output() {
     .concat();
     let sets = |p: &Place| {
         for set in ["lecture10-spiral", "lecture10-straight"] {
-            whole(&p.root.join("G").join(set));
+            common::whole(&p.root.join("G").join(set));
         }
     };
     let n = trials(&p, &golden, &[0], &sets);
@@ -268,7 +232,7 @@ fn golden_and_check_stop_on_signals_and_keep_a_whole_output() {
     ];
     let outputs = |p: &Place| {
         sets(p);
-        whole(&p.root.join("d"));
+        common::whole(&p.root.join("d"));
         let md = std::fs::read_to_string(p.root.join("r.md")).unwrap();
         assert!(md.starts_with("## Image comparison: FAIL"), "{md}");
         let page = std::fs::read_to_string(p.root.join("r.html")).unwrap();

@@ -5,6 +5,8 @@
 //! followed by a complete rerun that leaves nothing behind, `--diff-dir` confined to the folder
 //! it names, and `--json` keeping stdout pure JSON.
 
+mod common;
+
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
@@ -105,48 +107,10 @@ fn ok(o: &Output) {
     assert!(o.status.success(), "{:?}: {}", o.status, err(o));
 }
 
-/// Every path under `dir`, relative, '/'-separated (links not followed).
-fn tree(dir: &Path) -> BTreeSet<String> {
-    let mut out = BTreeSet::new();
-    let mut stack = vec![PathBuf::new()];
-    while let Some(rel) = stack.pop() {
-        let Ok(entries) = std::fs::read_dir(dir.join(&rel)) else {
-            continue;
-        };
-        for e in entries.flatten() {
-            let r = rel.join(e.file_name());
-            if e.file_type().unwrap().is_dir() {
-                stack.push(r.clone());
-            }
-            out.insert(r.to_string_lossy().replace('\\', "/"));
-        }
-    }
-    out
-}
-
-/// Asserts that run folder `dir` holds exactly what its `.wmr-run` lists.
-fn whole(dir: &Path) {
-    let marker: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join(".wmr-run")).unwrap()).unwrap();
-    let listed: BTreeSet<String> = marker["entries"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_str().unwrap().to_string())
-        .chain([".wmr-run".to_string()])
-        .collect();
-    assert_eq!(
-        tree(dir),
-        listed,
-        "{} holds what its list says",
-        dir.display()
-    );
-}
-
 /// Names in `dir` that wmr's leftovers would have: hidden staging, old, lock and temporary
 /// names, and scratch folders.
 fn leftovers(dir: &Path) -> Vec<String> {
-    tree(dir)
+    common::tree(dir)
         .into_iter()
         .filter(|p| {
             let n = p.rsplit('/').next().unwrap();
@@ -165,7 +129,11 @@ fn assert_clean(p: &Place) {
         Vec::<String>::new(),
         "beside the outputs"
     );
-    assert_eq!(tree(&p.tmp), BTreeSet::new(), "in the temporary folder");
+    assert_eq!(
+        common::tree(&p.tmp),
+        BTreeSet::new(),
+        "in the temporary folder"
+    );
 }
 
 #[cfg(unix)]
@@ -178,7 +146,7 @@ fn a_planted_lock_link_is_never_written_through() {
     let o = p.run(&["run", "small.toml", "--out", "o", "--no-render", "-q"]);
     ok(&o);
     assert_eq!(std::fs::read_to_string(&victim).unwrap(), "precious");
-    whole(&p.root.join("o"));
+    common::whole(&p.root.join("o"));
     // A hard link to the user's file: its name is dropped, the file is untouched.
     std::fs::hard_link(&victim, p.root.join(".o.wmr-lock")).unwrap();
     ok(&p.run(&["run", "small.toml", "--out", "o", "--no-render", "-q"]));
@@ -238,7 +206,7 @@ fn markers_are_read_within_bounds() {
         let out = p.root.join(name);
         std::fs::create_dir(&out).unwrap();
         plant(&out.join(".wmr-run"));
-        let before = tree(&out);
+        let before = common::tree(&out);
         let start = Instant::now();
         let o = p.run(&["run", "small.toml", "--out", name, "--no-render"]);
         assert_eq!(o.status.code(), Some(2), "{name}: {}", err(&o));
@@ -248,7 +216,7 @@ fn markers_are_read_within_bounds() {
         );
         let e = err(&o);
         assert!(e.contains(".wmr-run") && e.contains(why), "{name}: {e}");
-        assert_eq!(tree(&out), before, "{name}: left as it was");
+        assert_eq!(common::tree(&out), before, "{name}: left as it was");
     }
     assert_clean(&p);
 }
@@ -284,7 +252,7 @@ fn golden_checks_every_scenario_before_writing_anything() {
     assert_eq!(o.status.code(), Some(2), "{}", err(&o));
     assert!(err(&o).contains("notes.txt"), "{}", err(&o));
     assert_eq!(
-        tree(&p.root.join("G")),
+        common::tree(&p.root.join("G")),
         ["lecture10-straight", "lecture10-straight/notes.txt"]
             .map(String::from)
             .into()
@@ -346,7 +314,7 @@ fn a_rerun_after_sigkill_leaves_nothing_behind() {
         kill_after(p.spawn(&golden), span * k / 5);
         ok(&p.run(&golden));
         for set in ["small", "lecture10-straight"] {
-            whole(&p.root.join("G").join(set));
+            common::whole(&p.root.join("G").join(set));
         }
         assert_clean(&p);
     }
@@ -370,7 +338,7 @@ fn a_rerun_after_sigkill_leaves_nothing_behind() {
     for k in 1..=4 {
         kill_after(p.spawn(&check), span * k / 5);
         assert_eq!(p.run(&check).status.code(), Some(1));
-        whole(&p.root.join("d"));
+        common::whole(&p.root.join("d"));
         assert_clean(&p);
     }
 }
@@ -396,21 +364,24 @@ fn diff_images_stay_inside_the_folder_named() {
     .unwrap();
     let sub = p.root.join("sub");
     std::fs::create_dir(&sub).unwrap();
-    let before = tree(&p.root);
+    let before = common::tree(&p.root);
     let o = p.run_in(&sub, &["check", "../small", "--diff-dir", "d", "-q"]);
     assert_eq!(o.status.code(), Some(1), "{}", err(&o));
-    let added: Vec<String> = tree(&p.root).difference(&before).cloned().collect();
+    let added: Vec<String> = common::tree(&p.root).difference(&before).cloned().collect();
     assert!(!added.is_empty());
     for a in &added {
         assert!(a.starts_with("sub/d"), "{a} written outside sub/d");
     }
     let diffs: Vec<&String> = added.iter().filter(|a| a.ends_with(".diff.png")).collect();
     assert!(!diffs.is_empty(), "{added:?}");
-    whole(&sub.join("d"));
+    common::whole(&sub.join("d"));
     // The folder holds exactly this check's images: a passing check empties it.
     std::fs::write(p.root.join("small.toml"), SMALL).unwrap();
     ok(&p.run_in(&sub, &["check", "../small", "--diff-dir", "d", "-q"]));
-    assert_eq!(tree(&sub.join("d")), [".wmr-run".to_string()].into());
+    assert_eq!(
+        common::tree(&sub.join("d")),
+        [".wmr-run".to_string()].into()
+    );
     // A folder that is not wmr's is refused before the check.
     std::fs::write(sub.join("d/mine.txt"), "mine").unwrap();
     let o = p.run_in(&sub, &["check", "../small", "--diff-dir", "d"]);

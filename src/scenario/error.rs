@@ -1,85 +1,18 @@
-//! Scenario errors that point at a file, a line and a key.
-//!
-//! It turns spans into lines and columns; it must not know what any table or key means.
+//! Scenario errors that point at a file, a line and a key: `located`'s error, built from TOML
+//! and serde errors with the closest valid key or value named when the file used an unknown
+//! one. It must not know what any table or key means.
 
-use std::fmt;
 use std::ops::Range;
 
-/// An invalid scenario. Displays as `FILE:LINE:COL: key `KEY`: MESSAGE` followed by the
-/// offending source line, so a user can find and fix it without reading code.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ScenarioError {
-    pub file: String,
-    /// 1-based line and column, when the error has a place in the file.
-    pub line: Option<usize>,
-    pub column: Option<usize>,
-    /// Dotted key path such as `robot.wheel_radius` or `segment[2].duration`.
-    pub key: Option<String>,
-    pub message: String,
-    /// The source line the error points at, for display.
-    pub source_line: Option<String>,
-}
+/// An invalid scenario: the located error every TOML file of wmr's gives.
+pub use crate::located::LocatedError as ScenarioError;
+/// Builds errors against one scenario's text.
+pub use crate::located::Source as Located;
+use crate::located::key_on_line;
 
-impl std::error::Error for ScenarioError {}
-
-impl fmt::Display for ScenarioError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        // Names from outside (the file's path, a key the file spelled) are shown escaped, so
-        // neither can start a line of its own in a terminal or a CI log.
-        write!(f, "{}", crate::shown::text(&self.file))?;
-        if let (Some(l), Some(c)) = (self.line, self.column) {
-            write!(f, ":{l}:{c}")?;
-        }
-        write!(f, ": ")?;
-        if let Some(k) = &self.key {
-            write!(f, "key `{}`: ", crate::shown::text(k))?;
-        }
-        write!(f, "{}", self.message)?;
-        if let (Some(l), Some(src)) = (self.line, &self.source_line) {
-            write!(f, "\n{l:>5} | {}", crate::shown::text(src))?;
-        }
-        Ok(())
-    }
-}
-
-/// Builds errors against one source text.
-pub struct Located<'a> {
-    pub file: &'a str,
-    pub src: &'a str,
-}
-
+// Scenario-specific ways of building located errors; the type is `located`'s, so these
+// inherent methods live here beside the scenario code that uses them.
 impl Located<'_> {
-    pub fn error(
-        &self,
-        span: Option<Range<usize>>,
-        key: Option<String>,
-        message: impl Into<String>,
-    ) -> ScenarioError {
-        let (line, column, source_line) = match span {
-            Some(r) if r.start <= self.src.len() => {
-                let before = &self.src[..r.start];
-                let line = before.matches('\n').count() + 1;
-                let line_start = before.rfind('\n').map_or(0, |i| i + 1);
-                let column = self.src[line_start..r.start].chars().count() + 1;
-                let text = self.src[line_start..]
-                    .lines()
-                    .next()
-                    .unwrap_or("")
-                    .trim_end();
-                (Some(line), Some(column), Some(excerpt(text, column)))
-            }
-            _ => (None, None, None),
-        };
-        ScenarioError {
-            file: self.file.to_string(),
-            line,
-            column,
-            key,
-            message: message.into(),
-            source_line,
-        }
-    }
-
     pub fn at(
         &self,
         span: Range<usize>,
@@ -121,27 +54,6 @@ impl Located<'_> {
     }
 }
 
-/// The most characters of a source line shown under an error.
-const SHOWN: usize = 160;
-
-/// `line` as shown under an error: a window of [`SHOWN`] characters around `column` (from 1)
-/// when it is longer, marked with "..." where it was cut.
-fn excerpt(line: &str, column: usize) -> String {
-    let len = line.chars().count();
-    if len <= SHOWN {
-        return line.to_string();
-    }
-    let start = column.saturating_sub(1 + SHOWN / 4).min(len - SHOWN);
-    let mut out: String = line.chars().skip(start).take(SHOWN).collect();
-    if start > 0 {
-        out.insert_str(0, "...");
-    }
-    if start + SHOWN < len {
-        out.push_str("...");
-    }
-    out
-}
-
 /// `unknown field `x`, expected one of `a`, `b`` -> ("field", "x", ["a", "b"]).
 fn parse_unknown(msg: &str) -> Option<(String, String, Vec<String>)> {
     let rest = msg.strip_prefix("unknown ")?;
@@ -166,17 +78,6 @@ pub fn closest(got: &str, valid: &[String]) -> Option<String> {
         .map(|(_, v)| v.clone())
 }
 
-/// The `key` of a `key = value` line containing byte `offset`.
-fn key_on_line(src: &str, offset: usize) -> Option<String> {
-    let start = src[..offset.min(src.len())]
-        .rfind('\n')
-        .map_or(0, |i| i + 1);
-    let line = src[start..].lines().next()?;
-    let (k, _) = line.split_once('=')?;
-    let k = k.trim().trim_matches('"');
-    (!k.is_empty() && !k.starts_with('[')).then(|| k.to_string())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -196,35 +97,14 @@ mod tests {
     }
 
     #[test]
-    fn lines_and_columns_are_one_based() {
-        let src = "a = 1\nbb = 2\n";
+    fn at_names_the_key() {
         let l = Located {
             file: "f.toml",
-            src,
+            src: "a = 1\nbb = 2\n",
         };
-        let e = l.at(11..12, "bb", "bad");
-        assert_eq!((e.line, e.column), (Some(2), Some(6)));
-        assert_eq!(e.to_string(), "f.toml:2:6: key `bb`: bad\n    2 | bb = 2");
-    }
-
-    #[test]
-    fn long_source_lines_are_cut_around_the_column() {
-        let line = format!("x = \"{}\"", "t+".repeat(1000));
-        let l = Located {
-            file: "f.toml",
-            src: &line,
-        };
-        let shown = l.at(0..1, "x", "bad").source_line.unwrap();
-        assert!(
-            shown.starts_with("x = \"t+") && shown.ends_with("..."),
-            "{shown}"
+        assert_eq!(
+            l.at(11..12, "bb", "bad").to_string(),
+            "f.toml:2:6: key `bb`: bad\n    2 | bb = 2"
         );
-        assert_eq!(shown.chars().count(), SHOWN + 3);
-        let shown = l.at(1000..1001, "x", "bad").source_line.unwrap();
-        assert!(
-            shown.starts_with("...") && shown.ends_with("..."),
-            "{shown}"
-        );
-        assert_eq!(excerpt("short", 3), "short");
     }
 }

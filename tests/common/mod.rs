@@ -114,3 +114,44 @@ impl TestRenderer {
         frames
     }
 }
+
+/// Every entry below `dir`, relative and '/'-separated.
+#[allow(dead_code)]
+pub fn tree(dir: &std::path::Path) -> std::collections::BTreeSet<String> {
+    let mut out = std::collections::BTreeSet::new();
+    let mut stack = vec![std::path::PathBuf::new()];
+    while let Some(rel) = stack.pop() {
+        let Ok(entries) = std::fs::read_dir(dir.join(&rel)) else {
+            continue;
+        };
+        for e in entries.flatten() {
+            let r = rel.join(e.file_name());
+            if e.file_type().unwrap().is_dir() {
+                stack.push(r.clone());
+            }
+            out.insert(r.to_string_lossy().replace('\\', "/"));
+        }
+    }
+    out
+}
+
+/// Asserts that run folder `dir` holds exactly what its `.wmr-run` lists.
+#[allow(dead_code)]
+pub fn whole(dir: &std::path::Path) {
+    let text = std::fs::read_to_string(dir.join(".wmr-run"))
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+    let marker: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let listed: std::collections::BTreeSet<String> = marker["entries"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap().to_string())
+        .chain([".wmr-run".to_string()])
+        .collect();
+    assert_eq!(
+        tree(dir),
+        listed,
+        "{} holds what its list says",
+        dir.display()
+    );
+}
