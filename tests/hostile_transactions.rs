@@ -431,3 +431,73 @@ fn json_keeps_stdout_pure_whatever_else_is_asked() {
     );
     assert_clean(&p);
 }
+
+/// `wmr compare --diff-dir` and `wmr run --check G --diff-dir` write their difference images
+/// as `wmr check` does: a folder transaction holding exactly this comparison's images, a folder
+/// that is not wmr's refused untouched, and the report a file transaction beside it.
+#[test]
+fn compare_and_run_check_diff_folders_are_transactions() {
+    let p = Place::new();
+    ok(&p.run(&["run", "small.toml", "--out", "a", "-q", "--renderer", "cpu"]));
+    std::fs::write(
+        p.root.join("small.toml"),
+        SMALL.replace("width = 0.2", "width = 0.3"),
+    )
+    .unwrap();
+    ok(&p.run(&["run", "small.toml", "--out", "b", "-q", "--renderer", "cpu"]));
+    let compare = ["compare", "a/frames", "b/frames", "--diff-dir", "d", "-q"];
+    let compare = [&compare[..], &["--report", "r.md"]].concat();
+    let o = p.run(&compare);
+    assert_eq!(o.status.code(), Some(1), "{}", err(&o));
+    common::whole(&p.root.join("d"));
+    let diffs = common::tree(&p.root.join("d"));
+    assert!(diffs.iter().any(|f| f.ends_with(".diff.png")), "{diffs:?}");
+    assert!(
+        std::fs::read_to_string(p.root.join("r.md"))
+            .unwrap()
+            .contains("FAIL")
+    );
+    // A passing comparison leaves the folder holding only its list: no stale images.
+    ok(&p.run(&["compare", "a/frames", "a/frames", "--diff-dir", "d", "-q"]));
+    assert_eq!(
+        common::tree(&p.root.join("d")),
+        [".wmr-run".to_string()].into()
+    );
+    // Not wmr's: refused before comparing, left as it was.
+    std::fs::write(p.root.join("d/mine.txt"), "mine").unwrap();
+    let o = p.run(&compare);
+    assert_eq!(o.status.code(), Some(2), "{}", err(&o));
+    assert!(err(&o).contains("mine.txt"), "{}", err(&o));
+    assert_eq!(
+        std::fs::read_to_string(p.root.join("d/mine.txt")).unwrap(),
+        "mine"
+    );
+    // `run --check` against a golden set's manifest: the same folder rules.
+    std::fs::write(p.root.join("small.toml"), SMALL).unwrap();
+    ok(&p.run(&["golden", "small.toml", "--out", "G", "-q"]));
+    std::fs::write(
+        p.root.join("small.toml"),
+        SMALL.replace("width = 0.2", "width = 0.3"),
+    )
+    .unwrap();
+    let check = [
+        "run",
+        "small.toml",
+        "--out",
+        "c",
+        "-q",
+        "--check",
+        "G/small",
+        "--diff-dir",
+        "cd",
+    ];
+    let o = p.run(&check);
+    assert_eq!(o.status.code(), Some(1), "{}", err(&o));
+    common::whole(&p.root.join("cd"));
+    assert!(
+        common::tree(&p.root.join("cd"))
+            .iter()
+            .any(|f| f.ends_with(".diff.png"))
+    );
+    assert_clean(&p);
+}

@@ -219,8 +219,9 @@ pub struct CompareOutputs {
 }
 
 /// Compares `expected` with `actual` (files or folders) and writes the requested diff images
-/// and markdown and HTML reports. The report says whether they matched; errors mean they could
-/// not be compared.
+/// and markdown and HTML reports, each a transaction claimed before the comparison and put in
+/// place once it is complete (the diff folder holds exactly this comparison's images). The
+/// report says whether they matched; errors mean they could not be compared.
 pub fn compare(
     expected: &Path,
     actual: &Path,
@@ -229,25 +230,34 @@ pub fn compare(
     out: &CompareOutputs,
     progress: &mut dyn FnMut(Progress<'_>),
 ) -> Result<Report, Error> {
+    super::interrupt::install();
+    let outputs = super::outputs::ReportOutputs::begin(
+        out.diff_dir.as_deref(),
+        out.report_md.as_deref(),
+        out.html.as_deref(),
+    )?;
     let report = compare_paths_with(
         expected,
         actual,
         tol,
         coverage,
-        out.diff_dir.as_deref(),
+        outputs.diff_path(),
         progress,
     )?;
-    if let Some(md) = &out.report_md {
+    super::interrupt::check()?;
+    if let (Some(md), Some(tx)) = (&out.report_md, &outputs.report) {
+        // Links are relative to where the report will be, to where the images will be.
         let text = crate::compare::report::markdown(&report, md, out.diff_dir.as_deref());
-        output::write_atomically(md, |w| w.write_all(text.as_bytes()))?;
+        output::write_atomically(tx.path(), |w| w.write_all(text.as_bytes()))?;
     }
-    if let Some(page) = &out.html {
+    if let Some(tx) = &outputs.html {
         let src = html::Sources {
             expected,
             actual,
-            diff_dir: out.diff_dir.as_deref(),
+            diff_dir: outputs.diff_path(),
         };
-        output::write_atomically(page, |w| html::write(&report, &src, w))?;
+        output::write_atomically(tx.path(), |w| html::write(&report, &src, w))?;
     }
+    outputs.commit()?;
     Ok(report)
 }

@@ -10,6 +10,7 @@ pub mod identify;
 pub mod interrupt;
 pub mod list;
 pub mod model;
+mod outputs;
 pub mod painter;
 pub mod run;
 pub mod sweep;

@@ -335,7 +335,11 @@ pub fn execute_check(args: &CheckDirArgs) -> Result<Verdict, Error> {
     }
     crate::cmd::interrupt::install();
     // Every output claimed before the check, so one wmr must not write is refused first.
-    let outputs = super::outputs::CheckOutputs::begin(args)?;
+    let outputs = crate::cmd::outputs::ReportOutputs::begin(
+        args.diff_dir.as_deref(),
+        args.report.as_deref(),
+        args.html.as_deref(),
+    )?;
     let kept = args.html.as_ref().map(|_| Scratch::new(usize::MAX));
     // The difference images go into the diff folder's staging folder.
     let mut inner = args.clone();

@@ -10,7 +10,6 @@
 //! other once all of them are complete.
 
 pub mod check;
-mod outputs;
 
 pub use check::{
     CheckDirArgs, apply_manifest, check_run, execute_check, manifest_in, manifest_renderer,

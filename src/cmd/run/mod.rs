@@ -251,13 +251,15 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
         print!("{}", crate::shown::lines(&describe_run(&outcome)));
     }
     match (&args.check, &manifest) {
-        (Some(golden), Some(m)) => super::golden::check_run(
-            golden,
-            m,
-            &outcome,
-            args.compare.diff_dir.as_deref(),
-            args.quiet,
-        ),
+        (Some(golden), Some(m)) => {
+            // The difference images as a transaction of their own, as `wmr check` writes them.
+            let outputs =
+                super::outputs::ReportOutputs::begin(args.compare.diff_dir.as_deref(), None, None)?;
+            let verdict =
+                super::golden::check_run(golden, m, &outcome, outputs.diff_path(), args.quiet)?;
+            outputs.commit()?;
+            Ok(verdict)
+        }
         (Some(golden), None) => {
             args.compare
                 .run(golden, &outcome.out_dir, Coverage::ExpectedOnly, args.quiet)
