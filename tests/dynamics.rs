@@ -267,7 +267,7 @@ fn bad_records_are_refused_with_exit_2() {
             "time must increase",
         ),
         ("t,left,right\n0,1,2\n".to_string(), "missing `enc_left`"),
-        (format!("{head}0,1,2,3\n"), "malformed CSV"),
+        (format!("{head}0,1,2,3\n"), "bad.csv:2: a ragged row"),
     ];
     for (text, fragment) in cases {
         std::fs::write(t.path().join("bad.csv"), text).unwrap();

@@ -441,7 +441,7 @@ fn compare_and_run_check_diff_folders_are_transactions() {
     ok(&p.run(&["run", "small.toml", "--out", "a", "-q", "--renderer", "cpu"]));
     std::fs::write(
         p.root.join("small.toml"),
-        SMALL.replace("width = 0.2", "width = 0.3"),
+        SMALL.replace("[0.1, 0.2]", "[3.0, 1.0]"),
     )
     .unwrap();
     ok(&p.run(&["run", "small.toml", "--out", "b", "-q", "--renderer", "cpu"]));
@@ -477,7 +477,7 @@ fn compare_and_run_check_diff_folders_are_transactions() {
     ok(&p.run(&["golden", "small.toml", "--out", "G", "-q"]));
     std::fs::write(
         p.root.join("small.toml"),
-        SMALL.replace("width = 0.2", "width = 0.3"),
+        SMALL.replace("[0.1, 0.2]", "[3.0, 1.0]"),
     )
     .unwrap();
     let check = [

@@ -333,18 +333,21 @@ fn records_and_parameter_files_over_the_size_limits_are_refused_unread() {
     let p = t.path();
     // Sparse files: one byte over each limit, no disk or time spent.
     let f = std::fs::File::create(p.join("big.csv")).unwrap();
-    f.set_len((1 << 30) + 1).unwrap();
+    f.set_len((256 << 20) + 1).unwrap();
     let f = std::fs::File::create(p.join("big.toml")).unwrap();
     f.set_len((1 << 20) + 1).unwrap();
     refused(
         p,
         &["identify", "big.csv", "--no-render", "--out", "o"],
-        &["big.csv", "1073741825 bytes, over the 1024 MiB limit"],
+        &[
+            "big.csv",
+            "268435457 bytes, over the limit of 268435456 bytes",
+        ],
     );
     refused(
         p,
         &["identify", "--synthesize", "big.toml", "--out", "s.csv"],
-        &["big.toml", "over the 1 MiB limit"],
+        &["big.toml", "1048577 bytes, over the limit of 1048576 bytes"],
     );
     refused(
         p,
