@@ -18,16 +18,6 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
-/// Exit 2 with a message holding every needle, and no panic.
-fn refused(o: &Output, needles: &[&str]) {
-    let e = stderr(o);
-    assert_eq!(o.status.code(), Some(2), "{e}");
-    assert!(!e.contains("panicked"), "{e}");
-    for n in needles {
-        assert!(e.contains(n), "`{n}` not in: {e}");
-    }
-}
-
 const HEADER: &str = "t,enc_left,enc_right,pwm_left,pwm_right\n";
 
 /// `n` good rows of a record.
@@ -49,7 +39,7 @@ fn a_ragged_or_overlong_row_is_located_and_nothing_is_written() {
     text.push_str(&record(40)[HEADER.len()..]);
     std::fs::write(d.join("ragged.csv"), text).unwrap();
     let o = wmr(d, &["identify", "ragged.csv", "--out", "o", "--no-render"]);
-    refused(
+    common::assert_refused(
         &o,
         &[
             "ragged.csv:12:",
@@ -65,7 +55,7 @@ fn a_ragged_or_overlong_row_is_located_and_nothing_is_written() {
     f.write_all(b"0\n").unwrap();
     drop(f);
     let o = wmr(d, &["identify", "wide.csv", "--out", "o", "--no-render"]);
-    refused(&o, &["wide.csv:5:", "a row longer than 16384 bytes"]);
+    common::assert_refused(&o, &["wide.csv:5:", "a row longer than 16384 bytes"]);
     assert!(!d.join("o").exists());
 }
 
@@ -83,7 +73,7 @@ fn a_record_over_the_row_limit_is_refused_at_the_first_row_past_it() {
     }
     drop(f);
     let o = wmr(d, &["identify", "long.csv", "--out", "o", "--no-render"]);
-    refused(
+    common::assert_refused(
         &o,
         &[
             &format!("long.csv:{}:", limit + 2),
@@ -109,7 +99,7 @@ fn data_with_synthesize_is_refused() {
             "syn.csv",
         ],
     );
-    refused(&o, &["--synthesize"]);
+    common::assert_refused(&o, &["--synthesize"]);
     assert!(!d.join("syn.csv").exists());
     assert_eq!(
         std::fs::read_to_string(d.join("data.csv")).unwrap(),
@@ -137,7 +127,7 @@ fn an_ackermann_car_takes_no_steering_angle_per_wheel() {
     ] {
         std::fs::write(d.join("car.toml"), car(input)).unwrap();
         let o = wmr(d, &["run", "car.toml", "--no-render", "--out", "o"]);
-        refused(
+        common::assert_refused(
             &o,
             &[
                 &format!("car.toml:{line}:"),
@@ -164,16 +154,16 @@ fn an_empty_or_unknown_integrator_item_is_named() {
             &["run", "--integrator", list, "--no-render", "--out", "o"],
         )
     };
-    refused(
+    common::assert_refused(
         &run("euler,,rk4"),
         &["--integrator: item 2 of `euler,,rk4` is empty; give euler, rk4 or exact"],
     );
-    refused(&run("rk4,"), &["--integrator: item 2 of `rk4,` is empty"]);
-    refused(
+    common::assert_refused(&run("rk4,"), &["--integrator: item 2 of `rk4,` is empty"]);
+    common::assert_refused(
         &run("euler,rk5"),
         &["--integrator: item 2 of `euler,rk5` is `rk5`, not an integrator"],
     );
-    refused(&run(""), &["--integrator is empty"]);
+    common::assert_refused(&run(""), &["--integrator is empty"]);
     assert!(!d.join("o").exists());
     // A good list still runs, one run per integrator.
     let o = wmr(
@@ -205,7 +195,7 @@ fn fps_out_of_range_is_a_located_error() {
         )
         .unwrap();
         let o = wmr(d, &["run", "s.toml", "--no-render", "--out", "o"]);
-        refused(
+        common::assert_refused(
             &o,
             &[
                 "s.toml:11:",

@@ -78,22 +78,9 @@ impl Place {
     /// Runs to the end; returns the output and how long it took.
     fn run(&self, args: &[&str]) -> (Output, Duration) {
         let start = Instant::now();
-        let o = wait(self.spawn(args), Duration::from_secs(300), args);
+        let o = common::wait_within(self.spawn(args), Duration::from_secs(300), &args);
         (o, start.elapsed())
     }
-}
-
-fn wait(mut child: Child, limit: Duration, args: &[&str]) -> Output {
-    let start = Instant::now();
-    while child.try_wait().unwrap().is_none() {
-        if start.elapsed() > limit {
-            child.kill().unwrap();
-            child.wait().unwrap();
-            panic!("wmr {args:?} did not end within {limit:?}");
-        }
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    child.wait_with_output().unwrap()
 }
 
 fn err(o: &Output) -> String {
@@ -143,7 +130,7 @@ fn trials(p: &Place, args: &[&str], done: &[i32], complete: &dyn Fn(&Place)) -> 
             std::thread::sleep(span * pct / 100);
             signal(&child, sig);
             let start = Instant::now();
-            let o = wait(child, STOP_LIMIT, args);
+            let o = common::wait_within(child, STOP_LIMIT, &args);
             let got = o.status.code().unwrap_or(-1);
             let what = format!("{args:?} SIG{sig} at {pct} %");
             if got == code {

@@ -26,16 +26,6 @@ fn ok(o: Output) -> Output {
     o
 }
 
-/// Exit 2 with a message holding every needle, and no panic.
-fn refused(o: &Output, needles: &[&str]) {
-    let e = stderr(o);
-    assert_eq!(o.status.code(), Some(2), "{e}");
-    assert!(!e.contains("panicked"), "{e}");
-    for n in needles {
-        assert!(e.contains(n), "`{n}` not in: {e}");
-    }
-}
-
 /// Five variants, numbers only.
 const SMALL: &str = r#"
 scenario = "lecture10-spiral"
@@ -279,7 +269,7 @@ fn shards_edited_after_they_were_written_are_refused_naming_the_shard() {
         tampered(d, name, file, edit);
         let before = listing(&d.join(name));
         let o = merge(d, name, "a1", "refused");
-        refused(&o, &[name, needle]);
+        common::assert_refused(&o, &[name, needle]);
         assert!(
             !d.join("refused").exists(),
             "{name}: the output was written"
@@ -290,7 +280,7 @@ fn shards_edited_after_they_were_written_are_refused_naming_the_shard() {
     assert!(!d.join("escaped-vs-segment_0_wheel_speeds_0.png").exists());
     // The merged folder cannot be one of the shards it reads.
     let before = listing(&d.join("a0"));
-    refused(
+    common::assert_refused(
         &merge(d, "a0", "a1", "a0"),
         &["--out a0 is shard folder a0"],
     );
@@ -320,7 +310,7 @@ fn shard_folders_are_only_read_and_missing_variant_folders_are_named() {
     std::fs::remove_dir_all(d.join("a1/variants")).unwrap();
     let before = listing(&d.join("a1"));
     let o = merge(d, "a0", "a1", "refused");
-    refused(
+    common::assert_refused(
         &o,
         &["a1: no variants/ folder, though the sweep renders `plots`"],
     );
@@ -329,7 +319,7 @@ fn shard_folders_are_only_read_and_missing_variant_folders_are_named() {
     assert!(!d.join("refused").exists());
     // A variants/ holding something that is not one of the shard's variants.
     std::fs::create_dir_all(d.join("a0/variants/v0001")).unwrap();
-    refused(
+    common::assert_refused(
         &merge(d, "a0", "a1", "refused"),
         &["holds `v0001`, which is not a folder of one of shard 0/2's variants"],
     );
@@ -338,7 +328,7 @@ fn shard_folders_are_only_read_and_missing_variant_folders_are_named() {
 fn sweep_file_refused(d: &Path, file: &str, needles: &[&str]) {
     let start = std::time::Instant::now();
     let o = wmr(d, &["sweep", file, "--out", "o", "--renderer", "cpu", "-q"]);
-    refused(&o, needles);
+    common::assert_refused(&o, needles);
     assert!(
         start.elapsed() < Duration::from_secs(20),
         "{file}: {:?}",

@@ -78,25 +78,12 @@ impl Place {
     /// Runs wmr in `cwd`, failing the test if it takes over [`LIMIT`].
     fn run_in(&self, cwd: &Path, args: &[&str]) -> Output {
         let child = self.command(cwd, args).spawn().unwrap();
-        finish(child, LIMIT, args)
+        common::wait_within(child, LIMIT, &args)
     }
 
     fn run(&self, args: &[&str]) -> Output {
         self.run_in(&self.root, args)
     }
-}
-
-fn finish(mut child: Child, limit: Duration, args: &[&str]) -> Output {
-    let start = Instant::now();
-    while child.try_wait().unwrap().is_none() {
-        if start.elapsed() > limit {
-            child.kill().unwrap();
-            child.wait().unwrap();
-            panic!("wmr {args:?} took more than {limit:?}");
-        }
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    child.wait_with_output().unwrap()
 }
 
 fn err(o: &Output) -> String {
@@ -279,7 +266,7 @@ fn a_failed_write_leaves_no_temporary_files() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    let o = finish(child, LIMIT, &["golden (file size limit)"]);
+    let o = common::wait_within(child, LIMIT, &["golden (file size limit)"]);
     assert_eq!(o.status.code(), Some(1), "{}", err(&o));
     assert!(err(&o).contains("cannot write"), "{}", err(&o));
     assert!(!p.root.join("G/small").exists(), "no set");

@@ -6,7 +6,7 @@
 mod common;
 
 use std::collections::BTreeSet;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
@@ -36,41 +36,11 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
-/// Every path under `dir`, relative, '/'-separated.
-fn tree(dir: &Path) -> BTreeSet<String> {
-    let mut out = BTreeSet::new();
-    let mut stack = vec![PathBuf::new()];
-    while let Some(rel) = stack.pop() {
-        for e in std::fs::read_dir(dir.join(&rel)).unwrap().flatten() {
-            let r = rel.join(e.file_name());
-            if e.file_type().unwrap().is_dir() {
-                stack.push(r.clone());
-            }
-            out.insert(r.to_string_lossy().replace('\\', "/"));
-        }
-    }
-    out
-}
-
 /// Checks that `dir` holds one complete run and returns its scenario name: its `.wmr-run`
 /// lists exactly what is there, the summary parses, the CSV has a row per step and the frames
 /// folder as many frames as the summary says.
 fn complete_run(dir: &Path) -> String {
-    let marker: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join(".wmr-run")).unwrap()).unwrap();
-    let listed: BTreeSet<String> = marker["entries"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_str().unwrap().to_string())
-        .chain([".wmr-run".to_string()])
-        .collect();
-    assert_eq!(
-        tree(dir),
-        listed,
-        "{} holds what its list says",
-        dir.display()
-    );
+    common::whole(dir);
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     let steps = summary["sim"]["steps"].as_u64().unwrap() as usize;
@@ -305,7 +275,10 @@ fn clashing_and_foreign_entries_are_refused_and_left_alone() {
         );
         assert_eq!(o.status.code(), Some(2), "{target}: {}", stderr(&o));
     }
-    assert_eq!(tree(&thesis), BTreeSet::from(["main.tex".to_string()]));
+    assert_eq!(
+        common::tree(&thesis),
+        BTreeSet::from(["main.tex".to_string()])
+    );
     assert_eq!(beside(tmp.path()), ["file", "run", "thesis"]);
 }
 

@@ -39,31 +39,6 @@ fn bad(path: &Path, why: impl Into<String>) -> CompareError {
     }
 }
 
-/// What a file system entry that is not a regular file is, in words.
-pub(crate) fn kind_of(ft: &std::fs::FileType) -> &'static str {
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::FileTypeExt;
-        if ft.is_fifo() {
-            return "a FIFO (named pipe)";
-        }
-        if ft.is_char_device() {
-            return "a character device";
-        }
-        if ft.is_block_device() {
-            return "a block device";
-        }
-        if ft.is_socket() {
-            return "a socket";
-        }
-    }
-    if ft.is_dir() {
-        "a folder"
-    } else {
-        "not a regular file"
-    }
-}
-
 /// Reads at most `limit` bytes; `None` when there are more.
 pub(crate) fn read_at_most(
     r: impl Read,
@@ -83,7 +58,7 @@ pub(crate) fn read_png_bytes(path: &Path) -> Result<Vec<u8>, CompareError> {
             path,
             format!(
                 "is {}, not a PNG file; wmr compare reads PNG files only",
-                kind_of(&meta.file_type())
+                crate::infile::kind_of(&meta.file_type())
             ),
         ));
     }

@@ -28,7 +28,7 @@ pub fn wmr_within<S: AsRef<std::ffi::OsStr> + std::fmt::Debug>(
     limit: std::time::Duration,
 ) -> std::process::Output {
     use std::process::{Command, Stdio};
-    let mut child = Command::new(env!("CARGO_BIN_EXE_wmr"))
+    let child = Command::new(env!("CARGO_BIN_EXE_wmr"))
         .args(args)
         .current_dir(dir)
         .stdin(Stdio::null())
@@ -36,16 +36,7 @@ pub fn wmr_within<S: AsRef<std::ffi::OsStr> + std::fmt::Debug>(
         .stderr(Stdio::piped())
         .spawn()
         .expect("the wmr binary runs");
-    let start = std::time::Instant::now();
-    while child.try_wait().unwrap().is_none() {
-        if start.elapsed() > limit {
-            child.kill().unwrap();
-            child.wait().unwrap();
-            panic!("wmr {args:?} took more than {limit:?}");
-        }
-        std::thread::sleep(std::time::Duration::from_millis(2));
-    }
-    child.wait_with_output().unwrap()
+    wait_within(child, limit, &args)
 }
 
 /// A renderer under test: the embedded CPU renderer, always, and the GPU one where there is an
@@ -154,4 +145,35 @@ pub fn whole(dir: &std::path::Path) {
         "{} holds what its list says",
         dir.display()
     );
+}
+
+/// Waits for `child` with its output, killing it (and failing the test) if it runs over
+/// `limit`; `what` names it in the failure.
+#[allow(dead_code)]
+pub fn wait_within(
+    mut child: std::process::Child,
+    limit: std::time::Duration,
+    what: &dyn std::fmt::Debug,
+) -> std::process::Output {
+    let start = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed() > limit {
+            child.kill().unwrap();
+            child.wait().unwrap();
+            panic!("wmr {what:?} took more than {limit:?}");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    child.wait_with_output().unwrap()
+}
+
+/// Asserts exit 2 with a message holding every needle, and no panic.
+#[allow(dead_code)]
+pub fn assert_refused(o: &std::process::Output, needles: &[&str]) {
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(!e.contains("panicked"), "{e}");
+    for n in needles {
+        assert!(e.contains(n), "`{n}` not in: {e}");
+    }
 }
