@@ -12,8 +12,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::Instant;
 
-use wmr::cmd::run::{Options, run_scenario};
-use wmr::scenario::{Scenario, builtin};
+use wmr_app::cmd::run::{Options, run_scenario};
+use wmr_app::scenario::{Scenario, builtin};
 
 const SCENE: &str = "lecture10-spiral";
 const SPEEDS: &str = "wheel_speeds = [0.5, 0.2]";
@@ -224,7 +224,7 @@ fn main() {
         "scene: {} frames of 800 x 800 rendered twice in {:.1} s ({} workers)",
         names.len(),
         t.elapsed().as_secs_f64(),
-        wmr::compare::parallel::workers()
+        wmr_app::compare::parallel::workers()
     );
     if imagemagick().is_none() {
         println!("ImageMagick's compare not found (apt-get install imagemagick): skipped");

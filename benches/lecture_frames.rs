@@ -16,12 +16,12 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use image::RgbaImage;
-use wmr::kinematics::Trajectory;
-use wmr::output::png::PngPool;
-use wmr::render::GpuContext;
-use wmr::render::frames::render_frames;
-use wmr::scenario::Scenario;
-use wmr::view::FramePlan;
+use wmr_app::kinematics::Trajectory;
+use wmr_app::output::png::PngPool;
+use wmr_app::render::GpuContext;
+use wmr_app::render::frames::render_frames;
+use wmr_app::scenario::Scenario;
+use wmr_app::view::FramePlan;
 
 fn best_of<F: FnMut()>(n: usize, mut f: F) -> f64 {
     (0..n)
@@ -46,7 +46,7 @@ fn in_process() {
     let cores = std::thread::available_parallelism().map_or(2, |n| n.get());
     let mut renderers: Vec<(String, FrameRenderer)> = Vec::new();
     let cpu: FrameRenderer = Box::new(move |plan, traj, sink| {
-        wmr::raster::frames::render_frames::<()>(
+        wmr_app::raster::frames::render_frames::<()>(
             plan,
             traj,
             cores,

@@ -6,9 +6,9 @@
 
 use std::time::Instant;
 
-use wmr::kinematics::monte_carlo::{Accumulator, NoiseModel, run_cpu};
-use wmr::kinematics::{Integrator, Pose, Robot, SegmentInput, SegmentPlan, Simulation};
-use wmr::render::GpuContext;
+use wmr_app::kinematics::monte_carlo::{Accumulator, NoiseModel, run_cpu};
+use wmr_app::kinematics::{Integrator, Pose, Robot, SegmentInput, SegmentPlan, Simulation};
+use wmr_app::render::GpuContext;
 
 fn best_of<F: FnMut()>(n: usize, mut f: F) -> f64 {
     (0..n)
@@ -62,9 +62,9 @@ fn main() {
     match GpuContext::new() {
         Ok(ctx) => {
             // Once to compile the pipeline, then timed.
-            wmr::render::monte_carlo::run_gpu(&ctx, &sim, &noise, acc()).unwrap();
+            wmr_app::render::monte_carlo::run_gpu(&ctx, &sim, &noise, acc()).unwrap();
             let gpu = best_of(3, || {
-                wmr::render::monte_carlo::run_gpu(&ctx, &sim, &noise, acc()).unwrap();
+                wmr_app::render::monte_carlo::run_gpu(&ctx, &sim, &noise, acc()).unwrap();
             });
             println!(
                 "gpu ({}, f32): {samples} samples x {steps} steps in {gpu:.3} s = {:.3e} sample-steps/s ({:.2}x the cpu)",

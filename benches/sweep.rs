@@ -61,7 +61,7 @@ fn sweep(dir: &Path, file: &Path, renderer: &str) -> f64 {
 
 /// The 100 variants as scenario files, as a shell loop would write them.
 fn scenario_files(dir: &Path) -> Vec<std::path::PathBuf> {
-    let base = wmr::scenario::builtin::find("lecture10-spiral")
+    let base = wmr_app::scenario::builtin::find("lecture10-spiral")
         .unwrap()
         .source;
     let mut files = Vec::new();
@@ -109,7 +109,7 @@ fn main() {
     let cores = std::thread::available_parallelism().map_or(2, |n| n.get());
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let has_gpu = wmr::render::GpuContext::new().is_ok();
+    let has_gpu = wmr_app::render::GpuContext::new().is_ok();
     let renderers: &[&str] = if has_gpu { &["cpu", "gpu"] } else { &["cpu"] };
     println!(
         "{cores} cores{}",

@@ -6,7 +6,7 @@
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use wmr::cmd::{self, Verdict};
+use wmr_app::cmd::{self, Verdict};
 
 #[derive(Parser)]
 #[command(
@@ -64,7 +64,7 @@ fn main() -> ExitCode {
         Err(e) => {
             let code = e.exit_code();
             let msg = format!("error: {:#}", anyhow::Error::from(e));
-            eprintln!("{}", wmr::shown::lines(&msg));
+            eprintln!("{}", wmr_app::shown::lines(&msg));
             ExitCode::from(code as u8)
         }
     }

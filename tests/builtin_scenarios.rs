@@ -1,9 +1,9 @@
 //! Every built-in scenario parses, runs, and does what its comment says.
 
-use wmr::kinematics::Pose;
-use wmr::scenario::{Scenario, builtin};
+use wmr_app::kinematics::Pose;
+use wmr_app::scenario::{Scenario, builtin};
 
-fn run(name: &str) -> wmr::kinematics::Run {
+fn run(name: &str) -> wmr_app::kinematics::Run {
     let s = Scenario::from_path_or_builtin(name).unwrap();
     assert_eq!(
         s.simulation.name, name,

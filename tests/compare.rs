@@ -5,14 +5,14 @@ mod common;
 use std::path::Path;
 use std::process::{Command, Output};
 
-use wmr::compare::{Tolerances, compare_images};
-use wmr::draw::Primitive;
-use wmr::kinematics::Run;
-use wmr::render::GpuContext;
-use wmr::render::frames::render_frames;
-use wmr::scenario::RenderSettings;
-use wmr::scenario::Scenario;
-use wmr::view::FramePlan;
+use wmr_app::compare::{Tolerances, compare_images};
+use wmr_app::draw::Primitive;
+use wmr_app::kinematics::Run;
+use wmr_app::render::GpuContext;
+use wmr_app::render::frames::render_frames;
+use wmr_app::scenario::RenderSettings;
+use wmr_app::scenario::Scenario;
+use wmr_app::view::FramePlan;
 
 fn wmr(dir: &Path, args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_wmr"))
@@ -201,7 +201,7 @@ fn folders_compare_file_by_file_and_missing_files_fail() {
     let strip = image::open(t.path().join("out/diff/plots/path.strip.png")).unwrap();
     assert_eq!(
         (strip.width(), strip.height()),
-        (3 * 8 + 8, 8 + wmr::compare::STRIP_LABEL_HEIGHT)
+        (3 * 8 + 8, 8 + wmr_app::compare::STRIP_LABEL_HEIGHT)
     );
     // The tolerance flags let it through (one pixel in 64 is a large FLIP mean, so that limit
     // is lifted too).
@@ -230,7 +230,7 @@ fn folders_compare_file_by_file_and_missing_files_fail() {
 /// A PNG whose header claims `w` x `h` (the data is a 1 x 1 image's).
 fn huge_png_header(w: u32, h: u32) -> Vec<u8> {
     let mut bytes = Vec::new();
-    wmr::output::png::encode(&solid(1, 1, [0, 0, 0, 255]), &mut bytes).unwrap();
+    wmr_app::output::png::encode(&solid(1, 1, [0, 0, 0, 255]), &mut bytes).unwrap();
     // IHDR data starts at byte 16: width, height; its CRC covers type + data (bytes 12..29).
     bytes[16..20].copy_from_slice(&w.to_be_bytes());
     bytes[20..24].copy_from_slice(&h.to_be_bytes());
@@ -488,8 +488,8 @@ fn folders_compare_in_parallel_in_name_order() {
 }
 
 /// A made-up report of `failing` failing and `passing` passing images, diff images named.
-fn made_up_report(failing: usize, passing: usize) -> wmr::compare::Report {
-    let image = |name: String, passed: bool| wmr::compare::ImageReport {
+fn made_up_report(failing: usize, passing: usize) -> wmr_app::compare::Report {
+    let image = |name: String, passed: bool| wmr_app::compare::ImageReport {
         passed,
         failures: if passed {
             Vec::new()
@@ -513,7 +513,7 @@ fn made_up_report(failing: usize, passing: usize) -> wmr::compare::Report {
         .map(|k| image(format!("fail_{k:03}.png"), false))
         .collect();
     images.extend((0..passing).map(|k| image(format!("ok/p{k:03}.png"), true)));
-    wmr::compare::Report {
+    wmr_app::compare::Report {
         expected: "golden".into(),
         actual: "out".into(),
         tolerances: Tolerances::default(),
@@ -526,7 +526,7 @@ fn made_up_report(failing: usize, passing: usize) -> wmr::compare::Report {
 
 #[test]
 fn the_markdown_report_counts_then_shows_only_the_failures_with_thumbnails() {
-    use wmr::compare::report::markdown;
+    use wmr_app::compare::report::markdown;
     let mut r = made_up_report(2, 3);
     r.missing_in_actual = vec!["gone.png".into()];
     r.missing_in_expected = vec!["new|<b>.png".into()];
@@ -573,8 +573,8 @@ fn the_strip_labels_its_three_panels() {
         solid(120, 30, [0, 0, 255, 255]),
         solid(120, 30, [255, 0, 0, 255]),
     );
-    let s = wmr::compare::strip(&e, &a, &d);
-    let band = wmr::compare::STRIP_LABEL_HEIGHT;
+    let s = wmr_app::compare::strip(&e, &a, &d);
+    let band = wmr_app::compare::STRIP_LABEL_HEIGHT;
     assert_eq!(s.dimensions(), (3 * 120 + 8, 30 + band));
     for (k, colour) in [[0, 0, 0, 255], [0, 0, 255, 255], [255, 0, 0, 255]]
         .into_iter()

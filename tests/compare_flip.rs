@@ -4,9 +4,9 @@
 
 use std::path::Path;
 
-use wmr::compare::flip::{self, PIXELS_PER_DEGREE, Window};
-use wmr::compare::pixelmatch::{self, Pixels};
-use wmr::compare::{Tolerances, compare_images, load_png};
+use wmr_app::compare::flip::{self, PIXELS_PER_DEGREE, Window};
+use wmr_app::compare::pixelmatch::{self, Pixels};
+use wmr_app::compare::{Tolerances, compare_images, load_png};
 
 fn fixture(name: &str) -> image::RgbaImage {
     let p = Path::new(env!("CARGO_MANIFEST_DIR"))

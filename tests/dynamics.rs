@@ -5,7 +5,7 @@ mod common;
 use std::path::Path;
 use std::process::{Command, Output};
 
-use wmr::scenario::Scenario;
+use wmr_app::scenario::Scenario;
 
 fn wmr(dir: &Path, args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_wmr"))

@@ -6,8 +6,8 @@
 use std::path::Path;
 use std::process::Command;
 
-use wmr::kinematics::{Run, SegmentPlan};
-use wmr::scenario::{Scenario, builtin};
+use wmr_app::kinematics::{Run, SegmentPlan};
+use wmr_app::scenario::{Scenario, builtin};
 
 /// Absolute tolerance for every CSV column: both sides do the same arithmetic in a different
 /// order, so they agree to rounding, far inside it.
@@ -196,7 +196,7 @@ fn every_builtins_last_row_is_what_one_more_step_would_evaluate() {
                 b.name
             );
         }
-        let same = |p: &[wmr::kinematics::Pose], q: &[wmr::kinematics::Pose]| {
+        let same = |p: &[wmr_app::kinematics::Pose], q: &[wmr_app::kinematics::Pose]| {
             p.iter()
                 .zip(q)
                 .all(|(p, q)| p == q || (p.x.is_nan() && q.x.is_nan()))
@@ -228,7 +228,7 @@ fn an_early_end_shows_in_the_steps_run_and_the_summary() {
     let run = s.simulation.run().unwrap();
     let seg = run.segments.last().unwrap();
     assert!(seg.ended_early, "pucp-pursuit reaches its goal early");
-    let summary = wmr::output::summary::build(&s.simulation, "pucp-pursuit", &run);
+    let summary = wmr_app::output::summary::build(&s.simulation, "pucp-pursuit", &run);
     let json = serde_json::to_value(&summary).unwrap();
     let sim = &json["sim"];
     assert_eq!(sim["steps"].as_u64().unwrap() as usize, run.steps());

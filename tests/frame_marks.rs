@@ -7,10 +7,10 @@
 mod common;
 
 use common::TestRenderer;
-use wmr::draw::Rect;
-use wmr::kinematics::Run;
-use wmr::scenario::Scenario;
-use wmr::view::FramePlan;
+use wmr_app::draw::Rect;
+use wmr_app::kinematics::Run;
+use wmr_app::scenario::Scenario;
+use wmr_app::view::FramePlan;
 
 /// A built-in scenario at `size` x `size` pixels, every `stride`th step a frame.
 fn plan_for(name: &str, size: u32, stride: usize) -> (Run, FramePlan) {

@@ -6,8 +6,8 @@ mod common;
 
 use std::path::Path;
 
-use wmr::cmd::run::{Options, RunOutcome, run_scenario};
-use wmr::scenario::{RendererChoice, Scenario};
+use wmr_app::cmd::run::{Options, RunOutcome, run_scenario};
+use wmr_app::scenario::{RendererChoice, Scenario};
 
 /// Runs `scenario` with a GIF into `out` (frames only, no plots), on the CPU renderer.
 fn run_with_gif(scenario: Scenario, out: &Path) -> RunOutcome {
@@ -85,8 +85,8 @@ fn solid_colours_survive_on(name: &str, must_hold: &[[u8; 3]], renderer: Rendere
     let tmp = tempfile::tempdir().unwrap();
     let scenario = Scenario::from_path_or_builtin(name).unwrap();
     let o = run_with_gif_on(scenario, &tmp.path().join("o"), renderer);
-    let plan = wmr::view::FramePlan::new(&o.scenario.simulation, &o.run, &o.scenario.render);
-    let solid = wmr::view::palette::solid_colors(&plan, &o.run.trajectory);
+    let plan = wmr_app::view::FramePlan::new(&o.scenario.simulation, &o.run, &o.scenario.render);
+    let solid = wmr_app::view::palette::solid_colors(&plan, &o.run.trajectory);
     for c in must_hold {
         assert!(solid.contains(c), "{name}: {c:?} not among {solid:?}");
     }
@@ -97,7 +97,7 @@ fn solid_colours_survive_on(name: &str, must_hold: &[[u8; 3]], renderer: Rendere
         let png = image::open(
             o.out_dir
                 .join("frames")
-                .join(wmr::output::frames::frame_name(i, plan.rows.len())),
+                .join(wmr_app::output::frames::frame_name(i, plan.rows.len())),
         )
         .unwrap()
         .to_rgba8();
@@ -231,7 +231,7 @@ fn fps_sets_each_frames_delay() {
     let gif = decode(&o.out_dir.join("animation.gif"));
     assert_eq!(gif.len(), 101);
     assert!(gif.iter().all(|g| g.1 == 10));
-    assert_eq!(wmr::cmd::run::gif_note(&o), None);
+    assert_eq!(wmr_app::cmd::run::gif_note(&o), None);
     // 200 a second, 0.5 cs each: every 4th frame while 2 cs remain for the last, which starts
     // at 50.5 cs rounded (51) - 2 = 49 cs: frames 0, 4, ..., 92 (from 46 cs), then 100.
     let s = Scenario::parse(&short_run(0.01, "fps = 200\n"), "s.toml", "s").unwrap();
@@ -242,7 +242,7 @@ fn fps_sets_each_frames_delay() {
     want.extend([3, 2]);
     assert_eq!(delays, want);
     assert!(
-        wmr::cmd::run::gif_note(&o)
+        wmr_app::cmd::run::gif_note(&o)
             .unwrap()
             .contains("25 of 101 frames (every 4th")
     );

@@ -12,9 +12,9 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use wmr::cmd::run::{Options, run_scenario};
-use wmr::compare::{Coverage, Tolerances, compare_paths};
-use wmr::scenario::{RendererChoice, Scenario, builtin};
+use wmr_app::cmd::run::{Options, run_scenario};
+use wmr_app::compare::{Coverage, Tolerances, compare_paths};
+use wmr_app::scenario::{RendererChoice, Scenario, builtin};
 
 /// The GPU references were made with Mesa lavapipe (llvmpipe, LLVM 15, Mesa 22.3), the
 /// adapter CI has. On lavapipe a re-render is identical, so the defaults (no pixel over the
@@ -51,7 +51,7 @@ fn render(name: &str, renderer: RendererChoice, out: &Path) -> Vec<String> {
     let n = outcome.render.as_ref().unwrap().frames;
     let mut files: Vec<String> = [0, n / 2, n - 1]
         .iter()
-        .map(|&i| format!("frames/{}", wmr::output::frames::frame_name(i, n)))
+        .map(|&i| format!("frames/{}", wmr_app::output::frames::frame_name(i, n)))
         .collect();
     files.dedup();
     let mut plots: Vec<String> = std::fs::read_dir(out.join("plots"))
@@ -128,7 +128,7 @@ fn check_golden(name: &str, renderer: RendererChoice) {
         panic!(
             "{name}: golden images differ; actual and difference images are in {}\n{}",
             failed_dir.display(),
-            wmr::compare::report::text(&report)
+            wmr_app::compare::report::text(&report)
         );
     }
 }
@@ -140,7 +140,7 @@ macro_rules! golden_tests {
             $(
                 #[test]
                 fn $test() {
-                    super::check_golden($name, wmr::scenario::RendererChoice::Cpu);
+                    super::check_golden($name, wmr_app::scenario::RendererChoice::Cpu);
                 }
             )*
         }
@@ -148,7 +148,7 @@ macro_rules! golden_tests {
             $(
                 #[test]
                 fn $test() {
-                    super::check_golden($name, wmr::scenario::RendererChoice::Gpu);
+                    super::check_golden($name, wmr_app::scenario::RendererChoice::Gpu);
                 }
             )*
         }

@@ -77,7 +77,7 @@ fn a_golden_set_describes_itself_and_a_rerender_passes() {
             .to_rgba8();
         assert_eq!(
             i["sha256"].as_str().unwrap(),
-            wmr::compare::manifest::pixel_hash(&img),
+            wmr_app::compare::manifest::pixel_hash(&img),
             "{rel}"
         );
     }

@@ -133,7 +133,7 @@ fn a_valid_scenario_named_by_a_hostile_file_name_runs_and_prints_safely() {
     let dir = tempfile::tempdir().unwrap();
     // No `name` key: the output is named after the file's stem, which keeps only the
     // characters a name may hold.
-    let text = wmr::scenario::builtin::find("lecture10-spiral")
+    let text = wmr_app::scenario::builtin::find("lecture10-spiral")
         .unwrap()
         .source
         .lines()

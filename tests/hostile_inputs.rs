@@ -61,7 +61,7 @@ fn a_ragged_or_overlong_row_is_located_and_nothing_is_written() {
 
 #[test]
 fn a_record_over_the_row_limit_is_refused_at_the_first_row_past_it() {
-    let limit = wmr::cmd::identify::record::MAX_RECORD_SAMPLES;
+    let limit = wmr_app::cmd::identify::record::MAX_RECORD_SAMPLES;
     assert_eq!(limit, 2_000_000);
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
@@ -209,7 +209,7 @@ fn fps_out_of_range_is_a_located_error() {
 
 #[test]
 fn every_accepted_fps_and_speed_give_an_exact_frame_duration() {
-    use wmr::output::video::VideoTiming;
+    use wmr_app::output::video::VideoTiming;
     // `[render] fps` and `speed` ranges, as the README gives them.
     const FPS_RANGE: (f64, f64) = (0.01, 1000.0);
     const SPEED_RANGE: (f64, f64) = (0.01, 100.0);

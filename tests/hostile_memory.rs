@@ -180,7 +180,7 @@ fn gif_frames_over_the_limit_are_refused_at_the_size_key() {
         Duration::from_secs(10),
     );
     // The limit in pixels, not per side.
-    use wmr::output::gif::{MAX_PIXELS, check_size};
+    use wmr_app::output::gif::{MAX_PIXELS, check_size};
     assert_eq!(MAX_PIXELS, 4096 * 4096);
     assert!(check_size(4096, 4096).is_ok());
     assert!(check_size(8192, 2048).is_ok());
@@ -213,8 +213,8 @@ fn mp4_frames_over_the_limit_are_refused_at_the_size_key() {
 
 #[test]
 fn in_flight_frames_stay_within_a_fixed_budget_however_large() {
-    use wmr::output::frames::{MAX_PNG_WORKERS, QUEUE, frames_within_budget};
-    use wmr::raster::frames::{WINDOW_PER_THREAD, workers_within_budget};
+    use wmr_app::output::frames::{MAX_PNG_WORKERS, QUEUE, frames_within_budget};
+    use wmr_app::raster::frames::{WINDOW_PER_THREAD, workers_within_budget};
     // Small frames: every core and full queues, as before.
     assert_eq!(workers_within_budget(800, 800, 16, true), 16);
     assert_eq!(frames_within_budget(800, 800, QUEUE), QUEUE);

@@ -139,7 +139,7 @@ fn lying_and_broken_pngs_are_refused_before_decoding() {
     std::fs::create_dir(p.join("folder.png")).unwrap();
     // Sparse: one byte over the limit.
     let f = std::fs::File::create(p.join("big.png")).unwrap();
-    f.set_len(wmr::compare::MAX_FILE_BYTES + 1).unwrap();
+    f.set_len(wmr_app::compare::MAX_FILE_BYTES + 1).unwrap();
     for (file, fragment) in [
         ("huge.png", "20000x20000 is larger than the limit"),
         ("wide.png", "40000x1 is larger than the limit"),
@@ -192,7 +192,7 @@ fn link_loops_and_deep_folders_are_refused() {
     );
     // A folder nested deeper than the limit.
     let mut deep = p.join("a");
-    for i in 0..=wmr::compare::MAX_FOLDER_DEPTH {
+    for i in 0..=wmr_app::compare::MAX_FOLDER_DEPTH {
         deep.push(format!("d{i}"));
     }
     std::fs::create_dir_all(&deep).unwrap();

@@ -6,12 +6,12 @@
 mod common;
 
 use rand::{Rng, SeedableRng, rngs::StdRng};
-use wmr::kinematics::monte_carlo::{
+use wmr_app::kinematics::monte_carlo::{
     Accumulator, MonteCarloRun, NoiseModel, run_cpu, run_sample, w_columns,
 };
-use wmr::kinematics::noise::{noise_key, pcg4d, standard_normal};
-use wmr::kinematics::{Integrator, Pose, Robot, Run, SegmentInput, SegmentPlan, Simulation};
-use wmr::scenario::Scenario;
+use wmr_app::kinematics::noise::{noise_key, pcg4d, standard_normal};
+use wmr_app::kinematics::{Integrator, Pose, Robot, Run, SegmentInput, SegmentPlan, Simulation};
+use wmr_app::scenario::Scenario;
 
 /// The case: a = 0.1 m, d = 0.2 m, dt = 0.01 s, K = 1000 steps, both wheels at 5 rad/s
 /// (u = 0.5 m/s) along +x.
@@ -226,7 +226,7 @@ fn the_wgsl_hash_is_the_rust_hash_bit_for_bit() {
         .map(|i| noise_key(i.wrapping_mul(2_654_435_761), i / 3, i * 7, i % 4))
         .collect();
     keys.extend([[0; 4], [u32::MAX; 4], [1, 0, 0, 0], [0, 0, 0, 1]]);
-    let gpu = wmr::render::monte_carlo::hash_gpu(&ctx, &keys).unwrap();
+    let gpu = wmr_app::render::monte_carlo::hash_gpu(&ctx, &keys).unwrap();
     let cpu: Vec<[u32; 4]> = keys.iter().map(|&k| pcg4d(k)).collect();
     assert_eq!(gpu, cpu);
 }
@@ -236,14 +236,14 @@ fn the_compute_pass_agrees_with_the_cpu_path() {
     let Some(ctx) = common::gpu() else { return };
     let sim = straight(K);
     let nz = noise(4000, SIGMA, None, 3);
-    assert!(wmr::render::monte_carlo::covers(&sim, &nz).is_ok());
+    assert!(wmr_app::render::monte_carlo::covers(&sim, &nz).is_ok());
     let run = sim.run().unwrap();
     let rows: Vec<usize> = (0..run.trajectory.len()).step_by(100).collect();
     let nominal: Vec<Pose> = rows.iter().map(|&r| run.trajectory.pose[r]).collect();
     let end = *run.trajectory.pose.last().unwrap();
     let acc = || Accumulator::new(rows.clone(), &nominal, end, 10, None);
     let cpu = run_cpu(&sim, &nz, acc(), 2).unwrap();
-    let gpu = wmr::render::monte_carlo::run_gpu(&ctx, &sim, &nz, acc()).unwrap();
+    let gpu = wmr_app::render::monte_carlo::run_gpu(&ctx, &sim, &nz, acc()).unwrap();
     assert_eq!(gpu.samples, 4000);
     // Independent samples of n = 4000 would put the means within 4 sqrt(2 var / n) and the
     // variances within 4 sqrt(4 / (n - 1)) = 12.6 % of each other; the two paths draw the
@@ -265,19 +265,19 @@ fn the_compute_pass_agrees_with_the_cpu_path() {
 
 #[test]
 fn frames_draw_the_cloud_around_the_mean_and_the_ellipse() {
-    use wmr::view::monte_carlo::{CLOUD_COLOR, ELLIPSE_COLOR};
+    use wmr_app::view::monte_carlo::{CLOUD_COLOR, ELLIPSE_COLOR};
     let s = Scenario::from_path_or_builtin("lecture10-noisy").unwrap();
     let sim = &s.simulation;
     let run = sim.run().unwrap();
-    let plan = wmr::view::FramePlan::new(sim, &run, &s.render);
-    let rows = wmr::cmd::run::monte_carlo::statistics_rows(run.trajectory.len(), Some(&plan.rows));
+    let plan = wmr_app::view::FramePlan::new(sim, &run, &s.render);
+    let rows = wmr_app::cmd::run::monte_carlo::statistics_rows(run.trajectory.len(), Some(&plan.rows));
     let nz = s.noise.clone().unwrap();
-    let acc = wmr::cmd::run::monte_carlo::accumulator(&run, rows, true, &nz);
+    let acc = wmr_app::cmd::run::monte_carlo::accumulator(&run, rows, true, &nz);
     let mc = run_cpu(sim, &nz, acc, 2).unwrap();
     let frame = plan.rows.len() - 1;
-    let plain = wmr::raster::frames::render_frame_whole(&plan, &run.trajectory, frame).unwrap();
-    let plan = wmr::view::FramePlan::with_monte_carlo(sim, &run, &s.render, &mc);
-    let img = wmr::raster::frames::render_frame_whole(&plan, &run.trajectory, frame).unwrap();
+    let plain = wmr_app::raster::frames::render_frame_whole(&plan, &run.trajectory, frame).unwrap();
+    let plan = wmr_app::view::FramePlan::with_monte_carlo(sim, &run, &s.render, &mc);
+    let img = wmr_app::raster::frames::render_frame_whole(&plan, &run.trajectory, frame).unwrap();
     let rgb = |c: [f32; 4]| c.map(|v| (v * 255.0).round() as u8);
     let (cloud, ellipse) = (rgb(CLOUD_COLOR), rgb(ELLIPSE_COLOR));
     let near = |p: &image::Rgba<u8>, c: [u8; 4]| (0..3).all(|i| p.0[i].abs_diff(c[i]) <= 8);
@@ -308,7 +308,7 @@ fn frames_draw_the_cloud_around_the_mean_and_the_ellipse() {
 #[test]
 fn summary_json_has_the_monte_carlo_entry_only_with_noise() {
     let dir = tempfile::tempdir().unwrap();
-    let opts = |name: &str| wmr::cmd::run::Options {
+    let opts = |name: &str| wmr_app::cmd::run::Options {
         scenario: Some(name.into()),
         out: Some(dir.path().join(name)),
         frames: false,
@@ -316,7 +316,7 @@ fn summary_json_has_the_monte_carlo_entry_only_with_noise() {
         ..Default::default()
     };
     let read = |name: &str| -> serde_json::Value {
-        wmr::cmd::run::run(&opts(name)).unwrap();
+        wmr_app::cmd::run::run(&opts(name)).unwrap();
         let text = std::fs::read_to_string(dir.path().join(name).join("summary.json")).unwrap();
         serde_json::from_str(&text).unwrap()
     };
@@ -406,18 +406,18 @@ fn bad_noise_tables_name_the_key() {
 
 #[test]
 fn the_gpu_redraw_box_covers_the_cloud() {
-    use wmr::render::frames::{Redraw, render_frames_as};
+    use wmr_app::render::frames::{Redraw, render_frames_as};
     let Some(ctx) = common::gpu() else { return };
     let mut s = Scenario::from_path_or_builtin("lecture10-noisy").unwrap();
     (s.render.width, s.render.height, s.render.stride) = (400, 400, 20);
     let sim = &s.simulation;
     let run = sim.run().unwrap();
-    let plan = wmr::view::FramePlan::new(sim, &run, &s.render);
-    let rows = wmr::cmd::run::monte_carlo::statistics_rows(run.trajectory.len(), Some(&plan.rows));
+    let plan = wmr_app::view::FramePlan::new(sim, &run, &s.render);
+    let rows = wmr_app::cmd::run::monte_carlo::statistics_rows(run.trajectory.len(), Some(&plan.rows));
     let nz = s.noise.clone().unwrap();
-    let acc = wmr::cmd::run::monte_carlo::accumulator(&run, rows, true, &nz);
-    let mc = wmr::render::monte_carlo::run_gpu(&ctx, sim, &nz, acc).unwrap();
-    let plan = wmr::view::FramePlan::with_monte_carlo(sim, &run, &s.render, &mc);
+    let acc = wmr_app::cmd::run::monte_carlo::accumulator(&run, rows, true, &nz);
+    let mc = wmr_app::render::monte_carlo::run_gpu(&ctx, sim, &nz, acc).unwrap();
+    let plan = wmr_app::view::FramePlan::with_monte_carlo(sim, &run, &s.render, &mc);
     let frames = |redraw| {
         let mut out = Vec::new();
         render_frames_as::<()>(&ctx, &plan, &run.trajectory, redraw, |_, img| {

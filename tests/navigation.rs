@@ -5,9 +5,9 @@ mod common;
 use std::path::Path;
 use std::process::{Command, Output};
 
-use wmr::kinematics::Run;
-use wmr::kinematics::pose_error;
-use wmr::scenario::Scenario;
+use wmr_app::kinematics::Run;
+use wmr_app::kinematics::pose_error;
+use wmr_app::scenario::Scenario;
 
 fn parse(src: &str) -> Scenario {
     Scenario::parse(src, "nav.toml", "nav").unwrap_or_else(|e| panic!("{e}"))
@@ -342,11 +342,11 @@ fn frames_show_waypoints_and_the_lookahead_point() {
 fn waypoints_and_lookahead_point_drawn_by(renderer: &common::TestRenderer) {
     let s = Scenario::from_path_or_builtin("diff-waypoints").unwrap();
     let r = s.simulation.run().unwrap();
-    let cfg = wmr::scenario::RenderSettings {
+    let cfg = wmr_app::scenario::RenderSettings {
         stride: 100,
         ..s.render.clone()
     };
-    let plan = wmr::view::FramePlan::new(&s.simulation, &r, &cfg);
+    let plan = wmr_app::view::FramePlan::new(&s.simulation, &r, &cfg);
     let frames = renderer.frames(&plan, &r.trajectory);
     let img = &frames[2];
     let ([lx, ly], radius) = plan.markers.as_ref().unwrap()[2];

@@ -5,7 +5,7 @@
 
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
-use wmr::scenario::{Scenario, builtin};
+use wmr_app::scenario::{Scenario, builtin};
 
 const PIECES: &[&str] = &[
     "=",
@@ -106,7 +106,7 @@ fn mutated_scenarios_parse_or_fail_cleanly() {
         }
         match Scenario::parse(&text, "m.toml", "m") {
             Ok(s) => {
-                assert!(s.simulation.total_steps() <= wmr::scenario::MAX_STEPS);
+                assert!(s.simulation.total_steps() <= wmr_app::scenario::MAX_STEPS);
                 // What parses also runs (or stops with a run-time error), without panicking.
                 if s.simulation.total_steps() <= 20_000 {
                     let _ = s.simulation.run();

@@ -7,7 +7,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use wmr::compare::{Alpha, Tolerances, compare_images, diff_image, load_png};
+use wmr_app::compare::{Alpha, Tolerances, compare_images, diff_image, load_png};
 
 fn fixture(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))

@@ -2,11 +2,11 @@
 
 mod common;
 
-use wmr::draw::Rect;
-use wmr::plot::figure::COLOR_ORDER;
-use wmr::scenario::RenderSettings;
-use wmr::scenario::Scenario;
-use wmr::view::summary::{summary_plots, wheel_labels};
+use wmr_app::draw::Rect;
+use wmr_app::plot::figure::COLOR_ORDER;
+use wmr_app::scenario::RenderSettings;
+use wmr_app::scenario::Scenario;
+use wmr_app::view::summary::{summary_plots, wheel_labels};
 
 fn rgb8(c: [f32; 4]) -> [u8; 4] {
     [
@@ -64,7 +64,7 @@ fn plots_show_their_curves_inside_the_axes_only(renderer: &common::TestRenderer)
     let traj = &run.trajectory;
     for (w, h) in [(800u32, 600u32), (1600, 1200)] {
         let plots = summary_plots(&s.simulation, &run, &RenderSettings::default(), w, h);
-        let style = wmr::plot::Style::for_size(w, h);
+        let style = wmr_app::plot::Style::for_size(w, h);
         for p in &plots {
             let img = renderer.scene(&p.figure.scene(), style.title_px);
             assert_eq!(img.dimensions(), (w, h));
@@ -140,8 +140,8 @@ fn plots_show_their_curves_inside_the_axes_only(renderer: &common::TestRenderer)
 }
 
 /// The wheel-speed plot of `lecture10-spiral` with `speeds` instead of its `[0.5, 0.2]`.
-fn spiral_wheels_plot(speeds: &str, (w, h): (u32, u32)) -> wmr::plot::Figure {
-    let b = wmr::scenario::builtin::ALL
+fn spiral_wheels_plot(speeds: &str, (w, h): (u32, u32)) -> wmr_app::plot::Figure {
+    let b = wmr_app::scenario::builtin::ALL
         .iter()
         .find(|b| b.name == "lecture10-spiral")
         .unwrap();
@@ -180,7 +180,7 @@ fn the_wheels_legend_covers_no_line_when_a_wheel_speed_changes_by_one_percent() 
 }
 
 /// The pixels of every series of `figure`'s first axes, a point every pixel along each line.
-fn series_pixels(figure: &wmr::plot::Figure) -> Vec<[f32; 2]> {
+fn series_pixels(figure: &wmr_app::plot::Figure) -> Vec<[f32; 2]> {
     let layout = &figure.layouts()[0];
     let mut out = Vec::new();
     for s in &figure.axes[0].series {
@@ -205,7 +205,7 @@ fn series_pixels(figure: &wmr::plot::Figure) -> Vec<[f32; 2]> {
 }
 
 /// Whether `figure`'s legend box holds a pixel of one of its lines.
-fn legend_covers_a_line(figure: &wmr::plot::Figure) -> bool {
+fn legend_covers_a_line(figure: &wmr_app::plot::Figure) -> bool {
     let (_, rect) = figure.legends()[0].expect("a legend");
     series_pixels(figure).iter().any(|&q| rect.contains(q))
 }
@@ -217,7 +217,7 @@ fn the_wheels_legend_leaves_a_line_that_runs_under_it() {
     assert!(!legend_covers_a_line(&wheels));
     assert_ne!(
         wheels.legend_places()[0],
-        Some(wmr::plot::legend::LegendPlace::NorthEast)
+        Some(wmr_app::plot::legend::LegendPlace::NorthEast)
     );
 }
 
@@ -226,7 +226,7 @@ fn the_omni4_wheels_legend_covers_no_wheel() {
     // Four omni wheels (the built-in three-wheel scenario with a fourth): w1 and w3 run along
     // the top of the plot after 5 s, the lower lines along the bottom; a corner or an edge's
     // middle is free, and the legend goes there.
-    let b = wmr::scenario::builtin::ALL
+    let b = wmr_app::scenario::builtin::ALL
         .iter()
         .find(|b| b.name == "omni3-drift")
         .unwrap();
@@ -249,8 +249,8 @@ fn the_omni4_wheels_legend_covers_no_wheel() {
 
 #[test]
 fn a_line_in_the_northeast_corner_sends_the_legend_to_a_free_corner() {
-    use wmr::plot::legend::LegendPlace;
-    use wmr::plot::{Axes, Figure, Series};
+    use wmr_app::plot::legend::LegendPlace;
+    use wmr_app::plot::{Axes, Figure, Series};
     // A line rising into the top right corner, and a flat one along the bottom: the
     // northeast corner is taken, northwest free.
     let x: Vec<f64> = (0..=100).map(f64::from).collect();
@@ -348,7 +348,7 @@ fn pursuit_path_plots_draw_the_waypoint_path() {
         assert_eq!(got, want);
         let img = renderer.scene(
             &path.figure.scene(),
-            wmr::plot::Style::for_size(800, 600).title_px,
+            wmr_app::plot::Style::for_size(800, 600).title_px,
         );
         let layout = &path.figure.layouts()[0];
         let dark = |x: f32, y: f32| {
@@ -379,11 +379,11 @@ fn pursuit_path_plots_draw_the_waypoint_path() {
 /// Sizes of the text primitives of `prims`, in order.
 /// The distinct sizes of the text primitives of `prims`, ascending (bigger text leaves room
 /// for fewer ticks, so the counts differ).
-fn text_sizes(prims: &[wmr::draw::Primitive]) -> Vec<f32> {
+fn text_sizes(prims: &[wmr_app::draw::Primitive]) -> Vec<f32> {
     let mut sizes: Vec<f32> = prims
         .iter()
         .filter_map(|p| match p {
-            wmr::draw::Primitive::Text { size_px, .. } => Some(*size_px),
+            wmr_app::draw::Primitive::Text { size_px, .. } => Some(*size_px),
             _ => None,
         })
         .collect();
@@ -395,7 +395,7 @@ fn text_sizes(prims: &[wmr::draw::Primitive]) -> Vec<f32> {
 #[test]
 fn font_scale_scales_every_text_of_plots_and_frames_and_is_bounded() {
     let src = |scale: &str| {
-        let s = wmr::scenario::builtin::find("lecture10-spiral")
+        let s = wmr_app::scenario::builtin::find("lecture10-spiral")
             .unwrap()
             .source;
         format!("{s}{scale}\n")
@@ -417,7 +417,7 @@ fn font_scale_scales_every_text_of_plots_and_frames_and_is_bounded() {
     }
     // The frames' axes labels, ticks and title too.
     let frame_sizes = |s: &Scenario| {
-        let plan = wmr::view::FramePlan::new(&s.simulation, &run, &s.render);
+        let plan = wmr_app::view::FramePlan::new(&s.simulation, &run, &s.render);
         let mut t = text_sizes(&plan.over);
         t.extend(text_sizes(&plan.overlay(&run.trajectory, 0)));
         t

@@ -2,11 +2,11 @@
 //! the bytes do not depend on the thread count, and primitives land where they should (pixel
 //! reads against hand-computed expectations).
 
-use wmr::draw::{Anchor, HAnchor, Primitive, Rect, Scene, VAnchor};
-use wmr::raster::frames::{render_frame_whole, render_frames};
-use wmr::raster::{Canvas, render_scene};
-use wmr::scenario::{Scenario, builtin};
-use wmr::view::FramePlan;
+use wmr_app::draw::{Anchor, HAnchor, Primitive, Rect, Scene, VAnchor};
+use wmr_app::raster::frames::{render_frame_whole, render_frames};
+use wmr_app::raster::{Canvas, render_scene};
+use wmr_app::scenario::{Scenario, builtin};
+use wmr_app::view::FramePlan;
 
 fn frames(name: &str, threads: usize) -> Vec<image::RgbaImage> {
     let s = Scenario::from_path_or_builtin(name).expect("built-in");
@@ -95,7 +95,7 @@ fn a_sink_that_refuses_stops_the_workers() {
     );
     assert!(matches!(
         r,
-        Err(wmr::raster::frames::FrameError::Sink("full"))
+        Err(wmr_app::raster::frames::FrameError::Sink("full"))
     ));
     assert_eq!(seen, 4);
 }
@@ -247,7 +247,7 @@ fn frames_handed_over_in_place_are_the_frames_in_order() {
         );
         Ok(())
     };
-    wmr::raster::frames::render_frames_in_place(&plan, &run.trajectory, 3, &each, None)
+    wmr_app::raster::frames::render_frames_in_place(&plan, &run.trajectory, 3, &each, None)
         .unwrap_or_else(|_| panic!("in place"));
     let in_place = seen.into_inner().unwrap();
     assert_eq!(in_place.len(), plan.rows.len());
@@ -277,7 +277,7 @@ fn frames_handed_over_in_place_are_the_frames_in_order() {
         some.lock().unwrap().insert(i, rgba.to_vec());
         Ok(())
     };
-    wmr::raster::frames::render_some_frames_in_place(
+    wmr_app::raster::frames::render_some_frames_in_place(
         &plan,
         &run.trajectory,
         2,
@@ -293,9 +293,9 @@ fn frames_handed_over_in_place_are_the_frames_in_order() {
     }
     // A refusal stops the run and is reported as the sink's.
     let refuse = |i: usize, _: &[u8]| if i == 5 { Err("no") } else { Ok(()) };
-    let r = wmr::raster::frames::render_frames_in_place(&plan, &run.trajectory, 2, &refuse, None);
+    let r = wmr_app::raster::frames::render_frames_in_place(&plan, &run.trajectory, 2, &refuse, None);
     assert!(matches!(
         r,
-        Err(wmr::raster::frames::FrameError::Sink("no"))
+        Err(wmr_app::raster::frames::FrameError::Sink("no"))
     ));
 }

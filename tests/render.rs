@@ -2,13 +2,13 @@
 
 mod common;
 
-use wmr::kinematics::{Integrator, Pose, Robot, Run, SegmentInput, SegmentPlan, Simulation, Twist};
-use wmr::render::compute::{RunGeometry, path_vertices_cpu, read_buffer};
-use wmr::render::frames::{Redraw, render_frames, render_frames_as};
-use wmr::render::{GpuContext, RenderError};
-use wmr::scenario::RenderSettings;
-use wmr::scenario::Scenario;
-use wmr::view::FramePlan;
+use wmr_app::kinematics::{Integrator, Pose, Robot, Run, SegmentInput, SegmentPlan, Simulation, Twist};
+use wmr_app::render::compute::{RunGeometry, path_vertices_cpu, read_buffer};
+use wmr_app::render::frames::{Redraw, render_frames, render_frames_as};
+use wmr_app::render::{GpuContext, RenderError};
+use wmr_app::scenario::RenderSettings;
+use wmr_app::scenario::Scenario;
+use wmr_app::view::FramePlan;
 
 const GREEN: [u8; 4] = [0, 255, 0, 255];
 const BLUE: [u8; 4] = [0, 0, 255, 255];
@@ -25,7 +25,7 @@ fn frames(ctx: &GpuContext, plan: &FramePlan, run: &Run) -> Vec<image::RgbaImage
         panic!(
             "render failed: {:?}",
             match e {
-                wmr::render::frames::FrameError::Render(r) => r.to_string(),
+                wmr_app::render::frames::FrameError::Render(r) => r.to_string(),
                 _ => String::new(),
             }
         )
@@ -200,7 +200,7 @@ fn same_scenario_same_adapter_gives_identical_pixels() {
     // And a PNG of the same pixels is the same bytes.
     let enc = |img: &image::RgbaImage| {
         let mut v = Vec::new();
-        wmr::output::png::encode(img, &mut v).unwrap();
+        wmr_app::output::png::encode(img, &mut v).unwrap();
         v
     };
     assert_eq!(enc(&a[3]), enc(&b[3]));
@@ -215,7 +215,7 @@ fn compute_pass_matches_the_cpu_geometry() {
     let mut enc = ctx.device.create_command_encoder(&Default::default());
     let geom = RunGeometry::new(&ctx, &plan, &mut enc);
     ctx.queue.submit([enc.finish()]);
-    let vsize = std::mem::size_of::<wmr::draw::Vertex>() as u64;
+    let vsize = std::mem::size_of::<wmr_app::draw::Vertex>() as u64;
     // The whole path, against the CPU twin of the shader.
     let last = plan.rows.len() - 1;
     let (path_px, _) = plan.dynamic_cpu(last);
@@ -227,7 +227,7 @@ fn compute_pass_matches_the_cpu_geometry() {
     );
     let n = RunGeometry::path_vertices(&plan, last) as usize;
     assert_eq!(cpu_path.len(), n);
-    let gpu_path: Vec<wmr::draw::Vertex> =
+    let gpu_path: Vec<wmr_app::draw::Vertex> =
         bytemuck::pod_collect_to_vec(&read_buffer(&ctx, &geom.path, n as u64 * vsize).unwrap());
     for (g, c) in gpu_path.iter().zip(&cpu_path) {
         assert!(
@@ -240,7 +240,7 @@ fn compute_pass_matches_the_cpu_geometry() {
         let mut enc = ctx.device.create_command_encoder(&Default::default());
         geom.encode_robot(&ctx.queue, &mut enc, frame);
         ctx.queue.submit([enc.finish()]);
-        let gpu: Vec<wmr::draw::Vertex> = bytemuck::pod_collect_to_vec(
+        let gpu: Vec<wmr_app::draw::Vertex> = bytemuck::pod_collect_to_vec(
             &read_buffer(&ctx, &geom.robot, u64::from(geom.robot_vertices) * vsize).unwrap(),
         );
         let (_, cpu) = plan.dynamic_cpu(frame);
@@ -393,7 +393,7 @@ fn a_reference_path_is_drawn_dashed_under_the_path() {
     assert!(
         plan.over
             .iter()
-            .any(|p| matches!(p, wmr::draw::Primitive::Text { text, .. } if text == "Reference"))
+            .any(|p| matches!(p, wmr_app::draw::Primitive::Text { text, .. } if text == "Reference"))
     );
 }
 

@@ -9,7 +9,7 @@
 
 use std::path::{Path, PathBuf};
 
-use wmr::compare::{Tolerances, compare_images};
+use wmr_app::compare::{Tolerances, compare_images};
 
 /// Largest FLIP mean between the renderers' images (measured: at most 0.031, on the
 /// 240 x 240 frames of the densest paths).

@@ -7,7 +7,7 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
-use wmr::scenario::Scenario;
+use wmr_app::scenario::Scenario;
 
 const ROBOT: &str = "[robot]\nkind = \"differential\"\nwheel_radius = 0.2\nhalf_track = 0.5\n";
 const SIM: &str = "[sim]\ndt = 0.1\n";

@@ -1,7 +1,7 @@
 //! Every class of bad scenario input gives a located, named, clear error (never a panic).
 #![allow(clippy::result_large_err)]
 
-use wmr::scenario::{Scenario, ScenarioError};
+use wmr_app::scenario::{Scenario, ScenarioError};
 
 const GOOD_ROBOT: &str = "[robot]\nkind = \"differential\"\nwheel_radius = 0.2\nhalf_track = 0.5\n";
 const GOOD_SIM: &str = "[sim]\ndt = 0.1\n";
@@ -312,7 +312,7 @@ fn render_table_is_checked() {
 
 #[test]
 fn the_renderer_key_takes_auto_gpu_or_cpu_and_names_a_bad_value() {
-    use wmr::scenario::RendererChoice;
+    use wmr_app::scenario::RendererChoice;
     for (v, want) in [
         ("auto", RendererChoice::Auto),
         ("gpu", RendererChoice::Gpu),

@@ -14,16 +14,16 @@ fn validate(src: &str) -> Result<(), String> {
 
 #[test]
 fn every_embedded_shader_validates() {
-    assert_eq!(wmr::render::SHADERS.len(), 4);
-    for (name, src) in wmr::render::SHADERS {
+    assert_eq!(wmr_app::render::SHADERS.len(), 4);
+    for (name, src) in wmr_app::render::SHADERS {
         if let Err(e) = validate(src) {
             panic!("{name}:\n{e}");
         }
     }
     // Every file in shaders/ is embedded (none forgotten): the shared declarations in each, the
     // others one entry each.
-    for (name, src) in wmr::render::SHADERS {
-        assert!(src.starts_with(wmr::render::COMMON_WGSL), "{name}");
+    for (name, src) in wmr_app::render::SHADERS {
+        assert!(src.starts_with(wmr_app::render::COMMON_WGSL), "{name}");
     }
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders");
     let on_disk = std::fs::read_dir(dir)
@@ -36,7 +36,7 @@ fn every_embedded_shader_validates() {
                 .is_some_and(|x| x == "wgsl")
         })
         .count();
-    assert_eq!(on_disk, wmr::render::SHADERS.len() + 1);
+    assert_eq!(on_disk, wmr_app::render::SHADERS.len() + 1);
 }
 
 #[test]
@@ -47,7 +47,7 @@ fn a_broken_shader_is_caught() {
 
 /// Byte offsets of a struct's members in `common.wgsl`, by naga's layout rules.
 fn wgsl_offsets(name: &str) -> (Vec<(String, u32)>, u32) {
-    let module = naga::front::wgsl::parse_str(wmr::render::COMMON_WGSL).unwrap();
+    let module = naga::front::wgsl::parse_str(wmr_app::render::COMMON_WGSL).unwrap();
     let mut layouter = naga::proc::Layouter::default();
     layouter.update(module.to_ctx()).unwrap();
     let (handle, ty) = module
@@ -69,7 +69,7 @@ fn wgsl_offsets(name: &str) -> (Vec<(String, u32)>, u32) {
 #[test]
 fn the_shared_vertex_layout_is_the_rust_one() {
     use std::mem::{offset_of, size_of};
-    use wmr::draw::Vertex;
+    use wmr_app::draw::Vertex;
     let (offsets, size) = wgsl_offsets("Vertex");
     assert_eq!(size as usize, size_of::<Vertex>());
     let rust = [
@@ -85,7 +85,7 @@ fn the_shared_vertex_layout_is_the_rust_one() {
     let (params, _) = wgsl_offsets("Params");
     assert_eq!(params.len(), 10);
     assert_eq!(
-        wmr::render::compute::PARAMS_WGSL_SIZE,
+        wmr_app::render::compute::PARAMS_WGSL_SIZE,
         wgsl_offsets("Params").1 as usize
     );
 }

@@ -6,8 +6,8 @@
 
 use std::process::Command;
 
-use wmr::kinematics::Run;
-use wmr::scenario::Scenario;
+use wmr_app::kinematics::Run;
+use wmr_app::scenario::Scenario;
 
 fn run(src: &str) -> (Scenario, Run) {
     let s = Scenario::parse(src, "test.toml", "test").unwrap_or_else(|e| panic!("{e}"));
@@ -413,8 +413,8 @@ fn a_steering_rate_turns_the_wheel_linearly_and_the_bicycle_follows_the_changing
 
 #[test]
 fn frames_draw_a_steered_wheel_at_the_body_heading_plus_its_steering_angle() {
-    use wmr::draw::Primitive;
-    use wmr::view::FramePlan;
+    use wmr_app::draw::Primitive;
+    use wmr_app::view::FramePlan;
     let s = Scenario::from_path_or_builtin("car-circle").unwrap();
     let r = s.simulation.run().unwrap();
     let plan = FramePlan::new(&s.simulation, &r, &s.render);

@@ -11,12 +11,12 @@ mod common;
 use std::time::Duration;
 
 use common::{TestRenderer, wmr_within};
-use wmr::draw::Rect;
-use wmr::kinematics::Run;
-use wmr::scenario::Scenario;
-use wmr::view::palette::opaque_rgb8;
-use wmr::view::together::{hold_until, rows_at, run_color};
-use wmr::view::{RunToDraw, TogetherPlan, plan_together};
+use wmr_app::draw::Rect;
+use wmr_app::kinematics::Run;
+use wmr_app::scenario::Scenario;
+use wmr_app::view::palette::opaque_rgb8;
+use wmr_app::view::together::{hold_until, rows_at, run_color};
+use wmr_app::view::{RunToDraw, TogetherPlan, plan_together};
 
 /// Built-in scenarios at `size` x `size` px, every `stride`th step a frame, simulated.
 fn scenarios(names: &[&str], size: u32, stride: usize) -> Vec<(Scenario, Run)> {
@@ -397,22 +397,22 @@ fn together_frames_compose_as_drawn_whole_and_the_gpu_redraw_matches() {
     // The CPU's composed frames are the frames drawn layer by layer, to the byte.
     let n = cpu.len();
     for i in [0, n / 3, n / 2, n - 1] {
-        let whole = wmr::raster::frames::render_frame_whole(&tp.plan, traj, i).unwrap();
+        let whole = wmr_app::raster::frames::render_frame_whole(&tp.plan, traj, i).unwrap();
         assert!(cpu[i] == whole, "frame {i}: composed and whole differ");
     }
     let Some(ctx) = common::gpu() else { return };
     let render = |redraw| {
         let mut out = Vec::new();
-        wmr::render::frames::render_frames_as::<()>(&ctx, &tp.plan, traj, redraw, |_, img| {
+        wmr_app::render::frames::render_frames_as::<()>(&ctx, &tp.plan, traj, redraw, |_, img| {
             out.push(img);
             Ok(())
         })
         .expect("GPU render");
         out
     };
-    let changed = render(wmr::render::frames::Redraw::Changed);
-    let whole = render(wmr::render::frames::Redraw::Whole);
-    let tol = wmr::compare::Tolerances {
+    let changed = render(wmr_app::render::frames::Redraw::Changed);
+    let whole = render(wmr_app::render::frames::Redraw::Whole);
+    let tol = wmr_app::compare::Tolerances {
         flip_always: true,
         ..Default::default()
     };
@@ -426,7 +426,7 @@ fn together_frames_compose_as_drawn_whole_and_the_gpu_redraw_matches() {
             .count();
         assert!(differing <= 4, "frame {i}: {differing} pixels left behind");
         // The two renderers agree within tests/renderer_parity.rs's bounds.
-        let (r, _) = wmr::compare::compare_images("together", a, c, &tol);
+        let (r, _) = wmr_app::compare::compare_images("together", a, c, &tol);
         let flip = r.flip_mean.unwrap();
         assert!(
             flip <= 0.045 && r.diff_ratio <= 0.015,

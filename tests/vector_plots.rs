@@ -9,9 +9,9 @@ use std::path::Path;
 use std::process::Command;
 
 use image::RgbaImage;
-use wmr::draw::{Primitive, Scene};
-use wmr::scenario::Scenario;
-use wmr::view::summary::summary_plots;
+use wmr_app::draw::{Primitive, Scene};
+use wmr_app::scenario::Scenario;
+use wmr_app::view::summary::summary_plots;
 
 /// The tolerance an SVG's raster must meet against the PNG, in FLIP (nv-flip, its default 67
 /// pixels per degree): the mean over the image, and the worst mean over any 16 x 16 px tile
@@ -28,13 +28,13 @@ const MAX_TILE_MEAN: f64 = 0.12;
 fn flip(expected: &RgbaImage, actual: &RgbaImage) -> (f64, f64, f32) {
     assert_eq!(expected.dimensions(), actual.dimensions());
     let (w, h) = (expected.width() as usize, expected.height() as usize);
-    let win = wmr::compare::flip::Window {
+    let win = wmr_app::compare::flip::Window {
         x0: 0,
         y0: 0,
         x1: w,
         y1: h,
     };
-    let map = wmr::compare::flip::error_map(expected, actual, win);
+    let map = wmr_app::compare::flip::error_map(expected, actual, win);
     let mean = map.iter().map(|v| f64::from(*v)).sum::<f64>() / map.len() as f64;
     let mut worst_tile = 0.0f64;
     for ty in (0..h.saturating_sub(TILE) + 1).step_by(TILE / 2) {
@@ -56,7 +56,7 @@ fn within_tolerance(stats: (f64, f64, f32)) -> bool {
 
 /// The SVG drawn by resvg at its own size, with the embedded font only.
 fn rasterize(svg: &str) -> RgbaImage {
-    let tree = wmr::vector::pdf::parse(svg).unwrap();
+    let tree = wmr_app::vector::pdf::parse(svg).unwrap();
     let size = tree.size().to_int_size();
     let mut pixmap = resvg::tiny_skia::Pixmap::new(size.width(), size.height()).unwrap();
     resvg::render(
@@ -69,7 +69,7 @@ fn rasterize(svg: &str) -> RgbaImage {
 }
 
 fn png(scene: &Scene) -> RgbaImage {
-    wmr::raster::render_scene(scene).unwrap()
+    wmr_app::raster::render_scene(scene).unwrap()
 }
 
 /// The summary plots of a built-in scenario at `font_scale`, as (name, scene).
@@ -119,7 +119,7 @@ fn svg_plots_rasterize_to_the_png_plots() {
     let mut failed = Vec::new();
     for (name, scale) in cases {
         for (plot, scene) in plot_scenes(name, scale) {
-            let svg = wmr::vector::to_svg(&scene);
+            let svg = wmr_app::vector::to_svg(&scene);
             let stats = flip(&png(&scene), &rasterize(&svg));
             eprintln!(
                 "{plot} (font_scale {scale}): FLIP mean {:.5}, worst tile {:.4}, max {:.3}",
@@ -139,11 +139,11 @@ fn svg_plots_rasterize_to_the_png_plots() {
     // What writing a run's vector plots costs (printed; the test profile builds wmr at -O1).
     let scenes = plot_scenes("lecture10-spiral", 1.0);
     let start = std::time::Instant::now();
-    let svgs: Vec<String> = scenes.iter().map(|(_, s)| wmr::vector::to_svg(s)).collect();
+    let svgs: Vec<String> = scenes.iter().map(|(_, s)| wmr_app::vector::to_svg(s)).collect();
     let svg_time = start.elapsed();
     let pdf_bytes: usize = svgs
         .iter()
-        .map(|s| wmr::vector::svg_to_pdf(s).unwrap().len())
+        .map(|s| wmr_app::vector::svg_to_pdf(s).unwrap().len())
         .sum();
     let svg_bytes: usize = svgs.iter().map(String::len).sum();
     eprintln!(
@@ -158,13 +158,13 @@ fn svg_plots_rasterize_to_the_png_plots() {
             1.0,
         ) {
             let base = Path::new(&dir).join(plot.replace('/', "-"));
-            let svg = wmr::vector::to_svg(&scene);
+            let svg = wmr_app::vector::to_svg(&scene);
             png(&scene).save(base.with_extension("png")).unwrap();
             rasterize(&svg)
                 .save(base.with_extension("svg.png"))
                 .unwrap();
             std::fs::write(base.with_extension("svg"), &svg).unwrap();
-            let pdf = wmr::vector::svg_to_pdf(&svg).unwrap();
+            let pdf = wmr_app::vector::svg_to_pdf(&svg).unwrap();
             std::fs::write(base.with_extension("pdf"), pdf).unwrap();
         }
     }
@@ -211,7 +211,7 @@ fn a_wrong_svg_fails_the_tolerance() {
         ("missing tick label", missing),
         ("low text", low),
     ] {
-        let stats = flip(&expected, &rasterize(&wmr::vector::to_svg(&wrong)));
+        let stats = flip(&expected, &rasterize(&wmr_app::vector::to_svg(&wrong)));
         eprintln!("{what}: {stats:?}");
         assert!(!within_tolerance(stats), "{what} passed: {stats:?}");
     }
@@ -220,7 +220,7 @@ fn a_wrong_svg_fails_the_tolerance() {
 #[test]
 fn svg_holds_the_plot_strings_as_text_in_the_embedded_font() {
     for (plot, scene) in plot_scenes("mecanum-square", 1.0) {
-        let svg = wmr::vector::to_svg(&scene);
+        let svg = wmr_app::vector::to_svg(&scene);
         assert!(
             svg.contains("font-family=\"DejaVu Sans, sans-serif\""),
             "{plot}"
@@ -230,14 +230,14 @@ fn svg_holds_the_plot_strings_as_text_in_the_embedded_font() {
             .lines()
             .filter(|l| l.starts_with("<path") && l.contains(" fill="));
         assert_eq!(filled_paths.count(), 0, "{plot}");
-        let tree = wmr::vector::pdf::parse(&svg).unwrap();
+        let tree = wmr_app::vector::pdf::parse(&svg).unwrap();
         let mut found = Vec::new();
         svg_texts(tree.root(), &mut found);
         assert_eq!(found, texts(&scene), "{plot}");
         // And as the raw document says it, escaped.
         for t in texts(&scene) {
             assert!(
-                svg.contains(&format!(">{}</text>", wmr::vector::svg::escape(&t))),
+                svg.contains(&format!(">{}</text>", wmr_app::vector::svg::escape(&t))),
                 "{plot}: {t}"
             );
         }
@@ -258,12 +258,12 @@ fn tool(name: &str) -> bool {
 #[test]
 fn pdf_is_one_page_of_the_plot_size_with_the_font_embedded() {
     let (plot, scene) = plot_scenes("lecture10-spiral", 1.0).remove(0);
-    let svg = wmr::vector::to_svg(&scene);
-    let pdf = wmr::vector::svg_to_pdf(&svg).unwrap();
+    let svg = wmr_app::vector::to_svg(&scene);
+    let pdf = wmr_app::vector::svg_to_pdf(&svg).unwrap();
     assert!(pdf.starts_with(b"%PDF-"), "{plot}");
     assert_eq!(
         pdf,
-        wmr::vector::svg_to_pdf(&svg).unwrap(),
+        wmr_app::vector::svg_to_pdf(&svg).unwrap(),
         "same bytes twice"
     );
     let dir = tempfile::tempdir().unwrap();

@@ -9,8 +9,8 @@ mod common;
 use std::io::Cursor;
 use std::path::Path;
 
-use wmr::cmd::run::{Options, RunOutcome, run_scenario};
-use wmr::scenario::{RendererChoice, Scenario};
+use wmr_app::cmd::run::{Options, RunOutcome, run_scenario};
+use wmr_app::scenario::{RendererChoice, Scenario};
 
 /// A 1 s run at `dt`, frames of `size`, with more `[render]` keys; `[render]` is line 12.
 fn short_run(dt: f64, size: [u32; 2], render: &str) -> String {
@@ -205,7 +205,7 @@ fn speed_divides_every_frames_time_in_the_video_and_the_gif() {
                 "{keys}"
             );
         }
-        let timing = wmr::cmd::run::gif_timing(&o.scenario, 11);
+        let timing = wmr_app::cmd::run::gif_timing(&o.scenario, 11);
         assert_eq!(timing.delays_cs[0], delay_cs, "{keys}");
         // The GIF lasts as long as the video, to its centisecond rounding.
         let video_cs = 11.0 * ticks as f64 / f64::from(timescale) * 100.0;
@@ -284,8 +284,8 @@ fn frames_too_large_for_h264_are_refused_before_drawing() {
 
 #[test]
 fn an_encoder_error_names_the_video_file() {
-    use wmr::output::frames::{FrameSink, FrameSinkConfig, VideoConfig};
-    use wmr::output::video::VideoTiming;
+    use wmr_app::output::frames::{FrameSink, FrameSinkConfig, VideoConfig};
+    use wmr_app::output::video::VideoTiming;
     let tmp = tempfile::tempdir().unwrap();
     let path = tmp.path().join("animation.mp4");
     let sink = FrameSink::new(&FrameSinkConfig {
@@ -308,7 +308,7 @@ fn an_encoder_error_names_the_video_file() {
     assert!(chain.contains(&path.display().to_string()), "{chain}");
     assert!(chain.contains("frame 1 is (16, 32) px"), "{chain}");
     assert!(!path.exists(), "no half-written video is left");
-    let code = wmr::Error::from(e).exit_code();
+    let code = wmr_app::Error::from(e).exit_code();
     assert_eq!(code, 1);
 }
 

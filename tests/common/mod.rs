@@ -1,7 +1,7 @@
 //! Shared by the integration tests: a GPU context, or a skip when there is none (a failure in
 //! CI), and the binary run with a time limit.
 
-use wmr::render::GpuContext;
+use wmr_app::render::GpuContext;
 
 #[allow(dead_code)] // only the browser tests use it
 pub mod browser;
@@ -63,11 +63,11 @@ impl TestRenderer {
     }
 
     /// A whole scene (a plot).
-    pub fn scene(&self, scene: &wmr::draw::Scene, title_px: f32) -> image::RgbaImage {
+    pub fn scene(&self, scene: &wmr_app::draw::Scene, title_px: f32) -> image::RgbaImage {
         match self {
-            TestRenderer::Cpu => wmr::raster::render_scene(scene).expect("CPU render"),
+            TestRenderer::Cpu => wmr_app::raster::render_scene(scene).expect("CPU render"),
             TestRenderer::Gpu(ctx) => {
-                let mut r = wmr::render::Renderer::new(ctx, scene.width, scene.height, title_px)
+                let mut r = wmr_app::render::Renderer::new(ctx, scene.width, scene.height, title_px)
                     .expect("renderer");
                 r.render(ctx, scene).expect("GPU render")
             }
@@ -77,12 +77,12 @@ impl TestRenderer {
     /// Every frame of `plan`, in order.
     pub fn frames(
         &self,
-        plan: &wmr::view::FramePlan,
-        traj: &wmr::kinematics::Trajectory,
+        plan: &wmr_app::view::FramePlan,
+        traj: &wmr_app::kinematics::Trajectory,
     ) -> Vec<image::RgbaImage> {
         let mut frames = Vec::new();
         let ok = match self {
-            TestRenderer::Cpu => wmr::raster::frames::render_frames::<()>(
+            TestRenderer::Cpu => wmr_app::raster::frames::render_frames::<()>(
                 plan,
                 traj,
                 2,
@@ -94,7 +94,7 @@ impl TestRenderer {
             )
             .is_ok(),
             TestRenderer::Gpu(ctx) => {
-                wmr::render::frames::render_frames::<()>(ctx, plan, traj, |_, img| {
+                wmr_app::render::frames::render_frames::<()>(ctx, plan, traj, |_, img| {
                     frames.push(img);
                     Ok(())
                 })

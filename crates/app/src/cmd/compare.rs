@@ -1,0 +1,263 @@
+//! `wmr compare EXPECTED ACTUAL`: two PNG files, or two folders of them file by file, with the
+//! tolerances, difference images and reports that `wmr run --check` shares.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+use super::{Verdict, unit_interval};
+use crate::Error;
+use wmr_output::compare::{Alpha, Coverage, Progress, Report, Tolerances, compare_paths_with, html};
+use wmr_output::output;
+
+/// `wmr compare EXPECTED ACTUAL [tolerances]`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct Args {
+    pub expected: PathBuf,
+    pub actual: PathBuf,
+    /// Print nothing when all match, and only the failures otherwise.
+    #[arg(long, short)]
+    pub quiet: bool,
+    #[command(flatten)]
+    pub check: CheckArgs,
+}
+
+/// Comparison tolerances and outputs, shared by `compare` and `run --check`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct CheckArgs {
+    /// YIQ colour-difference threshold per pixel, 0 to 1.
+    #[arg(long, default_value_t = 0.1, value_parser = unit_interval)]
+    pub threshold: f64,
+    /// Count anti-aliased edge pixels as differences too.
+    #[arg(long)]
+    pub include_aa: bool,
+    /// What semi-transparent pixels are blended against before comparing: pixelmatch's
+    /// checkerboard (a transparent pixel differs from an opaque one) or plain white.
+    #[arg(long, value_enum, default_value_t = AlphaArg::Checkerboard)]
+    pub alpha: AlphaArg,
+    /// Pixels over the threshold that still pass.
+    #[arg(long, default_value_t = 0)]
+    pub max_diff_pixels: u64,
+    /// Fraction of pixels over the threshold that still pass (the larger allowance wins).
+    #[arg(long, default_value_t = 0.0, value_parser = unit_interval)]
+    pub max_diff_ratio: f64,
+    /// Largest mean FLIP error, 0 to 1.
+    #[arg(long, default_value_t = 0.01, value_parser = unit_interval)]
+    pub flip_mean: f64,
+    /// A FLIP percentile limit, P:LIMIT (P in 0..1 or 0..100), e.g. 0.99:0.3; repeatable.
+    #[arg(long, value_parser = percentile_limit)]
+    pub flip_percentile: Vec<(f64, f64)>,
+    /// Require identical pixels (ignores the other limits).
+    #[arg(long)]
+    pub exact: bool,
+    /// Compute FLIP for every image that differs, even one the pixel count has already failed
+    /// (slower; by default FLIP is computed only where it can change the verdict).
+    #[arg(long)]
+    pub flip_always: bool,
+    /// Write a difference image and an expected | actual | difference strip per failing image.
+    #[arg(long)]
+    pub diff_dir: Option<PathBuf>,
+    /// Print the report as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Write a markdown summary (for a CI job summary): the counts, then the failing images
+    /// with thumbnails of their strips (from --diff-dir).
+    #[arg(long)]
+    pub report: Option<PathBuf>,
+    /// Write a self-contained HTML report: every picture embedded, failing images first with
+    /// their expected, actual and difference pictures.
+    #[arg(long, value_name = "R.html")]
+    pub html: Option<PathBuf>,
+}
+
+/// `--alpha`, as the command line names the blends.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum AlphaArg {
+    Checkerboard,
+    White,
+}
+
+impl From<AlphaArg> for Alpha {
+    fn from(a: AlphaArg) -> Self {
+        match a {
+            AlphaArg::Checkerboard => Alpha::Checkerboard,
+            AlphaArg::White => Alpha::White,
+        }
+    }
+}
+
+fn percentile_limit(s: &str) -> Result<(f64, f64), String> {
+    let (p, l) = s
+        .split_once(':')
+        .ok_or_else(|| format!("`{s}` is not P:LIMIT"))?;
+    let mut p: f64 = p
+        .trim()
+        .parse()
+        .map_err(|_| format!("percentile `{p}` is not a number"))?;
+    if p > 1.0 {
+        p /= 100.0;
+    }
+    if !(0.0..=1.0).contains(&p) {
+        return Err(format!("percentile {p} is outside 0..1 (or 0..100)"));
+    }
+    Ok((p, unit_interval(l.trim())?))
+}
+
+impl CheckArgs {
+    pub fn tolerances(&self) -> Tolerances {
+        Tolerances {
+            threshold: self.threshold,
+            include_aa: self.include_aa,
+            alpha: self.alpha.into(),
+            max_diff_pixels: self.max_diff_pixels,
+            max_diff_ratio: self.max_diff_ratio,
+            flip_mean: self.flip_mean,
+            flip_percentiles: self.flip_percentile.clone(),
+            exact: self.exact,
+            flip_always: self.flip_always,
+        }
+    }
+
+    /// Runs the comparison, prints the report (with `quiet`, only the failures), and says
+    /// whether it passed.
+    pub fn run(
+        &self,
+        expected: &Path,
+        actual: &Path,
+        coverage: Coverage,
+        quiet: bool,
+    ) -> Result<Verdict, Error> {
+        let outs = CompareOutputs {
+            diff_dir: self.diff_dir.clone(),
+            report_md: self.report.clone(),
+            html: self.html.clone(),
+        };
+        // Each image's line as it is compared (in name order; only failures with `quiet`),
+        // under a progress bar on a terminal; the JSON report once at the end.
+        let mut bar: Option<indicatif::ProgressBar> = None;
+        let json = self.json;
+        let mut progress = |p: Progress<'_>| match p {
+            Progress::Started(n) if !json && std::io::stderr().is_terminal() => {
+                let b = indicatif::ProgressBar::new(n as u64);
+                b.set_style(
+                    indicatif::ProgressStyle::with_template("comparing [{bar:40}] {pos}/{len}")
+                        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+                );
+                bar = Some(b);
+            }
+            Progress::Started(_) => {}
+            Progress::Compared(i) => {
+                if !json && (!quiet || !i.passed) {
+                    let line = wmr_output::compare::report::image_line(i);
+                    let line = wmr_base::shown::lines(&line);
+                    match &bar {
+                        Some(b) => b.suspend(|| print!("{line}")),
+                        None => print!("{line}"),
+                    }
+                }
+                if let Some(b) = &bar {
+                    b.inc(1);
+                }
+            }
+        };
+        let report = compare(
+            expected,
+            actual,
+            &self.tolerances(),
+            coverage,
+            &outs,
+            &mut progress,
+        );
+        if let Some(b) = bar {
+            b.finish_and_clear();
+        }
+        let report = report?;
+        if self.json {
+            println!("{}", super::to_json(&report)?);
+        } else if !quiet || !report.passed {
+            // A single file pair has no folder progress: its line comes here.
+            if report.images.len() == 1 && !std::path::Path::new(expected).is_dir() {
+                let i = &report.images[0];
+                if !quiet || !i.passed {
+                    let line = wmr_output::compare::report::image_line(i);
+                    print!("{}", wmr_base::shown::lines(&line));
+                }
+            }
+            let tail = wmr_output::compare::report::tail(&report);
+            print!("{}", wmr_base::shown::lines(&tail));
+        }
+        if !self.json && (!quiet || !report.passed) {
+            // Where the reader finds the details.
+            let failed = !report.passed;
+            for (what, path) in [
+                ("report", self.report.as_ref()),
+                ("page", self.html.as_ref()),
+                (
+                    "difference images",
+                    self.diff_dir.as_ref().filter(|_| failed),
+                ),
+            ] {
+                if let Some(p) = path {
+                    wmr_base::say!("{what}: {}", wmr_base::shown::path(p));
+                }
+            }
+        }
+        Ok(Verdict::from_passed(report.passed))
+    }
+}
+
+pub fn execute(args: &Args) -> Result<Verdict, Error> {
+    args.check
+        .run(&args.expected, &args.actual, Coverage::Same, args.quiet)
+}
+
+/// Where a comparison's outputs go.
+#[derive(Clone, Debug, Default)]
+pub struct CompareOutputs {
+    pub diff_dir: Option<PathBuf>,
+    pub report_md: Option<PathBuf>,
+    pub html: Option<PathBuf>,
+}
+
+/// Compares `expected` with `actual` (files or folders) and writes the requested diff images
+/// and markdown and HTML reports, each a transaction claimed before the comparison and put in
+/// place once it is complete (the diff folder holds exactly this comparison's images). The
+/// report says whether they matched; errors mean they could not be compared.
+pub fn compare(
+    expected: &Path,
+    actual: &Path,
+    tol: &Tolerances,
+    coverage: Coverage,
+    out: &CompareOutputs,
+    progress: &mut dyn FnMut(Progress<'_>),
+) -> Result<Report, Error> {
+    super::interrupt::install();
+    let outputs = super::outputs::ReportOutputs::begin(
+        out.diff_dir.as_deref(),
+        out.report_md.as_deref(),
+        out.html.as_deref(),
+    )?;
+    let report = compare_paths_with(
+        expected,
+        actual,
+        tol,
+        coverage,
+        outputs.diff_path(),
+        progress,
+    )?;
+    super::interrupt::check()?;
+    if let (Some(md), Some(tx)) = (&out.report_md, &outputs.report) {
+        // Links are relative to where the report will be, to where the images will be.
+        let text = wmr_output::compare::report::markdown(&report, md, out.diff_dir.as_deref());
+        output::write_atomically(tx.path(), |w| w.write_all(text.as_bytes()))?;
+    }
+    if let Some(tx) = &outputs.html {
+        let src = html::Sources {
+            expected,
+            actual,
+            diff_dir: outputs.diff_path(),
+        };
+        output::write_atomically(tx.path(), |w| html::write(&report, &src, w))?;
+    }
+    outputs.commit()?;
+    Ok(report)
+}

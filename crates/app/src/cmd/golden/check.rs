@@ -1,0 +1,568 @@
+//! `wmr check DIR`, and `wmr run SCEN --check DIR` where DIR holds a manifest: draw each golden
+//! set's scenario again with its manifest's settings and compare the images it lists
+//! (identical pixel hashes pass at once; a missing or unlisted image fails). Every path a
+//! manifest names stays inside the check's root ([`trust`]), and a set rewritten while it is
+//! checked is checked again whole ([`set`]).
+
+mod set;
+mod trust;
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+use super::{Scratch, render_into};
+use crate::Error;
+use crate::cmd::Verdict;
+use crate::cmd::painter::Painter;
+use crate::cmd::run::RunOutcome;
+use wmr_output::compare::manifest::{self, ImageRecord, Manifest};
+use wmr_output::compare::{ImageReport, Report, Tolerances, compare_images, load_png};
+use wmr_model::scenario::{RendererChoice, Scenario};
+use wmr_base::shown;
+
+/// `wmr check DIR`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct CheckDirArgs {
+    /// Folder searched for `golden.toml` manifests (itself and below).
+    pub dir: PathBuf,
+    /// The folder every scenario and image a manifest names must lie in (after `..` and
+    /// links); default: the repository holding DIR (the nearest folder above it with a
+    /// `.git`), else DIR itself.
+    #[arg(long, value_name = "DIR")]
+    pub root: Option<PathBuf>,
+    /// Print nothing on success, and only the failures otherwise.
+    #[arg(long, short)]
+    pub quiet: bool,
+    /// Write a difference image and an expected | actual | difference strip per failing image.
+    #[arg(long)]
+    pub diff_dir: Option<PathBuf>,
+    /// Write a markdown summary (for a CI job summary, e.g. "$GITHUB_STEP_SUMMARY").
+    #[arg(long)]
+    pub report: Option<PathBuf>,
+    /// Write a self-contained HTML page of the check (every picture embedded; opens from a
+    /// CI artifact).
+    #[arg(long, value_name = "R.html")]
+    pub html: Option<PathBuf>,
+    /// Print the report as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Most manifests one check reads, and how deep it looks for them.
+const MAX_MANIFESTS: usize = 10_000;
+const MAX_DEPTH: usize = 16;
+
+/// What one manifest's check found.
+struct Checked {
+    images: Vec<ImageReport>,
+    scenario_failures: Vec<String>,
+    /// Set when another adapter draws than the one that made the golden images.
+    adapter_note: Option<String>,
+}
+
+/// The renderers a check opens, one of each kind at most.
+#[derive(Default)]
+struct Painters {
+    cpu: Option<Painter>,
+    gpu: Option<Painter>,
+}
+
+impl Painters {
+    /// The painter of `kind`; a GPU that cannot be opened means the check cannot be made.
+    fn get(&mut self, kind: &str) -> Result<&Painter, Error> {
+        let (slot, choice) = match kind {
+            "gpu" => (&mut self.gpu, RendererChoice::Gpu),
+            _ => (&mut self.cpu, RendererChoice::Cpu),
+        };
+        if slot.is_none() {
+            let opened = Painter::open(choice).map_err(|e| match e {
+                Error::Render(r) => Error::Unavailable(format!(
+                    "the golden images were drawn on a GPU and none can be opened here: {r}"
+                )),
+                other => other,
+            })?;
+            *slot = Some(opened.painter);
+        }
+        Ok(slot.as_ref().expect("opened above"))
+    }
+}
+
+/// Draws a set's scenario again with its manifest's settings.
+fn draw(set: &set::Set, painters: &mut Painters, scratch: &Path) -> Result<RunOutcome, Error> {
+    let m = &set.manifest;
+    let painter = painters.get(&m.render.renderer)?;
+    let mut scenario = set.scenario.clone();
+    apply_manifest(&mut scenario, m);
+    render_into(scenario, painter, scratch, &m.render.frames)
+}
+
+/// Copies the drawn images of failures out of the scratch folder (which goes with the set's
+/// check) into `keep`, when a page will show them.
+fn keep_failing_images(
+    checked: &Checked,
+    label: &str,
+    outcome: &RunOutcome,
+    keep: &Path,
+) -> Result<(), Error> {
+    for i in checked.images.iter().filter(|i| !i.passed) {
+        let Some(rel) = i.name.strip_prefix(&format!("{label}/")) else {
+            continue;
+        };
+        let (from, to) = (outcome.out_dir.join(rel), keep.join(&i.name));
+        if from.is_file() {
+            wmr_output::output::create_dir(to.parent().unwrap_or(keep))?;
+            std::fs::copy(&from, &to)
+                .map_err(|e| Error::Write(wmr_output::output::WriteError::new(&to, e)))?;
+        }
+    }
+    Ok(())
+}
+
+/// Compares a finished render (`outcome`, drawn with `m`'s settings) with the golden set that
+/// `m`, at `path`, describes.
+fn compare_outcome(
+    path: &Path,
+    m: &Manifest,
+    label: &str,
+    outcome: &RunOutcome,
+    n: usize,
+    diff_dir: Option<&Path>,
+) -> Result<Checked, Error> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let mut checked = Checked {
+        images: Vec::with_capacity(m.images.len()),
+        scenario_failures: Vec::new(),
+        adapter_note: None,
+    };
+    if n != m.render.frame_count {
+        checked.scenario_failures.push(format!(
+            "the run draws {n} frames, the golden set was made from {}",
+            m.render.frame_count
+        ));
+    }
+    let adapter = outcome.renderer.clone().unwrap_or_default();
+    if m.render.renderer == "gpu" && adapter != m.render.adapter {
+        checked.adapter_note = Some(format!(
+            "{}: golden images drawn on {}, checked on {}",
+            shown::text(label),
+            shown::text(&m.render.adapter),
+            shown::text(&adapter)
+        ));
+    }
+    for (k, rec) in m.images.iter().enumerate() {
+        crate::cmd::interrupt::check()?;
+        let golden = trust::golden_image(path, dir, k, &rec.path)?;
+        checked.images.push(check_image(
+            golden.as_deref(),
+            rec,
+            m,
+            label,
+            &outcome.out_dir,
+            diff_dir,
+        )?);
+    }
+    for extra in set::unlisted_images(dir, m, MAX_DEPTH) {
+        checked.images.push(failed(
+            format!("{label}/{extra}"),
+            "in the golden folder but not in its manifest".into(),
+        ));
+    }
+    Ok(checked)
+}
+
+/// `wmr run SCEN --check DIR` where DIR holds a manifest: the run is drawn with the manifest's
+/// sizes and renderer, then compared as `wmr check` compares. Returns the manifest to apply
+/// before the run, when there is one.
+pub fn manifest_in(dir: &Path) -> Result<Option<Manifest>, Error> {
+    let path = dir.join(manifest::FILE);
+    if std::fs::symlink_metadata(&path).is_err() {
+        return Ok(None);
+    }
+    // The run's scenario comes from the command line; the manifest and its images must stay
+    // inside the repository of the golden folder, as for `wmr check`.
+    let boundary = trust::Boundary::new(dir, None)?;
+    Ok(Some(boundary.manifest(&path)?))
+}
+
+/// Applies a manifest's render settings to a scenario about to run.
+pub fn apply_manifest(s: &mut Scenario, m: &Manifest) {
+    (s.render.width, s.render.height) = (m.render.size[0], m.render.size[1]);
+    (s.render.plot_width, s.render.plot_height) = (m.render.plot_size[0], m.render.plot_size[1]);
+}
+
+/// The renderer a manifest asks for.
+pub fn manifest_renderer(m: &Manifest) -> RendererChoice {
+    match m.render.renderer.as_str() {
+        "gpu" => RendererChoice::Gpu,
+        _ => RendererChoice::Cpu,
+    }
+}
+
+/// Compares a run drawn with a manifest's settings with its golden folder `dir`; prints the
+/// failures (and with `quiet` nothing else) and the summary; says whether all matched.
+pub fn check_run(
+    dir: &Path,
+    m: &Manifest,
+    outcome: &RunOutcome,
+    diff_dir: Option<&Path>,
+    quiet: bool,
+) -> Result<Verdict, Error> {
+    let label = dir
+        .file_name()
+        .map_or_else(|| "golden".into(), |n| n.to_string_lossy().into_owned());
+    let n = planned_frames(outcome);
+    let checked = compare_outcome(&dir.join(manifest::FILE), m, &label, outcome, n, diff_dir)?;
+    let mut images: Vec<ImageReport> = checked
+        .scenario_failures
+        .iter()
+        .map(|why| failed(label.clone(), why.clone()))
+        .collect();
+    images.extend(checked.images);
+    if let Some(n) = checked.adapter_note.filter(|_| !quiet) {
+        wmr_base::say!("note: {n}");
+    }
+    let report = Report {
+        expected: dir.display().to_string(),
+        actual: outcome.out_dir.display().to_string(),
+        tolerances: m.tolerances.clone(),
+        passed: images.iter().all(|i| i.passed),
+        images,
+        missing_in_actual: Vec::new(),
+        missing_in_expected: Vec::new(),
+    };
+    for i in report.images.iter().filter(|i| !i.passed) {
+        print!("{}", shown::lines(&failure_line(i)));
+    }
+    if !quiet || !report.passed {
+        println!("{}", summary_line(&report));
+    }
+    Ok(Verdict::from_passed(report.passed))
+}
+
+/// How many frames the run drew or would have drawn (a check draws only the listed ones).
+fn planned_frames(outcome: &RunOutcome) -> usize {
+    super::frame_count(outcome.run.trajectory.len(), outcome.scenario.render.stride)
+}
+
+fn failed(name: String, why: String) -> ImageReport {
+    ImageReport {
+        passed: false,
+        failures: vec![why],
+        ..unmeasured(name)
+    }
+}
+
+/// A report of an image that was not compared pixel by pixel: no measures, no size.
+fn unmeasured(name: String) -> ImageReport {
+    ImageReport {
+        name,
+        passed: true,
+        failures: Vec::new(),
+        width: 0,
+        height: 0,
+        max_channel_diff: 0,
+        diff_pixels: 0,
+        diff_ratio: 0.0,
+        aa_pixels: 0,
+        flip_mean: None,
+        flip_percentiles: Vec::new(),
+        notes: Vec::new(),
+        diff_image: None,
+        strip_image: None,
+    }
+}
+
+/// One listed image: identical pixel hashes pass at once; otherwise the golden file is
+/// compared pixel by pixel with the manifest's tolerances.
+fn check_image(
+    golden: Option<&Path>,
+    rec: &ImageRecord,
+    m: &Manifest,
+    label: &str,
+    rendered_dir: &Path,
+    diff_dir: Option<&Path>,
+) -> Result<ImageReport, Error> {
+    let name = format!("{label}/{}", rec.path);
+    let Some(golden) = golden else {
+        return Ok(failed(name, "listed in the manifest but missing".into()));
+    };
+    let rendered = rendered_dir.join(&rec.path);
+    if !rendered.is_file() {
+        return Ok(failed(name, "not drawn by this run".into()));
+    }
+    let unavailable = |e: wmr_output::compare::CompareError| Error::Unavailable(e.to_string());
+    let (expected, _) = load_png(golden).map_err(unavailable)?;
+    if manifest::pixel_hash(&expected) != rec.sha256 {
+        return Ok(failed(
+            name,
+            "the golden file's pixels are not the ones its manifest lists (run `wmr golden` again)"
+                .into(),
+        ));
+    }
+    let (actual, _) = load_png(&rendered).map_err(unavailable)?;
+    if manifest::pixel_hash(&actual) == rec.sha256 {
+        let (width, height) = actual.dimensions();
+        return Ok(ImageReport {
+            width,
+            height,
+            flip_mean: Some(0.0),
+            notes: vec!["identical pixels (SHA-256)".into()],
+            ..unmeasured(name)
+        });
+    }
+    if expected.dimensions() != actual.dimensions() {
+        let (e, a) = (expected.dimensions(), actual.dimensions());
+        return Ok(failed(
+            name,
+            format!("golden is {}x{}, drawn {}x{}", e.0, e.1, a.0, a.1),
+        ));
+    }
+    let (mut report, marks) = compare_images(&name, &expected, &actual, &m.tolerances);
+    if !report.passed
+        && let Some(d) = diff_dir
+    {
+        wmr_output::compare::write_diff_images(d, &mut report, &expected, &actual, &marks)?;
+    }
+    Ok(report)
+}
+
+pub fn execute_check(args: &CheckDirArgs) -> Result<Verdict, Error> {
+    if !args.dir.is_dir() {
+        return Err(Error::Usage(format!(
+            "{}: no such folder of golden sets",
+            wmr_base::shown::path(&args.dir)
+        )));
+    }
+    crate::cmd::interrupt::install();
+    // Every output claimed before the check, so one wmr must not write is refused first.
+    let outputs = crate::cmd::outputs::ReportOutputs::begin(
+        args.diff_dir.as_deref(),
+        args.report.as_deref(),
+        args.html.as_deref(),
+    )?;
+    let kept = args.html.as_ref().map(|_| Scratch::new(usize::MAX));
+    // The difference images go into the diff folder's staging folder.
+    let mut inner = args.clone();
+    inner.diff_dir = outputs.diff.as_ref().map(|t| t.path().to_path_buf());
+    let report = check_dir(&inner, kept.as_ref().map(|k| k.0.as_path()))?;
+    crate::cmd::interrupt::check()?;
+    let failed = report.images.iter().filter(|i| !i.passed).count();
+    if let (Some(md), Some(tx)) = (&args.report, &outputs.report) {
+        let text = wmr_output::compare::report::markdown(&report, md, args.diff_dir.as_deref());
+        wmr_output::output::write_atomically(tx.path(), |w| w.write_all(text.as_bytes()))?;
+    }
+    if let (Some(tx), Some(kept)) = (&outputs.html, &kept) {
+        let src = wmr_output::compare::html::Sources {
+            expected: &args.dir,
+            actual: &kept.0,
+            diff_dir: inner.diff_dir.as_deref(),
+        };
+        wmr_output::output::write_atomically(tx.path(), |w| {
+            wmr_output::compare::html::write(&report, &src, w)
+        })?;
+    }
+    outputs.commit()?;
+    // With --json, stdout holds the JSON document alone; the other lines go to stderr.
+    let note = |line: String| {
+        if args.json {
+            wmr_base::say_err!("{line}");
+        } else {
+            wmr_base::say!("{line}");
+        }
+    };
+    if args.json {
+        println!("{}", crate::cmd::to_json(&report)?);
+    } else if !args.quiet || failed > 0 {
+        wmr_base::say!("{}", summary_line(&report));
+    }
+    let loud = !args.quiet || failed > 0;
+    for (path, what) in [(&args.report, "report"), (&args.html, "page")] {
+        if let Some(p) = path.as_ref().filter(|_| loud) {
+            note(format!("{what}: {}", wmr_base::shown::path(p)));
+        }
+    }
+    if let Some(d) = args.diff_dir.as_ref().filter(|_| failed > 0) {
+        note(format!("difference images: {}", wmr_base::shown::path(d)));
+    }
+    Ok(Verdict::from_passed(report.passed))
+}
+
+/// A failing image's line: its measures when it was compared, else why it was not. The name
+/// (from file names and the manifest) is shown escaped: it cannot start a line of its own.
+fn failure_line(i: &ImageReport) -> String {
+    let name = shown::text(&i.name);
+    if i.width == 0 {
+        format!("FAIL {name}: {}\n", shown::text(&i.failures.join("; ")))
+    } else {
+        wmr_output::compare::report::image_line(&ImageReport {
+            name: name.into_owned(),
+            ..i.clone()
+        })
+    }
+}
+
+/// `3 of 615 images differ in 2 of 30 scenarios`, or `all 615 images match in 30 scenarios`.
+pub fn summary_line(r: &Report) -> String {
+    let total = r.images.len();
+    let failed: Vec<&ImageReport> = r.images.iter().filter(|i| !i.passed).collect();
+    fn scenario(name: &str) -> Option<(&str, &str)> {
+        name.rsplit_once("/frames/")
+            .or_else(|| name.rsplit_once("/plots/"))
+    }
+    let mut all: Vec<&str> = r
+        .images
+        .iter()
+        .map(|i| scenario(&i.name).map_or(i.name.as_str(), |(s, _)| s))
+        .collect();
+    all.sort_unstable();
+    all.dedup();
+    let mut bad: Vec<&str> = failed
+        .iter()
+        .map(|i| scenario(&i.name).map_or(i.name.as_str(), |(s, _)| s))
+        .collect();
+    bad.sort_unstable();
+    bad.dedup();
+    if failed.is_empty() {
+        format!("all {total} images match in {} scenarios", all.len())
+    } else {
+        format!(
+            "{} of {total} images differ in {} of {} scenarios",
+            failed.len(),
+            bad.len(),
+            all.len()
+        )
+    }
+}
+
+/// Checks every manifest under `args.dir`, printing each failing image as it is found.
+fn check_dir(args: &CheckDirArgs, keep_failing: Option<&Path>) -> Result<Report, Error> {
+    let boundary = trust::Boundary::new(&args.dir, args.root.as_deref())?;
+    let paths = manifest::find(&args.dir, boundary.root(), MAX_DEPTH, MAX_MANIFESTS)?;
+    if paths.is_empty() {
+        return Err(Error::Usage(format!(
+            "{}: no {} under it (write golden sets with `wmr golden`)",
+            shown::path(&args.dir),
+            manifest::FILE
+        )));
+    }
+    // Every manifest and scenario is read, and refused, before anything is drawn.
+    let sets = paths
+        .iter()
+        .map(|p| set::read(&boundary, p))
+        .collect::<Result<Vec<_>, _>>()?;
+    crate::cmd::interrupt::install();
+    let bar = (!args.quiet && !args.json && std::io::stderr().is_terminal()).then(|| {
+        let b = indicatif::ProgressBar::new(sets.len() as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("checking [{bar:40}] {pos}/{len} {msg}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b
+    });
+    let mut painters = Painters::default();
+    // The report states one set of tolerances: the manifests', when they all agree.
+    let first = sets[0].manifest.tolerances.clone();
+    let shared = sets.iter().all(|s| s.manifest.tolerances == first);
+    let mut report = Report {
+        expected: args.dir.display().to_string(),
+        actual: "drawn again".into(),
+        tolerances: if shared { first } else { Tolerances::default() },
+        passed: true,
+        images: Vec::new(),
+        missing_in_actual: Vec::new(),
+        missing_in_expected: Vec::new(),
+    };
+    for (k, set) in sets.into_iter().enumerate() {
+        crate::cmd::interrupt::check()?;
+        let dir = set.path.parent().unwrap_or(Path::new("."));
+        let label = dir
+            .strip_prefix(&args.dir)
+            .ok()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(dir)
+            .to_string_lossy()
+            .replace('\\', "/");
+        if let Some(b) = &bar {
+            b.set_message(shown::text(&label).into_owned());
+        }
+        let scratch = Scratch::new(k);
+        let diff_dir = args.diff_dir.as_deref();
+        let mut checked = check_stable(
+            &boundary,
+            set,
+            &label,
+            &mut painters,
+            &scratch.0,
+            (diff_dir, keep_failing),
+        )?;
+        let start = report.images.len();
+        for why in &checked.scenario_failures {
+            report.images.push(failed(label.clone(), why.clone()));
+        }
+        if let Some(note) = &checked.adapter_note {
+            for i in &mut checked.images {
+                i.notes.push(note.clone());
+            }
+        }
+        report.images.append(&mut checked.images);
+        // Each failure as soon as its scenario is checked, above the progress bar.
+        let lines: String = report.images[start..]
+            .iter()
+            .filter(|i| !i.passed)
+            .map(failure_line)
+            .collect();
+        let note = checked
+            .adapter_note
+            .filter(|_| !args.quiet)
+            .map(|n| format!("note: {n}\n"))
+            .unwrap_or_default();
+        let anything = !(lines.is_empty() && note.is_empty());
+        if anything && !args.json {
+            let out = shown::lines(&format!("{note}{lines}")).into_owned();
+            match &bar {
+                Some(b) => b.suspend(|| print!("{out}")),
+                None => print!("{out}"),
+            }
+        }
+        if let Some(b) = &bar {
+            b.inc(1);
+        }
+    }
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    report.passed = report.images.iter().all(|i| i.passed);
+    Ok(report)
+}
+
+/// Draws a set again and compares what it lists; `label` prefixes image names. When `wmr
+/// golden` replaced the set meanwhile (its fingerprint changed), the set is read again from
+/// scratch and compared again (drawn again only when its manifest changed), so the check
+/// compares the old set or the new one, never a mix.
+fn check_stable(
+    boundary: &trust::Boundary,
+    mut set: set::Set,
+    label: &str,
+    painters: &mut Painters,
+    scratch: &Path,
+    (diff_dir, keep_failing): (Option<&Path>, Option<&Path>),
+) -> Result<Checked, Error> {
+    let mut outcome = draw(&set, painters, scratch)?;
+    for _ in 0..set::TRIES {
+        let n = planned_frames(&outcome);
+        let checked = compare_outcome(&set.path, &set.manifest, label, &outcome, n, diff_dir);
+        if set::fingerprint(&set.path) == set.stamp {
+            let checked = checked?;
+            if let Some(keep) = keep_failing {
+                keep_failing_images(&checked, label, &outcome, keep)?;
+            }
+            return Ok(checked);
+        }
+        let again = set::read(boundary, &set.path)?;
+        if again.manifest != set.manifest {
+            outcome = draw(&again, painters, scratch)?;
+        }
+        set = again;
+    }
+    Err(set::changing(&set.path))
+}

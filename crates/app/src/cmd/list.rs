@@ -1,0 +1,33 @@
+//! `wmr list`: the built-in scenarios with their descriptions.
+
+use std::fmt::Write as _;
+
+use crate::Error;
+use wmr_model::scenario::{Scenario, builtin};
+
+/// `wmr list` takes no arguments.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct Args {}
+
+/// The built-in scenarios, one a line: name, description, and which is the default.
+pub fn list_text() -> String {
+    let mut s = String::new();
+    for b in builtin::ALL {
+        let desc = Scenario::parse(b.source, b.name, b.name)
+            .ok()
+            .and_then(|sc| sc.description)
+            .unwrap_or_default();
+        let mark = if b.name == builtin::DEFAULT {
+            " (default)"
+        } else {
+            ""
+        };
+        let _ = writeln!(s, "{:<24} {desc}{mark}", b.name);
+    }
+    s
+}
+
+pub fn execute(_args: &Args) -> Result<super::Verdict, Error> {
+    print!("{}", list_text());
+    Ok(super::Verdict::Pass)
+}

@@ -1,0 +1,437 @@
+//! Renders every frame of a [`FramePlan`] on the CPU, frames in parallel on all cores, handed
+//! to the sink in order.
+//!
+//! The static layers are drawn once: under the path (axes, grid, reference) alone, and with
+//! the layer over it (box, ticks, labels, legend). The path and the robot are clipped to the
+//! plot, so outside the plot a frame is the static layers; each frame copies those there and
+//! the under layer with the path so far inside the plot (each worker keeps that layer and
+//! extends it by each frame's new piece of path), then draws the other runs drawn together
+//! (their paths and robots, per frame), the robot and the over layer's
+//! primitives that reach into the plot, puts the static layers back outside the plot (where
+//! those primitives drew a second time), and draws the overlay (title, marker). That gives
+//! the same pixels as drawing every layer whole ([`render_frame_whole`], which the tests
+//! compare it with) without redrawing the tick labels or the whole path every frame. A frame's
+//! pixels follow from the plan alone (the same layers, the same pieces of path in the same
+//! order) whichever worker takes it, so the bytes do not depend on the number of threads or
+//! their timing. At most [`WINDOW_PER_THREAD`] frames per worker are ahead of the sink, so
+//! memory stays bounded however long the run, and large frames are drawn by fewer workers
+//! ([`workers_within_budget`]), so it stays bounded however large the frames.
+
+use std::collections::BTreeMap;
+use std::sync::mpsc::sync_channel;
+use std::sync::{Condvar, Mutex};
+
+use super::{Canvas, RasterError, pixel_span};
+use crate::draw::Primitive;
+use wmr_base::color::WHITE;
+use wmr_model::kinematics::Trajectory;
+use crate::view::FramePlan;
+
+/// Frames each worker may have rendered ahead of the one the sink takes next.
+pub const WINDOW_PER_THREAD: usize = 2;
+
+/// Bytes the workers' own canvases (two frames each: the frame and the path so far) and the
+/// frames they may have ahead of an ordered sink take at most, all workers together: frames
+/// of 800 x 800 are drawn on every core, frames of 4096 x 4096 or more by one worker.
+pub const WORKER_BUDGET_BYTES: u64 = 384 << 20;
+
+/// How many of `threads` workers draw frames of `width` x `height` (at least one), so that
+/// their frames stay within [`WORKER_BUDGET_BYTES`]; `ordered` when the frames are also
+/// handed over in order (each worker then has up to [`WINDOW_PER_THREAD`] more).
+pub fn workers_within_budget(width: u32, height: u32, threads: usize, ordered: bool) -> usize {
+    let frame = 4 * u64::from(width) * u64::from(height);
+    let per_worker = frame.max(1) * (2 + if ordered { WINDOW_PER_THREAD as u64 } else { 0 });
+    let fit = usize::try_from(WORKER_BUDGET_BYTES / per_worker).unwrap_or(usize::MAX);
+    fit.clamp(1, threads.max(1))
+}
+
+/// The workers that draw `plan`'s frames: at most `threads`, the frames and the budget allow.
+fn worker_count(plan: &FramePlan, threads: usize, ordered: bool) -> usize {
+    let fit = workers_within_budget(plan.width, plan.height, threads, ordered);
+    fit.clamp(1, plan.rows.len().max(1))
+}
+
+/// A failure while rendering frames: the rasterizer's, a worker's panic, or the sink's.
+#[derive(Debug)]
+pub enum FrameError<E> {
+    Raster(RasterError),
+    Panicked,
+    Sink(E),
+}
+
+/// Which frames are taken and which the sink has had, shared by the workers.
+struct Progress {
+    next: usize,
+    emitted: usize,
+    stop: bool,
+}
+
+/// Takes a finished frame on the worker that drew it: its index and straight RGBA bytes.
+pub type EachFrame<'a, E> = dyn Fn(usize, &[u8]) -> Result<(), E> + Sync + 'a;
+/// Returns an image the ordered sink is done with, to be filled again.
+pub type Spare<'a> = dyn FnMut() -> Option<image::RgbaImage> + 'a;
+/// Takes frames as images, in index order.
+pub type InOrder<'a, E> = dyn FnMut(usize, image::RgbaImage) -> Result<(), E> + 'a;
+
+/// What becomes of each finished frame: handed, as straight RGBA bytes, to a function on the
+/// worker that drew it (in any order, no copy), and/or copied into an image for a sink that
+/// takes them in index order.
+struct Outputs<'a, E> {
+    each: Option<&'a EachFrame<'a, E>>,
+    /// Frames to draw (all when `None`); only without an ordered sink.
+    wanted: Option<&'a [bool]>,
+    ordered: Option<Ordered<'a, E>>,
+}
+
+struct Ordered<'a, E> {
+    spare: &'a mut Spare<'a>,
+    sink: &'a mut InOrder<'a, E>,
+}
+
+/// Draws the frames of `plan` on `threads` workers (at least one) and passes each (index,
+/// image) to `sink` in index order; `spare` hands back images the sink is done with, to be
+/// filled again.
+pub fn render_frames<E: Send>(
+    plan: &FramePlan,
+    traj: &Trajectory,
+    threads: usize,
+    mut spare: impl FnMut() -> Option<image::RgbaImage>,
+    mut sink: impl FnMut(usize, image::RgbaImage) -> Result<(), E>,
+) -> Result<(), FrameError<E>> {
+    let outputs = Outputs {
+        each: None,
+        wanted: None,
+        ordered: Some(Ordered {
+            spare: &mut spare,
+            sink: &mut sink,
+        }),
+    };
+    run(plan, traj, threads, outputs)
+}
+
+/// Draws the frames of `plan` on `threads` workers, each of which hands the frames it drew to
+/// `each` (index and straight RGBA bytes, `width * height * 4`), in any order and with no
+/// copy: a worker that also encodes what it draws. With `in_order`, the frames are also copied
+/// into images for it, in index order, on the calling thread (`spare` returns images it is
+/// done with).
+pub fn render_frames_in_place<E: Send>(
+    plan: &FramePlan,
+    traj: &Trajectory,
+    threads: usize,
+    each: &EachFrame<'_, E>,
+    in_order: Option<(&mut Spare<'_>, &mut InOrder<'_, E>)>,
+) -> Result<(), FrameError<E>> {
+    render_some_frames_in_place(plan, traj, threads, each, in_order, None)
+}
+
+/// [`render_frames_in_place`] drawing only the frames `wanted` marks (all when `None`), as a
+/// golden check needs; the path still grows through every frame, so each drawn frame is the
+/// one a whole run draws. `wanted` is ignored when frames are also asked for in order.
+pub fn render_some_frames_in_place<E: Send>(
+    plan: &FramePlan,
+    traj: &Trajectory,
+    threads: usize,
+    each: &EachFrame<'_, E>,
+    in_order: Option<(&mut Spare<'_>, &mut InOrder<'_, E>)>,
+    wanted: Option<&[bool]>,
+) -> Result<(), FrameError<E>> {
+    let outputs = Outputs {
+        each: Some(each),
+        wanted: wanted.filter(|_| in_order.is_none()),
+        ordered: in_order.map(|(spare, sink)| Ordered { spare, sink }),
+    };
+    run(plan, traj, threads, outputs)
+}
+
+fn run<E: Send>(
+    plan: &FramePlan,
+    traj: &Trajectory,
+    threads: usize,
+    outputs: Outputs<'_, E>,
+) -> Result<(), FrameError<E>> {
+    let layers = FrameLayers::new(plan).map_err(FrameError::Raster)?;
+    let count = plan.rows.len();
+    let Outputs {
+        each,
+        wanted,
+        ordered,
+    } = outputs;
+    let threads = worker_count(plan, threads, ordered.is_some());
+    // Without an ordered sink nothing waits for frames in order: no window.
+    let window = match ordered {
+        Some(_) => WINDOW_PER_THREAD * threads,
+        None => usize::MAX,
+    };
+    let progress = Mutex::new(Progress {
+        next: 0,
+        emitted: 0,
+        stop: false,
+    });
+    let turn = Condvar::new();
+    let pool: Mutex<Vec<image::RgbaImage>> = Mutex::new(Vec::new());
+    let each_error: Mutex<Option<E>> = Mutex::new(None);
+    let (tx, rx) = sync_channel::<(usize, image::RgbaImage)>(WINDOW_PER_THREAD * threads);
+    let wants_images = ordered.is_some();
+    std::thread::scope(|s| {
+        let workers: Vec<_> = (0..threads)
+            .map(|_| {
+                let tx = tx.clone();
+                let (progress, turn, pool, layers) = (&progress, &turn, &pool, &layers);
+                let each_error = &each_error;
+                s.spawn(move || {
+                    // A worker that panics stops the others, which would wait forever for the
+                    // frame it took.
+                    let _stop = StopOnPanic { progress, turn };
+                    let mut canvas = layers.under.clone();
+                    let mut trail = Trail::new(&layers.under);
+                    let mut previous = None;
+                    while let Some(frame) = take(progress, turn, count, window) {
+                        if wanted.is_some_and(|w| !w.get(frame).copied().unwrap_or(false)) {
+                            continue;
+                        }
+                        trail.extend_to(plan, frame);
+                        layers.draw(&mut canvas, &trail.canvas, plan, traj, previous, frame);
+                        previous = Some(frame);
+                        let rgba = canvas.rgba();
+                        if let Some(each) = each
+                            && let Err(e) = each(frame, &rgba)
+                        {
+                            lock(each_error).get_or_insert(e);
+                            lock(progress).stop = true;
+                            turn.notify_all();
+                            break;
+                        }
+                        if wants_images {
+                            let mut img = lock(pool).pop().unwrap_or_default();
+                            if img.dimensions() == (plan.width, plan.height) {
+                                img.copy_from_slice(&rgba);
+                            } else {
+                                img = image::RgbaImage::from_raw(
+                                    plan.width,
+                                    plan.height,
+                                    rgba.into_owned(),
+                                )
+                                .expect("the canvas has the plan's size");
+                            }
+                            if tx.send((frame, img)).is_err() {
+                                break;
+                            }
+                        }
+                    }
+                })
+            })
+            .collect();
+        drop(tx);
+        let mut emitted = 0;
+        let mut result = Ok(());
+        if let Some(Ordered { spare, sink }) = ordered {
+            let mut ready = BTreeMap::new();
+            'receive: for (frame, img) in rx.iter() {
+                ready.insert(frame, img);
+                while let Some(img) = ready.remove(&emitted) {
+                    if let Err(e) = sink(emitted, img) {
+                        result = Err(FrameError::Sink(e));
+                        break 'receive;
+                    }
+                    emitted += 1;
+                    if let Some(img) = spare() {
+                        lock(&pool).push(img);
+                    }
+                    lock(&progress).emitted = emitted;
+                    turn.notify_all();
+                }
+            }
+            lock(&progress).stop = true;
+            turn.notify_all();
+        }
+        drop(rx);
+        let panicked = workers.into_iter().any(|w| w.join().is_err());
+        if let Some(e) = lock(&each_error).take() {
+            return Err(FrameError::Sink(e));
+        }
+        if panicked {
+            return Err(FrameError::Panicked);
+        }
+        let done = if wants_images {
+            emitted
+        } else {
+            lock(&progress).next
+        };
+        if result.is_ok() && done < count {
+            result = Err(FrameError::Panicked);
+        }
+        result
+    })
+}
+
+/// The static layers of a run's frames, drawn once.
+struct FrameLayers {
+    /// White, then the under layer.
+    under: Canvas,
+    /// The under layer, then the over layer.
+    both: Canvas,
+    /// The pixels of the plot, where the path and robot are drawn.
+    plot: (u32, u32, u32, u32),
+    /// The over layer's primitives that reach into the plot (drawn whole: a clip would round
+    /// their edges differently from the whole frame's).
+    over_in_plot: Vec<Primitive>,
+    /// The pixels those primitives may touch.
+    over_reach: (u32, u32, u32, u32),
+}
+
+impl FrameLayers {
+    fn new(plan: &FramePlan) -> Result<Self, RasterError> {
+        let mut under = Canvas::new(plan.width, plan.height, WHITE)?;
+        under.draw(&plan.under);
+        let mut both = under.clone();
+        both.draw(&plan.over);
+        let plot = plan.axes.plot;
+        let over_in_plot: Vec<Primitive> = plan
+            .over
+            .iter()
+            .filter(|p| p.bounds().is_none_or(|b| b.meets(&plot)))
+            .cloned()
+            .collect();
+        let (w, h) = (plan.width, plan.height);
+        let over_reach = reach(&over_in_plot, w, h);
+        Ok(Self {
+            plot: pixel_span(plot, w, h),
+            over_reach,
+            under,
+            both,
+            over_in_plot,
+        })
+    }
+
+    /// Frame `frame` into `canvas`, from `trail` (the under layer with the path up to it).
+    /// `canvas` holds frame `previous` when there is one: then outside the plot it differs
+    /// from the static layers only where that frame's overlay (the title) drew, which is
+    /// put back; otherwise it is composed whole.
+    fn draw(
+        &self,
+        canvas: &mut Canvas,
+        trail: &Canvas,
+        plan: &FramePlan,
+        traj: &Trajectory,
+        previous: Option<usize>,
+        frame: usize,
+    ) {
+        let (w, h) = (plan.width, plan.height);
+        match previous {
+            None => canvas.compose(&self.both, trail, self.plot),
+            Some(p) => {
+                canvas.copy_inside(trail, self.plot);
+                for item in plan.overlay(traj, p) {
+                    canvas.copy_outside(&self.both, reach(&[item], w, h), self.plot);
+                }
+            }
+        }
+        canvas.draw(&plan.companion_primitives(frame));
+        canvas.draw(&plan.robot_primitives(frame));
+        canvas.draw(&self.over_in_plot);
+        canvas.copy_outside(&self.both, self.over_reach, self.plot);
+        canvas.draw(&plan.overlay(traj, frame));
+    }
+}
+
+/// The whole pixels `items` may touch, as a span (x0, y0, x1, y1) within a `w` x `h` image;
+/// the whole image for an item without finite bounds.
+fn reach(items: &[Primitive], w: u32, h: u32) -> (u32, u32, u32, u32) {
+    let mut span: Option<(u32, u32, u32, u32)> = None;
+    for item in items {
+        let b = match item.bounds() {
+            Some(b) => b,
+            None => return (0, 0, w, h),
+        };
+        let x0 = b.x0.floor().clamp(0.0, w as f32) as u32;
+        let y0 = b.y0.floor().clamp(0.0, h as f32) as u32;
+        let x1 = (b.x1.ceil().clamp(0.0, w as f32) as u32).max(x0);
+        let y1 = (b.y1.ceil().clamp(0.0, h as f32) as u32).max(y0);
+        span = Some(match span {
+            None => (x0, y0, x1, y1),
+            Some(s) => (s.0.min(x0), s.1.min(y0), s.2.max(x1), s.3.max(y1)),
+        });
+    }
+    span.unwrap_or((0, 0, 0, 0))
+}
+
+/// Frame `frame` drawn layer by layer over the whole image, as the GPU path draws a frame:
+/// the reference the composed frames of [`render_frames`] are tested against.
+pub fn render_frame_whole(
+    plan: &FramePlan,
+    traj: &Trajectory,
+    frame: usize,
+) -> Result<image::RgbaImage, RasterError> {
+    let mut canvas = Canvas::new(plan.width, plan.height, WHITE)?;
+    canvas.draw(&plan.under);
+    for f in 0..=frame {
+        canvas.draw(&plan.path_piece(f));
+    }
+    canvas.draw(&plan.companion_primitives(frame));
+    canvas.draw(&plan.robot_primitives(frame));
+    canvas.draw(&plan.over);
+    canvas.draw(&plan.overlay(traj, frame));
+    Ok(canvas.to_image())
+}
+
+/// A worker's under layer with the path drawn so far: extended piece by piece as the worker
+/// takes later frames (each worker takes frames in increasing order), so no frame strokes the
+/// whole path again. The pieces are those of every frame up to the current one, in order, so
+/// the pixels are the same whichever frames a worker took before.
+struct Trail {
+    canvas: Canvas,
+    /// Pieces of frames before this one are drawn.
+    next: usize,
+}
+
+impl Trail {
+    fn new(under: &Canvas) -> Self {
+        Self {
+            canvas: under.clone(),
+            next: 0,
+        }
+    }
+
+    fn extend_to(&mut self, plan: &FramePlan, frame: usize) {
+        while self.next <= frame {
+            self.canvas.draw(&plan.path_piece(self.next));
+            self.next += 1;
+        }
+    }
+}
+
+struct StopOnPanic<'a> {
+    progress: &'a Mutex<Progress>,
+    turn: &'a Condvar,
+}
+
+impl Drop for StopOnPanic<'_> {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            lock(self.progress).stop = true;
+            self.turn.notify_all();
+        }
+    }
+}
+
+/// The next frame for a worker, once it is within the window of the sink; `None` when all are
+/// taken or the run stopped.
+fn take(progress: &Mutex<Progress>, turn: &Condvar, count: usize, window: usize) -> Option<usize> {
+    let mut p = lock(progress);
+    loop {
+        if p.stop || p.next >= count {
+            return None;
+        }
+        if p.next < p.emitted + window {
+            p.next += 1;
+            return Some(p.next - 1);
+        }
+        p = turn.wait(p).unwrap_or_else(|e| e.into_inner());
+    }
+}
+
+/// Locks a mutex; a worker that panicked while holding it left nothing half-written that
+/// matters here (its frame is simply missing, which the caller reports).
+fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
