@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::Instant;
 
-use wmr_app::cmd::run::{Options, run_scenario};
+use wmr_app::run::{Options, run_scenario};
 use wmr_app::scenario::{Scenario, builtin};
 
 const SCENE: &str = "lecture10-spiral";

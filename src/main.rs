@@ -6,7 +6,7 @@
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use wmr_app::cmd::{self, Verdict};
+use wmr_app::Verdict;
 
 #[derive(Parser)]
 #[command(
@@ -23,40 +23,40 @@ struct Cli {
 #[derive(Subcommand)]
 enum WmrCommand {
     /// Simulate a scenario and write trajectory.csv and summary.json.
-    Run(cmd::run::Args),
+    Run(wmr_app::run::Args),
     /// Compare two PNG files, or two folders of them file by file: exit 0 when all match,
     /// 1 when any differs beyond tolerance, 2 when they cannot be compared.
-    Compare(cmd::compare::Args),
+    Compare(wmr_app::compare_files::Args),
     /// Write golden sets: per scenario the chosen frames, the summary plots and a golden.toml
     /// manifest of the settings, renderer, tolerances and pixel hashes.
-    Golden(cmd::golden::GoldenArgs),
+    Golden(wmr_app::golden::GoldenArgs),
     /// Draw every golden set under a folder again and compare: exit 0 when all match, 1 when
     /// any image differs, 2 for bad usage or an invalid scenario or manifest, 3 when the check
     /// cannot be made (no renderer of the goldens' kind, unreadable images).
-    Check(cmd::golden::CheckDirArgs),
+    Check(wmr_app::golden::CheckDirArgs),
     /// Print a robot's wheel table, A, W, rank of A and whether it is omnidirectional.
-    Model(cmd::model::Args),
+    Model(wmr_app::model::Args),
     /// Run every variant of a sweep file (a base scenario and the keys that vary) on all
     /// cores: sweep.csv, plots of each metric against each key; `--shard K/N` runs a share and
     /// `wmr sweep merge` joins the shares.
-    Sweep(cmd::sweep::Args),
+    Sweep(wmr_app::sweep::Args),
     /// List the built-in scenarios.
-    List(cmd::list::Args),
+    List(wmr_app::list::Args),
     /// Identify the grey-box PWM model from an encoder record (CSV columns
     /// t,enc_left,enc_right,pwm_left,pwm_right), or write a synthetic record with --synthesize.
-    Identify(cmd::identify::Args),
+    Identify(wmr_app::identify::Args),
 }
 
 fn main() -> ExitCode {
     let result = match Cli::parse().command {
-        WmrCommand::Run(a) => cmd::run::execute(&a),
-        WmrCommand::Compare(a) => cmd::compare::execute(&a),
-        WmrCommand::Golden(a) => cmd::golden::execute_golden(&a),
-        WmrCommand::Check(a) => cmd::golden::execute_check(&a),
-        WmrCommand::Model(a) => cmd::model::execute(&a),
-        WmrCommand::Sweep(a) => cmd::sweep::execute(&a),
-        WmrCommand::List(a) => cmd::list::execute(&a),
-        WmrCommand::Identify(a) => cmd::identify::execute(&a),
+        WmrCommand::Run(a) => wmr_app::run::execute(&a),
+        WmrCommand::Compare(a) => wmr_app::compare_files::execute(&a),
+        WmrCommand::Golden(a) => wmr_app::golden::execute_golden(&a),
+        WmrCommand::Check(a) => wmr_app::golden::execute_check(&a),
+        WmrCommand::Model(a) => wmr_app::model::execute(&a),
+        WmrCommand::Sweep(a) => wmr_app::sweep::execute(&a),
+        WmrCommand::List(a) => wmr_app::list::execute(&a),
+        WmrCommand::Identify(a) => wmr_app::identify::execute(&a),
     };
     match result {
         Ok(Verdict::Pass) => ExitCode::SUCCESS,

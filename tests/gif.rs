@@ -6,7 +6,7 @@ mod common;
 
 use std::path::Path;
 
-use wmr_app::cmd::run::{Options, RunOutcome, run_scenario};
+use wmr_app::run::{Options, RunOutcome, run_scenario};
 use wmr_app::scenario::{RendererChoice, Scenario};
 
 /// Runs `scenario` with a GIF into `out` (frames only, no plots), on the CPU renderer.
@@ -231,7 +231,7 @@ fn fps_sets_each_frames_delay() {
     let gif = decode(&o.out_dir.join("animation.gif"));
     assert_eq!(gif.len(), 101);
     assert!(gif.iter().all(|g| g.1 == 10));
-    assert_eq!(wmr_app::cmd::run::gif_note(&o), None);
+    assert_eq!(wmr_app::run::gif_note(&o), None);
     // 200 a second, 0.5 cs each: every 4th frame while 2 cs remain for the last, which starts
     // at 50.5 cs rounded (51) - 2 = 49 cs: frames 0, 4, ..., 92 (from 46 cs), then 100.
     let s = Scenario::parse(&short_run(0.01, "fps = 200\n"), "s.toml", "s").unwrap();
@@ -242,7 +242,7 @@ fn fps_sets_each_frames_delay() {
     want.extend([3, 2]);
     assert_eq!(delays, want);
     assert!(
-        wmr_app::cmd::run::gif_note(&o)
+        wmr_app::run::gif_note(&o)
             .unwrap()
             .contains("25 of 101 frames (every 4th")
     );

@@ -12,8 +12,8 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use wmr_app::cmd::run::{Options, run_scenario};
 use wmr_app::compare::{Coverage, Tolerances, compare_paths};
+use wmr_app::run::{Options, run_scenario};
 use wmr_app::scenario::{RendererChoice, Scenario, builtin};
 
 /// The GPU references were made with Mesa lavapipe (llvmpipe, LLVM 15, Mesa 22.3), the

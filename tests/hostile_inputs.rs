@@ -61,7 +61,7 @@ fn a_ragged_or_overlong_row_is_located_and_nothing_is_written() {
 
 #[test]
 fn a_record_over_the_row_limit_is_refused_at_the_first_row_past_it() {
-    let limit = wmr_app::cmd::identify::record::MAX_RECORD_SAMPLES;
+    let limit = wmr_app::identify::record::MAX_RECORD_SAMPLES;
     assert_eq!(limit, 2_000_000);
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();

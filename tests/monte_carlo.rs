@@ -270,9 +270,9 @@ fn frames_draw_the_cloud_around_the_mean_and_the_ellipse() {
     let sim = &s.simulation;
     let run = sim.run().unwrap();
     let plan = wmr_app::view::FramePlan::new(sim, &run, &s.render);
-    let rows = wmr_app::cmd::run::monte_carlo::statistics_rows(run.trajectory.len(), Some(&plan.rows));
+    let rows = wmr_app::run::monte_carlo::statistics_rows(run.trajectory.len(), Some(&plan.rows));
     let nz = s.noise.clone().unwrap();
-    let acc = wmr_app::cmd::run::monte_carlo::accumulator(&run, rows, true, &nz);
+    let acc = wmr_app::run::monte_carlo::accumulator(&run, rows, true, &nz);
     let mc = run_cpu(sim, &nz, acc, 2).unwrap();
     let frame = plan.rows.len() - 1;
     let plain = wmr_app::raster::frames::render_frame_whole(&plan, &run.trajectory, frame).unwrap();
@@ -308,7 +308,7 @@ fn frames_draw_the_cloud_around_the_mean_and_the_ellipse() {
 #[test]
 fn summary_json_has_the_monte_carlo_entry_only_with_noise() {
     let dir = tempfile::tempdir().unwrap();
-    let opts = |name: &str| wmr_app::cmd::run::Options {
+    let opts = |name: &str| wmr_app::run::Options {
         scenario: Some(name.into()),
         out: Some(dir.path().join(name)),
         frames: false,
@@ -316,7 +316,7 @@ fn summary_json_has_the_monte_carlo_entry_only_with_noise() {
         ..Default::default()
     };
     let read = |name: &str| -> serde_json::Value {
-        wmr_app::cmd::run::run(&opts(name)).unwrap();
+        wmr_app::run::run(&opts(name)).unwrap();
         let text = std::fs::read_to_string(dir.path().join(name).join("summary.json")).unwrap();
         serde_json::from_str(&text).unwrap()
     };
@@ -413,9 +413,9 @@ fn the_gpu_redraw_box_covers_the_cloud() {
     let sim = &s.simulation;
     let run = sim.run().unwrap();
     let plan = wmr_app::view::FramePlan::new(sim, &run, &s.render);
-    let rows = wmr_app::cmd::run::monte_carlo::statistics_rows(run.trajectory.len(), Some(&plan.rows));
+    let rows = wmr_app::run::monte_carlo::statistics_rows(run.trajectory.len(), Some(&plan.rows));
     let nz = s.noise.clone().unwrap();
-    let acc = wmr_app::cmd::run::monte_carlo::accumulator(&run, rows, true, &nz);
+    let acc = wmr_app::run::monte_carlo::accumulator(&run, rows, true, &nz);
     let mc = wmr_app::render::monte_carlo::run_gpu(&ctx, sim, &nz, acc).unwrap();
     let plan = wmr_app::view::FramePlan::with_monte_carlo(sim, &run, &s.render, &mc);
     let frames = |redraw| {

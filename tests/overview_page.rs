@@ -12,7 +12,7 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use common::browser::{chromium_for, headless, screenshot};
-use wmr_app::cmd::run::{Options, VectorFormats, run_scenario};
+use wmr_app::run::{Options, VectorFormats, run_scenario};
 use wmr_app::scenario::{RendererChoice, Scenario, builtin};
 
 /// Appended to a copy of the page: once the page has loaded and every video has its data (or
@@ -234,7 +234,7 @@ fn a_page_of_runs_drawn_together_has_a_section_per_run_and_loads() {
         wmr_app::kinematics::Integrator::Euler,
         wmr_app::kinematics::Integrator::Exact,
     ];
-    let outcome = wmr_app::cmd::run::together::run_together(&sources, &integrators, &opts).unwrap();
+    let outcome = wmr_app::run::together::run_together(&sources, &integrators, &opts).unwrap();
     assert_eq!(outcome.files.last(), Some(&dir.join("index.html")));
     let page = std::fs::read_to_string(dir.join("index.html")).unwrap();
     for name in [

@@ -293,7 +293,8 @@ fn frames_handed_over_in_place_are_the_frames_in_order() {
     }
     // A refusal stops the run and is reported as the sink's.
     let refuse = |i: usize, _: &[u8]| if i == 5 { Err("no") } else { Ok(()) };
-    let r = wmr_app::raster::frames::render_frames_in_place(&plan, &run.trajectory, 2, &refuse, None);
+    let r =
+        wmr_app::raster::frames::render_frames_in_place(&plan, &run.trajectory, 2, &refuse, None);
     assert!(matches!(
         r,
         Err(wmr_app::raster::frames::FrameError::Sink("no"))

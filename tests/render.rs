@@ -2,7 +2,9 @@
 
 mod common;
 
-use wmr_app::kinematics::{Integrator, Pose, Robot, Run, SegmentInput, SegmentPlan, Simulation, Twist};
+use wmr_app::kinematics::{
+    Integrator, Pose, Robot, Run, SegmentInput, SegmentPlan, Simulation, Twist,
+};
 use wmr_app::render::compute::{RunGeometry, path_vertices_cpu, read_buffer};
 use wmr_app::render::frames::{Redraw, render_frames, render_frames_as};
 use wmr_app::render::{GpuContext, RenderError};
@@ -391,9 +393,9 @@ fn a_reference_path_is_drawn_dashed_under_the_path() {
     assert!(on > 80 && off > 40, "{on} on, {off} off");
     // The legend names it.
     assert!(
-        plan.over
-            .iter()
-            .any(|p| matches!(p, wmr_app::draw::Primitive::Text { text, .. } if text == "Reference"))
+        plan.over.iter().any(
+            |p| matches!(p, wmr_app::draw::Primitive::Text { text, .. } if text == "Reference")
+        )
     );
 }
 

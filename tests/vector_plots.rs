@@ -139,7 +139,10 @@ fn svg_plots_rasterize_to_the_png_plots() {
     // What writing a run's vector plots costs (printed; the test profile builds wmr at -O1).
     let scenes = plot_scenes("lecture10-spiral", 1.0);
     let start = std::time::Instant::now();
-    let svgs: Vec<String> = scenes.iter().map(|(_, s)| wmr_app::vector::to_svg(s)).collect();
+    let svgs: Vec<String> = scenes
+        .iter()
+        .map(|(_, s)| wmr_app::vector::to_svg(s))
+        .collect();
     let svg_time = start.elapsed();
     let pdf_bytes: usize = svgs
         .iter()

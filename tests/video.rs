@@ -9,7 +9,7 @@ mod common;
 use std::io::Cursor;
 use std::path::Path;
 
-use wmr_app::cmd::run::{Options, RunOutcome, run_scenario};
+use wmr_app::run::{Options, RunOutcome, run_scenario};
 use wmr_app::scenario::{RendererChoice, Scenario};
 
 /// A 1 s run at `dt`, frames of `size`, with more `[render]` keys; `[render]` is line 12.
@@ -205,7 +205,7 @@ fn speed_divides_every_frames_time_in_the_video_and_the_gif() {
                 "{keys}"
             );
         }
-        let timing = wmr_app::cmd::run::gif_timing(&o.scenario, 11);
+        let timing = wmr_app::run::gif_timing(&o.scenario, 11);
         assert_eq!(timing.delays_cs[0], delay_cs, "{keys}");
         // The GIF lasts as long as the video, to its centisecond rounding.
         let video_cs = 11.0 * ticks as f64 / f64::from(timescale) * 100.0;

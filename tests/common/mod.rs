@@ -67,8 +67,9 @@ impl TestRenderer {
         match self {
             TestRenderer::Cpu => wmr_app::raster::render_scene(scene).expect("CPU render"),
             TestRenderer::Gpu(ctx) => {
-                let mut r = wmr_app::render::Renderer::new(ctx, scene.width, scene.height, title_px)
-                    .expect("renderer");
+                let mut r =
+                    wmr_app::render::Renderer::new(ctx, scene.width, scene.height, title_px)
+                        .expect("renderer");
                 r.render(ctx, scene).expect("GPU render")
             }
         }

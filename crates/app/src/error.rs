@@ -3,12 +3,12 @@
 
 use std::path::PathBuf;
 
-use crate::cmd::identify::record::RecordError;
+use crate::identify::record::RecordError;
 use wmr_model::dynamics::IdentifyError;
 use wmr_model::kinematics::simulate::RunError;
+use wmr_model::scenario::ScenarioError;
 use wmr_output::output::transaction::TransactionError;
 use wmr_output::output::{OutputError, WriteError};
-use wmr_model::scenario::ScenarioError;
 
 /// Everything that can stop a command. Exit code 2 for bad input (usage, scenario, record), 1
 /// for failures while running (I/O, numerics, the GPU, a bug).
@@ -50,7 +50,7 @@ pub enum Error {
     /// SIGINT or SIGTERM stopped the command before it committed anything.
     #[error(
         "interrupted by {}; nothing of this run was kept, the output keeps its previous run",
-        crate::cmd::interrupt::signal_name(*.0)
+        crate::interrupt::signal_name(*.0)
     )]
     Interrupted(i32),
     /// A sweep ran and wrote its table, but some variants' runs failed (their rows say why).

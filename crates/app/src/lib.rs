@@ -10,8 +10,17 @@
 //! and the leaves ([`infile`], [`shown`], [`located`], [`numfmt`], [`markup`]).
 #![forbid(unsafe_code)]
 
-pub mod cmd;
+pub mod compare_files;
 pub mod error;
+pub mod golden;
+pub mod identify;
+pub mod interrupt;
+pub mod list;
+pub mod model;
+mod outputs;
+pub mod painter;
+pub mod run;
+pub mod sweep;
 
 pub use wmr_base::{color, infile, located, markup, numfmt, say, say_err, shown};
 pub use wmr_draw::{draw, plot, raster, vector, view};
@@ -21,3 +30,70 @@ pub use wmr_model::{control, dynamics, kinematics, scenario};
 pub use wmr_output::{compare, output};
 
 pub use error::Error;
+
+/// How a command that checks something ended when it did not fail.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Verdict {
+    /// Done, and everything compared matched (exit 0).
+    Pass,
+    /// A comparison found differences beyond tolerance (exit 1): not an error, not a pass.
+    Differ,
+}
+
+impl Verdict {
+    pub fn from_passed(passed: bool) -> Self {
+        if passed { Self::Pass } else { Self::Differ }
+    }
+}
+
+/// JSON for stdout. Serializing the crate's own report types cannot fail (maps have string
+/// keys; non-finite numbers become null), so a failure is a bug.
+pub(crate) fn to_json<T: serde::Serialize>(value: &T) -> Result<String, crate::Error> {
+    serde_json::to_string_pretty(value).map_err(|e| crate::Error::Internal(e.to_string()))
+}
+
+/// Clap value parser: a finite number > 0.
+pub(crate) fn positive(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("must be positive (got {v})"))
+    }
+}
+
+/// Clap value parser: a finite number >= 0.
+pub(crate) fn non_negative(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("must be a number >= 0 (got {v})"))
+    }
+}
+
+/// Clap value parser: a number in 0..=1.
+pub(crate) fn unit_interval(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
+    if (0.0..=1.0).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!("{v} is not between 0 and 1"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn value_parsers_refuse_what_they_should() {
+        assert_eq!(positive("0.5"), Ok(0.5));
+        assert!(positive("0").is_err() && positive("-1").is_err() && positive("inf").is_err());
+        assert!(positive("NaN").is_err() && positive("x").is_err());
+        assert_eq!(non_negative("0"), Ok(0.0));
+        assert!(non_negative("-0.1").is_err() && non_negative("NaN").is_err());
+        assert_eq!(unit_interval("1"), Ok(1.0));
+        assert!(unit_interval("1.01").is_err() && unit_interval("NaN").is_err());
+    }
+}

@@ -9,8 +9,8 @@ use super::legend::{Legend, LegendEntry, LegendPlace, Swatch};
 use super::line_spec::{LineSpec, LineSpecError, LineStyle, Marker};
 use super::marker;
 use super::ticks;
-use wmr_base::color::{Rgba, WHITE, darker, matlab_color};
 use crate::draw::{Primitive, Rect, Scene};
+use wmr_base::color::{Rgba, WHITE, darker, matlab_color};
 
 /// MATLAB's default colour order (R2014b on), for series given no colour.
 pub const COLOR_ORDER: [Rgba; 7] = [

@@ -23,9 +23,9 @@ use std::sync::{Condvar, Mutex};
 
 use super::{Canvas, RasterError, pixel_span};
 use crate::draw::Primitive;
+use crate::view::FramePlan;
 use wmr_base::color::WHITE;
 use wmr_model::kinematics::Trajectory;
-use crate::view::FramePlan;
 
 /// Frames each worker may have rendered ahead of the one the sink takes next.
 pub const WINDOW_PER_THREAD: usize = 2;

@@ -4,11 +4,11 @@
 //! paths) leaves it free, with entries for the per-frame marks [`super::FramePlan::marks`]
 //! draws. Pure layout, like the frame plan it belongs to.
 
-use wmr_base::color::Rgba;
 use crate::draw::{Primitive, Rect};
-use wmr_model::kinematics::{Pose, Run, Simulation};
 use crate::plot::legend::{Legend, LegendEntry, Swatch};
 use crate::plot::{AxesLayout, LineStyle, Marker, decimate, marker};
+use wmr_base::color::Rgba;
+use wmr_model::kinematics::{Pose, Run, Simulation};
 use wmr_model::scenario::RenderSettings;
 
 /// The lookahead circle's and point's colours (MATLAB's red and a darker green).

@@ -5,11 +5,11 @@
 //! the CPU versions here are the reference the GPU output is tested against. It must not know
 //! `control` (controllers are seen only through `kinematics`' trait), the GPU or files.
 
-use wmr_base::color::{Rgba, darker};
 use crate::draw::{Primitive, Rect, Vertex};
-use wmr_model::kinematics::{Run, Simulation, Trajectory};
 use crate::plot::legend::POSE_EDGE;
 use crate::plot::{AxesLayout, AxesSpec, Marker, Style, marker, ticks};
+use wmr_base::color::{Rgba, darker};
+use wmr_model::kinematics::{Run, Simulation, Trajectory};
 use wmr_model::scenario::RenderSettings;
 
 use super::frame_layers::{LOOKAHEAD_CIRCLE, LOOKAHEAD_POINT, static_layers};

@@ -1,9 +1,9 @@
 //! The identification figure: measured (grey) against simulated (blue) v and w, as the
 //! navigation assignment's figure 11. Pure layout over a fit; knows nothing of files or GPUs.
 
-use wmr_model::dynamics::Fit;
 use crate::plot::figure::letter;
 use crate::plot::{Axes, Figure, Series};
+use wmr_model::dynamics::Fit;
 
 /// Measured (grey) against simulated (blue) v and w, as the assignment's figure 11.
 pub fn figure(t: &[f64], v: &[f64], w: &[f64], fit: &Fit, width: u32, height: u32) -> Figure {

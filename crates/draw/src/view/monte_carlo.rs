@@ -8,10 +8,10 @@
 //! `[noise]` has no cloud and draws exactly as before.
 
 use crate::draw::{Primitive, Rect, color::Rgba};
-use wmr_model::kinematics::monte_carlo::MonteCarloRun;
-use wmr_model::kinematics::{Run, Simulation};
 use crate::plot::legend::{LegendEntry, Swatch};
 use crate::plot::{Figure, Marker};
+use wmr_model::kinematics::monte_carlo::MonteCarloRun;
+use wmr_model::kinematics::{Run, Simulation};
 use wmr_model::scenario::RenderSettings;
 
 use super::FramePlan;

@@ -13,9 +13,9 @@
 //! ([`RobotShape::steered`]) and placed per frame at the run's steering angles, a castor with
 //! the link from its steering axis to its wheel.
 
-use wmr_base::color::{Rgba, darker};
 use crate::draw::scene::{tessellate_polygon, tessellate_polyline};
 use crate::draw::{Rect, Vertex};
+use wmr_base::color::{Rgba, darker};
 use wmr_model::kinematics::wheel::WheelType;
 use wmr_model::kinematics::{Robot, RobotKind, Wheel};
 

@@ -3,14 +3,14 @@
 //! renderer draws them. It reads runs from `kinematics` and must not know `control` (the
 //! tracking error is [`wmr_model::kinematics::pose_error`]'s), the GPU or files.
 
+use crate::plot::figure::{COLOR_ORDER, letter};
+use crate::plot::{Axes, Figure, Patch, Series, decimate};
+use crate::view::RobotShape;
 use wmr_model::kinematics::simulate::SegmentReport;
 use wmr_model::kinematics::{
     InputKind, Pose, Robot, RobotKind, Run, Simulation, Trajectory, pose_error,
 };
-use crate::plot::figure::{COLOR_ORDER, letter};
-use crate::plot::{Axes, Figure, Patch, Series, decimate};
 use wmr_model::scenario::RenderSettings;
-use crate::view::RobotShape;
 
 /// A named figure: `name` is the PNG's file stem in `plots/`.
 pub struct SummaryPlot {

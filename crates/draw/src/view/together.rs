@@ -13,12 +13,12 @@
 use super::frame_layers::LegendRuns;
 use super::frame_plan::{FramePlan, frame_geometry, placed_parts, view_extent};
 use super::robot_shape::RobotShape;
-use wmr_base::color::Rgba;
 use crate::draw::{Primitive, Rect};
-use wmr_model::kinematics::{Pose, Run, Simulation};
 use crate::plot::figure::COLOR_ORDER;
 use crate::plot::legend::{LegendEntry, Swatch};
 use crate::plot::{AxesLayout, Marker, Style};
+use wmr_base::color::Rgba;
+use wmr_model::kinematics::{Pose, Run, Simulation};
 use wmr_model::scenario::RenderSettings;
 
 /// Most runs one picture holds: beyond that the legend and the colours stop telling them apart.

@@ -5,10 +5,10 @@
 
 use super::summary::{SummaryPlot, robot_patches, series, time_axes, waypoint_series};
 use super::together::{RunToDraw, run_color};
-use wmr_base::color::Rgba;
 use crate::plot::figure::letter;
 use crate::plot::{Axes, Figure, Series};
 use crate::view::RobotShape;
+use wmr_base::color::Rgba;
 
 /// Run `index`'s colour in the plots: the first run's path colour, then MATLAB's `lines`.
 fn color_of(runs: &[RunToDraw<'_>], index: usize) -> Rgba {

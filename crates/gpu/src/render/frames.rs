@@ -17,11 +17,11 @@ use std::collections::{HashMap, VecDeque};
 use super::compute::RunGeometry;
 use super::pipeline::{Draw, PendingFrame, Region, Renderer, Target};
 use super::{GpuContext, RenderError};
+use wmr_base::color::WHITE;
 use wmr_draw::draw::Rect;
 use wmr_draw::draw::Vertex;
-use wmr_base::color::WHITE;
-use wmr_model::kinematics::Trajectory;
 use wmr_draw::view::FramePlan;
+use wmr_model::kinematics::Trajectory;
 
 /// Frames submitted ahead of the one being read back.
 const IN_FLIGHT: usize = 2;

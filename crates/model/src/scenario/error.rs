@@ -2,7 +2,6 @@
 //! and serde errors with the closest valid key or value named when the file used an unknown
 //! one. It must not know what any table or key means.
 
-
 /// An invalid scenario: the located error every TOML file of wmr's gives.
 pub use wmr_base::located::LocatedError as ScenarioError;
 /// Builds errors against one scenario's text.

@@ -54,14 +54,15 @@ impl Scenario {
     /// Reads a scenario from a file.
     pub fn from_path(path: &Path) -> Result<Self, ScenarioError> {
         let label = path.display().to_string();
-        let src = wmr_base::infile::read_text(path, MAX_FILE_BYTES).map_err(|why| ScenarioError {
-            file: label.clone(),
-            line: None,
-            column: None,
-            key: None,
-            message: format!("the scenario file {why}"),
-            source_line: None,
-        })?;
+        let src =
+            wmr_base::infile::read_text(path, MAX_FILE_BYTES).map_err(|why| ScenarioError {
+                file: label.clone(),
+                line: None,
+                column: None,
+                key: None,
+                message: format!("the scenario file {why}"),
+                source_line: None,
+            })?;
         // The file's stem names the output when the file has no `name`: only the characters a
         // `name` may hold survive, so a file name cannot put a newline or `..` into paths and
         // messages.

@@ -359,7 +359,8 @@ fn listed(dir: &Path) -> Result<BTreeSet<String>, TransactionError> {
         Ok(m) if m.file_type().is_symlink() => return Err(bad("is a symbolic link".into())),
         Ok(_) => {}
     }
-    let text = wmr_base::infile::read_text(&path, MAX_MARKER_BYTES).map_err(|r| bad(r.to_string()))?;
+    let text =
+        wmr_base::infile::read_text(&path, MAX_MARKER_BYTES).map_err(|r| bad(r.to_string()))?;
     Ok(serde_json::from_str::<Marker>(&text)
         .map(|m| m.entries.into_iter().collect())
         .unwrap_or_default())

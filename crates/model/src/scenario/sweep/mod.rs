@@ -4,7 +4,7 @@
 //! A variant is the base scenario's text with each swept key set to its value (edited in
 //! place, see [`key`]), parsed and checked by [`Scenario::parse`] like any scenario file, so
 //! a variant is refused exactly as the same file would be, at the base file's line. Knows
-//! nothing of running, drawing or writing; `cmd::sweep` does that.
+//! nothing of running, drawing or writing; `wmr_app::sweep` does that.
 
 mod bounds;
 pub mod key;

@@ -21,7 +21,7 @@ pub fn toml_error(loc: &Source<'_>, e: &toml::de::Error) -> Located {
         let message = format!("missing required key `{field}`");
         return loc.error(span, Some(field), message);
     }
-    let key = named("unknown field `")
-        .or_else(|| e.span().and_then(|r| key_on_line(loc.src, r.start)));
+    let key =
+        named("unknown field `").or_else(|| e.span().and_then(|r| key_on_line(loc.src, r.start)));
     loc.error(e.span(), key, msg)
 }

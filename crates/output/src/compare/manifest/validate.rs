@@ -61,11 +61,11 @@ fn span(p: &Option<Place>) -> Option<Range<usize>> {
 }
 
 /// Most frames a set may have been made from: one per step of the longest run a scenario
-/// allows (its step limit + 1; `cmd::golden` checks that the two agree).
+/// allows (its step limit + 1; `wmr_app::golden` checks that the two agree).
 pub const MAX_FRAME_COUNT: usize = 5_000_001;
 
 /// Largest frame or plot side a set may have been drawn at (the scenario limit, which
-/// `cmd::golden` checks this agrees with).
+/// `wmr_app::golden` checks this agrees with).
 pub const MAX_RENDER_SIDE: u32 = 8192;
 
 /// Checks every value of `m`, parsed from `loc.src`.

@@ -7,8 +7,8 @@ use std::fmt::Write as _;
 
 use super::super::summary::{PoseJson, SegmentJson, Summary};
 use super::{RunSection, escape};
-use wmr_model::dynamics::sizing::Sizing;
 use wmr_base::numfmt::Fixed;
+use wmr_model::dynamics::sizing::Sizing;
 
 /// A table cell for a number: `decimals` shown, the JSON value in the title.
 fn num(x: f64, decimals: usize) -> String {

@@ -12,13 +12,13 @@ use std::path::{Path, PathBuf};
 
 use super::{Scratch, render_into};
 use crate::Error;
-use crate::cmd::Verdict;
-use crate::cmd::painter::Painter;
-use crate::cmd::run::RunOutcome;
+use crate::Verdict;
+use crate::painter::Painter;
+use crate::run::RunOutcome;
+use wmr_base::shown;
+use wmr_model::scenario::{RendererChoice, Scenario};
 use wmr_output::compare::manifest::{self, ImageRecord, Manifest};
 use wmr_output::compare::{ImageReport, Report, Tolerances, compare_images, load_png};
-use wmr_model::scenario::{RendererChoice, Scenario};
-use wmr_base::shown;
 
 /// `wmr check DIR`.
 #[derive(clap::Args, Debug, Clone)]
@@ -150,7 +150,7 @@ fn compare_outcome(
         ));
     }
     for (k, rec) in m.images.iter().enumerate() {
-        crate::cmd::interrupt::check()?;
+        crate::interrupt::check()?;
         let golden = trust::golden_image(path, dir, k, &rec.path)?;
         checked.images.push(check_image(
             golden.as_deref(),
@@ -333,9 +333,9 @@ pub fn execute_check(args: &CheckDirArgs) -> Result<Verdict, Error> {
             wmr_base::shown::path(&args.dir)
         )));
     }
-    crate::cmd::interrupt::install();
+    crate::interrupt::install();
     // Every output claimed before the check, so one wmr must not write is refused first.
-    let outputs = crate::cmd::outputs::ReportOutputs::begin(
+    let outputs = crate::outputs::ReportOutputs::begin(
         args.diff_dir.as_deref(),
         args.report.as_deref(),
         args.html.as_deref(),
@@ -345,7 +345,7 @@ pub fn execute_check(args: &CheckDirArgs) -> Result<Verdict, Error> {
     let mut inner = args.clone();
     inner.diff_dir = outputs.diff.as_ref().map(|t| t.path().to_path_buf());
     let report = check_dir(&inner, kept.as_ref().map(|k| k.0.as_path()))?;
-    crate::cmd::interrupt::check()?;
+    crate::interrupt::check()?;
     let failed = report.images.iter().filter(|i| !i.passed).count();
     if let (Some(md), Some(tx)) = (&args.report, &outputs.report) {
         let text = wmr_output::compare::report::markdown(&report, md, args.diff_dir.as_deref());
@@ -371,7 +371,7 @@ pub fn execute_check(args: &CheckDirArgs) -> Result<Verdict, Error> {
         }
     };
     if args.json {
-        println!("{}", crate::cmd::to_json(&report)?);
+        println!("{}", crate::to_json(&report)?);
     } else if !args.quiet || failed > 0 {
         wmr_base::say!("{}", summary_line(&report));
     }
@@ -450,7 +450,7 @@ fn check_dir(args: &CheckDirArgs, keep_failing: Option<&Path>) -> Result<Report,
         .iter()
         .map(|p| set::read(&boundary, p))
         .collect::<Result<Vec<_>, _>>()?;
-    crate::cmd::interrupt::install();
+    crate::interrupt::install();
     let bar = (!args.quiet && !args.json && std::io::stderr().is_terminal()).then(|| {
         let b = indicatif::ProgressBar::new(sets.len() as u64);
         b.set_style(
@@ -473,7 +473,7 @@ fn check_dir(args: &CheckDirArgs, keep_failing: Option<&Path>) -> Result<Report,
         missing_in_expected: Vec::new(),
     };
     for (k, set) in sets.into_iter().enumerate() {
-        crate::cmd::interrupt::check()?;
+        crate::interrupt::check()?;
         let dir = set.path.parent().unwrap_or(Path::new("."));
         let label = dir
             .strip_prefix(&args.dir)

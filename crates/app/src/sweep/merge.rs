@@ -17,12 +17,12 @@ use std::time::Instant;
 use super::table::{self, SweepInfo, Table};
 use super::{SweepOutcome, Verdict, failed_rows, plots};
 use crate::Error;
-use crate::cmd::painter::Painter;
-use wmr_output::output::create_dir;
-use wmr_output::output::transaction::Transaction;
+use crate::painter::Painter;
+use wmr_base::shown;
 use wmr_model::scenario::RendererChoice;
 use wmr_model::scenario::sweep::{Sweep, SweepRender};
-use wmr_base::shown;
+use wmr_output::output::create_dir;
+use wmr_output::output::transaction::Transaction;
 
 /// The most shard folders one merge reads.
 pub const MAX_SHARD_DIRS: usize = super::shard::MAX_SHARDS;
@@ -47,7 +47,7 @@ pub struct MergeArgs {
 }
 
 pub fn execute(args: &MergeArgs) -> Result<Verdict, Error> {
-    crate::cmd::interrupt::install();
+    crate::interrupt::install();
     let outcome = merge(
         &args.shards,
         &args.out,
@@ -84,7 +84,7 @@ pub fn merge(
     let mut rows = Vec::new();
     let mut total_bytes = 0u64;
     for (dir, info) in dirs.iter().zip(&infos) {
-        crate::cmd::interrupt::check()?;
+        crate::interrupt::check()?;
         let t = read_shard_table(dir, info, &header, &mut total_bytes)?;
         rows.extend(t.rows);
     }
@@ -110,7 +110,7 @@ pub fn merge(
         let variants = staging.join("variants");
         create_dir(&variants)?;
         for dir in dirs {
-            crate::cmd::interrupt::check()?;
+            crate::interrupt::check()?;
             link_tree(&dir.join("variants"), &variants, dir, 1)?;
         }
     }
@@ -124,7 +124,7 @@ pub fn merge(
         ..first.clone()
     };
     info.write(&staging.join("sweep.json"))?;
-    crate::cmd::interrupt::check()?;
+    crate::interrupt::check()?;
     tx.commit()?;
     Ok(SweepOutcome {
         out_dir: out.to_path_buf(),

@@ -6,7 +6,9 @@ use std::path::{Path, PathBuf};
 
 use super::{Verdict, unit_interval};
 use crate::Error;
-use wmr_output::compare::{Alpha, Coverage, Progress, Report, Tolerances, compare_paths_with, html};
+use wmr_output::compare::{
+    Alpha, Coverage, Progress, Report, Tolerances, compare_paths_with, html,
+};
 use wmr_output::output;
 
 /// `wmr compare EXPECTED ACTUAL [tolerances]`.

@@ -5,16 +5,16 @@ use std::path::{Path, PathBuf};
 
 use super::Options;
 use crate::Error;
-use crate::cmd::painter::Painter;
+use crate::painter::Painter;
 use wmr_base::color::WHITE;
+use wmr_draw::view::FramePlan;
+use wmr_draw::view::palette::opaque_rgb8;
 use wmr_model::kinematics::Run;
+use wmr_model::scenario::Scenario;
 use wmr_output::output::frames::{FrameSink, FrameSinkConfig, GifConfig, VideoConfig};
 use wmr_output::output::gif::GifTiming;
 use wmr_output::output::summary::RenderReport;
 use wmr_output::output::video::VideoTiming;
-use wmr_model::scenario::Scenario;
-use wmr_draw::view::FramePlan;
-use wmr_draw::view::palette::opaque_rgb8;
 
 /// Draws every frame into `DIR/frames/` (and `DIR/animation.gif`, `DIR/animation.mp4`), with
 /// the Monte Carlo samples' cloud and ellipse when there are samples.
@@ -87,7 +87,7 @@ pub(super) fn render_plan_animation(
     let result = painter.frames(plan, &run.trajectory, &sink, wanted.as_deref());
     // The writers' own error, when they stopped, explains a refused frame.
     let written = sink.finish()?;
-    crate::cmd::interrupt::check()?;
+    crate::interrupt::check()?;
     if !result? {
         return Err(Error::Internal(
             "the frame writers stopped without an error".into(),

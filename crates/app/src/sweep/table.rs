@@ -12,10 +12,12 @@ use sha2::{Digest, Sha256};
 
 use super::shard::Shard;
 use crate::Error;
-use wmr_output::output;
-use wmr_model::scenario::sweep::key::KeyPath;
-use wmr_model::scenario::sweep::{Combine, MAX_KEYS, MAX_VARIANTS, METRIC_GROUPS, Sweep, SweepRender};
 use wmr_base::shown;
+use wmr_model::scenario::sweep::key::KeyPath;
+use wmr_model::scenario::sweep::{
+    Combine, MAX_KEYS, MAX_VARIANTS, METRIC_GROUPS, Sweep, SweepRender,
+};
+use wmr_output::output;
 
 /// The largest `sweep.json` read back.
 pub const MAX_INFO_BYTES: u64 = 1 << 20;
@@ -187,7 +189,7 @@ fn csv_message(e: &csv::Error) -> String {
 impl SweepInfo {
     /// Writes into a staging folder (the transaction syncs it).
     pub fn write(&self, path: &Path) -> Result<(), Error> {
-        let text = crate::cmd::to_json(self)?;
+        let text = crate::to_json(self)?;
         output::write_in_staging(path, |w| writeln!(w, "{text}"))?;
         Ok(())
     }

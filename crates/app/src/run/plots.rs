@@ -4,9 +4,9 @@
 use std::path::{Path, PathBuf};
 
 use crate::Error;
-use crate::cmd::painter::Painter;
-use wmr_output::output::{self, create_dir};
+use crate::painter::Painter;
 use wmr_draw::view::SummaryPlot;
+use wmr_output::output::{self, create_dir};
 
 /// Which vector files each summary plot gets beside its PNG.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -29,12 +29,12 @@ pub(super) fn render_plots(
 ) -> Result<Vec<String>, Error> {
     let dir = out_dir.join("plots");
     create_dir(&dir)?;
-    let style =
-        wmr_draw::plot::Style::for_size(cfg.plot_width, cfg.plot_height).scaled_text(cfg.font_scale);
+    let style = wmr_draw::plot::Style::for_size(cfg.plot_width, cfg.plot_height)
+        .scaled_text(cfg.font_scale);
     let mut drawer = painter.scenes(cfg.plot_width, cfg.plot_height, style.title_px)?;
     let mut names = Vec::new();
     for p in figures {
-        crate::cmd::interrupt::check()?;
+        crate::interrupt::check()?;
         let scene = p.figure.scene();
         let img = drawer.draw(&scene)?;
         let path = dir.join(format!("{}.png", p.name));

@@ -7,8 +7,8 @@ use std::fmt::Write as _;
 use super::Verdict;
 use crate::Error;
 use wmr_base::numfmt::Fixed;
-pub use wmr_output::output::model::{ModelJson, WheelJson};
 use wmr_model::scenario::Scenario;
+pub use wmr_output::output::model::{ModelJson, WheelJson};
 
 /// `wmr model SCENARIO [--json]`.
 #[derive(clap::Args, Debug, Clone)]

@@ -15,14 +15,14 @@ use super::page::{PageRun, write_overview};
 use super::plots::render_plots;
 use super::{Options, check_frame_count, describe_simulation, load, slip_warnings};
 use crate::Error;
-use crate::cmd::painter::Painter;
+use crate::painter::Painter;
+use wmr_draw::view::together_plots::together_plots;
+use wmr_draw::view::{MAX_RUNS, RunToDraw, plan_together};
 use wmr_model::kinematics::{Integrator, Run};
+use wmr_model::scenario::{MAX_STEPS, Scenario, builtin};
 use wmr_output::output::summary::{self, RenderReport, RunEntry, TogetherDocument};
 use wmr_output::output::transaction::Transaction;
 use wmr_output::output::{self, create_dir};
-use wmr_model::scenario::{MAX_STEPS, Scenario, builtin};
-use wmr_draw::view::together_plots::together_plots;
-use wmr_draw::view::{MAX_RUNS, RunToDraw, plan_together};
 
 /// One run of a together run, before and after simulating.
 pub struct TogetherRun {
@@ -217,11 +217,11 @@ pub fn run_together(
         .out
         .clone()
         .unwrap_or_else(|| Path::new("out").join(format!("{}-together", first.simulation.name)));
-    crate::cmd::interrupt::check()?;
+    crate::interrupt::check()?;
     let tx = Transaction::folder(&target)?;
     let staging = tx.path().to_path_buf();
     let (render, mut files) = write_together(&runs, painter.as_ref(), &staging, opts)?;
-    crate::cmd::interrupt::check()?;
+    crate::interrupt::check()?;
     tx.commit()?;
     for f in &mut files {
         if let Ok(rel) = f.strip_prefix(&staging) {

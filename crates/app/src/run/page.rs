@@ -5,10 +5,10 @@
 use std::path::{Path, PathBuf};
 
 use crate::Error;
+use wmr_model::scenario::Scenario;
 use wmr_output::output;
 use wmr_output::output::overview::{Animation, Overview, RunSection};
 use wmr_output::output::summary::{RenderReport, Summary};
-use wmr_model::scenario::Scenario;
 
 /// One run of the folder, as the page shows it.
 pub(super) struct PageRun<'a> {

@@ -5,14 +5,14 @@
 use std::path::{Path, PathBuf};
 
 use super::Verdict;
-use super::compare::CheckArgs;
 use super::painter::Painter;
 use crate::Error;
-use wmr_output::compare::Coverage;
+use crate::compare_files::CheckArgs;
 use wmr_model::kinematics::{Integrator, Run};
+use wmr_model::scenario::{RendererChoice, Scenario, builtin};
+use wmr_output::compare::Coverage;
 use wmr_output::output::summary::RenderReport;
 use wmr_output::output::transaction::Transaction;
-use wmr_model::scenario::{RendererChoice, Scenario, builtin};
 
 mod animation;
 pub mod monte_carlo;

@@ -13,10 +13,10 @@ use super::Verdict;
 use super::painter::Painter;
 use super::run::{Options, check_frame_count, write::write_run};
 use crate::Error;
-use wmr_output::output::create_dir;
-use wmr_output::output::transaction::Transaction;
 use wmr_model::scenario::RendererChoice;
 use wmr_model::scenario::sweep::{Sweep, SweepRender, cell};
+use wmr_output::output::create_dir;
+use wmr_output::output::transaction::Transaction;
 
 pub mod merge;
 pub mod metrics;

@@ -3,12 +3,12 @@
 //! is one it covers, the CPU threads otherwise), and the `monte_carlo` entry of `summary.json`.
 
 use crate::Error;
-use crate::cmd::painter::Painter;
+use crate::painter::Painter;
+use wmr_draw::view::monte_carlo::MAX_CLOUD_DOTS;
 use wmr_model::kinematics::monte_carlo::{Accumulator, MonteCarloRun, NoiseModel, run_cpu};
 use wmr_model::kinematics::{Run, Simulation};
-use wmr_output::output::summary::MonteCarloJson;
 use wmr_model::scenario::Scenario;
-use wmr_draw::view::monte_carlo::MAX_CLOUD_DOTS;
+use wmr_output::output::summary::MonteCarloJson;
 
 /// Rows the spread plot has at most (besides the frames' rows).
 const SPREAD_ROWS: usize = 1000;

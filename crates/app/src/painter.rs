@@ -5,13 +5,13 @@
 
 use crate::Error;
 use wmr_draw::draw::Scene;
-use wmr_model::kinematics::Trajectory;
-use wmr_output::output::frames::FrameSink;
 use wmr_draw::raster;
+use wmr_draw::view::FramePlan;
 use wmr_gpu::render::frames::{FrameError, Redraw, render_frames_reusing};
 use wmr_gpu::render::{GpuContext, RenderError, Renderer};
+use wmr_model::kinematics::Trajectory;
 use wmr_model::scenario::RendererChoice;
-use wmr_draw::view::FramePlan;
+use wmr_output::output::frames::FrameSink;
 
 /// The renderer a command draws with, opened once and shared by its frames and plots.
 pub enum Painter {

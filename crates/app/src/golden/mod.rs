@@ -21,13 +21,13 @@ use super::Verdict;
 use super::painter::Painter;
 use super::run::{Options, RunOutcome, run_scenario_on, simulate, write_run_outcome};
 use crate::Error;
+use wmr_model::kinematics::simulate::Run;
+use wmr_model::scenario::{RendererChoice, Scenario};
 use wmr_output::compare::manifest::{self, ImageRecord, Manifest, RenderRecord};
 use wmr_output::compare::{Tolerances, load_png};
-use wmr_model::kinematics::simulate::Run;
 use wmr_output::output::WriteError;
 use wmr_output::output::leftovers::ScratchRoot;
 use wmr_output::output::transaction::{self, Transaction};
-use wmr_model::scenario::{RendererChoice, Scenario};
 
 /// `wmr golden SCENARIO... --out DIR`.
 #[derive(clap::Args, Debug, Clone)]

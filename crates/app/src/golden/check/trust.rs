@@ -7,10 +7,10 @@
 use std::path::{Component, Path, PathBuf};
 
 use crate::Error;
-use wmr_output::compare::manifest::{Manifest, ManifestError};
 use wmr_base::infile::{self, Escape};
-use wmr_model::scenario::{Scenario, builtin};
 use wmr_base::shown;
+use wmr_model::scenario::{Scenario, builtin};
+use wmr_output::compare::manifest::{Manifest, ManifestError};
 
 /// The root every manifest's paths must stay inside (resolved, no links).
 pub struct Boundary {
@@ -210,6 +210,9 @@ mod tests {
     fn manifest_limits_are_the_scenario_limits() {
         use wmr_output::compare::manifest;
         assert_eq!(manifest::MAX_RENDER_SIDE, wmr_model::scenario::MAX_SIDE);
-        assert_eq!(manifest::MAX_FRAME_COUNT, wmr_model::scenario::MAX_STEPS + 1);
+        assert_eq!(
+            manifest::MAX_FRAME_COUNT,
+            wmr_model::scenario::MAX_STEPS + 1
+        );
     }
 }

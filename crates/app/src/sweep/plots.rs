@@ -7,9 +7,9 @@ use rayon::prelude::*;
 
 use super::table::Table;
 use crate::Error;
-use crate::cmd::painter::Painter;
-use wmr_output::output::{self, create_dir};
+use crate::painter::Painter;
 use wmr_draw::view::sweep_plots::{Column, SWEEP_PLOT_SIZE, sweep_plots};
+use wmr_output::output::{self, create_dir};
 
 fn columns<'a>(table: &'a Table, names: &'a [String]) -> Vec<Column<'a>> {
     names

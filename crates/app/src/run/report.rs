@@ -4,8 +4,8 @@
 use std::fmt::Write as _;
 
 use super::{RunOutcome, gif_timing};
-use wmr_model::kinematics::Run;
 use wmr_base::numfmt::Fixed;
+use wmr_model::kinematics::Run;
 use wmr_model::scenario::Scenario;
 
 /// The note for the terminal when a run's GIF leaves frames out.

@@ -11,10 +11,10 @@ use serde::Serialize;
 
 use super::{Verdict, non_negative, positive};
 use crate::Error;
+use record::{MAX_RECORD_SAMPLES, MIN_RECORD_SAMPLES, Record, bad, read_record, sample_time};
 use wmr_model::dynamics::{self, Fit, IdentifyInput, Params, SynthesisInput};
 use wmr_output::output::transaction::Transaction;
 use wmr_output::output::{self, create_dir};
-use record::{MAX_RECORD_SAMPLES, MIN_RECORD_SAMPLES, Record, bad, read_record, sample_time};
 
 /// `wmr identify DATA.csv [...]` or `wmr identify --synthesize PARAMS --out data.csv [...]`.
 #[derive(clap::Args, Debug, Clone)]

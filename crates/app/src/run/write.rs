@@ -8,12 +8,12 @@ use super::Options;
 use super::animation::render_animation;
 use super::plots::render_plots;
 use crate::Error;
-use crate::cmd::painter::Painter;
+use crate::painter::Painter;
+use wmr_draw::view::summary_plots;
 use wmr_model::kinematics::Run;
+use wmr_model::scenario::Scenario;
 use wmr_output::output;
 use wmr_output::output::summary::{self, RenderReport};
-use wmr_model::scenario::Scenario;
-use wmr_draw::view::summary_plots;
 
 /// What a run wrote: the render report, the files, and the Monte Carlo samples' outcome.
 pub(super) type Written = (

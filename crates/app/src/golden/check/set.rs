@@ -8,9 +8,9 @@ use std::path::{Path, PathBuf};
 
 use super::trust::Boundary;
 use crate::Error;
-use wmr_output::compare::manifest::{self, Manifest};
-use wmr_model::scenario::Scenario;
 use wmr_base::shown;
+use wmr_model::scenario::Scenario;
+use wmr_output::compare::manifest::{self, Manifest};
 
 /// How often a set that keeps changing while it is read is read again before giving up.
 pub const TRIES: usize = 8;
