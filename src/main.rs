@@ -6,6 +6,8 @@
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
+
+mod cli;
 use wmr_app::Verdict;
 
 #[derive(Parser)]
