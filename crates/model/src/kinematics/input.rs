@@ -42,6 +42,21 @@ pub enum InputKind {
 }
 
 impl InputKind {
+    /// Every kind, in the order a scenario's messages list them.
+    pub const ALL: [Self; 11] = [
+        Self::WheelSpeeds,
+        Self::MotorRpm,
+        Self::BodyVelocity,
+        Self::Unicycle,
+        Self::Reference,
+        Self::Profile,
+        Self::Pursuit,
+        Self::GoTo,
+        Self::Pwm,
+        Self::Car,
+        Self::Synchro,
+    ];
+
     /// The scenario key of this kind, as written in `summary.json`.
     pub fn key(&self) -> &'static str {
         match self {
@@ -237,6 +252,27 @@ mod tests {
         for (kind, key) in closed_loop {
             assert_eq!(kind.key(), key);
         }
+    }
+
+    #[test]
+    fn every_kind_is_listed_once_with_its_own_key() {
+        let keys: Vec<_> = InputKind::ALL.iter().map(InputKind::key).collect();
+        assert_eq!(
+            keys,
+            [
+                "wheel_speeds",
+                "motor_rpm",
+                "body_velocity",
+                "unicycle",
+                "reference",
+                "profile",
+                "pursuit",
+                "goto",
+                "pwm",
+                "car",
+                "synchro"
+            ]
+        );
     }
 
     #[test]

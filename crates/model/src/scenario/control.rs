@@ -9,9 +9,10 @@ use std::ops::Range;
 use super::check::{finite, not_negative};
 use super::error::{Located, ScenarioError};
 use super::file::{GotoFile, ProfileFile, PursuitFile, S, SegmentFile};
+use super::input::ClosedLoop;
 use crate::control::drive::{Motion, ProfileDrive, Pursuit};
 use crate::control::goto::{GoToInput, GoToPose};
-use crate::control::profile::Trapezoid;
+use crate::control::profile::{Profile, Trapezoid};
 use crate::control::pure_pursuit::{PurePursuit, PursuitError};
 use crate::kinematics::{Pose, Robot, SegmentInput, Twist};
 
@@ -83,12 +84,7 @@ pub(super) fn wheel_limit(
     }
 }
 
-fn profile(
-    loc: &Located,
-    p: &ProfileFile,
-    span: Range<usize>,
-    key: &str,
-) -> R<(Trapezoid, Motion)> {
+fn profile(loc: &Located, p: &ProfileFile, span: Range<usize>, key: &str) -> R<(Profile, Motion)> {
     let k = |f: &str| format!("{key}.{f}");
     let (distance, motion, scale) = match (&p.distance, &p.rotation_deg, &p.rotation_rad) {
         (Some(d), None, None) => (d, Motion::Straight, 1.0),
@@ -115,37 +111,37 @@ fn profile(
         decel: positive(loc, &p.decel, &k("decel"))?.abs() * scale,
         max_speed: positive(loc, &p.max_speed, &k("max_speed"))? * scale,
     };
-    t.plan()
+    let planned = t
+        .plan()
         .map_err(|e| loc.at(distance.span(), key, format!("unreachable profile: {e}")))?;
-    Ok((t, motion))
+    Ok((planned, motion))
 }
 
 fn pursuit_error(loc: &Located, e: PursuitError, span: Range<usize>, key: &str) -> ScenarioError {
     loc.at(span, key, e.to_string())
 }
 
-/// The input of a closed-loop segment and, for a profile, the steps it needs.
-pub fn resolve(
+/// The closed-loop input `input` of segment `index` (whose table is `s`) and, for a profile,
+/// the steps it needs.
+pub(super) fn resolve(
     loc: &Located,
     robot: &Robot,
     dt: f64,
     index: usize,
     s: &SegmentFile,
+    input: ClosedLoop,
     steps: Option<usize>,
 ) -> R<(SegmentInput, Option<usize>)> {
     let key = |f: &str| format!("segment[{index}].{f}");
-    if let Some(r) = &s.reference {
-        let input = super::reference::input(loc, robot, dt, s, r, steps, &key)?;
-        return Ok((input, None));
+    match input {
+        ClosedLoop::Reference(r) => Ok((
+            super::reference::input(loc, robot, dt, s, r, steps, &key)?,
+            None,
+        )),
+        ClosedLoop::Profile(p) => profile_input(loc, robot, dt, p, &key),
+        ClosedLoop::Pursuit(p) => Ok((pursuit_input(loc, robot, s, p, &key)?, None)),
+        ClosedLoop::GoTo(g) => Ok((goto_input(loc, robot, s, g, &key)?, None)),
     }
-    if let Some(p) = &s.profile {
-        return profile_input(loc, robot, dt, p, &key);
-    }
-    if let Some(p) = &s.pursuit {
-        return Ok((pursuit_input(loc, robot, s, p, &key)?, None));
-    }
-    let g = s.goto.as_ref().expect("one closed-loop input is present");
-    Ok((goto_input(loc, robot, s, g, &key)?, None))
 }
 
 /// A trapezoidal profile, straight or in place, and the steps it takes.
@@ -156,14 +152,13 @@ fn profile_input(
     p: &S<ProfileFile>,
     key: &dyn Fn(&str) -> String,
 ) -> R<(SegmentInput, Option<usize>)> {
-    let (t, motion) = profile(loc, p.get_ref(), p.span(), &key("profile"))?;
+    let (planned, motion) = profile(loc, p.get_ref(), p.span(), &key("profile"))?;
     let twist = if motion == Motion::Straight {
         Twist::new(1.0, 0.0, 0.0)
     } else {
         Twist::new(0.0, 0.0, 1.0)
     };
     check_reach(loc, robot, p.span(), &key("profile"), twist)?;
-    let planned = t.plan().expect("checked above");
     let need = (planned.total_time() / dt - 1e-9).ceil().max(1.0) as usize;
     Ok((
         SegmentInput::Controlled(Box::new(ProfileDrive {

@@ -14,12 +14,21 @@ mod tests {
     use super::*;
 
     #[test]
-    fn unknown_field_message_is_parsed() {
-        let (what, got, exp) =
-            parse_unknown("unknown field `wheel_radus`, expected one of `kind`, `wheel_radius`")
-                .unwrap();
-        assert_eq!((what.as_str(), got.as_str()), ("field", "wheel_radus"));
-        assert_eq!(exp, vec!["kind", "wheel_radius"]);
+    fn an_unknown_field_is_named_with_the_closest_valid_one() {
+        let src = "kind = \"differential\"\nwheel_radus = 0.1\n";
+        let l = Located {
+            file: "f.toml",
+            src,
+        };
+        let e = toml::from_str::<super::super::file::RobotFile>(src).unwrap_err();
+        let e = l.from_toml(&e);
+        assert_eq!(e.key.as_deref(), Some("wheel_radus"));
+        assert!(
+            e.message
+                .starts_with("unknown field `wheel_radus`; did you mean `wheel_radius`? (valid: kind, wheel_radius, "),
+            "{e}"
+        );
+        let exp = ["kind".to_string(), "wheel_radius".to_string()];
         assert_eq!(
             closest("wheel_radus", &exp).as_deref(),
             Some("wheel_radius")

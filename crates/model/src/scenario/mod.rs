@@ -12,6 +12,7 @@ mod control;
 mod dynamics;
 pub mod error;
 pub mod file;
+mod input;
 mod noise;
 mod reference;
 mod render;

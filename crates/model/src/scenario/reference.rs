@@ -283,8 +283,11 @@ pub(super) fn input(
         }
     };
     let limit = wheel_limit(loc, robot, s, &key("max_wheel_speed"))?;
-    let mut reference =
-        Reference::new(sh).map_err(|e| loc.at(r.span(), key("reference"), e.to_string()))?;
+    let new =
+        |sh| Reference::new(sh).map_err(|e| loc.at(r.span(), key("reference"), e.to_string()));
+    // One to evaluate now, and a fresh one for the run.
+    let tracked = new(sh.clone())?;
+    let mut reference = new(sh)?;
     // Evaluate the whole segment now: a formula that gives NaN is bad input, not a crash later.
     let n = steps.unwrap_or(0);
     let stride = (n / 20_000).max(1);
@@ -302,11 +305,6 @@ pub(super) fn input(
             Ok(_) => {}
         }
     }
-    let tracking = Tracking::new(
-        Reference::new(reference.shape.clone()).expect("checked above"),
-        gains,
-        limit,
-        0.0,
-    );
+    let tracking = Tracking::new(tracked, gains, limit, 0.0);
     Ok(SegmentInput::Controlled(Box::new(tracking)))
 }

@@ -1,6 +1,6 @@
-//! The `[[segment]]` list: each segment's one input, its duration in whole steps of `dt`, and
-//! the open-loop inputs (wheel speeds, motor rpm, body twist, unicycle, PWM). Closed-loop inputs
-//! are built in [`super::control`].
+//! The `[[segment]]` list: each segment's one input (typed once by [`super::input`]), its
+//! duration in whole steps of `dt`, and the open-loop inputs (wheel speeds, motor rpm, body
+//! twist, unicycle, PWM). Closed-loop inputs are built in [`super::control`].
 //!
 //! It checks segments against a robot, a time step and a PWM model it is given; it must not
 //! know how those tables are read, nor run anything.
@@ -12,10 +12,11 @@ use super::control;
 use super::dynamics::PwmModel;
 use super::error::{Located, ScenarioError};
 use super::file::{S, SegmentFile};
+use super::input::{ClosedLoop, Input, OpenLoop};
 use super::steering;
 use crate::dynamics::drive::PwmDrive;
 use crate::kinematics::robot::Steering;
-use crate::kinematics::{Robot, RobotKind, SegmentInput, SegmentPlan, Twist};
+use crate::kinematics::{InputKind, Robot, RobotKind, SegmentInput, SegmentPlan, Twist};
 
 type R<T> = Result<T, ScenarioError>;
 
@@ -93,25 +94,20 @@ impl Seg<'_> {
     }
 }
 
-/// Inputs that a controller turns into wheel speeds, step by step.
-fn is_closed_loop(input: &str) -> bool {
-    matches!(input, "reference" | "profile" | "pursuit" | "goto")
-}
-
 fn resolve(cx: &SegmentContext, seg: &Seg) -> R<SegmentPlan> {
     let steers_only = cx.robot.steerable_count() > 0
         && (seg.file.steering_deg.is_some() || seg.file.steering_rate_deg_s.is_some());
-    let input = the_input(cx.loc, seg, steers_only)?;
+    let input = Input::of(cx.loc, seg.file, seg.index, seg.span.clone(), steers_only)?;
     let steering_input = steering::steering(
         cx.loc,
         cx.robot,
         seg.file,
         &|f| seg.key(f),
-        input.as_ref().map(|(k, _)| *k),
+        input.map(|i| i.kind()),
     )?;
-    let Some((k, span)) = input else {
+    let Some(input) = input else {
         // Only turning the wheels: the driven wheels stand still.
-        let steps = steps(cx, seg, "steering")?.expect("a duration");
+        let steps = steps(cx, seg, None)?.ok_or_else(|| missing_duration(cx, seg, false))?;
         return Ok(SegmentPlan {
             label: seg.file.label.clone(),
             steps,
@@ -121,30 +117,30 @@ fn resolve(cx: &SegmentContext, seg: &Seg) -> R<SegmentPlan> {
     };
     // Independently steered wheels turn to whatever twist a controller asks for; coupled
     // steering (a car, a synchro drive) takes its own inputs only.
-    let controllable = cx.robot.steering == Steering::Independent && is_closed_loop(k);
-    if cx.robot.steerable_count() > 0 && !steering::STEERED_INPUTS.contains(&k) && !controllable {
+    let controllable = cx.robot.steering == Steering::Independent && input.is_closed_loop();
+    if cx.robot.steerable_count() > 0
+        && !steering::STEERED_INPUTS.contains(&input.kind())
+        && !controllable
+    {
+        let inputs: Vec<&str> = steering::STEERED_INPUTS.iter().map(|k| k.key()).collect();
         return Err(cx.loc.at(
-            span,
-            seg.key(k),
+            input.span(),
+            seg.key(input.key()),
             format!(
                 "robot kind `{}` steers its wheels: drive it with {}",
                 cx.robot.kind.name(),
-                steering::STEERED_INPUTS.join(", ")
+                inputs.join(", ")
             ),
         ));
     }
-    refuse_extras(cx.loc, seg, k)?;
-    let steps = steps(cx, seg, k)?;
-    let (steps, input) = if is_closed_loop(k) {
-        closed_loop(cx, seg, span, steps)?
-    } else {
-        let steps = steps.expect("constant inputs have a duration");
-        let input = if k == "pwm" {
-            pwm(cx, seg, span)?
-        } else {
-            open_loop(cx, seg, k, span)?
-        };
-        (steps, input)
+    refuse_extras(cx.loc, seg, &input)?;
+    let steps = steps(cx, seg, Some(&input))?;
+    let (steps, input) = match input {
+        Input::Closed(c) => closed_loop(cx, seg, c, steps)?,
+        Input::Open(o) => (
+            steps.ok_or_else(|| missing_duration(cx, seg, false))?,
+            open_loop(cx, seg, o)?,
+        ),
     };
     Ok(SegmentPlan {
         label: seg.file.label.clone(),
@@ -154,73 +150,31 @@ fn resolve(cx: &SegmentContext, seg: &Seg) -> R<SegmentPlan> {
     })
 }
 
-/// The segment's one input key and its span (None: a segment that only steers, when
-/// `steers_only` allows it).
-fn the_input(
-    loc: &Located,
-    seg: &Seg,
-    steers_only: bool,
-) -> R<Option<(&'static str, Range<usize>)>> {
-    let s = seg.file;
-    let inputs: Vec<(&str, Range<usize>)> = [
-        ("wheel_speeds", s.wheel_speeds.as_ref().map(S::span)),
-        ("motor_rpm", s.motor_rpm.as_ref().map(S::span)),
-        ("body_velocity", s.body_velocity.as_ref().map(S::span)),
-        ("unicycle", s.unicycle.as_ref().map(S::span)),
-        ("reference", s.reference.as_ref().map(S::span)),
-        ("profile", s.profile.as_ref().map(S::span)),
-        ("pursuit", s.pursuit.as_ref().map(S::span)),
-        ("goto", s.goto.as_ref().map(S::span)),
-        ("pwm", s.pwm.as_ref().map(S::span)),
-        ("car", s.car.as_ref().map(S::span)),
-        ("synchro", s.synchro.as_ref().map(S::span)),
-    ]
-    .into_iter()
-    .filter_map(|(k, sp)| sp.map(|sp| (k, sp)))
-    .collect();
-    match inputs.len() {
-        0 if steers_only => Ok(None),
-        0 => Err(loc.at(
-            seg.span.clone(),
-            format!("segment[{}]", seg.index),
-            "needs one input: wheel_speeds, motor_rpm, body_velocity, unicycle, reference, profile, pursuit, goto, pwm, car or synchro",
-        )),
-        1 => Ok(Some(inputs[0].clone())),
-        _ => Err(loc.at(
-            inputs[1].1.clone(),
-            seg.key(inputs[1].0),
-            format!(
-                "a segment takes one input, but it has both `{}` and `{}`",
-                inputs[0].0, inputs[1].0
-            ),
-        )),
-    }
-}
-
 /// Refuses `gain` and `max_wheel_speed` on inputs they do not tune.
-fn refuse_extras(loc: &Located, seg: &Seg, k: &str) -> R<()> {
+fn refuse_extras(loc: &Located, seg: &Seg, input: &Input) -> R<()> {
     let s = seg.file;
     for (extra, sp, applies) in [
-        ("gain", s.gain.as_ref().map(S::span), k == "reference"),
+        ("gain", s.gain.as_ref().map(S::span), input.takes_gain()),
         (
             "max_wheel_speed",
             s.max_wheel_speed.as_ref().map(S::span),
-            matches!(k, "reference" | "pursuit" | "goto"),
+            input.takes_max_wheel_speed(),
         ),
     ] {
         if let (Some(sp), false) = (sp, applies) {
             return Err(loc.at(
                 sp,
                 seg.key(extra),
-                format!("does not apply to a `{k}` segment"),
+                format!("does not apply to a `{}` segment", input.key()),
             ));
         }
     }
     Ok(())
 }
 
-/// The duration in whole steps of `dt`; `None` only for a profile that leaves it out.
-fn steps(cx: &SegmentContext, seg: &Seg, k: &str) -> R<Option<usize>> {
+/// The duration in whole steps of `dt`; `None` only where the input may leave it out (a
+/// profile). `input` is None for a segment that only steers.
+fn steps(cx: &SegmentContext, seg: &Seg, input: Option<&Input>) -> R<Option<usize>> {
     let dt = cx.dt;
     match &seg.file.duration {
         Some(d) => {
@@ -240,17 +194,26 @@ fn steps(cx: &SegmentContext, seg: &Seg, k: &str) -> R<Option<usize>> {
             }
             Ok(Some(steps as usize))
         }
-        None if k == "profile" => Ok(None),
-        None => Err(cx.loc.at(
-            seg.span.clone(),
-            seg.key("duration"),
-            if is_closed_loop(k) {
-                "missing required key `duration` (for pursuit and goto: the time limit, in s)"
-            } else {
-                "missing required key `duration` (s)"
-            },
+        None if input.is_some_and(|i| !i.needs_duration()) => Ok(None),
+        None => Err(missing_duration(
+            cx,
+            seg,
+            input.is_some_and(Input::is_closed_loop),
         )),
     }
+}
+
+/// The segment has no `duration`, and its input needs one.
+fn missing_duration(cx: &SegmentContext, seg: &Seg, closed_loop: bool) -> ScenarioError {
+    cx.loc.at(
+        seg.span.clone(),
+        seg.key("duration"),
+        if closed_loop {
+            "missing required key `duration` (for pursuit and goto: the time limit, in s)"
+        } else {
+            "missing required key `duration` (s)"
+        },
+    )
 }
 
 /// A reference, profile, pursuit or goto input, and the steps it runs: the given duration,
@@ -258,115 +221,81 @@ fn steps(cx: &SegmentContext, seg: &Seg, k: &str) -> R<Option<usize>> {
 fn closed_loop(
     cx: &SegmentContext,
     seg: &Seg,
-    span: Range<usize>,
+    input: ClosedLoop,
     steps: Option<usize>,
 ) -> R<(usize, SegmentInput)> {
     let (dt, s) = (cx.dt, seg.file);
-    let (input, needed) = control::resolve(cx.loc, cx.robot, dt, seg.index, s, steps)?;
+    let (plan, needed) = control::resolve(cx.loc, cx.robot, dt, seg.index, s, input, steps)?;
     let steps = match (steps, needed) {
         (Some(given), Some(need)) if given < need => {
-            return Err(cx.loc.at(s.duration.as_ref().map_or(span, S::span), seg.key("duration"), format!(
+            let span = s.duration.as_ref().map_or(input.span(), S::span);
+            return Err(cx.loc.at(span, seg.key("duration"), format!(
                 "the profile takes {:.6} s ({need} steps), longer than the segment's {} s; leave `duration` out to fit it",
                 need as f64 * dt, given as f64 * dt
             )));
         }
         (Some(given), _) => given,
         (None, Some(need)) => need,
-        (None, None) => unreachable!("only a profile may leave out its duration"),
+        // Only a profile leaves out its duration, and it gives its own length.
+        (None, None) => return Err(missing_duration(cx, seg, true)),
     };
-    Ok((steps, input))
+    Ok((steps, plan))
 }
 
 /// PWM inputs [left, right] through the scenario's grey-box model.
-fn pwm(cx: &SegmentContext, seg: &Seg, span: Range<usize>) -> R<SegmentInput> {
-    let loc = cx.loc;
+fn pwm(cx: &SegmentContext, seg: &Seg, values: &S<Vec<f64>>) -> R<SegmentInput> {
+    let (loc, span, key) = (cx.loc, values.span(), seg.key(InputKind::Pwm.key()));
     let Some(m) = cx.model else {
         return Err(loc.at(
             span,
-            seg.key("pwm"),
+            key,
             "PWM inputs need the grey-box model: add [dynamics.model] with p1..p6",
         ));
     };
-    let pwm = numbers::<2>(
-        loc,
-        seg.file.pwm.as_ref().expect("present"),
-        &seg.key("pwm"),
-        "[left, right] in percent",
-    )?;
+    let pwm = numbers::<2>(loc, values, &key, "[left, right] in percent")?;
     if let Some(v) = pwm.iter().find(|v| v.abs() > 100.0) {
         return Err(loc.at(
             span,
-            seg.key("pwm"),
+            key,
             format!("PWM is a duty cycle in percent: each value must be -100 to 100 (got {v})"),
         ));
     }
     // The model's (v, w) drive the robot as a unicycle: it must turn and go forward.
-    control::check_reach(
-        loc,
-        cx.robot,
-        span.clone(),
-        &seg.key("pwm"),
-        Twist::new(1.0, 0.0, 1.0),
-    )?;
+    control::check_reach(loc, cx.robot, span, &key, Twist::new(1.0, 0.0, 1.0))?;
     let first = !m.first_seen.replace(true);
     let drive = PwmDrive::new(m.params, pwm, m.initial, first, m.state.clone());
     Ok(SegmentInput::Controlled(Box::new(drive)))
 }
 
-/// Wheel speeds, motor rpm, a body twist or unicycle (v, omega), held for the segment.
-fn open_loop(cx: &SegmentContext, seg: &Seg, k: &str, span: Range<usize>) -> R<SegmentInput> {
-    let (loc, s) = (cx.loc, seg.file);
-    let (input, twist) = match k {
-        "wheel_speeds" => (
-            SegmentInput::WheelSpeeds(wheel_list(
-                cx,
-                seg,
-                s.wheel_speeds.as_ref().unwrap(),
-                k,
-                "rad/s",
-            )?),
-            None,
-        ),
-        "motor_rpm" => (
-            SegmentInput::MotorRpm(wheel_list(
-                cx,
-                seg,
-                s.motor_rpm.as_ref().unwrap(),
-                k,
-                "rpm",
-            )?),
-            None,
-        ),
-        "car" | "synchro" => {
-            let v = if k == "car" { &s.car } else { &s.synchro };
-            let input = steering::motion(loc, cx.robot, v.as_ref().unwrap(), &seg.key(k), k)?;
-            return Ok(input);
+/// Wheel speeds, motor rpm, a body twist, unicycle (v, omega), PWM, or a car's or synchro
+/// drive's speed and steering, held for the segment.
+fn open_loop(cx: &SegmentContext, seg: &Seg, input: OpenLoop) -> R<SegmentInput> {
+    let (loc, k) = (cx.loc, input.kind().key());
+    let (span, key) = (input.values().span(), seg.key(k));
+    match input {
+        OpenLoop::WheelSpeeds(v) => Ok(SegmentInput::WheelSpeeds(wheel_list(
+            cx, seg, v, k, "rad/s",
+        )?)),
+        OpenLoop::MotorRpm(v) => Ok(SegmentInput::MotorRpm(wheel_list(cx, seg, v, k, "rpm")?)),
+        OpenLoop::Pwm(v) => pwm(cx, seg, v),
+        OpenLoop::Car(v) | OpenLoop::Synchro(v) => {
+            steering::motion(loc, cx.robot, v, &key, input.kind())
         }
-        "body_velocity" => {
-            let [u, v, r] = numbers(
-                loc,
-                s.body_velocity.as_ref().unwrap(),
-                &seg.key(k),
-                "[u, v, r]",
-            )?;
+        OpenLoop::BodyVelocity(v) => {
+            let [u, v, r] = numbers(loc, v, &key, "[u, v, r]")?;
             let t = Twist::new(u, v, r);
             if cx.robot.steerable_count() > 0 {
-                return steering::body(loc, cx.robot, t, span, &seg.key(k));
+                return steering::body(loc, cx.robot, t, span, &key);
             }
-            (SegmentInput::BodyTwist(t), Some(t))
+            check_twist(cx, seg, t, span, k)?;
+            Ok(SegmentInput::BodyTwist(t))
         }
-        _ => {
-            let [v, omega] = numbers(loc, s.unicycle.as_ref().unwrap(), &seg.key(k), "[v, omega]")?;
-            (
-                SegmentInput::Unicycle { v, omega },
-                Some(Twist::new(v, 0.0, omega)),
-            )
+        OpenLoop::Unicycle(v) => {
+            let [v, omega] = numbers(loc, v, &key, "[v, omega]")?;
+            check_twist(cx, seg, Twist::new(v, 0.0, omega), span, k)?;
+            Ok(SegmentInput::Unicycle { v, omega })
         }
-    };
-    if let Some(twist) = twist {
-        check_twist(cx, seg, twist, span, k)?;
     }
-    Ok(input)
 }
 
 /// One finite value per driven wheel of the robot, spread to one per wheel (an undriven
@@ -413,7 +342,8 @@ fn wheel_list(cx: &SegmentContext, seg: &Seg, v: &S<Vec<f64>>, k: &str, unit: &s
             .iter()
             .map(|w| {
                 if w.driven {
-                    *given.next().expect("counted")
+                    // As many values as driven wheels: counted above.
+                    given.next().copied().unwrap_or(0.0)
                 } else {
                     0.0
                 }

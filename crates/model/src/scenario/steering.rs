@@ -11,18 +11,27 @@ use super::error::{Located, ScenarioError};
 use super::file::{S, SegmentFile};
 use crate::kinematics::robot::Steering;
 use crate::kinematics::steer::{SteeredMotion, SteeringInput};
-use crate::kinematics::{Robot, SegmentInput, Twist};
+use crate::kinematics::{InputKind, Robot, SegmentInput, Twist};
 
 type R<T> = Result<T, ScenarioError>;
 
 /// The inputs a segment of a robot with steerable wheels may have besides these modifiers.
-pub(super) const STEERED_INPUTS: &[&str] = &[
-    "wheel_speeds",
-    "motor_rpm",
-    "body_velocity",
-    "car",
-    "synchro",
+pub(super) const STEERED_INPUTS: &[InputKind] = &[
+    InputKind::WheelSpeeds,
+    InputKind::MotorRpm,
+    InputKind::BodyVelocity,
+    InputKind::Car,
+    InputKind::Synchro,
 ];
+
+/// The inputs that set the steering angles themselves (by inverse kinematics), so they take no
+/// `steering_deg` or `steering_rate_deg_s`.
+fn sets_steering(kind: InputKind) -> bool {
+    matches!(
+        kind,
+        InputKind::Car | InputKind::Synchro | InputKind::BodyVelocity
+    )
+}
 
 /// `steering_deg` or `steering_rate_deg_s` of one segment (`key` names it in errors), for the
 /// input `input` (None: the segment only steers).
@@ -31,9 +40,10 @@ pub(super) fn steering(
     robot: &Robot,
     s: &SegmentFile,
     key: &dyn Fn(&str) -> String,
-    input: Option<&str>,
+    input: Option<InputKind>,
 ) -> R<SteeringInput> {
-    let (values, name, unit) = match (&s.steering_deg, &s.steering_rate_deg_s) {
+    // `held`: angles held over the segment, else rates.
+    let (values, name, unit, held) = match (&s.steering_deg, &s.steering_rate_deg_s) {
         (None, None) => return Ok(SteeringInput::Keep),
         (Some(_), Some(r)) => {
             return Err(loc.at(
@@ -42,8 +52,8 @@ pub(super) fn steering(
                 "give either `steering_deg` (angles held) or `steering_rate_deg_s` (turning), not both",
             ));
         }
-        (Some(v), None) => (v, "steering_deg", "deg"),
-        (None, Some(v)) => (v, "steering_rate_deg_s", "deg/s"),
+        (Some(v), None) => (v, "steering_deg", "deg", true),
+        (None, Some(v)) => (v, "steering_rate_deg_s", "deg/s", false),
     };
     let n = robot.steerable_count();
     if n == 0 {
@@ -74,11 +84,14 @@ pub(super) fn steering(
             ),
         ));
     }
-    if let Some(k) = input.filter(|k| matches!(*k, "car" | "synchro" | "body_velocity")) {
+    if let Some(k) = input.filter(|k| sets_steering(*k)) {
         return Err(loc.at(
             values.span(),
             key(name),
-            format!("`{k}` sets the steering angles itself: drop `{name}`"),
+            format!(
+                "`{}` sets the steering angles itself: drop `{name}`",
+                k.key()
+            ),
         ));
     }
     if values.get_ref().len() != n {
@@ -95,34 +108,38 @@ pub(super) fn steering(
     }
     all_finite(loc, values.get_ref(), values.span(), &key(name))?;
     let radians: Vec<f64> = values.get_ref().iter().map(|v| v.to_radians()).collect();
-    Ok(if name == "steering_deg" {
+    Ok(if held {
         SteeringInput::Hold(radians)
     } else {
         SteeringInput::Rate(radians)
     })
 }
 
-/// `car = [v, steer_deg]` or `synchro = [v, steer_deg]`.
+/// `car = [v, steer_deg]` (`kind` is [`InputKind::Car`]) or `synchro = [v, steer_deg]`
+/// (any other `kind`).
 pub(super) fn motion(
     loc: &Located,
     robot: &Robot,
     v: &S<Vec<f64>>,
     key: &str,
-    k: &str,
+    kind: InputKind,
 ) -> R<SegmentInput> {
     let [speed, steer_deg] = numbers(loc, v, key, "[v (m/s), steering angle (deg)]")?;
     let steer = steer_deg.to_radians();
-    let fits = matches!(
-        (k, robot.steering),
-        ("car", Steering::Ackermann { .. }) | ("synchro", Steering::Synchro)
-    );
+    let car = kind == InputKind::Car;
+    let fits = match robot.steering {
+        Steering::Ackermann { .. } => car,
+        Steering::Synchro => !car,
+        Steering::Independent => false,
+    };
     if !fits {
         return Err(loc.at(
             v.span(),
             key,
             format!(
-                "`{k}` drives a {} robot, not robot kind `{}`",
-                if k == "car" {
+                "`{}` drives a {} robot, not robot kind `{}`",
+                kind.key(),
+                if car {
                     "car-like (`bicycle` or `ackermann`)"
                 } else {
                     "`synchro`"
@@ -131,14 +148,14 @@ pub(super) fn motion(
             ),
         ));
     }
-    if k == "car" && steer_deg.abs() >= 90.0 {
+    if car && steer_deg.abs() >= 90.0 {
         return Err(loc.at(
             v.span(),
             key,
             format!("a car's steering angle must be between -90 and 90 degrees (got {steer_deg})"),
         ));
     }
-    Ok(SegmentInput::Steered(if k == "car" {
+    Ok(SegmentInput::Steered(if car {
         SteeredMotion::Car { v: speed, steer }
     } else {
         SteeredMotion::Synchro { v: speed, steer }
@@ -169,9 +186,8 @@ pub(super) fn body(
             ),
         ));
     }
-    let model = robot.wheels.as_ref().expect("steerable wheels");
-    for w in model
-        .wheels
+    let fixed = robot.wheels.as_ref().map_or(&[][..], |m| &m.wheels[..]);
+    for w in fixed
         .iter()
         .filter(|w| w.kind.has_no_slip() && !w.kind.is_steered())
     {

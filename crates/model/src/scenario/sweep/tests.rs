@@ -220,10 +220,12 @@ fn the_hash_follows_the_sweep_text() {
 
 #[test]
 fn a_base_file_is_found_beside_the_sweep_file() {
-    let dir = tempfile::tempdir().unwrap();
+    // A folder of its own (wmr-model has no tempfile): removed again at the end.
+    let dir = std::env::temp_dir().join(format!("wmr-model-sweep-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
     let base = builtin::find("lecture10-straight").unwrap().source;
-    std::fs::write(dir.path().join("base.toml"), base).unwrap();
-    let sweep = dir.path().join("s.toml");
+    std::fs::write(dir.join("base.toml"), base).unwrap();
+    let sweep = dir.join("s.toml");
     std::fs::write(
         &sweep,
         "scenario = \"base.toml\"\n[[vary]]\nkey = \"sim.dt\"\nvalues = [0.1, 0.2]\n",
@@ -232,4 +234,5 @@ fn a_base_file_is_found_beside_the_sweep_file() {
     let s = Sweep::from_path(&sweep).unwrap();
     assert!(s.base_source.ends_with("base.toml"));
     assert_eq!(s.scenario(1).unwrap().simulation.dt, 0.2);
+    std::fs::remove_dir_all(&dir).unwrap();
 }
