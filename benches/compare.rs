@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::Instant;
 
-use wmr_app::run::{Options, run_scenario};
+use wmr_app::run::{RunOptions, run_scenario};
 use wmr_app::scenario::{Scenario, builtin};
 
 const SCENE: &str = "lecture10-spiral";
@@ -40,11 +40,11 @@ fn best_of(n: usize, mut f: impl FnMut()) -> f64 {
 /// Renders the scene's frames (no plots) from `source` into `out/frames`.
 fn render(source: &str, out: &Path) -> PathBuf {
     let scenario = Scenario::parse(source, "bench.toml", SCENE).expect("the scene parses");
-    let opts = Options {
+    let opts = RunOptions {
         out: Some(out.to_path_buf()),
         plots: false,
         progress: false,
-        ..Options::default()
+        ..RunOptions::default()
     };
     run_scenario(scenario, &opts)
         .unwrap_or_else(|e| panic!("rendering needs a GPU adapter (lavapipe will do): {e:#}"));

@@ -25,7 +25,7 @@ struct Cli {
 #[derive(Subcommand)]
 enum WmrCommand {
     /// Simulate a scenario and write trajectory.csv and summary.json.
-    Run(wmr_app::run::Args),
+    Run(cli::run::Args),
     /// Compare two PNG files, or two folders of them file by file: exit 0 when all match,
     /// 1 when any differs beyond tolerance, 2 when they cannot be compared.
     Compare(wmr_app::compare_files::Args),
@@ -37,28 +37,28 @@ enum WmrCommand {
     /// cannot be made (no renderer of the goldens' kind, unreadable images).
     Check(wmr_app::golden::CheckDirArgs),
     /// Print a robot's wheel table, A, W, rank of A and whether it is omnidirectional.
-    Model(wmr_app::model::Args),
+    Model(cli::model::Args),
     /// Run every variant of a sweep file (a base scenario and the keys that vary) on all
     /// cores: sweep.csv, plots of each metric against each key; `--shard K/N` runs a share and
     /// `wmr sweep merge` joins the shares.
     Sweep(wmr_app::sweep::Args),
     /// List the built-in scenarios.
-    List(wmr_app::list::Args),
+    List(cli::list::Args),
     /// Identify the grey-box PWM model from an encoder record (CSV columns
     /// t,enc_left,enc_right,pwm_left,pwm_right), or write a synthetic record with --synthesize.
-    Identify(wmr_app::identify::Args),
+    Identify(cli::identify::Args),
 }
 
 fn main() -> ExitCode {
     let result = match Cli::parse().command {
-        WmrCommand::Run(a) => wmr_app::run::execute(&a),
+        WmrCommand::Run(a) => cli::run::execute(&a),
         WmrCommand::Compare(a) => wmr_app::compare_files::execute(&a),
         WmrCommand::Golden(a) => wmr_app::golden::execute_golden(&a),
         WmrCommand::Check(a) => wmr_app::golden::execute_check(&a),
-        WmrCommand::Model(a) => wmr_app::model::execute(&a),
+        WmrCommand::Model(a) => cli::model::execute(&a),
         WmrCommand::Sweep(a) => wmr_app::sweep::execute(&a),
-        WmrCommand::List(a) => wmr_app::list::execute(&a),
-        WmrCommand::Identify(a) => wmr_app::identify::execute(&a),
+        WmrCommand::List(a) => cli::list::execute(&a),
+        WmrCommand::Identify(a) => cli::identify::execute(&a),
     };
     match result {
         Ok(Verdict::Pass) => ExitCode::SUCCESS,

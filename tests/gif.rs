@@ -6,7 +6,7 @@ mod common;
 
 use std::path::Path;
 
-use wmr_app::run::{Options, RunOutcome, run_scenario};
+use wmr_app::run::{RunOptions, RunOutcome, run_scenario};
 use wmr_app::scenario::{RendererChoice, Scenario};
 
 /// Runs `scenario` with a GIF into `out` (frames only, no plots), on the CPU renderer.
@@ -15,12 +15,12 @@ fn run_with_gif(scenario: Scenario, out: &Path) -> RunOutcome {
 }
 
 fn run_with_gif_on(scenario: Scenario, out: &Path, renderer: RendererChoice) -> RunOutcome {
-    let opts = Options {
+    let opts = RunOptions {
         out: Some(out.to_path_buf()),
         plots: false,
         gif: true,
         renderer: Some(renderer),
-        ..Options::default()
+        ..RunOptions::default()
     };
     run_scenario(scenario, &opts).unwrap()
 }

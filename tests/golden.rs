@@ -13,7 +13,7 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use wmr_app::compare::{Coverage, Tolerances, compare_paths};
-use wmr_app::run::{Options, run_scenario};
+use wmr_app::run::{RunOptions, run_scenario};
 use wmr_app::scenario::{RendererChoice, Scenario, builtin};
 
 /// The GPU references were made with Mesa lavapipe (llvmpipe, LLVM 15, Mesa 22.3), the
@@ -42,10 +42,10 @@ fn render(name: &str, renderer: RendererChoice, out: &Path) -> Vec<String> {
     let mut s = Scenario::from_path_or_builtin(name).unwrap();
     (s.render.width, s.render.height) = (FRAME_SIZE, FRAME_SIZE);
     (s.render.plot_width, s.render.plot_height) = PLOT_SIZE;
-    let opts = Options {
+    let opts = RunOptions {
         out: Some(out.to_path_buf()),
         renderer: Some(renderer),
-        ..Options::default()
+        ..RunOptions::default()
     };
     let outcome = run_scenario(s, &opts).unwrap_or_else(|e| panic!("{name}: {e:#}"));
     let n = outcome.render.as_ref().unwrap().frames;

@@ -308,8 +308,8 @@ fn frames_draw_the_cloud_around_the_mean_and_the_ellipse() {
 #[test]
 fn summary_json_has_the_monte_carlo_entry_only_with_noise() {
     let dir = tempfile::tempdir().unwrap();
-    let opts = |name: &str| wmr_app::run::Options {
-        scenario: Some(name.into()),
+    let opts = |name: &str| wmr_app::run::RunOptions {
+        scenarios: vec![name.into()],
         out: Some(dir.path().join(name)),
         frames: false,
         plots: false,

@@ -12,7 +12,7 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use common::browser::{chromium_for, headless, screenshot};
-use wmr_app::run::{Options, VectorFormats, run_scenario};
+use wmr_app::run::{RunOptions, VectorFormats, run_scenario};
 use wmr_app::scenario::{RendererChoice, Scenario, builtin};
 
 /// Appended to a copy of the page: once the page has loaded and every video has its data (or
@@ -70,7 +70,7 @@ fn small_run(name: &str, dir: &Path, extras: Extras, frames: bool) {
     sc.render.height = 240;
     sc.render.plot_width = 360;
     sc.render.plot_height = 270;
-    let opts = Options {
+    let opts = RunOptions {
         out: Some(dir.to_path_buf()),
         frames,
         gif: extras.gif,
@@ -80,7 +80,7 @@ fn small_run(name: &str, dir: &Path, extras: Extras, frames: bool) {
             pdf: extras.vector,
         },
         renderer: Some(RendererChoice::Cpu),
-        ..Options::default()
+        ..RunOptions::default()
     };
     let outcome = run_scenario(sc, &opts).unwrap();
     assert_eq!(
@@ -220,7 +220,13 @@ fn a_page_of_runs_drawn_together_has_a_section_per_run_and_loads() {
     };
     let sources = [scenario("left", "0.5, 0.2"), scenario("right", "0.2, 0.5")];
     let dir = t.path().join("together");
-    let opts = Options {
+    let opts = RunOptions {
+        scenarios: sources.to_vec(),
+        integrators: vec![
+            wmr_app::kinematics::Integrator::Euler,
+            wmr_app::kinematics::Integrator::Exact,
+        ],
+        together: true,
         out: Some(dir.clone()),
         video: true,
         vector: VectorFormats {
@@ -228,13 +234,9 @@ fn a_page_of_runs_drawn_together_has_a_section_per_run_and_loads() {
             pdf: false,
         },
         renderer: Some(RendererChoice::Cpu),
-        ..Options::default()
+        ..RunOptions::default()
     };
-    let integrators = [
-        wmr_app::kinematics::Integrator::Euler,
-        wmr_app::kinematics::Integrator::Exact,
-    ];
-    let outcome = wmr_app::run::together::run_together(&sources, &integrators, &opts).unwrap();
+    let outcome = wmr_app::run::run_together(&opts).unwrap();
     assert_eq!(outcome.files.last(), Some(&dir.join("index.html")));
     let page = std::fs::read_to_string(dir.join("index.html")).unwrap();
     for name in [

@@ -9,7 +9,7 @@ mod common;
 use std::io::Cursor;
 use std::path::Path;
 
-use wmr_app::run::{Options, RunOutcome, run_scenario};
+use wmr_app::run::{RunOptions, RunOutcome, run_scenario};
 use wmr_app::scenario::{RendererChoice, Scenario};
 
 /// A 1 s run at `dt`, frames of `size`, with more `[render]` keys; `[render]` is line 12.
@@ -24,13 +24,13 @@ fn short_run(dt: f64, size: [u32; 2], render: &str) -> String {
 
 /// Runs `scenario` with a video and a GIF into `out` (no plots), on the CPU renderer.
 fn run_with_video(scenario: Scenario, out: &Path) -> RunOutcome {
-    let opts = Options {
+    let opts = RunOptions {
         out: Some(out.to_path_buf()),
         plots: false,
         gif: true,
         video: true,
         renderer: Some(RendererChoice::Cpu),
-        ..Options::default()
+        ..RunOptions::default()
     };
     run_scenario(scenario, &opts).unwrap()
 }

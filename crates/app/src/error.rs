@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use crate::identify::record::RecordError;
+use crate::record::RecordError;
 use wmr_model::dynamics::IdentifyError;
 use wmr_model::kinematics::simulate::RunError;
 use wmr_model::scenario::ScenarioError;

@@ -19,6 +19,7 @@ pub mod list;
 pub mod model;
 mod outputs;
 pub mod painter;
+pub mod record;
 pub mod run;
 pub mod sweep;
 
@@ -52,26 +53,6 @@ pub(crate) fn to_json<T: serde::Serialize>(value: &T) -> Result<String, crate::E
     serde_json::to_string_pretty(value).map_err(|e| crate::Error::Internal(e.to_string()))
 }
 
-/// Clap value parser: a finite number > 0.
-pub(crate) fn positive(s: &str) -> Result<f64, String> {
-    let v: f64 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
-    if v.is_finite() && v > 0.0 {
-        Ok(v)
-    } else {
-        Err(format!("must be positive (got {v})"))
-    }
-}
-
-/// Clap value parser: a finite number >= 0.
-pub(crate) fn non_negative(s: &str) -> Result<f64, String> {
-    let v: f64 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
-    if v.is_finite() && v >= 0.0 {
-        Ok(v)
-    } else {
-        Err(format!("must be a number >= 0 (got {v})"))
-    }
-}
-
 /// Clap value parser: a number in 0..=1.
 pub(crate) fn unit_interval(s: &str) -> Result<f64, String> {
     let v: f64 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
@@ -88,11 +69,6 @@ mod tests {
 
     #[test]
     fn value_parsers_refuse_what_they_should() {
-        assert_eq!(positive("0.5"), Ok(0.5));
-        assert!(positive("0").is_err() && positive("-1").is_err() && positive("inf").is_err());
-        assert!(positive("NaN").is_err() && positive("x").is_err());
-        assert_eq!(non_negative("0"), Ok(0.0));
-        assert!(non_negative("-0.1").is_err() && non_negative("NaN").is_err());
         assert_eq!(unit_interval("1"), Ok(1.0));
         assert!(unit_interval("1.01").is_err() && unit_interval("NaN").is_err());
     }

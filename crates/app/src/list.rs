@@ -1,13 +1,8 @@
-//! `wmr list`: the built-in scenarios with their descriptions.
+//! `wmr list`: the built-in scenarios with their descriptions, as the text the CLI prints.
 
 use std::fmt::Write as _;
 
-use crate::Error;
 use wmr_model::scenario::{Scenario, builtin};
-
-/// `wmr list` takes no arguments.
-#[derive(clap::Args, Debug, Clone, Default)]
-pub struct Args {}
 
 /// The built-in scenarios, one a line: name, description, and which is the default.
 pub fn list_text() -> String {
@@ -25,9 +20,4 @@ pub fn list_text() -> String {
         let _ = writeln!(s, "{:<24} {desc}{mark}", b.name);
     }
     s
-}
-
-pub fn execute(_args: &Args) -> Result<super::Verdict, Error> {
-    print!("{}", list_text());
-    Ok(super::Verdict::Pass)
 }

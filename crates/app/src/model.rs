@@ -1,38 +1,22 @@
 //! `wmr model`: a robot's wheel table, A, W, the no-slip rows C1, the rank and whether it is
 //! omnidirectional, and Campion's mobility type: the lecture's hand derivation, done by the
-//! program. Steered robots show their matrices at the initial steering angles.
+//! program. Steered robots show their matrices at the initial steering angles. The CLI loads
+//! the scenario ([`crate::run::load`]) and prints one of these; nothing here prints.
 
 use std::fmt::Write as _;
 
-use super::Verdict;
-use crate::Error;
 use wmr_base::numfmt::Fixed;
 use wmr_model::scenario::Scenario;
 pub use wmr_output::output::model::{ModelJson, WheelJson};
 
-/// `wmr model SCENARIO [--json]`.
-#[derive(clap::Args, Debug, Clone)]
-pub struct Args {
-    /// Scenario file or built-in name.
-    pub scenario: String,
-    /// Print {"A", "W", "rank", "omnidirectional", ...} as JSON.
-    #[arg(long)]
-    pub json: bool,
-}
-
-pub fn execute(args: &Args) -> Result<Verdict, Error> {
-    let sc = super::run::load(Some(&args.scenario))?;
-    if args.json {
-        println!("{}", super::to_json(&model_json(&sc))?);
-    } else {
-        print!("{}", wmr_base::shown::lines(&model_text(&sc)));
-    }
-    Ok(Verdict::Pass)
-}
-
 /// The `wmr model --json` document of a scenario's robot.
 pub fn model_json(scenario: &Scenario) -> ModelJson {
     wmr_output::output::model::model_json(&scenario.simulation.robot)
+}
+
+/// [`model_json`] as the text `wmr model --json` prints (without the final newline).
+pub fn model_json_text(scenario: &Scenario) -> Result<String, crate::Error> {
+    crate::to_json(&model_json(scenario))
 }
 
 fn matrix_text(name: &str, rows: &[Vec<f64>]) -> String {

@@ -19,7 +19,9 @@ use std::path::{Path, PathBuf};
 
 use super::Verdict;
 use super::painter::Painter;
-use super::run::{Options, RunOutcome, run_scenario_on, simulate, write_run_outcome};
+use super::run::{
+    RunOptions as Options, RunOutcome, run_scenario_on, simulate, write as write_run_outcome,
+};
 use crate::Error;
 use wmr_model::kinematics::simulate::Run;
 use wmr_model::scenario::{RendererChoice, Scenario};

@@ -2,102 +2,75 @@
 //! measured-against-simulated plot); and `--synthesize`, which writes a record from known
 //! parameters. The record format is in [`record`]; the math is in [`wmr_model::dynamics`].
 
-pub mod record;
+pub use crate::record;
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
-use super::{Verdict, non_negative, positive};
 use crate::Error;
 use record::{MAX_RECORD_SAMPLES, MIN_RECORD_SAMPLES, Record, bad, read_record, sample_time};
 use wmr_model::dynamics::{self, Fit, IdentifyInput, Params, SynthesisInput};
+use wmr_model::scenario::RendererChoice;
 use wmr_output::output::transaction::Transaction;
 use wmr_output::output::{self, create_dir};
-
-/// `wmr identify DATA.csv [...]` or `wmr identify --synthesize PARAMS --out data.csv [...]`.
-#[derive(clap::Args, Debug, Clone)]
-pub struct Args {
-    /// The record to fit (not with --synthesize).
-    #[arg(required_unless_present = "synthesize", conflicts_with = "synthesize")]
-    pub data: Option<PathBuf>,
-    /// Write a synthetic record from p1,p2,p3,p4,p5,p6 (or a TOML file with [dynamics.model]) to --out.
-    #[arg(long, value_name = "PARAMS", requires = "out")]
-    pub synthesize: Option<String>,
-    /// Output folder (identify; default out/identify-<name>) or CSV file (--synthesize).
-    #[arg(long, short)]
-    pub out: Option<PathBuf>,
-    #[arg(long, default_value_t = 540.0, value_parser = positive)]
-    pub ticks_per_rev: f64,
-    /// Wheel radius r, m.
-    #[arg(long, default_value_t = 0.05, value_parser = positive)]
-    pub wheel_radius: f64,
-    /// Distance between the wheels L, m.
-    #[arg(long, default_value_t = 0.13, value_parser = positive)]
-    pub wheel_distance: f64,
-    /// Median filter window (0: off; at most 10000, and shorter than the record).
-    #[arg(long, default_value_t = 3, value_parser = window)]
-    pub median: usize,
-    /// Moving-average window (0: off; at most 10000, and shorter than the record).
-    #[arg(long, default_value_t = 12, value_parser = window)]
-    pub average: usize,
-    /// Samples of a synthetic record (20 to 2000000).
-    #[arg(long, default_value_t = 750, value_parser = at_least_min_samples)]
-    pub samples: usize,
-    /// Sample time of a synthetic record, s.
-    #[arg(long, default_value_t = 0.03, value_parser = positive)]
-    pub sample_time: f64,
-    /// Encoder noise of a synthetic record, ticks (standard deviation).
-    #[arg(long, default_value_t = 1.0, value_parser = non_negative)]
-    pub noise: f64,
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
-    /// Print the report as JSON.
-    #[arg(long)]
-    pub json: bool,
-    /// Do not draw plots/identification.png.
-    #[arg(long)]
-    pub no_render: bool,
-    /// Which renderer draws the plot (as for `wmr run`).
-    #[arg(long, value_enum, default_value = "auto")]
-    pub renderer: wmr_model::scenario::RendererChoice,
-}
 
 /// Longest filter window `--median` and `--average` accept.
 pub const MAX_WINDOW: usize = 10_000;
 
-fn whole_number(s: &str) -> Result<usize, String> {
-    s.parse().map_err(|_| {
-        if !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit()) {
-            format!("`{s}` is far too large")
-        } else {
-            format!("`{s}` is not a whole number")
-        }
-    })
+/// What `wmr identify DATA.csv` is asked to do.
+#[derive(Clone, Debug)]
+pub struct IdentifyOptions {
+    /// The record to fit.
+    pub data: PathBuf,
+    /// Output folder; `None` means `out/identify-<data's stem>`.
+    pub out: Option<PathBuf>,
+    pub processing: Processing,
+    /// Which renderer draws `plots/identification.png`; `None` draws nothing.
+    pub renderer: Option<RendererChoice>,
 }
 
-fn at_least_min_samples(s: &str) -> Result<usize, String> {
-    let n = whole_number(s)?;
-    if !(MIN_RECORD_SAMPLES..=MAX_RECORD_SAMPLES).contains(&n) {
-        return Err(format!(
-            "must be {MIN_RECORD_SAMPLES} to {MAX_RECORD_SAMPLES} (got {n})"
-        ));
+impl IdentifyOptions {
+    /// The output folder: `out`, or `out/identify-<stem>`.
+    pub fn out_dir(&self) -> PathBuf {
+        let stem = self
+            .data
+            .file_stem()
+            .map_or("data".into(), |s| s.to_string_lossy().into_owned());
+        self.out
+            .clone()
+            .unwrap_or_else(|| PathBuf::from("out").join(format!("identify-{stem}")))
     }
-    Ok(n)
 }
 
-fn window(s: &str) -> Result<usize, String> {
-    let n = whole_number(s)?;
-    if n > MAX_WINDOW {
-        return Err(format!("must be at most {MAX_WINDOW} samples (got {n})"));
-    }
-    Ok(n)
+/// What `wmr identify --synthesize PARAMS --out FILE` is asked to do.
+#[derive(Clone, Debug)]
+pub struct SynthesisOptions {
+    /// `p1,p2,p3,p4,p5,p6`, or a TOML file with `[dynamics.model]`.
+    pub params: String,
+    /// The record file to write.
+    pub out: PathBuf,
+    /// The encoder of the record (its filters are not used).
+    pub processing: Processing,
+    /// Samples, [`MIN_RECORD_SAMPLES`] to [`MAX_RECORD_SAMPLES`].
+    pub samples: usize,
+    /// Sample time, s.
+    pub sample_time: f64,
+    /// Encoder noise, ticks (standard deviation).
+    pub noise: f64,
+    pub seed: u64,
 }
 
-/// Refuses filter windows that are not shorter than the record (they would average it away).
+/// Refuses filter windows that are not shorter than the record (they would average it away),
+/// or longer than [`MAX_WINDOW`].
 fn check_windows(data: &Path, samples: usize, p: &Processing) -> Result<(), Error> {
     for (flag, n) in [("--median", p.median), ("--average", p.average)] {
+        if n > MAX_WINDOW {
+            return Err(Error::Usage(format!(
+                "{flag} {n}: must be at most {MAX_WINDOW} samples"
+            )));
+        }
         if n >= samples {
             return Err(Error::Usage(format!(
                 "{flag} {n} is not shorter than the record: {} has {samples} samples",
@@ -108,61 +81,57 @@ fn check_windows(data: &Path, samples: usize, p: &Processing) -> Result<(), Erro
     Ok(())
 }
 
-pub fn execute(args: &Args) -> Result<Verdict, Error> {
-    let processing = Processing {
-        ticks_per_rev: args.ticks_per_rev,
-        wheel_radius_m: args.wheel_radius,
-        wheel_distance_m: args.wheel_distance,
-        median: args.median,
-        average: args.average,
-    };
-    if let (Some(params), Some(out)) = (&args.synthesize, &args.out) {
-        let input = SynthesisInput {
-            params: record::parse_params(params)?,
-            ts: args.sample_time,
-            samples: args.samples,
-            wheel_radius_m: processing.wheel_radius_m,
-            track_width_m: processing.wheel_distance_m,
-            ticks_per_rev: processing.ticks_per_rev,
-            noise_ticks: args.noise,
-            seed: args.seed,
-        };
-        super::interrupt::install();
-        let tx = Transaction::file(out)?;
-        record::synthesize_file(&input, params, out, tx.path())?;
-        tx.commit()?;
-        wmr_base::say!(
-            "wrote {} ({} samples every {} s)",
-            out.display(),
-            args.samples,
-            args.sample_time
-        );
-        return Ok(Verdict::Pass);
+/// Parameters from `p1,p2,p3,p4,p5,p6` or a TOML file with `[dynamics.model]`.
+pub fn parse_params(arg: &str) -> Result<Params, Error> {
+    let path = Path::new(arg);
+    // Anything at that path is meant as a parameter file (a folder or a FIFO is refused).
+    if std::fs::symlink_metadata(path).is_ok() {
+        return Ok(record::read_params(path)?);
     }
-    let Some(data) = &args.data else {
-        return Err(Error::Usage(
-            "identify needs DATA.csv, or --synthesize PARAMS --out FILE".into(),
-        ));
-    };
-    let stem = data
-        .file_stem()
-        .map_or("data".into(), |s| s.to_string_lossy().into_owned());
-    let dir = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("out").join(format!("identify-{stem}")));
-    super::interrupt::install();
-    let renderer = (!args.no_render).then_some(args.renderer);
-    let (report, files) = run(data, &dir, &processing, renderer)?;
-    if args.json {
-        println!("{}", super::to_json(&report)?);
-    } else {
-        wmr_base::say!("{}", describe(&report).trim_end());
-        for f in files {
-            wmr_base::say!("wrote {}", f.display());
+    let vals: Result<Vec<f64>, _> = arg.split(',').map(|v| v.trim().parse::<f64>()).collect();
+    match vals {
+        Ok(v) if v.len() == 6 && v.iter().all(|x| x.is_finite()) => {
+            Ok(Params([v[0], v[1], v[2], v[3], v[4], v[5]]))
         }
+        _ => Err(Error::Usage(format!(
+            "--synthesize takes p1,p2,p3,p4,p5,p6 (six numbers) or a TOML file with [dynamics.model]; got `{arg}`"
+        ))),
     }
-    Ok(Verdict::Pass)
+}
+
+/// Writes a synthetic record from known parameters to `opts.out` as a transaction, or
+/// refuses, writing nothing, when the record would hold non-finite or absurd values (a
+/// diverging model, say).
+pub fn synthesize(opts: &SynthesisOptions) -> Result<(), Error> {
+    if !(MIN_RECORD_SAMPLES..=MAX_RECORD_SAMPLES).contains(&opts.samples) {
+        return Err(Error::Usage(format!(
+            "--samples {}: must be {MIN_RECORD_SAMPLES} to {MAX_RECORD_SAMPLES}",
+            opts.samples
+        )));
+    }
+    let p = &opts.processing;
+    let input = SynthesisInput {
+        params: parse_params(&opts.params)?,
+        ts: opts.sample_time,
+        samples: opts.samples,
+        wheel_radius_m: p.wheel_radius_m,
+        track_width_m: p.wheel_distance_m,
+        ticks_per_rev: p.ticks_per_rev,
+        noise_ticks: opts.noise,
+        seed: opts.seed,
+    };
+    let tx = Transaction::file(&opts.out)?;
+    let syn = dynamics::synthesize(&input);
+    dynamics::synthesis::check_synthetic(&syn).map_err(|e| {
+        Error::Usage(format!(
+            "--synthesize {}: {e}; {} not written",
+            record::quoted(&opts.params),
+            opts.out.display()
+        ))
+    })?;
+    record::write_record(&syn, tx.path())?;
+    tx.commit()?;
+    Ok(())
 }
 
 /// Encoder and filter settings (defaults: the assignment's).
@@ -311,6 +280,14 @@ pub fn identify_file(
     Ok((report, fit, rec, d))
 }
 
+impl IdentifyReport {
+    /// The report as the JSON `wmr identify --json` prints (without the final newline).
+    pub fn json(&self) -> Result<String, Error> {
+        crate::to_json(self)
+    }
+}
+
+/// The report as the lines `wmr identify` prints.
 pub fn describe(r: &IdentifyReport) -> String {
     let mut s = format!(
         "{}: {} samples every {} s\n",
@@ -342,22 +319,18 @@ pub fn outputs(dir: &Path) -> (PathBuf, PathBuf, PathBuf) {
 }
 
 /// `wmr identify DATA`: fits the model and writes `model.toml`, `identification.json` and (with
-/// a `renderer`) `plots/identification.png` into `out_dir`. Nothing is written if the data are
-/// bad.
-pub fn run(
-    data: &Path,
-    out_dir: &Path,
-    p: &Processing,
-    renderer: Option<wmr_model::scenario::RendererChoice>,
-) -> Result<(IdentifyReport, Vec<PathBuf>), Error> {
-    let (report, fit, rec, d) = identify_file(data, p)?;
-    let painter = match renderer {
-        Some(choice) => Some(super::painter::Painter::open(choice)?.painter),
+/// a `renderer`) `plots/identification.png` into the output folder as a transaction; returns
+/// the report and the files written. Nothing is written if the data are bad.
+pub fn identify(opts: &IdentifyOptions) -> Result<(IdentifyReport, Vec<PathBuf>), Error> {
+    let (data, out_dir) = (opts.data.as_path(), opts.out_dir());
+    let (report, fit, rec, d) = identify_file(data, &opts.processing)?;
+    let painter = match opts.renderer {
+        Some(choice) => Some(crate::painter::Painter::open(choice)?.painter),
         None => None,
     };
     // A transaction, as for `wmr run`: the folder holds the previous complete identification
     // or this one, never a mix.
-    let tx = Transaction::folder(out_dir)?;
+    let tx = Transaction::folder(&out_dir)?;
     let dir = tx.path().to_path_buf();
     let (model, json, plot) = outputs(&dir);
     output::write_atomically(&model, |w| {
@@ -385,7 +358,7 @@ pub fn run(
         output::png::write(&plot, &img)?;
         files.push(plot);
     }
-    super::interrupt::check()?;
+    crate::interrupt::check()?;
     tx.commit()?;
     let files = files
         .into_iter()

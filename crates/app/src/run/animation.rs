@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::Options;
+use super::RunOptions;
 use crate::Error;
 use crate::painter::Painter;
 use wmr_base::color::WHITE;
@@ -24,7 +24,7 @@ pub(super) fn render_animation(
     run: &Run,
     monte_carlo: Option<&wmr_model::kinematics::monte_carlo::MonteCarloRun>,
     out_dir: &Path,
-    opts: &Options,
+    opts: &RunOptions,
     files: &mut Vec<PathBuf>,
 ) -> Result<RenderReport, Error> {
     let (sim, cfg) = (&scenario.simulation, &scenario.render);
@@ -43,7 +43,7 @@ pub(super) fn render_plan_animation(
     run: &Run,
     plan: &FramePlan,
     out_dir: &Path,
-    opts: &Options,
+    opts: &RunOptions,
     files: &mut Vec<PathBuf>,
 ) -> Result<RenderReport, Error> {
     let start = std::time::Instant::now();
@@ -122,7 +122,7 @@ pub(super) fn render_plan_animation(
 /// Refuses, before anything is simulated or drawn, frames too large for the files asked for:
 /// a GIF over [`wmr_output::output::gif::MAX_PIXELS`], a video over H.264's limits. The error
 /// points at the scenario's `size` key (exit 2).
-pub(super) fn check_output_size(scenario: &Scenario, opts: &Options) -> Result<(), Error> {
+pub(super) fn check_output_size(scenario: &Scenario, opts: &RunOptions) -> Result<(), Error> {
     let cfg = &scenario.render;
     let (w, h) = (cfg.width, cfg.height);
     let gif = opts

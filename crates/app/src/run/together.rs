@@ -13,11 +13,11 @@ use std::path::{Path, PathBuf};
 use super::animation::render_plan_animation;
 use super::page::{PageRun, write_overview};
 use super::plots::render_plots;
-use super::{Options, check_frame_count, describe_simulation, load, slip_warnings};
+use super::{RunOptions, check_frame_count, describe_simulation, load, slip_warnings};
 use crate::Error;
 use crate::painter::Painter;
 use wmr_draw::view::together_plots::together_plots;
-use wmr_draw::view::{MAX_RUNS, RunToDraw, plan_together};
+use wmr_draw::view::{RunToDraw, plan_together};
 use wmr_model::kinematics::{Integrator, Run};
 use wmr_model::scenario::{MAX_STEPS, Scenario, builtin};
 use wmr_output::output::summary::{self, RenderReport, RunEntry, TogetherDocument};
@@ -74,8 +74,9 @@ fn unique(names: Vec<String>, mark: impl Fn(&str, usize) -> String) -> Vec<Strin
 }
 
 /// Loads every scenario of `sources` (the default one when empty) and pairs it with each of
-/// `integrators` (its own when empty): the runs, named and in order, not yet simulated.
-pub fn plan_runs(
+/// `integrators` (its own when empty): the runs, named and in order, not yet simulated. How
+/// many there may be is [`RunOptions::validate`]'s rule.
+fn plan_runs(
     sources: &[String],
     integrators: &[Integrator],
 ) -> Result<Vec<(String, Scenario)>, Error> {
@@ -86,13 +87,6 @@ pub fn plan_runs(
         sources
     };
     let count = sources.len() * integrators.len().max(1);
-    if count > MAX_RUNS {
-        return Err(Error::Usage(format!(
-            "{} scenario(s) x {} integrator(s) make {count} runs; at most {MAX_RUNS} can be drawn together",
-            sources.len(),
-            integrators.len().max(1)
-        )));
-    }
     // Every scenario is checked before anything runs.
     let loaded = sources
         .iter()
@@ -179,15 +173,13 @@ fn check_together_frames(runs: &[(String, Scenario)]) -> Result<(), Error> {
     Ok(())
 }
 
-/// Loads, checks and simulates every run of `sources` x `integrators`, draws them together and
-/// writes them into one output folder (default `out/<first scenario's name>-together`) as one
-/// transaction. Nothing is written unless every scenario is valid and every run succeeded.
-pub fn run_together(
-    sources: &[String],
-    integrators: &[Integrator],
-    opts: &Options,
-) -> Result<TogetherOutcome, Error> {
-    let planned = plan_runs(sources, integrators)?;
+/// Loads, checks and simulates every run of `opts.scenarios` x `opts.integrators`, draws them
+/// together and writes them into one output folder (default `out/<first scenario's
+/// name>-together`) as one transaction. Nothing is written unless every scenario is valid and
+/// every run succeeded.
+pub fn run_together(opts: &RunOptions) -> Result<TogetherOutcome, Error> {
+    opts.validate()?;
+    let planned = plan_runs(&opts.scenarios, &opts.integrators)?;
     if opts.frames {
         check_together_frames(&planned)?;
         // The frames are the first run's size.
@@ -244,7 +236,7 @@ fn write_together(
     runs: &[TogetherRun],
     painter: Option<&Painter>,
     dir: &Path,
-    opts: &Options,
+    opts: &RunOptions,
 ) -> Result<(Option<RenderReport>, Vec<PathBuf>), Error> {
     let draw: Vec<RunToDraw<'_>> = runs
         .iter()

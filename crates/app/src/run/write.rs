@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::Options;
+use super::RunOptions;
 use super::animation::render_animation;
 use super::plots::render_plots;
 use crate::Error;
@@ -29,7 +29,7 @@ pub(crate) fn write_run(
     run: &Run,
     painter: Option<&Painter>,
     dir: &Path,
-    opts: &Options,
+    opts: &RunOptions,
 ) -> Result<Written, Error> {
     let mut files = Vec::new();
     let frame_rows = (painter.is_some() && opts.frames)

@@ -11,7 +11,7 @@ use rayon::prelude::*;
 
 use super::Verdict;
 use super::painter::Painter;
-use super::run::{Options, check_frame_count, write::write_run};
+use super::run::{RunOptions as Options, check_frame_count, write::write_run};
 use crate::Error;
 use wmr_model::scenario::RendererChoice;
 use wmr_model::scenario::sweep::{Sweep, SweepRender, cell};

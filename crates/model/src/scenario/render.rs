@@ -68,18 +68,11 @@ pub struct RenderSettings {
     pub renderer: RendererChoice,
 }
 
-/// Which renderer draws a run's pictures (`[render] renderer`, `--renderer`).
-#[derive(
-    Clone,
-    Copy,
-    Debug,
-    Default,
-    PartialEq,
-    Eq,
-    serde::Deserialize,
-    serde::Serialize,
-    clap::ValueEnum,
-)]
+/// Which renderer draws a run's pictures (`[render] renderer`, `--renderer`; the flag's value
+/// enum is the CLI's, with the optional `clap` feature only for command-line arguments that
+/// still live in `wmr-app`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum RendererChoice {
     /// A hardware GPU when there is one, the embedded CPU renderer otherwise.

@@ -1,12 +1,14 @@
 //! The encoder-record CSV that `wmr identify` reads and `--synthesize` writes: a header naming
 //! `t,enc_left,enc_right,pwm_left,pwm_right` (any order), then one evenly spaced sample a line.
 //! Every refusal is a [`RecordError`] naming the file and line. The model and the fit are in
-//! [`wmr_model::dynamics`]; this module only reads and writes the format.
+//! [`wmr_model::dynamics`], the command in [`crate::identify`]; this module only reads and
+//! writes the format (and the `[dynamics.model]` parameter file), and knows nothing of the
+//! crate's [`crate::Error`], which wraps its errors.
 
 use std::path::{Path, PathBuf};
 
-use wmr_model::dynamics::{self, Params, SynthesisInput};
-use wmr_output::output;
+use wmr_model::dynamics::{Params, Synthetic};
+use wmr_output::output::{self, WriteError};
 
 /// The CSV columns `wmr identify` reads and `--synthesize` writes.
 pub const COLUMNS: [&str; 5] = ["t", "enc_left", "enc_right", "pwm_left", "pwm_right"];
@@ -99,7 +101,7 @@ pub(crate) fn open_bounded(
 }
 
 /// At most `max` characters of a cell or header, escaped, for an error message on one line.
-fn quoted(s: &str) -> String {
+pub(crate) fn quoted(s: &str) -> String {
     const MAX: usize = 40;
     let mut out: String = s.chars().take(MAX).flat_map(char::escape_debug).collect();
     if s.chars().nth(MAX).is_some() {
@@ -309,70 +311,41 @@ pub fn sample_time(path: &Path, t: &[f64]) -> Result<f64, RecordError> {
     Ok(ts)
 }
 
-/// Parameters from `p1,p2,p3,p4,p5,p6` or a TOML file with `[dynamics.model]`.
-pub fn parse_params(arg: &str) -> Result<Params, crate::Error> {
-    let path = Path::new(arg);
-    // Anything at that path is meant as a parameter file (a folder or a FIFO is refused).
-    if std::fs::symlink_metadata(path).is_ok() {
-        #[derive(serde::Deserialize)]
-        struct F {
-            dynamics: D,
-        }
-        #[derive(serde::Deserialize)]
-        struct D {
-            model: M,
-        }
-        #[derive(serde::Deserialize)]
-        struct M {
-            p1: f64,
-            p2: f64,
-            p3: f64,
-            p4: f64,
-            p5: f64,
-            p6: f64,
-        }
-        let text = wmr_base::infile::read_text(path, MAX_PARAMS_BYTES)
-            .map_err(|e| bad(path, None, format!("a parameter file (TOML): {e}")))?;
-        let f: F = toml::from_str(&text).map_err(|e| {
-            bad(
-                path,
-                None,
-                format!("needs [dynamics.model] with p1..p6: {}", e.message()),
-            )
-        })?;
-        let m = f.dynamics.model;
-        return Ok(Params([m.p1, m.p2, m.p3, m.p4, m.p5, m.p6]));
+/// Parameters from a TOML file with `[dynamics.model]` (p1 to p6).
+pub fn read_params(path: &Path) -> Result<Params, RecordError> {
+    #[derive(serde::Deserialize)]
+    struct F {
+        dynamics: D,
     }
-    let vals: Result<Vec<f64>, _> = arg.split(',').map(|v| v.trim().parse::<f64>()).collect();
-    match vals {
-        Ok(v) if v.len() == 6 && v.iter().all(|x| x.is_finite()) => {
-            Ok(Params([v[0], v[1], v[2], v[3], v[4], v[5]]))
-        }
-        _ => Err(crate::Error::Usage(format!(
-            "--synthesize takes p1,p2,p3,p4,p5,p6 (six numbers) or a TOML file with [dynamics.model]; got `{arg}`"
-        ))),
+    #[derive(serde::Deserialize)]
+    struct D {
+        model: M,
     }
+    #[derive(serde::Deserialize)]
+    struct M {
+        p1: f64,
+        p2: f64,
+        p3: f64,
+        p4: f64,
+        p5: f64,
+        p6: f64,
+    }
+    let text = wmr_base::infile::read_text(path, MAX_PARAMS_BYTES)
+        .map_err(|e| bad(path, None, format!("a parameter file (TOML): {e}")))?;
+    let f: F = toml::from_str(&text).map_err(|e| {
+        bad(
+            path,
+            None,
+            format!("needs [dynamics.model] with p1..p6: {}", e.message()),
+        )
+    })?;
+    let m = f.dynamics.model;
+    Ok(Params([m.p1, m.p2, m.p3, m.p4, m.p5, m.p6]))
 }
 
-/// Writes a synthetic record (`input.samples` samples) to `out`, or refuses, writing nothing,
-/// when the record would hold non-finite or absurd values (a diverging model, say); `arg` is
-/// the `--synthesize` argument, for the message.
-/// `out` names the file in messages; the record is written to `write_to` (a run's staging).
-pub fn synthesize_file(
-    input: &SynthesisInput,
-    arg: &str,
-    out: &Path,
-    write_to: &Path,
-) -> Result<(), crate::Error> {
-    let syn = dynamics::synthesize(input);
-    dynamics::synthesis::check_synthetic(&syn).map_err(|e| {
-        crate::Error::Usage(format!(
-            "--synthesize {}: {e}; {} not written",
-            quoted(arg),
-            out.display()
-        ))
-    })?;
-    output::write_atomically(write_to, |w| {
+/// Writes the record `syn` to `path` (in a run's staging: the caller commits it).
+pub fn write_record(syn: &Synthetic, path: &Path) -> Result<(), WriteError> {
+    output::write_atomically(path, |w| {
         writeln!(w, "{}", COLUMNS.join(","))?;
         for k in 0..syn.t.len() {
             writeln!(
@@ -386,8 +359,7 @@ pub fn synthesize_file(
             )?;
         }
         Ok(())
-    })?;
-    Ok(())
+    })
 }
 
 #[cfg(test)]
