@@ -167,7 +167,7 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
     if opts.is_together() {
         return execute_together(args, &opts);
     }
-    let outcome = run::run(&opts)?;
+    let outcome = wmr_app::run_check::run(&opts)?;
     if !args.quiet
         && let Some(why) = &outcome.renderer_fallback
     {
@@ -194,7 +194,7 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
         }
         print!("{}", shown::lines(&run::describe_run(&outcome)));
     }
-    run::check_outcome(&opts, &outcome, &args.compare, args.quiet)
+    wmr_app::run_check::compare(&opts, &outcome, &args.compare, args.quiet)
 }
 
 /// `wmr run A B ... --together` (or an integrator list): every run in one picture.

@@ -21,6 +21,7 @@ mod outputs;
 pub mod painter;
 pub mod record;
 pub mod run;
+pub mod run_check;
 pub mod sweep;
 
 pub use wmr_base::{color, infile, located, markup, numfmt, say, say_err, shown};

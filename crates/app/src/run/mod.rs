@@ -2,7 +2,8 @@
 //! a scenario ([`load`]), simulate it ([`simulate`]), draw its frames and summary plots and
 //! write `trajectory.csv`, `summary.json` and `index.html` into a folder as one transaction
 //! ([`write`]), or draw frame by frame into memory ([`Frames`]) and summarise ([`summary`]);
-//! runs drawn together are [`together`]; a run checked against golden images is [`check`].
+//! runs drawn together are [`together`]; a run checked against golden images is
+//! [`crate::run_check`] (above this module: it needs the golden manifests, which need runs).
 //! [`run`] is the whole of `wmr run` for one scenario. What is asked is a [`RunOptions`], whose
 //! [`RunOptions::validate`] holds every rule of the command. Nothing here parses flags or
 //! prints: the report's lines are returned as text ([`describe_run`]).
@@ -18,7 +19,6 @@ use wmr_output::output::summary::{self, RenderReport, Summary};
 use wmr_output::output::transaction::Transaction;
 
 mod animation;
-pub mod check;
 mod memory;
 pub mod monte_carlo;
 mod options;
@@ -29,7 +29,6 @@ pub mod together;
 pub(crate) mod write;
 
 pub use animation::gif_timing;
-pub use check::check_outcome;
 pub use memory::Frames;
 pub use options::RunOptions;
 pub use plots::VectorFormats;
@@ -53,7 +52,7 @@ pub struct RunOutcome {
     /// The Monte Carlo samples' statistics, for a scenario with `[noise]`.
     pub monte_carlo: Option<monte_carlo::MonteCarloOutcome>,
     /// The manifest of the `check` folder whose settings the run was drawn with, if it has one
-    /// ([`check_outcome`] compares exactly the images it lists).
+    /// ([`crate::run_check::compare`] compares exactly the images it lists).
     pub golden: Option<Manifest>,
 }
 
@@ -71,35 +70,12 @@ pub fn load(arg: Option<&str>) -> Result<Scenario, Error> {
     )?)
 }
 
-/// `wmr run` for one scenario: checks the options, loads the scenario, applies the `check`
-/// folder's manifest when it has one, simulates, draws and writes (see [`run_scenario`]). A
-/// run that is to be checked but cannot be drawn here is [`Error::Unavailable`] (exit 3).
+/// `wmr run` for one scenario: checks the options, loads the scenario, simulates, draws and
+/// writes (see [`run_scenario`]). The options' `check` folder is not read here: a run to be
+/// checked is [`crate::run_check::run`], which draws as the folder's manifest says.
 pub fn run(opts: &RunOptions) -> Result<RunOutcome, Error> {
     opts.validate()?;
-    let Some(dir) = &opts.check else {
-        return run_scenario(load(opts.scenario())?, opts);
-    };
-    // A golden folder with a manifest says how its images were drawn: this run draws the same.
-    let manifest = super::golden::manifest_in(dir)?;
-    let outcome = match &manifest {
-        Some(m) => {
-            let mut s = load(opts.scenario())?;
-            super::golden::apply_manifest(&mut s, m);
-            let opts = RunOptions {
-                renderer: Some(super::golden::manifest_renderer(m)),
-                ..opts.clone()
-            };
-            run_scenario(s, &opts)
-        }
-        None => run_scenario(load(opts.scenario())?, opts),
-    };
-    // A check whose images cannot be drawn here could not be made: exit 3, not "differ".
-    let mut outcome = outcome.map_err(|e| match e {
-        Error::Render(r) => Error::Unavailable(r.to_string()),
-        other => other,
-    })?;
-    outcome.golden = manifest;
-    Ok(outcome)
+    run_scenario(load(opts.scenario())?, opts)
 }
 
 /// [`run`] for a scenario already loaded (and perhaps adjusted, as the golden tests do; the
