@@ -1,6 +1,6 @@
 //! The built binary, run in temporary folders: outputs, exit codes, and nothing written on error.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::{Command, Output};

@@ -6,7 +6,7 @@
 //! writes nothing, and every run finishes within a time bound. `WMR_FUZZ_ROUNDS` sets the
 //! rounds (200 by default, a few seconds).
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::Output;

@@ -1,6 +1,6 @@
 //! `wmr compare` catches what a user cares about and refuses what it cannot read.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::{Command, Output};

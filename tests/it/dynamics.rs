@@ -1,6 +1,6 @@
 //! Motor sizing, the grey-box PWM model in a run, and `wmr identify`.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::{Command, Output};

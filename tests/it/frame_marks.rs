@@ -4,7 +4,7 @@
 //! the body's outline. Every frame is checked, so a mark left behind by a renderer that
 //! redraws only what changed shows as well.
 
-mod common;
+use crate::common;
 
 use common::TestRenderer;
 use wmr_app::draw::Rect;

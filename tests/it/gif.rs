@@ -2,7 +2,7 @@
 //! is the same colour in the GIF, the GIF plays in real time (dropping frames when a frame would
 //! last under the GIF minimum of 2 cs), and `[render] fps` sets the rate.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

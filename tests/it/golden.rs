@@ -8,7 +8,7 @@
 //! and difference images into `tests/failures/<renderer>/<scenario>/` (gitignored) and names
 //! that folder.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 

@@ -3,7 +3,7 @@
 //! extra image fails (exit 1), a bad manifest is bad input (exit 2), and a check that cannot be
 //! made (no adapter of the goldens' kind, a truncated image) exits 3.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::Output;

@@ -5,7 +5,7 @@
 //! terminal escapes; deep sets and impossible manifest values are errors; wmr's staging
 //! folders are not sets; and a check running while `wmr golden` rewrites the set passes.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};

@@ -4,7 +4,7 @@
 //! no line wmr prints may begin with a CI runner's command syntax or hold a raw control
 //! character.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::Output;

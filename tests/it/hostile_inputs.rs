@@ -3,7 +3,7 @@
 //! a stream), `identify DATA --synthesize`, steering angles given wheel by wheel to an
 //! Ackermann car, an empty `--integrator` item, and `fps` values no video can play.
 
-mod common;
+use crate::common;
 
 use std::io::Write;
 use std::path::Path;

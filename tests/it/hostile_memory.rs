@@ -8,7 +8,7 @@
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-mod common;
+use crate::common;
 use common::wmr_within;
 
 /// A scenario of `steps` steps of 0.01 s drawn at `size` with `render` added to `[render]`.

@@ -4,7 +4,7 @@
 //! (or the command's own when it had finished first), the output is the previous complete one
 //! or the new complete one, and nothing is left beside it or in the temporary folder.
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeSet;
 use std::path::PathBuf;

@@ -5,7 +5,7 @@
 //! only read; sweep files that are devices, FIFOs or ask for huge sizes return within seconds
 //! with exit 2.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::Output;

@@ -5,7 +5,7 @@
 //! followed by a complete rerun that leaves nothing behind, `--diff-dir` confined to the folder
 //! it names, and `--json` keeping stdout pure JSON.
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};

@@ -3,7 +3,7 @@
 //! range, a diverging synthetic model). Each refusal exits 2, names the path or flag on one
 //! `error:` line, finishes fast and writes nothing.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::Command;

@@ -3,7 +3,7 @@
 //! hash against the CPU's (lavapipe), the frames' cloud and ellipse read back as pixels, the
 //! `summary.json` entry and the refusals of bad `[noise]` tables.
 
-mod common;
+use crate::common;
 
 use rand::{Rng, SeedableRng, rngs::StdRng};
 use wmr_app::kinematics::monte_carlo::{

@@ -1,6 +1,6 @@
 //! Tracking, motion profiles and pure pursuit: checked against closed forms and bounds.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::{Command, Output};

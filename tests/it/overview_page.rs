@@ -7,7 +7,7 @@
 //! Where Chromium is not installed the browser part is skipped, unless `CI` is set (then it
 //! fails: `.ci/run` installs Chromium).
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 

@@ -1,6 +1,6 @@
 //! Summary plots: laid out, rendered and read back.
 
-mod common;
+use crate::common;
 
 use wmr_app::draw::Rect;
 use wmr_app::plot::figure::COLOR_ORDER;

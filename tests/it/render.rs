@@ -1,6 +1,6 @@
 //! Rendered frames read back pixel by pixel (lavapipe in CI, any adapter elsewhere).
 
-mod common;
+use crate::common;
 
 use wmr_app::kinematics::{
     Integrator, Pose, Robot, Run, SegmentInput, SegmentPlan, Simulation, Twist,

@@ -3,7 +3,7 @@
 //! its absence fails the test); the page's own script reports on `load` whether every `<img>`
 //! loaded and is visible, and the screenshot must not be blank.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::{Command, Output};

@@ -6,7 +6,7 @@
 //! binary: an integrator list gives the same final poses as single runs (to 1e-12), and bad
 //! invocations exit 2 and write nothing.
 
-mod common;
+use crate::common;
 
 use std::time::Duration;
 

@@ -3,7 +3,7 @@
 //! earlier runs, clashing and foreign entries, and a full disk. After every case the output
 //! folder holds exactly one complete run and nothing else lies beside it.
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeSet;
 use std::path::Path;

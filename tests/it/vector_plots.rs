@@ -3,7 +3,7 @@
 //! SVG does not), holds the plot's strings as `<text>`, the PDF is one page of the plot's size
 //! with the font embedded, and both come out the same bytes every time.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::Command;

@@ -4,7 +4,7 @@
 //! and the GIF alike, located refusals of bad speeds, and, where ffprobe is installed, what
 //! ffprobe reads from the file.
 
-mod common;
+use crate::common;
 
 use std::io::Cursor;
 use std::path::Path;
