@@ -1,6 +1,6 @@
 //! The built binary, run in temporary folders: outputs, exit codes, and nothing written on error.
 
-use crate::common;
+use crate::common::gpu_tests::GpuTest;
 
 use std::path::Path;
 use std::process::{Command, Output};
@@ -137,6 +137,13 @@ fn gif_has_every_frame_at_real_time() {
 
 #[test]
 fn an_unknown_adapter_exits_1_and_writes_nothing_and_verbose_names_the_adapter() {
+    an_unknown_adapter_exits_1_and_writes_nothing_and_verbose_names_the_adapter_on(&["cpu"]);
+}
+
+/// With `renderers` for `--verbose` (the CPU renderer is always there).
+fn an_unknown_adapter_exits_1_and_writes_nothing_and_verbose_names_the_adapter_on(
+    renderers: &[&str],
+) {
     let tmp = tempfile::tempdir().unwrap();
     let o = Command::new(env!("CARGO_BIN_EXE_wmr"))
         .args(["run", "--out", "a"])
@@ -151,12 +158,7 @@ fn an_unknown_adapter_exits_1_and_writes_nothing_and_verbose_names_the_adapter()
         stderr(&o)
     );
     assert!(!tmp.path().join("a").exists());
-    // --verbose names the renderer summary.json records; the CPU renderer is always there.
-    let renderers: &[&str] = if common::gpu().is_some() {
-        &["cpu", "gpu"]
-    } else {
-        &["cpu"]
-    };
+    // --verbose names the renderer summary.json records.
     for r in renderers {
         let out = format!("v-{r}");
         let o = wmr(
@@ -461,3 +463,9 @@ fn a_long_many_lap_run_draws_within_the_buffer_limits() {
         6
     );
 }
+
+/// The tests of this module that need an adapter (the `gpu` target runs them).
+pub(crate) const GPU: &[GpuTest] = &[GpuTest::new(
+    "an_unknown_adapter_exits_1_and_writes_nothing_and_verbose_names_the_adapter",
+    |_| an_unknown_adapter_exits_1_and_writes_nothing_and_verbose_names_the_adapter_on(&["gpu"]),
+)];

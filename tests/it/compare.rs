@@ -1,6 +1,6 @@
 //! `wmr compare` catches what a user cares about and refuses what it cannot read.
 
-use crate::common;
+use crate::common::gpu_tests::GpuTest;
 
 use std::path::Path;
 use std::process::{Command, Output};
@@ -49,9 +49,7 @@ fn passes(a: &image::RgbaImage, b: &image::RgbaImage) -> bool {
     compare_images("x", a, b, &Tolerances::default()).0.passed
 }
 
-#[test]
-fn what_a_user_cares_about_fails_and_a_rerender_passes_exactly() {
-    let Some(ctx) = common::gpu() else { return };
+fn what_a_user_cares_about_fails_and_a_rerender_passes_exactly(ctx: GpuContext) {
     let (s, run) = spiral(|_| {}, 0.0);
     let plan = FramePlan::new(&s.simulation, &run, &s.render);
     let reference = first_frame(&ctx, &plan, &run);
@@ -589,3 +587,9 @@ fn the_strip_labels_its_three_panels() {
         assert_eq!(s.get_pixel(x0 + 60, band + 15).0, colour);
     }
 }
+
+/// The tests of this module that need an adapter (the `gpu` target runs them).
+pub(crate) const GPU: &[GpuTest] = &[GpuTest::new(
+    "what_a_user_cares_about_fails_and_a_rerender_passes_exactly",
+    what_a_user_cares_about_fails_and_a_rerender_passes_exactly,
+)];

@@ -1,10 +1,11 @@
 //! What frames mark besides the robot and its path, read back in pixels from both renderers
-//! (the GPU one where there is an adapter, or in CI): pure pursuit's lookahead circle about
+//! (the GPU one in the `gpu` target, tests/gpu/): pure pursuit's lookahead circle about
 //! the robot, the desired pose on the reference, Swedish wheels' rollers and wheels drawn over
 //! the body's outline. Every frame is checked, so a mark left behind by a renderer that
 //! redraws only what changed shows as well.
 
 use crate::common;
+use crate::common::gpu_tests::GpuTest;
 
 use common::TestRenderer;
 use wmr_app::draw::Rect;
@@ -75,6 +76,10 @@ fn reddish(p: [u8; 4]) -> bool {
 
 #[test]
 fn the_lookahead_circle_is_centred_on_the_robot_in_every_frame() {
+    the_lookahead_circle_is_centred_on_the_robot_in_every_frame_on(&[TestRenderer::Cpu]);
+}
+
+fn the_lookahead_circle_is_centred_on_the_robot_in_every_frame_on(renderers: &[TestRenderer]) {
     let (run, plan) = plan_for("diff-waypoints", 400, 40);
     let markers = plan
         .markers
@@ -83,7 +88,7 @@ fn the_lookahead_circle_is_centred_on_the_robot_in_every_frame() {
     let px_per_m = plan.axes.px_per_unit().0;
     let plot = plan.axes.plot;
     let legend = plan.legend.grown(2.0);
-    for renderer in TestRenderer::all() {
+    for renderer in renderers {
         let frames = renderer.frames(&plan, &run.trajectory);
         let mut checked = 0;
         for (f, img) in frames.iter().enumerate() {
@@ -139,6 +144,10 @@ fn the_lookahead_circle_is_centred_on_the_robot_in_every_frame() {
 
 #[test]
 fn tracking_frames_mark_the_desired_pose_on_the_reference() {
+    tracking_frames_mark_the_desired_pose_on_the_reference_on(&[TestRenderer::Cpu]);
+}
+
+fn tracking_frames_mark_the_desired_pose_on_the_reference_on(renderers: &[TestRenderer]) {
     let (run, plan) = plan_for("lecture10-tracking", 800, 100);
     let desired = plan
         .desired
@@ -149,7 +158,7 @@ fn tracking_frames_mark_the_desired_pose_on_the_reference() {
     // The mark's edge: the reference colour darkened, drawn by nothing else in the frame.
     let edge = |p: [u8; 4]| p[0] > 80 && p[0] < 220 && p[1] < 40 && p[2] < 40;
     let legend = plan.legend.grown(2.0);
-    for renderer in TestRenderer::all() {
+    for renderer in renderers {
         let frames = renderer.frames(&plan, &run.trajectory);
         for (f, img) in frames.iter().enumerate() {
             let row = plan.rows[f];
@@ -202,12 +211,16 @@ fn grey(p: [u8; 4], level: u8) -> bool {
 
 #[test]
 fn mecanum_wheels_show_their_rollers_and_plain_wheels_do_not() {
+    mecanum_wheels_show_their_rollers_and_plain_wheels_do_not_on(&[TestRenderer::Cpu]);
+}
+
+fn mecanum_wheels_show_their_rollers_and_plain_wheels_do_not_on(renderers: &[TestRenderer]) {
     for (name, rollers) in [("mecanum-square", true), ("lecture10-spiral", false)] {
         let (run, plan) = plan_for(name, 800, 100_000);
         let s = Scenario::from_path_or_builtin(name).unwrap();
         let wheels = s.simulation.robot.wheels.as_ref().unwrap();
         let [x, y, psi] = plan.frame_poses[0];
-        for renderer in TestRenderer::all() {
+        for renderer in renderers {
             let img = &renderer.frames(&plan, &run.trajectory)[0];
             for w in &wheels.wheels {
                 // Pixels within the wheel's radius of its centre.
@@ -238,6 +251,10 @@ fn mecanum_wheels_show_their_rollers_and_plain_wheels_do_not() {
 
 #[test]
 fn a_wheel_on_the_body_edge_is_drawn_whole_over_the_outline() {
+    a_wheel_on_the_body_edge_is_drawn_whole_over_the_outline_on(&[TestRenderer::Cpu]);
+}
+
+fn a_wheel_on_the_body_edge_is_drawn_whole_over_the_outline_on(renderers: &[TestRenderer]) {
     // The lecture's robot: wheels centred on the body's long edges. Across each wheel, from
     // inside the body to outside it, every pixel is the wheel's (its outline aside).
     let (run, plan) = plan_for("lecture10-spiral", 800, 100_000);
@@ -245,7 +262,7 @@ fn a_wheel_on_the_body_edge_is_drawn_whole_over_the_outline() {
     let wheels = s.simulation.robot.wheels.as_ref().unwrap();
     let [x, y, psi] = plan.frame_poses[0];
     let px_per_m = plan.axes.px_per_unit().0 as f32;
-    for renderer in TestRenderer::all() {
+    for renderer in renderers {
         let img = &renderer.frames(&plan, &run.trajectory)[0];
         for w in &wheels.wheels {
             let half_wid = 0.25 * w.radius as f32;
@@ -269,3 +286,31 @@ fn a_wheel_on_the_body_edge_is_drawn_whole_over_the_outline() {
         }
     }
 }
+
+/// The tests of this module that need an adapter (the `gpu` target runs them).
+pub(crate) const GPU: &[GpuTest] = &[
+    GpuTest::new(
+        "the_lookahead_circle_is_centred_on_the_robot_in_every_frame",
+        |ctx| {
+            the_lookahead_circle_is_centred_on_the_robot_in_every_frame_on(&[TestRenderer::Gpu(
+                ctx,
+            )])
+        },
+    ),
+    GpuTest::new(
+        "tracking_frames_mark_the_desired_pose_on_the_reference",
+        |ctx| tracking_frames_mark_the_desired_pose_on_the_reference_on(&[TestRenderer::Gpu(ctx)]),
+    ),
+    GpuTest::new(
+        "mecanum_wheels_show_their_rollers_and_plain_wheels_do_not",
+        |ctx| {
+            mecanum_wheels_show_their_rollers_and_plain_wheels_do_not_on(&[TestRenderer::Gpu(ctx)])
+        },
+    ),
+    GpuTest::new(
+        "a_wheel_on_the_body_edge_is_drawn_whole_over_the_outline",
+        |ctx| {
+            a_wheel_on_the_body_edge_is_drawn_whole_over_the_outline_on(&[TestRenderer::Gpu(ctx)])
+        },
+    ),
+];

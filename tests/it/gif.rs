@@ -2,10 +2,11 @@
 //! is the same colour in the GIF, the GIF plays in real time (dropping frames when a frame would
 //! last under the GIF minimum of 2 cs), and `[render] fps` sets the rate.
 
-use crate::common;
+use crate::common::gpu_tests::GpuTest;
 
 use std::path::Path;
 
+use wmr_app::render::GpuContext;
 use wmr_app::run::{Options, RunOutcome, run_scenario};
 use wmr_app::scenario::{RendererChoice, Scenario};
 
@@ -136,16 +137,14 @@ fn the_lecture_gif_keeps_matlabs_colours() {
     solid_colours_survive("lecture10-spiral", &[WHITE, BLACK, BLUE, GREEN]);
 }
 
-#[test]
-fn the_lecture_gif_drawn_on_a_gpu_keeps_matlabs_colours() {
+/// The run opens its own context; `_ctx` says there is an adapter.
+fn the_lecture_gif_drawn_on_a_gpu_keeps_matlabs_colours(_ctx: GpuContext) {
     // The GPU's 8-bit target rounds a solid colour as the CPU renderer does.
-    if common::gpu().is_some() {
-        solid_colours_survive_on(
-            "lecture10-spiral",
-            &[WHITE, BLACK, BLUE, GREEN],
-            RendererChoice::Gpu,
-        );
-    }
+    solid_colours_survive_on(
+        "lecture10-spiral",
+        &[WHITE, BLACK, BLUE, GREEN],
+        RendererChoice::Gpu,
+    );
 }
 
 #[test]
@@ -270,3 +269,9 @@ fn a_bad_fps_names_file_line_and_key() {
         }
     }
 }
+
+/// The tests of this module that need an adapter (the `gpu` target runs them).
+pub(crate) const GPU: &[GpuTest] = &[GpuTest::new(
+    "the_lecture_gif_drawn_on_a_gpu_keeps_matlabs_colours",
+    the_lecture_gif_drawn_on_a_gpu_keeps_matlabs_colours,
+)];

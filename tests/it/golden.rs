@@ -2,15 +2,16 @@
 //! scenario, small, per renderer: `tests/golden/cpu/<scenario>/` drawn by the embedded CPU
 //! renderer and compared exactly (it gives the same bytes on every machine), and
 //! `tests/golden/gpu/<scenario>/` drawn on a GPU adapter and compared through `wmr compare`'s
-//! tolerances (skipped without an adapter). One test per scenario and renderer.
-//! `UPDATE_GOLDEN=1 cargo test --test golden` rewrites every scenario's references,
-//! `UPDATE_GOLDEN=mecanum-square,omni3-drift` just those; a failure writes the actual images
-//! and difference images into `tests/failures/<renderer>/<scenario>/` (gitignored) and names
-//! that folder.
-
-use crate::common;
+//! tolerances (in the `gpu` target, ignored there without an adapter). One test per scenario
+//! and renderer. `UPDATE_GOLDEN=1 cargo test --test it golden::cpu` rewrites every scenario's
+//! CPU references (`--test gpu golden::gpu` the GPU ones), `UPDATE_GOLDEN=mecanum-square,omni3-drift`
+//! just those; a failure writes the actual images and difference images into
+//! `tests/failures/<renderer>/<scenario>/` (gitignored), names that folder, and says how to
+//! update ([`update_hint`]).
 
 use std::path::{Path, PathBuf};
+
+use crate::common::gpu_tests::GpuTest;
 
 use wmr_app::compare::{Coverage, Tolerances, compare_paths};
 use wmr_app::run::{Options, run_scenario};
@@ -73,16 +74,35 @@ fn update_selects(value: &str, name: &str) -> bool {
     value == "1" || value == "all" || value.split(',').any(|n| n.trim() == name)
 }
 
-/// Renders scenario `name` and compares it with `tests/golden/<name>/`, or rewrites those
-/// references when asked to.
+/// What a failure against the references of scenario `name` ends with: how to rewrite them
+/// when the change is intended (the command of the test target that holds the test).
+fn update_hint(name: &str, renderer: RendererChoice) -> String {
+    let (target, r) = match renderer {
+        RendererChoice::Cpu => ("it", "cpu"),
+        _ => ("gpu", "gpu"),
+    };
+    format!(
+        "if the change is intended, rewrite the references with \
+         `UPDATE_GOLDEN={name} cargo test --test {target} golden::{r}::` \
+         (`UPDATE_GOLDEN=1 cargo test --test {target} golden::{r}::` rewrites every scenario's) \
+         and review `git diff tests/golden`"
+    )
+}
+
+/// Renders scenario `name` and compares it with `tests/golden/<renderer>/<name>/`, or rewrites
+/// those references when `UPDATE_GOLDEN` asks to.
 fn check_golden(name: &str, renderer: RendererChoice) {
-    if renderer == RendererChoice::Gpu && common::gpu().is_none() {
-        return;
-    }
+    check_golden_in(&root(), name, renderer, update_requested(name));
+}
+
+/// [`check_golden`] with the references under `root/golden/` (the failures under
+/// `root/failures/`), rewriting them when `update` is set.
+fn check_golden_in(root: &Path, name: &str, renderer: RendererChoice, update: bool) {
     let tmp = tempfile::tempdir().unwrap();
     let files = render(name, renderer, tmp.path());
-    let golden = root().join("golden").join(renderer.name()).join(name);
-    if update_requested(name) {
+    let golden = root.join("golden").join(renderer.name()).join(name);
+    let hint = update_hint(name, renderer);
+    if update {
         let _ = std::fs::remove_dir_all(&golden);
         for f in &files {
             let to = golden.join(f);
@@ -91,11 +111,8 @@ fn check_golden(name: &str, renderer: RendererChoice) {
         }
         return;
     }
-    assert!(
-        golden.exists(),
-        "{name}: no golden images; run UPDATE_GOLDEN={name} cargo test --test golden"
-    );
-    let failed_dir = root().join("failures").join(renderer.name()).join(name);
+    assert!(golden.exists(), "{name}: no golden images; {hint}");
+    let failed_dir = root.join("failures").join(renderer.name()).join(name);
     let _ = std::fs::remove_dir_all(&failed_dir);
     let report = compare_paths(
         &golden,
@@ -104,7 +121,7 @@ fn check_golden(name: &str, renderer: RendererChoice) {
         Coverage::ExpectedOnly,
         Some(&failed_dir.join("diff")),
     )
-    .unwrap_or_else(|e| panic!("{name}: {e}"));
+    .unwrap_or_else(|e| panic!("{name}: {e}; {hint}"));
     // The golden set is exactly what the test picks (no stale references).
     let mut refs: Vec<String> = report
         .images
@@ -117,7 +134,7 @@ fn check_golden(name: &str, renderer: RendererChoice) {
     want.sort();
     assert_eq!(
         refs, want,
-        "{name}: golden set differs from the rendered set; run UPDATE_GOLDEN={name}"
+        "{name}: golden set differs from the rendered set; {hint}"
     );
     if !report.passed {
         for f in &files {
@@ -126,7 +143,7 @@ fn check_golden(name: &str, renderer: RendererChoice) {
             let _ = std::fs::copy(tmp.path().join(f), &to);
         }
         panic!(
-            "{name}: golden images differ; actual and difference images are in {}\n{}",
+            "{name}: golden images differ; actual and difference images are in {}\n{}\n{hint}",
             failed_dir.display(),
             wmr_app::compare::report::text(&report)
         );
@@ -144,14 +161,12 @@ macro_rules! golden_tests {
                 }
             )*
         }
-        mod gpu {
-            $(
-                #[test]
-                fn $test() {
-                    super::check_golden($name, wmr_app::scenario::RendererChoice::Gpu);
-                }
-            )*
-        }
+        /// The GPU references, a test per scenario (the `gpu` target runs them).
+        pub(crate) const GPU: &[GpuTest] = &[$(
+            GpuTest::new(concat!("gpu::", stringify!($test)), |_| {
+                check_golden($name, RendererChoice::Gpu)
+            }),
+        )*];
 
         /// Every built-in scenario has its test above, and every test a scenario.
         #[test]
@@ -215,5 +230,80 @@ fn the_golden_set_stays_small() {
     assert!(
         total > 0 && total < 8 * 1024 * 1024,
         "golden images take {total} bytes"
+    );
+}
+
+/// A copy of the CPU references of `name` under `root/golden/cpu/`.
+fn copy_references(name: &str, root: &Path) {
+    let from = self::root().join("golden/cpu").join(name);
+    for sub in ["frames", "plots"] {
+        let to = root.join("golden/cpu").join(name).join(sub);
+        std::fs::create_dir_all(&to).unwrap();
+        for e in std::fs::read_dir(from.join(sub)).unwrap() {
+            let e = e.unwrap();
+            std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
+        }
+    }
+}
+
+/// The message of the panic `f` ends in.
+fn panic_message(f: impl FnOnce() + std::panic::UnwindSafe) -> String {
+    let payload = std::panic::catch_unwind(f).expect_err("the check fails");
+    payload
+        .downcast_ref::<String>()
+        .cloned()
+        .or_else(|| payload.downcast_ref::<&str>().map(|s| s.to_string()))
+        .unwrap_or_default()
+}
+
+#[test]
+fn a_golden_failure_says_how_to_update_the_references() {
+    let name = "lecture10-straight";
+    let tmp = tempfile::tempdir().unwrap();
+    let update = "`UPDATE_GOLDEN=1 cargo test --test it golden::cpu::`";
+    // No references at all.
+    let msg = panic_message(|| check_golden_in(tmp.path(), name, RendererChoice::Cpu, false));
+    assert!(
+        msg.contains("no golden images") && msg.contains(update),
+        "{msg}"
+    );
+    assert!(
+        msg.contains("`UPDATE_GOLDEN=lecture10-straight cargo test --test it golden::cpu::`"),
+        "{msg}"
+    );
+    // A reference one pixel off.
+    copy_references(name, tmp.path());
+    let png = tmp
+        .path()
+        .join("golden/cpu")
+        .join(name)
+        .join("plots/path.png");
+    let mut img = image::open(&png).unwrap().to_rgba8();
+    let p = img.get_pixel_mut(img.width() / 2, img.height() / 2);
+    p.0 = [255 - p.0[0], 255 - p.0[1], 255 - p.0[2], 255];
+    img.save(&png).unwrap();
+    let msg = panic_message(|| check_golden_in(tmp.path(), name, RendererChoice::Cpu, false));
+    assert!(
+        msg.contains("golden images differ") && msg.contains(update),
+        "{msg}"
+    );
+    assert!(
+        tmp.path()
+            .join("failures/cpu")
+            .join(name)
+            .join("actual")
+            .exists()
+    );
+    // A reference too many: the set differs.
+    std::fs::copy(&png, png.with_file_name("extra.png")).unwrap();
+    let msg = panic_message(|| check_golden_in(tmp.path(), name, RendererChoice::Cpu, false));
+    assert!(
+        msg.contains("golden set differs") && msg.contains(update),
+        "{msg}"
+    );
+    // And the GPU's names its own target.
+    assert!(
+        update_hint(name, RendererChoice::Gpu)
+            .contains("UPDATE_GOLDEN=1 cargo test --test gpu golden::gpu::")
     );
 }

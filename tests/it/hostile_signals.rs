@@ -16,7 +16,7 @@ const STOP_LIMIT: Duration = Duration::from_secs(30);
 
 /// The lecture's spiral, smaller: 501 frames of 96 x 96.
 fn spiral() -> String {
-    include_str!("../scenarios/lecture10-spiral.toml")
+    include_str!("../../scenarios/lecture10-spiral.toml")
         .replace(
             "size = [800, 800]",
             "size = [96, 96]\nplot_size = [160, 120]",

@@ -4,6 +4,7 @@
 //! `summary.json` entry and the refusals of bad `[noise]` tables.
 
 use crate::common;
+use crate::common::gpu_tests::GpuTest;
 
 use rand::{Rng, SeedableRng, rngs::StdRng};
 use wmr_app::kinematics::monte_carlo::{
@@ -11,6 +12,7 @@ use wmr_app::kinematics::monte_carlo::{
 };
 use wmr_app::kinematics::noise::{noise_key, pcg4d, standard_normal};
 use wmr_app::kinematics::{Integrator, Pose, Robot, Run, SegmentInput, SegmentPlan, Simulation};
+use wmr_app::render::GpuContext;
 use wmr_app::scenario::Scenario;
 
 /// The case: a = 0.1 m, d = 0.2 m, dt = 0.01 s, K = 1000 steps, both wheels at 5 rad/s
@@ -219,9 +221,7 @@ fn encoder_odometry_is_within_one_tick_and_vanishes_with_fine_ticks() {
     assert!(fine < 1e-5, "fine {fine}");
 }
 
-#[test]
-fn the_wgsl_hash_is_the_rust_hash_bit_for_bit() {
-    let Some(ctx) = common::gpu() else { return };
+fn the_wgsl_hash_is_the_rust_hash_bit_for_bit(ctx: GpuContext) {
     let mut keys: Vec<[u32; 4]> = (0..4096u32)
         .map(|i| noise_key(i.wrapping_mul(2_654_435_761), i / 3, i * 7, i % 4))
         .collect();
@@ -231,9 +231,7 @@ fn the_wgsl_hash_is_the_rust_hash_bit_for_bit() {
     assert_eq!(gpu, cpu);
 }
 
-#[test]
-fn the_compute_pass_agrees_with_the_cpu_path() {
-    let Some(ctx) = common::gpu() else { return };
+fn the_compute_pass_agrees_with_the_cpu_path(ctx: GpuContext) {
     let sim = straight(K);
     let nz = noise(4000, SIGMA, None, 3);
     assert!(wmr_app::render::monte_carlo::covers(&sim, &nz).is_ok());
@@ -404,10 +402,8 @@ fn bad_noise_tables_name_the_key() {
     assert!(err.contains("noise.samples"), "{err}");
 }
 
-#[test]
-fn the_gpu_redraw_box_covers_the_cloud() {
+fn the_gpu_redraw_box_covers_the_cloud(ctx: GpuContext) {
     use wmr_app::render::frames::{Redraw, render_frames_as};
-    let Some(ctx) = common::gpu() else { return };
     let mut s = Scenario::from_path_or_builtin("lecture10-noisy").unwrap();
     (s.render.width, s.render.height, s.render.stride) = (400, 400, 20);
     let sim = &s.simulation;
@@ -428,7 +424,7 @@ fn the_gpu_redraw_box_covers_the_cloud() {
         out
     };
     let (changed, whole) = (frames(Redraw::Changed), frames(Redraw::Whole));
-    // As tests/render.rs allows: a handful of edge pixels off by part of a sample, no stale
+    // As tests/it/render.rs allows: a handful of edge pixels off by part of a sample, no stale
     // dots (a dot left behind differs by far more than 80 levels over several pixels).
     for (i, (a, b)) in changed.iter().zip(&whole).enumerate() {
         let diff = |p: &image::Rgba<u8>, q: &image::Rgba<u8>| {
@@ -455,3 +451,19 @@ fn the_gpu_redraw_box_covers_the_cloud() {
         );
     }
 }
+
+/// The tests of this module that need an adapter (the `gpu` target runs them).
+pub(crate) const GPU: &[GpuTest] = &[
+    GpuTest::new(
+        "the_wgsl_hash_is_the_rust_hash_bit_for_bit",
+        the_wgsl_hash_is_the_rust_hash_bit_for_bit,
+    ),
+    GpuTest::new(
+        "the_compute_pass_agrees_with_the_cpu_path",
+        the_compute_pass_agrees_with_the_cpu_path,
+    ),
+    GpuTest::new(
+        "the_gpu_redraw_box_covers_the_cloud",
+        the_gpu_redraw_box_covers_the_cloud,
+    ),
+];

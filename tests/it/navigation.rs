@@ -1,6 +1,7 @@
 //! Tracking, motion profiles and pure pursuit: checked against closed forms and bounds.
 
 use crate::common;
+use crate::common::gpu_tests::GpuTest;
 
 use std::path::Path;
 use std::process::{Command, Output};
@@ -334,9 +335,7 @@ fn bad_navigation_input_is_refused_with_location() {
 
 #[test]
 fn frames_show_waypoints_and_the_lookahead_point() {
-    for renderer in common::TestRenderer::all() {
-        waypoints_and_lookahead_point_drawn_by(&renderer);
-    }
+    waypoints_and_lookahead_point_drawn_by(&common::TestRenderer::Cpu);
 }
 
 fn waypoints_and_lookahead_point_drawn_by(renderer: &common::TestRenderer) {
@@ -394,3 +393,9 @@ fn pure_pursuit_drives_omni_and_mecanum_robots_too() {
         assert!(r.trajectory.wheel_speeds.iter().any(|w| w.abs() > 1.0));
     }
 }
+
+/// The tests of this module that need an adapter (the `gpu` target runs them).
+pub(crate) const GPU: &[GpuTest] = &[GpuTest::new(
+    "frames_show_waypoints_and_the_lookahead_point",
+    |ctx| waypoints_and_lookahead_point_drawn_by(&common::TestRenderer::Gpu(ctx)),
+)];

@@ -1,6 +1,7 @@
 //! Summary plots: laid out, rendered and read back.
 
 use crate::common;
+use crate::common::gpu_tests::GpuTest;
 
 use wmr_app::draw::Rect;
 use wmr_app::plot::figure::COLOR_ORDER;
@@ -53,9 +54,7 @@ fn every_run_gets_its_plots_and_wheel_names() {
 
 #[test]
 fn rendered_plots_show_their_curves_inside_the_axes_only() {
-    for renderer in common::TestRenderer::all() {
-        plots_show_their_curves_inside_the_axes_only(&renderer);
-    }
+    plots_show_their_curves_inside_the_axes_only(&common::TestRenderer::Cpu);
 }
 
 fn plots_show_their_curves_inside_the_axes_only(renderer: &common::TestRenderer) {
@@ -327,7 +326,11 @@ fn axis_labels_name_what_they_show() {
 
 #[test]
 fn pursuit_path_plots_draw_the_waypoint_path() {
-    for renderer in common::TestRenderer::all() {
+    pursuit_path_plots_draw_the_waypoint_path_on(&[common::TestRenderer::Cpu]);
+}
+
+fn pursuit_path_plots_draw_the_waypoint_path_on(renderers: &[common::TestRenderer]) {
+    for renderer in renderers {
         let s = Scenario::from_path_or_builtin("diff-waypoints").unwrap();
         let run = s.simulation.run().unwrap();
         let plots = summary_plots(&s.simulation, &run, &s.render, 800, 600);
@@ -436,3 +439,14 @@ fn font_scale_scales_every_text_of_plots_and_frames_and_is_bounded() {
         );
     }
 }
+
+/// The tests of this module that need an adapter (the `gpu` target runs them).
+pub(crate) const GPU: &[GpuTest] = &[
+    GpuTest::new(
+        "rendered_plots_show_their_curves_inside_the_axes_only",
+        |ctx| plots_show_their_curves_inside_the_axes_only(&common::TestRenderer::Gpu(ctx)),
+    ),
+    GpuTest::new("pursuit_path_plots_draw_the_waypoint_path", |ctx| {
+        pursuit_path_plots_draw_the_waypoint_path_on(&[common::TestRenderer::Gpu(ctx)])
+    }),
+];

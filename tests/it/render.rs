@@ -1,6 +1,6 @@
 //! Rendered frames read back pixel by pixel (lavapipe in CI, any adapter elsewhere).
 
-use crate::common;
+use crate::common::gpu_tests::GpuTest;
 
 use wmr_app::kinematics::{
     Integrator, Pose, Robot, Run, SegmentInput, SegmentPlan, Simulation, Twist,
@@ -73,9 +73,7 @@ fn cfg() -> RenderSettings {
     }
 }
 
-#[test]
-fn body_colour_path_colour_and_background() {
-    let Some(ctx) = common::gpu() else { return };
+fn body_colour_path_colour_and_background(ctx: GpuContext) {
     let (_, run, plan) = straight_run(&cfg());
     let imgs = frames(&ctx, &plan, &run);
     assert_eq!(imgs.len(), 5, "rows 0, 5, 10, 15, 20");
@@ -115,9 +113,7 @@ fn small() -> RenderSettings {
     }
 }
 
-#[test]
-fn frame_count_follows_the_stride() {
-    let Some(ctx) = common::gpu() else { return };
+fn frame_count_follows_the_stride(ctx: GpuContext) {
     // 21 rows (t = 0 .. 2 s): MATLAB's 1:stride:length(t).
     for (stride, expect) in [(1usize, 21usize), (3, 7), (7, 3), (50, 1)] {
         let (_, run, plan) = straight_run(&RenderSettings { stride, ..small() });
@@ -126,9 +122,7 @@ fn frame_count_follows_the_stride() {
     }
 }
 
-#[test]
-fn odd_sizes_read_back_without_padding_artifacts() {
-    let Some(ctx) = common::gpu() else { return };
+fn odd_sizes_read_back_without_padding_artifacts(ctx: GpuContext) {
     for (w, h) in [(801u32, 600u32), (333, 257)] {
         let (_, run, plan) = straight_run(&RenderSettings {
             width: w,
@@ -159,9 +153,7 @@ fn odd_sizes_read_back_without_padding_artifacts() {
     }
 }
 
-#[test]
-fn the_robot_is_clipped_to_the_axes() {
-    let Some(ctx) = common::gpu() else { return };
+fn the_robot_is_clipped_to_the_axes(ctx: GpuContext) {
     // Axis ending at y = 0.55: the body (0.2 m wide, centred at y = 0.5) pokes out above.
     let (_, run, plan) = straight_run(&RenderSettings {
         axis: Some([-0.5, 3.5, -2.0, 0.55]),
@@ -181,9 +173,7 @@ fn the_robot_is_clipped_to_the_axes() {
     }
 }
 
-#[test]
-fn same_scenario_same_adapter_gives_identical_pixels() {
-    let Some(ctx) = common::gpu() else { return };
+fn same_scenario_same_adapter_gives_identical_pixels(ctx: GpuContext) {
     let s = Scenario::from_path_or_builtin("mecanum-square").unwrap();
     let run = s.simulation.run().unwrap();
     let cfg = RenderSettings {
@@ -208,9 +198,7 @@ fn same_scenario_same_adapter_gives_identical_pixels() {
     assert_eq!(enc(&a[3]), enc(&b[3]));
 }
 
-#[test]
-fn compute_pass_matches_the_cpu_geometry() {
-    let Some(ctx) = common::gpu() else { return };
+fn compute_pass_matches_the_cpu_geometry(ctx: GpuContext) {
     let s = Scenario::from_path_or_builtin("lecture10-spiral").unwrap();
     let run = s.simulation.run().unwrap();
     let plan = FramePlan::new(&s.simulation, &run, &s.render);
@@ -317,9 +305,7 @@ fn assert_changed_matches_whole(
     }
 }
 
-#[test]
-fn redrawing_only_what_changed_gives_the_whole_frame() {
-    let Some(ctx) = common::gpu() else { return };
+fn redrawing_only_what_changed_gives_the_whole_frame(ctx: GpuContext) {
     // A spiral with a title that changes every frame; small frames where the title box and the
     // robot's rectangle come close; a path follower with a moving lookahead circle.
     for case in [
@@ -335,26 +321,7 @@ fn redrawing_only_what_changed_gives_the_whole_frame() {
     }
 }
 
-/// A context on the GL backend (llvmpipe through EGL, say) whatever `WGPU_BACKEND` says, from
-/// an instance of its own; `None` when GL offers no adapter.
-fn gl_context() -> Option<GpuContext> {
-    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
-    desc.backends = wgpu::Backends::GL;
-    let instance = wgpu::Instance::new(desc);
-    let adapter = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::GL))
-        .into_iter()
-        .next();
-    let Some(adapter) = adapter else {
-        eprintln!("skipping: GL offers no adapter");
-        return None;
-    };
-    let ctx = pollster::block_on(GpuContext::from_adapter(instance, adapter));
-    Some(ctx.unwrap_or_else(|e| panic!("a GL adapter but no device: {e}")))
-}
-
-#[test]
-fn on_gl_redrawing_only_what_changed_gives_the_whole_frame() {
-    let Some(ctx) = gl_context() else { return };
+fn on_gl_redrawing_only_what_changed_gives_the_whole_frame(ctx: GpuContext) {
     assert_eq!(ctx.info.backend, wgpu::Backend::Gl);
     // The robot's and the title's rectangles share one pass in a stacked target (the title
     // changes every frame in both): GL once resolved only the last rectangle's rows of such a
@@ -367,9 +334,7 @@ fn on_gl_redrawing_only_what_changed_gives_the_whole_frame() {
     }
 }
 
-#[test]
-fn a_reference_path_is_drawn_dashed_under_the_path() {
-    let Some(ctx) = common::gpu() else { return };
+fn a_reference_path_is_drawn_dashed_under_the_path(ctx: GpuContext) {
     let (sim, mut run, _) = straight_run(&cfg());
     // Desired: the line y = 1.0 (the robot drives y = 0.5).
     run.reference = Some(
@@ -398,6 +363,46 @@ fn a_reference_path_is_drawn_dashed_under_the_path() {
         )
     );
 }
+
+/// The tests above that need an adapter (the `gpu` target runs them).
+pub(crate) const GPU: &[GpuTest] = &[
+    GpuTest::new(
+        "body_colour_path_colour_and_background",
+        body_colour_path_colour_and_background,
+    ),
+    GpuTest::new(
+        "frame_count_follows_the_stride",
+        frame_count_follows_the_stride,
+    ),
+    GpuTest::new(
+        "odd_sizes_read_back_without_padding_artifacts",
+        odd_sizes_read_back_without_padding_artifacts,
+    ),
+    GpuTest::new(
+        "the_robot_is_clipped_to_the_axes",
+        the_robot_is_clipped_to_the_axes,
+    ),
+    GpuTest::new(
+        "same_scenario_same_adapter_gives_identical_pixels",
+        same_scenario_same_adapter_gives_identical_pixels,
+    ),
+    GpuTest::new(
+        "compute_pass_matches_the_cpu_geometry",
+        compute_pass_matches_the_cpu_geometry,
+    ),
+    GpuTest::new(
+        "redrawing_only_what_changed_gives_the_whole_frame",
+        redrawing_only_what_changed_gives_the_whole_frame,
+    ),
+    GpuTest::new(
+        "a_reference_path_is_drawn_dashed_under_the_path",
+        a_reference_path_is_drawn_dashed_under_the_path,
+    ),
+    GpuTest::gl(
+        "on_gl_redrawing_only_what_changed_gives_the_whole_frame",
+        on_gl_redrawing_only_what_changed_gives_the_whole_frame,
+    ),
+];
 
 #[test]
 fn missing_adapter_message_names_the_fix() {

@@ -1,15 +1,20 @@
 //! Parity of the two renderers: the CPU and GPU golden images of every built-in scenario
 //! (`tests/golden/cpu/` and `tests/golden/gpu/`, each checked against a fresh render by
-//! `tests/golden.rs`) compared with `wmr compare`'s measures. The layout is shared, so only
+//! `tests/it/golden.rs`) compared with `wmr compare`'s measures. The layout is shared, so only
 //! rasterization differs: edge anti-aliasing (tiny-skia's analytic coverage against 4x MSAA),
 //! and the GPU path's hexagon joins, which make a path of many short segments slightly
-//! heavier. Prints one line per image (`cargo test --test renderer_parity -- --nocapture`)
+//! heavier. Prints one line per image (`cargo test --test it renderer_parity -- --nocapture`)
 //! and fails when any image is further apart than the bounds below, which a missing layer, a
 //! wrong colour or a shifted label exceeds.
 
 use std::path::{Path, PathBuf};
 
 use wmr_app::compare::{Tolerances, compare_images};
+
+/// How to rewrite the references after an intended change to a renderer.
+const UPDATE: &str = "if a renderer's change is intended, rewrite its references with \
+                      `UPDATE_GOLDEN=1 cargo test --test it golden::cpu::` (CPU) or \
+                      `UPDATE_GOLDEN=1 cargo test --test gpu golden::gpu::` (GPU)";
 
 /// Largest FLIP mean between the renderers' images (measured: at most 0.031, on the
 /// 240 x 240 frames of the densest paths).
@@ -48,7 +53,7 @@ fn cpu_and_gpu_images_look_alike_for_every_builtin_scenario() {
     assert_eq!(
         names,
         images(&gpu),
-        "both renderers have the same golden set"
+        "both renderers have the same golden set; {UPDATE}"
     );
     assert!(names.len() > 50, "{} images", names.len());
     let tol = Tolerances {
@@ -85,7 +90,7 @@ fn cpu_and_gpu_images_look_alike_for_every_builtin_scenario() {
     );
     assert!(
         failures.is_empty(),
-        "renderers differ:\n{}",
+        "renderers differ:\n{}\n{UPDATE}",
         failures.join("\n")
     );
 }

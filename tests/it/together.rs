@@ -1,5 +1,5 @@
 //! Several runs in one picture (`wmr run A B --together`, `--integrator euler,rk4,exact`),
-//! read back in pixels from both renderers (the GPU one where there is an adapter, or in CI):
+//! read back in pixels from both renderers (the GPU one in the `gpu` target, tests/gpu/):
 //! each run's robot in its colour at its own pose, the position computed here from the run's
 //! rows and the frame's time (the last row at or before it) and mapped through the plan's
 //! axes; a legend entry per run; a run that ended early held at its end pose. Through the
@@ -7,12 +7,14 @@
 //! invocations exit 2 and write nothing.
 
 use crate::common;
+use crate::common::gpu_tests::GpuTest;
 
 use std::time::Duration;
 
 use common::{TestRenderer, wmr_within};
 use wmr_app::draw::Rect;
 use wmr_app::kinematics::Run;
+use wmr_app::render::GpuContext;
 use wmr_app::scenario::Scenario;
 use wmr_app::view::palette::opaque_rgb8;
 use wmr_app::view::together::{hold_until, rows_at, run_color};
@@ -120,6 +122,10 @@ fn assert_robots_at_poses(
 
 #[test]
 fn each_run_is_drawn_in_its_colour_at_its_pose_with_a_legend_entry() {
+    each_run_is_drawn_in_its_colour_at_its_pose_with_a_legend_entry_on(&[TestRenderer::Cpu]);
+}
+
+fn each_run_is_drawn_in_its_colour_at_its_pose_with_a_legend_entry_on(renderers: &[TestRenderer]) {
     let runs = scenarios(
         &["lecture10-spiral", "lecture10-one-wheel", "mecanum-square"],
         320,
@@ -127,7 +133,7 @@ fn each_run_is_drawn_in_its_colour_at_its_pose_with_a_legend_entry() {
     );
     let tp = plan(&runs);
     assert_eq!(tp.plan.companions.len(), 2);
-    for r in TestRenderer::all() {
+    for r in renderers {
         let frames = r.frames(&tp.plan, &tp.first.trajectory);
         assert_eq!(frames.len(), tp.plan.rows.len());
         // t = 18 s, 24 s: the three robots apart; the last frame too.
@@ -149,6 +155,10 @@ fn each_run_is_drawn_in_its_colour_at_its_pose_with_a_legend_entry() {
 
 #[test]
 fn a_run_that_ends_early_stays_at_its_end_pose() {
+    a_run_that_ends_early_stays_at_its_end_pose_on(&[TestRenderer::Cpu]);
+}
+
+fn a_run_that_ends_early_stays_at_its_end_pose_on(renderers: &[TestRenderer]) {
     // body-twist lasts 10 s, the spiral 100 s: first short, then long, and the other way.
     let runs = scenarios(&["lecture10-spiral", "lecture10-body-twist"], 400, 100);
     let tp = plan(&runs);
@@ -172,7 +182,7 @@ fn a_run_that_ends_early_stays_at_its_end_pose() {
         rgb,
     );
     assert!(n >= 6, "{n} px of the ended run at its end pose");
-    for r in TestRenderer::all() {
+    for r in renderers {
         let frames = r.frames(&tp.plan, &tp.first.trajectory);
         assert_robots_at_poses(r.name(), &tp, &runs, &frames, frames.len() - 1);
     }
@@ -382,6 +392,11 @@ fn bad_together_invocations_exit_2_and_write_nothing() {
 
 #[test]
 fn together_frames_compose_as_drawn_whole_and_the_gpu_redraw_matches() {
+    together_frames_compose_as_drawn_whole_and_the_gpu_redraw_matches_on(None);
+}
+
+/// The CPU's part, then the GPU's where `gpu` is a context.
+fn together_frames_compose_as_drawn_whole_and_the_gpu_redraw_matches_on(gpu: Option<GpuContext>) {
     let runs = scenarios(
         &[
             "lecture10-body-twist",
@@ -400,7 +415,7 @@ fn together_frames_compose_as_drawn_whole_and_the_gpu_redraw_matches() {
         let whole = wmr_app::raster::frames::render_frame_whole(&tp.plan, traj, i).unwrap();
         assert!(cpu[i] == whole, "frame {i}: composed and whole differ");
     }
-    let Some(ctx) = common::gpu() else { return };
+    let Some(ctx) = gpu else { return };
     let render = |redraw| {
         let mut out = Vec::new();
         wmr_app::render::frames::render_frames_as::<()>(&ctx, &tp.plan, traj, redraw, |_, img| {
@@ -417,7 +432,7 @@ fn together_frames_compose_as_drawn_whole_and_the_gpu_redraw_matches() {
         ..Default::default()
     };
     for (i, ((a, b), c)) in changed.iter().zip(&whole).zip(&cpu).enumerate() {
-        // Redrawing what changed: as in tests/render.rs, a handful of edge pixels off by part
+        // Redrawing what changed: as in tests/it/render.rs, a handful of edge pixels off by part
         // of a sample at most (a companion left behind would differ by hundreds).
         let differing = a
             .pixels()
@@ -425,7 +440,7 @@ fn together_frames_compose_as_drawn_whole_and_the_gpu_redraw_matches() {
             .filter(|(p, q)| p.0.iter().zip(&q.0).any(|(x, y)| x.abs_diff(*y) > 80))
             .count();
         assert!(differing <= 4, "frame {i}: {differing} pixels left behind");
-        // The two renderers agree within tests/renderer_parity.rs's bounds.
+        // The two renderers agree within tests/it/renderer_parity.rs's bounds.
         let (r, _) = wmr_app::compare::compare_images("together", a, c, &tol);
         let flip = r.flip_mean.unwrap();
         assert!(
@@ -435,3 +450,22 @@ fn together_frames_compose_as_drawn_whole_and_the_gpu_redraw_matches() {
         );
     }
 }
+
+/// The tests of this module that need an adapter (the `gpu` target runs them).
+pub(crate) const GPU: &[GpuTest] = &[
+    GpuTest::new(
+        "each_run_is_drawn_in_its_colour_at_its_pose_with_a_legend_entry",
+        |ctx| {
+            each_run_is_drawn_in_its_colour_at_its_pose_with_a_legend_entry_on(&[
+                TestRenderer::Gpu(ctx),
+            ])
+        },
+    ),
+    GpuTest::new("a_run_that_ends_early_stays_at_its_end_pose", |ctx| {
+        a_run_that_ends_early_stays_at_its_end_pose_on(&[TestRenderer::Gpu(ctx)])
+    }),
+    GpuTest::new(
+        "together_frames_compose_as_drawn_whole_and_the_gpu_redraw_matches",
+        |ctx| together_frames_compose_as_drawn_whole_and_the_gpu_redraw_matches_on(Some(ctx)),
+    ),
+];

@@ -82,7 +82,7 @@ fn interrupted_runs_leave_the_previous_or_the_new_run_whole() {
     let out = parent.join("run");
     let out_s = out.to_str().unwrap();
     // The lecture's spiral, smaller, so a run lasts about a second here: 501 frames.
-    let spiral = include_str!("../scenarios/lecture10-spiral.toml")
+    let spiral = include_str!("../../scenarios/lecture10-spiral.toml")
         .replace("size = [800, 800]", "size = [160, 160]")
         .replace("stride = 5", "stride = 2");
     std::fs::write(tmp.path().join("spiral.toml"), spiral).unwrap();

@@ -5,6 +5,7 @@ use wmr_app::render::GpuContext;
 
 #[allow(dead_code)] // only the browser tests use it
 pub mod browser;
+pub mod gpu_tests;
 
 /// A context on the machine's adapter. Without one the test is skipped with a note, except
 /// when `CI` is set: there a missing adapter is a failure, so CI cannot pass without rendering.
