@@ -71,7 +71,7 @@ fn trial(module: &str, test: &'static GpuTest) -> Trial {
             Err(e) if test.adapter.required() => {
                 Err(Failed::from(format!("CI has no GPU adapter: {e}")))
             }
-            Err(e) => Ok(Completion::ignored_with(format!("no GPU adapter: {e}"))),
+            Err(e) => Ok(Completion::ignored_with(e)),
         }
     })
 }

@@ -1,7 +1,5 @@
 //! Motor sizing, the grey-box PWM model in a run, and `wmr identify`.
 
-use crate::common;
-
 use std::path::Path;
 use std::process::{Command, Output};
 

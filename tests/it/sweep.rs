@@ -2,8 +2,6 @@
 //! run's own files, shards run as separate processes (by flag, Slurm's and Kubernetes'
 //! variables) merged into the unsharded sweep's exact bytes, and every refusal's message.
 
-use crate::common;
-
 use std::path::Path;
 use std::process::{Command, Output};
 

@@ -18,6 +18,7 @@ pub enum Adapter {
 }
 
 /// A test that needs a GPU: `run` gets a context of its own on the adapter it asks for.
+#[allow(dead_code)] // the `gpu` target reads the fields, `it` only the names
 pub struct GpuTest {
     pub name: &'static str,
     pub adapter: Adapter,
@@ -44,6 +45,7 @@ impl GpuTest {
     }
 }
 
+#[allow(dead_code)] // only the `gpu` target opens adapters
 impl Adapter {
     /// A context on this adapter, or why there is none.
     pub fn open(self) -> Result<GpuContext, RenderError> {
