@@ -374,8 +374,11 @@ fn is_value_parser(line: &str) -> bool {
 #[test]
 fn errors_are_typed() {
     for (path, text) in sources() {
-        let text = code(&text);
-        for l in text.lines() {
+        // Test code may use strings for its own helpers' failures.
+        if path.ends_with("/tests.rs") || path.contains("/tests/") {
+            continue;
+        }
+        for l in code_before_tests(&text).lines() {
             let stringly = l.contains("Result<") && l.contains(", String>");
             // Clap's value parsers return String errors by clap's own contract, in the CLI.
             let allowed = path.starts_with("src/cli/") && is_value_parser(l);

@@ -100,6 +100,11 @@ impl RunOptions {
                 "--video is made of the frames, and no frames are drawn".into(),
             ));
         }
+        if self.video && !wmr_output::output::video::AVAILABLE {
+            return Err(Error::Usage(
+                "--video: this build of wmr has no video encoder (it was built without the `video` feature; a default build has it)".into(),
+            ));
+        }
         if (self.vector.svg || self.vector.pdf) && !self.plots {
             return Err(Error::Usage(
                 "--svg and --pdf write the summary plots, and no plots are drawn".into(),
