@@ -11,7 +11,7 @@
 //! pixel reads, FLIP over that box gives bit for bit the whole-image error map inside it, and
 //! the whole-image map is zero outside it. `nv-flip`'s pool sums the map row by row in `f32`
 //! (zeros add nothing) and its weighted percentiles skip the zeros sorted first, so
-//! [`pool`] gives its mean and percentiles from the box alone; `tests/compare_flip.rs` checks
+//! [`pool`] gives its mean and percentiles from the box alone; `tests/it/compare_flip.rs` checks
 //! this against the whole-image computation.
 
 use image::RgbaImage;

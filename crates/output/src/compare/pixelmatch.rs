@@ -4,7 +4,7 @@
 //! Every expression keeps pixelmatch's order of operations in `f64` (JavaScript's numbers), the
 //! neighbourhood scans keep its order (columns outside, rows inside: the first darkest and
 //! brightest neighbour found wins a tie), and semi-transparent pixels are blended as it blends
-//! them. `tests/pixelmatch.rs` checks the counts and difference images against pixelmatch's
+//! them. `tests/it/pixelmatch.rs` checks the counts and difference images against pixelmatch's
 //! own test suite.
 
 use serde::Serialize;

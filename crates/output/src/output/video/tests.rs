@@ -204,7 +204,7 @@ fn an_odd_sized_stream_parses_and_decodes_close_to_its_frames() {
     assert!(luma_db > 30.0, "luma PSNR {luma_db:.1} dB");
     // Against the RGB frame, one-pixel lines of saturated colour also share their 2 x 2
     // chroma with white neighbours (4:2:0), which no quantizer restores: over 24 dB here
-    // (measured 26.3), where a frame that is mostly background gives over 40 (tests/video.rs).
+    // (measured 26.3), where a frame that is mostly background gives over 40 (tests/it/video.rs).
     let db = psnr(&frames[0], dw, &rgb);
     assert!(db > 24.0, "PSNR {db:.1} dB");
     // The padding column and row are the pad colour (white, within the codec's error).
