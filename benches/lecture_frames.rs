@@ -18,8 +18,9 @@ use std::time::Instant;
 use image::RgbaImage;
 use wmr_app::kinematics::Trajectory;
 use wmr_app::output::png::PngPool;
+use wmr_app::raster::CpuRenderer;
 use wmr_app::render::GpuContext;
-use wmr_app::render::frames::render_frames;
+use wmr_app::renderer::{PushFn, Renderer};
 use wmr_app::scenario::Scenario;
 use wmr_app::view::FramePlan;
 
@@ -33,9 +34,21 @@ fn best_of<F: FnMut()>(n: usize, mut f: F) -> f64 {
         .fold(f64::MAX, f64::min)
 }
 
-/// A renderer under test: draws every frame of `plan` into the sink, in order.
-type FrameRenderer<'a> =
-    Box<dyn Fn(&FramePlan, &Trajectory, &mut dyn FnMut(usize, RgbaImage)) + 'a>;
+/// Draws every frame of `plan` with `renderer` into `sink`, in order.
+fn render(
+    renderer: &dyn Renderer,
+    plan: &FramePlan,
+    traj: &Trajectory,
+    mut sink: impl FnMut(usize, RgbaImage) + Send,
+) {
+    let sink = PushFn::new(|i, img| {
+        sink(i, img);
+        Ok(())
+    });
+    renderer
+        .frames(plan, traj, &sink)
+        .unwrap_or_else(|e| panic!("{} render: {e}", renderer.kind()));
+}
 
 fn in_process() {
     let scenario = Scenario::from_path_or_builtin("lecture10-spiral").expect("built-in scenario");
@@ -44,39 +57,20 @@ fn in_process() {
     let n = plan.rows.len();
     println!("scene: {} frames of {} x {} px", n, plan.width, plan.height);
     let cores = std::thread::available_parallelism().map_or(2, |n| n.get());
-    let mut renderers: Vec<(String, FrameRenderer)> = Vec::new();
-    let cpu: FrameRenderer = Box::new(move |plan, traj, sink| {
-        wmr_app::raster::frames::render_frames::<()>(
-            plan,
-            traj,
-            cores,
-            || None,
-            |i, img| {
-                sink(i, img);
-                Ok(())
-            },
-        )
-        .unwrap_or_else(|_| panic!("CPU render"));
-    });
-    renderers.push((format!("CPU renderer ({cores} threads)"), cpu));
+    let mut renderers: Vec<(String, Box<dyn Renderer>)> = Vec::new();
+    let cpu = CpuRenderer { threads: cores };
+    renderers.push((format!("CPU renderer ({cores} threads)"), Box::new(cpu)));
     match GpuContext::new() {
         Ok(ctx) => {
             let name = format!("GPU renderer ({})", ctx.adapter_description());
-            let gpu: FrameRenderer = Box::new(move |plan, traj, sink| {
-                render_frames::<()>(&ctx, plan, traj, |i, img| {
-                    sink(i, img);
-                    Ok(())
-                })
-                .unwrap_or_else(|_| panic!("GPU render"));
-            });
-            renderers.push((name, gpu));
+            renderers.push((name, Box::new(ctx)));
         }
         Err(e) => println!("GPU renderer not measured: {e}"),
     }
     let mpl = matplotlib();
-    for (name, render) in &renderers {
+    for (name, renderer) in &renderers {
         println!("{name}:");
-        measure(&plan, &run.trajectory, render, cores, mpl);
+        measure(&plan, &run.trajectory, &**renderer, cores, mpl);
     }
 }
 
@@ -84,7 +78,7 @@ fn in_process() {
 fn measure(
     plan: &FramePlan,
     traj: &Trajectory,
-    render: &FrameRenderer,
+    renderer: &dyn Renderer,
     workers: usize,
     mpl: Option<(usize, f64)>,
 ) {
@@ -92,14 +86,14 @@ fn measure(
     // 1. Render (and read-back) only, frames dropped as they arrive.
     let render_s = best_of(3, || {
         let mut checksum = 0u64;
-        render(plan, traj, &mut |_, img| {
+        render(renderer, plan, traj, |_, img| {
             checksum = checksum.wrapping_add(u64::from(img.as_raw()[img.as_raw().len() / 2]));
         });
         std::hint::black_box(checksum);
     });
     // 2. PNG encoding alone, on the worker pool the CLI uses.
     let mut frames = Vec::with_capacity(n);
-    render(plan, traj, &mut |_, img| frames.push(Arc::new(img)));
+    render(renderer, plan, traj, |_, img| frames.push(Arc::new(img)));
     let dir = tempfile::tempdir().expect("temp dir");
     let png_s = best_of(3, || {
         let pool = PngPool::new(workers, 4);
@@ -117,7 +111,7 @@ fn measure(
     let total_s = best_of(3, || {
         let out = tempfile::tempdir().expect("temp dir");
         let pool = PngPool::new(workers, 4);
-        render(plan, traj, &mut |i, img| {
+        render(renderer, plan, traj, |i, img| {
             assert!(pool.submit(out.path().join(format!("f{i:04}.png")), Arc::new(img)));
         });
         pool.finish().expect("png");

@@ -9,7 +9,7 @@ use wmr_app::compare::{Tolerances, compare_images};
 use wmr_app::draw::Primitive;
 use wmr_app::kinematics::Run;
 use wmr_app::render::GpuContext;
-use wmr_app::render::frames::render_frames;
+use wmr_app::renderer::{PushFn, Renderer};
 use wmr_app::scenario::RenderSettings;
 use wmr_app::scenario::Scenario;
 use wmr_app::view::FramePlan;
@@ -24,13 +24,14 @@ fn wmr(dir: &Path, args: &[&str]) -> Output {
 
 fn first_frame(ctx: &GpuContext, plan: &FramePlan, run: &Run) -> image::RgbaImage {
     let mut out = None;
-    render_frames::<()>(ctx, plan, &run.trajectory, |i, img| {
+    let sink = PushFn::new(|i, img| {
         if i == 0 {
             out = Some(img);
         }
         Ok(())
-    })
-    .unwrap_or_else(|_| panic!("render"));
+    });
+    ctx.frames(plan, &run.trajectory, &sink)
+        .unwrap_or_else(|_| panic!("render"));
     out.unwrap()
 }
 

@@ -406,7 +406,7 @@ fn bad_noise_tables_name_the_key() {
 
 #[test]
 fn the_gpu_redraw_box_covers_the_cloud() {
-    use wmr_app::render::frames::{Redraw, render_frames_as};
+    use wmr_app::render::frames::{Redraw, render_frames};
     let Some(ctx) = common::gpu() else { return };
     let mut s = Scenario::from_path_or_builtin("lecture10-noisy").unwrap();
     (s.render.width, s.render.height, s.render.stride) = (400, 400, 20);
@@ -420,11 +420,12 @@ fn the_gpu_redraw_box_covers_the_cloud() {
     let plan = wmr_app::view::FramePlan::with_monte_carlo(sim, &run, &s.render, &mc);
     let frames = |redraw| {
         let mut out = Vec::new();
-        render_frames_as::<()>(&ctx, &plan, &run.trajectory, redraw, |_, img| {
+        let sink = wmr_app::renderer::PushFn::new(|_, img| {
             out.push(img);
             Ok(())
-        })
-        .unwrap_or_else(|_| panic!("render failed"));
+        });
+        render_frames(&ctx, &plan, &run.trajectory, redraw, &sink)
+            .unwrap_or_else(|_| panic!("render failed"));
         out
     };
     let (changed, whole) = (frames(Redraw::Changed), frames(Redraw::Whole));

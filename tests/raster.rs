@@ -3,27 +3,63 @@
 //! reads against hand-computed expectations).
 
 use wmr_app::draw::{Anchor, HAnchor, Primitive, Rect, Scene, VAnchor};
-use wmr_app::raster::frames::{render_frame_whole, render_frames};
-use wmr_app::raster::{Canvas, render_scene};
+use wmr_app::kinematics::Trajectory;
+use wmr_app::raster::frames::render_frame_whole;
+use wmr_app::raster::{Canvas, CpuRenderer, render_scene};
+use wmr_app::renderer::{FrameError, FrameSink, FrameSinkHere, PushFn, Refused, Renderer};
 use wmr_app::scenario::{Scenario, builtin};
 use wmr_app::view::FramePlan;
+
+/// The CPU renderer on `threads` workers, each frame handed in order to `push`.
+fn render_frames(
+    plan: &FramePlan,
+    traj: &Trajectory,
+    threads: usize,
+    push: impl FnMut(usize, image::RgbaImage) -> Result<(), Refused> + Send,
+) -> Result<(), FrameError> {
+    CpuRenderer { threads }.frames(plan, traj, &PushFn::new(push))
+}
+
+/// A sink that takes each frame on the worker that drew it, only those `wanted` marks.
+struct Here<F> {
+    each: F,
+    wanted: Option<Vec<bool>>,
+}
+
+impl<F: Fn(usize, &[u8]) -> Result<(), Refused> + Sync> FrameSink for Here<F> {
+    fn wants(&self, i: usize) -> bool {
+        self.wanted.as_ref().is_none_or(|w| w[i])
+    }
+    fn push(&self, _: usize, _: image::RgbaImage) -> Result<(), Refused> {
+        unreachable!("frames come to write_here")
+    }
+    fn here(&self) -> Option<&dyn FrameSinkHere> {
+        Some(self)
+    }
+}
+
+impl<F: Fn(usize, &[u8]) -> Result<(), Refused> + Sync> FrameSinkHere for Here<F> {
+    fn write_here(&self, i: usize, _: u32, _: u32, rgba: &[u8]) -> Result<(), Refused> {
+        (self.each)(i, rgba)
+    }
+    fn wants_in_order(&self) -> bool {
+        false
+    }
+    fn push_in_order(&self, _: usize, _: image::RgbaImage) -> Result<(), Refused> {
+        unreachable!("not in order")
+    }
+}
 
 fn frames(name: &str, threads: usize) -> Vec<image::RgbaImage> {
     let s = Scenario::from_path_or_builtin(name).expect("built-in");
     let run = s.simulation.run().expect("runs");
     let plan = FramePlan::new(&s.simulation, &run, &s.render);
     let mut out = Vec::new();
-    render_frames::<()>(
-        &plan,
-        &run.trajectory,
-        threads,
-        || None,
-        |i, img| {
-            assert_eq!(i, out.len(), "frames arrive in order");
-            out.push(img);
-            Ok(())
-        },
-    )
+    render_frames(&plan, &run.trajectory, threads, |i, img| {
+        assert_eq!(i, out.len(), "frames arrive in order");
+        out.push(img);
+        Ok(())
+    })
     .unwrap_or_else(|_| panic!("{name}: CPU render failed"));
     assert_eq!(out.len(), plan.rows.len());
     out
@@ -37,18 +73,12 @@ fn composed_frames_equal_frames_drawn_whole_for_every_builtin() {
         let plan = FramePlan::new(&s.simulation, &run, &s.render);
         let n = plan.rows.len();
         let mut got = Vec::new();
-        render_frames::<()>(
-            &plan,
-            &run.trajectory,
-            2,
-            || None,
-            |i, img| {
-                if [0, n / 2, n - 1].contains(&i) {
-                    got.push((i, img));
-                }
-                Ok(())
-            },
-        )
+        render_frames(&plan, &run.trajectory, 2, |i, img| {
+            if [0, n / 2, n - 1].contains(&i) {
+                got.push((i, img));
+            }
+            Ok(())
+        })
         .unwrap_or_else(|_| panic!("{name}"));
         for (i, img) in got {
             let whole = render_frame_whole(&plan, &run.trajectory, i).expect("draws");
@@ -83,20 +113,11 @@ fn a_sink_that_refuses_stops_the_workers() {
     let run = s.simulation.run().expect("runs");
     let plan = FramePlan::new(&s.simulation, &run, &s.render);
     let mut seen = 0;
-    let r = render_frames(
-        &plan,
-        &run.trajectory,
-        2,
-        || None,
-        |i, _| {
-            seen += 1;
-            if i == 3 { Err("full") } else { Ok(()) }
-        },
-    );
-    assert!(matches!(
-        r,
-        Err(wmr_app::raster::frames::FrameError::Sink("full"))
-    ));
+    let r = render_frames(&plan, &run.trajectory, 2, |i, _| {
+        seen += 1;
+        if i == 3 { Err(Refused) } else { Ok(()) }
+    });
+    assert!(matches!(r, Err(FrameError::Refused)));
     assert_eq!(seen, 4);
 }
 
@@ -240,28 +261,24 @@ fn frames_handed_over_in_place_are_the_frames_in_order() {
     let run = s.simulation.run().expect("runs");
     let plan = FramePlan::new(&s.simulation, &run, &s.render);
     let seen: Mutex<BTreeMap<usize, Vec<u8>>> = Mutex::new(BTreeMap::new());
-    let each = |i: usize, rgba: &[u8]| -> Result<(), ()> {
+    let each = |i: usize, rgba: &[u8]| -> Result<(), Refused> {
         assert!(
             seen.lock().unwrap().insert(i, rgba.to_vec()).is_none(),
             "frame {i} twice"
         );
         Ok(())
     };
-    wmr_app::raster::frames::render_frames_in_place(&plan, &run.trajectory, 3, &each, None)
+    let sink = Here { each, wanted: None };
+    CpuRenderer { threads: 3 }
+        .frames(&plan, &run.trajectory, &sink)
         .unwrap_or_else(|_| panic!("in place"));
     let in_place = seen.into_inner().unwrap();
     assert_eq!(in_place.len(), plan.rows.len());
     let mut ordered = Vec::new();
-    render_frames::<()>(
-        &plan,
-        &run.trajectory,
-        1,
-        || None,
-        |_, img| {
-            ordered.push(img.into_raw());
-            Ok(())
-        },
-    )
+    render_frames(&plan, &run.trajectory, 1, |_, img| {
+        ordered.push(img.into_raw());
+        Ok(())
+    })
     .unwrap_or_else(|_| panic!("ordered"));
     for (i, bytes) in &in_place {
         assert!(*bytes == ordered[*i], "frame {i} differs");
@@ -273,30 +290,28 @@ fn frames_handed_over_in_place_are_the_frames_in_order() {
         wanted[i] = true;
     }
     let some: Mutex<BTreeMap<usize, Vec<u8>>> = Mutex::new(BTreeMap::new());
-    let each_some = |i: usize, rgba: &[u8]| -> Result<(), ()> {
+    let each_some = |i: usize, rgba: &[u8]| -> Result<(), Refused> {
         some.lock().unwrap().insert(i, rgba.to_vec());
         Ok(())
     };
-    wmr_app::raster::frames::render_some_frames_in_place(
-        &plan,
-        &run.trajectory,
-        2,
-        &each_some,
-        None,
-        Some(&wanted),
-    )
-    .unwrap_or_else(|_| panic!("some frames"));
+    let sink = Here {
+        each: each_some,
+        wanted: Some(wanted),
+    };
+    CpuRenderer { threads: 2 }
+        .frames(&plan, &run.trajectory, &sink)
+        .unwrap_or_else(|_| panic!("some frames"));
     let some = some.into_inner().unwrap();
     assert_eq!(some.keys().copied().collect::<Vec<_>>(), [0, n / 3, n - 1]);
     for (i, bytes) in &some {
         assert!(*bytes == ordered[*i], "frame {i} of a partial run differs");
     }
     // A refusal stops the run and is reported as the sink's.
-    let refuse = |i: usize, _: &[u8]| if i == 5 { Err("no") } else { Ok(()) };
-    let r =
-        wmr_app::raster::frames::render_frames_in_place(&plan, &run.trajectory, 2, &refuse, None);
-    assert!(matches!(
-        r,
-        Err(wmr_app::raster::frames::FrameError::Sink("no"))
-    ));
+    let refuse = |i: usize, _: &[u8]| if i == 5 { Err(Refused) } else { Ok(()) };
+    let sink = Here {
+        each: refuse,
+        wanted: None,
+    };
+    let r = CpuRenderer { threads: 2 }.frames(&plan, &run.trajectory, &sink);
+    assert!(matches!(r, Err(FrameError::Refused)));
 }

@@ -6,8 +6,9 @@ use wmr_app::kinematics::{
     Integrator, Pose, Robot, Run, SegmentInput, SegmentPlan, Simulation, Twist,
 };
 use wmr_app::render::compute::{RunGeometry, path_vertices_cpu, read_buffer};
-use wmr_app::render::frames::{Redraw, render_frames, render_frames_as};
+use wmr_app::render::frames::{Redraw, render_frames};
 use wmr_app::render::{GpuContext, RenderError};
+use wmr_app::renderer::PushFn;
 use wmr_app::scenario::RenderSettings;
 use wmr_app::scenario::Scenario;
 use wmr_app::view::FramePlan;
@@ -18,20 +19,13 @@ const WHITE: [u8; 4] = [255, 255, 255, 255];
 
 fn frames(ctx: &GpuContext, plan: &FramePlan, run: &Run) -> Vec<image::RgbaImage> {
     let mut out = Vec::new();
-    render_frames::<()>(ctx, plan, &run.trajectory, |i, img| {
+    let sink = PushFn::new(|i, img| {
         assert_eq!(i, out.len(), "frames arrive in order");
         out.push(img);
         Ok(())
-    })
-    .unwrap_or_else(|e| {
-        panic!(
-            "render failed: {:?}",
-            match e {
-                wmr_app::render::frames::FrameError::Render(r) => r.to_string(),
-                _ => String::new(),
-            }
-        )
     });
+    render_frames(ctx, plan, &run.trajectory, Redraw::Changed, &sink)
+        .unwrap_or_else(|e| panic!("render failed: {e}"));
     out
 }
 
@@ -275,11 +269,12 @@ fn scenario_frames(
     };
     let plan = FramePlan::new(&s.simulation, &run, &cfg);
     let mut out = Vec::new();
-    render_frames_as::<()>(ctx, &plan, &run.trajectory, redraw, |_, img| {
+    let sink = PushFn::new(|_, img| {
         out.push(img);
         Ok(())
-    })
-    .unwrap_or_else(|_| panic!("render {name}"));
+    });
+    render_frames(ctx, &plan, &run.trajectory, redraw, &sink)
+        .unwrap_or_else(|_| panic!("render {name}"));
     assert_eq!(out.len(), plan.rows.len());
     out
 }

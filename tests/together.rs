@@ -162,7 +162,7 @@ fn a_run_that_ends_early_stays_at_its_end_pose() {
             assert_eq!(row, short.trajectory.len() - 1, "frame {k}");
         }
     }
-    let frames = TestRenderer::Cpu.frames(&tp.plan, &tp.first.trajectory);
+    let frames = TestRenderer::cpu().frames(&tp.plan, &tp.first.trajectory);
     let last = frames.last().unwrap();
     let rgb = opaque_rgb8(run_color(1)).unwrap();
     let n = count_near(
@@ -184,7 +184,7 @@ fn a_run_that_ends_early_stays_at_its_end_pose() {
     assert_eq!(tp.plan.rows.len(), (long_t / 10.0).round() as usize + 1);
     let held = tp.first.trajectory.pose.last().unwrap();
     assert_eq!(*held, *runs[0].1.trajectory.pose.last().unwrap());
-    let frames = TestRenderer::Cpu.frames(&tp.plan, &tp.first.trajectory);
+    let frames = TestRenderer::cpu().frames(&tp.plan, &tp.first.trajectory);
     assert_robots_at_poses("cpu", &tp, &runs, &frames, frames.len() - 1);
 }
 
@@ -393,7 +393,7 @@ fn together_frames_compose_as_drawn_whole_and_the_gpu_redraw_matches() {
     );
     let tp = plan(&runs);
     let traj = &tp.first.trajectory;
-    let cpu = TestRenderer::Cpu.frames(&tp.plan, traj);
+    let cpu = TestRenderer::cpu().frames(&tp.plan, traj);
     // The CPU's composed frames are the frames drawn layer by layer, to the byte.
     let n = cpu.len();
     for i in [0, n / 3, n / 2, n - 1] {
@@ -403,11 +403,12 @@ fn together_frames_compose_as_drawn_whole_and_the_gpu_redraw_matches() {
     let Some(ctx) = common::gpu() else { return };
     let render = |redraw| {
         let mut out = Vec::new();
-        wmr_app::render::frames::render_frames_as::<()>(&ctx, &tp.plan, traj, redraw, |_, img| {
+        let sink = wmr_app::renderer::PushFn::new(|_, img| {
             out.push(img);
             Ok(())
-        })
-        .expect("GPU render");
+        });
+        wmr_app::render::frames::render_frames(&ctx, &tp.plan, traj, redraw, &sink)
+            .expect("GPU render");
         out
     };
     let changed = render(wmr_app::render::frames::Redraw::Changed);

@@ -301,7 +301,8 @@ fn an_encoder_error_names_the_video_file() {
     })
     .unwrap();
     // The second frame is of another size: the encoder refuses it.
-    assert!(sink.push(0, image::RgbaImage::new(32, 32)));
+    use wmr_app::renderer::FrameSink as _;
+    assert!(sink.push(0, image::RgbaImage::new(32, 32)).is_ok());
     let _ = sink.push(1, image::RgbaImage::new(16, 32));
     let e = sink.finish().unwrap_err();
     let chain = format!("{:#}", anyhow_like(&e));

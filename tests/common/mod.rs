@@ -40,39 +40,33 @@ pub fn wmr_within<S: AsRef<std::ffi::OsStr> + std::fmt::Debug>(
 }
 
 /// A renderer under test: the embedded CPU renderer, always, and the GPU one where there is an
-/// adapter (or in CI, where its absence fails as in [`gpu`]).
-#[allow(dead_code, clippy::large_enum_variant)] // a handful live for a test at a time
-pub enum TestRenderer {
-    Cpu,
-    Gpu(GpuContext),
-}
+/// adapter (or in CI, where its absence fails as in [`gpu`]), both through the one
+/// [`Renderer`](wmr_app::renderer::Renderer) trait.
+#[allow(dead_code)] // a handful live for a test at a time
+pub struct TestRenderer(Box<dyn wmr_app::renderer::Renderer>);
 
 #[allow(dead_code)]
 impl TestRenderer {
     pub fn all() -> Vec<TestRenderer> {
-        let mut out = vec![TestRenderer::Cpu];
-        out.extend(gpu().map(TestRenderer::Gpu));
+        let mut out = vec![TestRenderer::cpu()];
+        out.extend(gpu().map(|ctx| TestRenderer(Box::new(ctx))));
         out
     }
 
+    /// The CPU renderer on two threads.
+    pub fn cpu() -> TestRenderer {
+        TestRenderer(Box::new(wmr_app::raster::CpuRenderer { threads: 2 }))
+    }
+
     pub fn name(&self) -> &'static str {
-        match self {
-            TestRenderer::Cpu => "cpu",
-            TestRenderer::Gpu(_) => "gpu",
-        }
+        self.0.kind()
     }
 
     /// A whole scene (a plot).
     pub fn scene(&self, scene: &wmr_app::draw::Scene, title_px: f32) -> image::RgbaImage {
-        match self {
-            TestRenderer::Cpu => wmr_app::raster::render_scene(scene).expect("CPU render"),
-            TestRenderer::Gpu(ctx) => {
-                let mut r =
-                    wmr_app::render::Renderer::new(ctx, scene.width, scene.height, title_px)
-                        .expect("renderer");
-                r.render(ctx, scene).expect("GPU render")
-            }
-        }
+        self.0
+            .scene(scene, title_px)
+            .unwrap_or_else(|e| panic!("{} render: {e}", self.name()))
     }
 
     /// Every frame of `plan`, in order.
@@ -81,29 +75,11 @@ impl TestRenderer {
         plan: &wmr_app::view::FramePlan,
         traj: &wmr_app::kinematics::Trajectory,
     ) -> Vec<image::RgbaImage> {
-        let mut frames = Vec::new();
-        let ok = match self {
-            TestRenderer::Cpu => wmr_app::raster::frames::render_frames::<()>(
-                plan,
-                traj,
-                2,
-                || None,
-                |_, img| {
-                    frames.push(img);
-                    Ok(())
-                },
-            )
-            .is_ok(),
-            TestRenderer::Gpu(ctx) => {
-                wmr_app::render::frames::render_frames::<()>(ctx, plan, traj, |_, img| {
-                    frames.push(img);
-                    Ok(())
-                })
-                .is_ok()
-            }
-        };
-        assert!(ok, "{} render failed", self.name());
-        frames
+        let sink = wmr_app::renderer::Collect::default();
+        self.0
+            .frames(plan, traj, &sink)
+            .unwrap_or_else(|e| panic!("{} render failed: {e}", self.name()));
+        sink.into_frames()
     }
 }
 

@@ -10,6 +10,20 @@ use wmr_model::scenario::ScenarioError;
 use wmr_output::output::transaction::TransactionError;
 use wmr_output::output::{OutputError, WriteError};
 
+#[cfg(feature = "gpu")]
+pub use wmr_gpu::render::RenderError;
+
+/// Why the GPU could not render, in a build without the `gpu` feature: it is not built in.
+#[cfg(not(feature = "gpu"))]
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    /// `--renderer gpu`, or `renderer = "gpu"` in a scenario's `[render]` (exit 2).
+    #[error(
+        "this build of wmr has no GPU renderer: it was built without the `gpu` feature (use --renderer cpu or auto, or build wmr with its default features)"
+    )]
+    NotBuilt,
+}
+
 /// Everything that can stop a command. Exit code 2 for bad input (usage, scenario, record), 1
 /// for failures while running (I/O, numerics, the GPU, a bug).
 #[derive(Debug, thiserror::Error)]
@@ -25,8 +39,9 @@ pub enum Error {
     Transaction(TransactionError),
     #[error(transparent)]
     Simulation(#[from] RunError),
+    /// The GPU's; in a build without the `gpu` feature, only that it is not built in.
     #[error(transparent)]
-    Render(#[from] wmr_gpu::render::RenderError),
+    Render(#[from] RenderError),
     #[error(transparent)]
     Raster(#[from] wmr_draw::raster::RasterError),
     /// A golden folder's manifest that cannot be read or used.
@@ -84,6 +99,28 @@ impl From<OutputError> for Error {
     }
 }
 
+/// A renderer's failure as the command's: the GPU's and the rasterizer's as they are, a
+/// worker's panic as a bug.
+impl From<wmr_draw::renderer::FrameError> for Error {
+    fn from(e: wmr_draw::renderer::FrameError) -> Self {
+        use wmr_draw::renderer::FrameError;
+        match e {
+            FrameError::Raster(r) => Self::Raster(r),
+            #[cfg(feature = "gpu")]
+            FrameError::Gpu(g) => match g.downcast::<RenderError>() {
+                Ok(r) => Self::Render(*r),
+                Err(other) => Self::Internal(other.to_string()),
+            },
+            #[cfg(not(feature = "gpu"))]
+            FrameError::Gpu(g) => Self::Internal(g.to_string()),
+            FrameError::Panicked => Self::Internal("a CPU render worker panicked".into()),
+            FrameError::Refused => {
+                Self::Internal("the frame writers stopped without an error".into())
+            }
+        }
+    }
+}
+
 impl Error {
     pub fn exit_code(&self) -> i32 {
         match self {
@@ -104,11 +141,15 @@ impl Error {
             }
             Self::Write(_)
             | Self::Simulation(_)
-            | Self::Render(_)
             | Self::Raster(_)
             | Self::VariantsFailed { .. }
             | Self::Internal(_) => 1,
             Self::Interrupted(sig) => 128 + sig,
+            #[cfg(feature = "gpu")]
+            Self::Render(_) => 1,
+            // The build lacks what the input asks for.
+            #[cfg(not(feature = "gpu"))]
+            Self::Render(RenderError::NotBuilt) => 2,
         }
     }
 }

@@ -5,9 +5,9 @@
 //!
 //! The layers below are re-exported under their module names so that one dependency reaches
 //! them all: [`kinematics`], [`control`], [`dynamics`] and [`scenario`] (the model crate),
-//! [`draw`], [`plot`], [`view`], [`raster`] and [`vector`] (the drawing crate), [`render`]
-//! (the GPU crate, with the `gpu` feature), [`output`] and [`compare`] (the output crate),
-//! and the leaves ([`infile`], [`shown`], [`located`], [`numfmt`], [`markup`]).
+//! [`draw`], [`plot`], [`view`], [`raster`], [`renderer`] and [`vector`] (the drawing crate),
+//! [`render`] (the GPU crate, with the `gpu` feature), [`output`] and [`compare`] (the output
+//! crate), and the leaves ([`infile`], [`shown`], [`located`], [`numfmt`], [`markup`]).
 #![forbid(unsafe_code)]
 
 pub mod compare_files;
@@ -23,7 +23,7 @@ pub mod run;
 pub mod sweep;
 
 pub use wmr_base::{color, infile, located, markup, numfmt, say, say_err, shown};
-pub use wmr_draw::{draw, plot, raster, vector, view};
+pub use wmr_draw::{draw, plot, raster, renderer, vector, view};
 #[cfg(feature = "gpu")]
 pub use wmr_gpu::render;
 pub use wmr_model::{control, dynamics, kinematics, scenario};

@@ -1,25 +1,26 @@
-//! Which renderer draws a command's pictures: a GPU adapter through `render`, or the embedded
-//! CPU renderer `raster`. `--renderer auto` takes a hardware GPU when there is one and the CPU
+//! Which renderer draws a command's pictures, chosen once: a GPU adapter through `render`
+//! (with the `gpu` feature), or the embedded CPU renderer `raster`, behind the one
+//! [`Renderer`] trait. `--renderer auto` takes a hardware GPU when there is one and the CPU
 //! renderer otherwise: on this project's 2-core machines the CPU renderer draws the lecture
-//! scene faster than Mesa's software Vulkan driver, and gives the same bytes everywhere.
+//! scene faster than Mesa's software Vulkan driver, and gives the same bytes everywhere. A
+//! build without the `gpu` feature has the CPU renderer only: `auto` is it, and `gpu` is
+//! refused (exit 2).
 
 use crate::Error;
-use wmr_draw::draw::Scene;
-use wmr_draw::raster;
+#[cfg(feature = "gpu")]
+use crate::error::RenderError;
+use wmr_draw::raster::CpuRenderer;
+use wmr_draw::renderer::{FrameError, Only, Renderer, SceneDrawer};
 use wmr_draw::view::FramePlan;
-use wmr_gpu::render::frames::{FrameError, Redraw, render_frames_reusing};
-use wmr_gpu::render::{GpuContext, RenderError, Renderer};
+#[cfg(feature = "gpu")]
+use wmr_gpu::render::GpuContext;
 use wmr_model::kinematics::Trajectory;
 use wmr_model::scenario::RendererChoice;
 use wmr_output::output::frames::FrameSink;
 
 /// The renderer a command draws with, opened once and shared by its frames and plots.
-pub enum Painter {
-    Gpu(Box<GpuContext>),
-    /// The embedded CPU renderer on this many threads.
-    Cpu {
-        threads: usize,
-    },
+pub struct Painter {
+    renderer: Box<dyn Renderer>,
 }
 
 /// The one line a command prints when `auto` drew with the CPU renderer, `why` the reason.
@@ -39,73 +40,66 @@ impl Painter {
     pub fn open(choice: RendererChoice) -> Result<Opened, Error> {
         match choice {
             RendererChoice::Gpu => Ok(Opened {
-                painter: Painter::Gpu(Box::new(GpuContext::new()?)),
+                painter: open_gpu()?,
                 fallback: None,
             }),
             RendererChoice::Cpu => Ok(Opened {
                 painter: Painter::cpu(),
                 fallback: None,
             }),
-            RendererChoice::Auto => match GpuContext::new_hardware() {
-                Ok(ctx) => Ok(Opened {
-                    painter: Painter::Gpu(Box::new(ctx)),
-                    fallback: None,
-                }),
-                Err(RenderError::NoAdapter(why)) => Ok(Opened {
-                    painter: Painter::cpu(),
-                    fallback: Some(why),
-                }),
-                Err(e) => Err(e.into()),
-            },
+            RendererChoice::Auto => open_auto(),
         }
     }
 
     /// The CPU renderer on every core.
     pub fn cpu() -> Painter {
-        Painter::Cpu {
-            threads: wmr_output::compare::parallel::workers(),
+        Painter {
+            renderer: Box::new(CpuRenderer {
+                threads: wmr_output::compare::parallel::workers(),
+            }),
         }
+    }
+
+    /// The renderer itself.
+    pub fn renderer(&self) -> &dyn Renderer {
+        &*self.renderer
+    }
+
+    /// The GPU this painter draws on, when it is the GPU renderer (for the compute passes).
+    #[cfg(feature = "gpu")]
+    pub fn gpu(&self) -> Option<&GpuContext> {
+        let any: &dyn std::any::Any = &*self.renderer;
+        any.downcast_ref::<GpuContext>()
     }
 
     /// "gpu" or "cpu".
     pub fn kind(&self) -> &'static str {
-        match self {
-            Painter::Gpu(_) => "gpu",
-            Painter::Cpu { .. } => "cpu",
-        }
+        self.renderer.kind()
     }
 
-    /// The adapter, or the CPU renderer and its threads, in words.
+    /// The adapter, or the CPU renderer, in words.
     pub fn description(&self) -> String {
-        match self {
-            Painter::Gpu(ctx) => ctx.adapter_description(),
-            // No thread count: the images are the same bytes for any, and so is summary.json.
-            Painter::Cpu { .. } => format!("wmr CPU renderer (tiny-skia {TINY_SKIA_VERSION})"),
-        }
+        self.renderer.description()
     }
 
     /// Largest image side this renderer draws.
     pub fn max_side(&self) -> u32 {
-        match self {
-            Painter::Gpu(ctx) => ctx.max_side(),
-            Painter::Cpu { .. } => raster::MAX_SIDE,
-        }
+        self.renderer.max_side()
     }
 
     /// A drawer of whole scenes of one size (plots, figures).
-    pub fn scenes(&self, width: u32, height: u32, title_px: f32) -> Result<SceneDrawer<'_>, Error> {
-        Ok(match self {
-            Painter::Gpu(ctx) => {
-                SceneDrawer::Gpu(ctx, Box::new(Renderer::new(ctx, width, height, title_px)?))
-            }
-            Painter::Cpu { .. } => SceneDrawer::Cpu,
-        })
+    pub fn scenes(
+        &self,
+        width: u32,
+        height: u32,
+        title_px: f32,
+    ) -> Result<Box<dyn SceneDrawer + '_>, Error> {
+        Ok(self.renderer.scenes(width, height, title_px)?)
     }
 
-    /// Draws the frames of `plan` into `sink`; `Ok(false)` when the sink refused a frame (its
-    /// writers' error then comes from [`FrameSink::finish`]). The GPU hands frames over in
-    /// order to the sink's PNG workers; the CPU renderer's workers encode the frames they
-    /// draw, and copy them in order only for a GIF or a video.
+    /// Draws the frames of `plan` into `sink`, only those `wanted` marks when given;
+    /// `Ok(false)` when the sink refused a frame (its writers' error then comes from
+    /// [`FrameSink::finish`]).
     pub fn frames(
         &self,
         plan: &FramePlan,
@@ -113,83 +107,56 @@ impl Painter {
         sink: &FrameSink,
         wanted: Option<&[bool]>,
     ) -> Result<bool, Error> {
-        let keep = |i: usize| wanted.is_none_or(|w| w.get(i).copied().unwrap_or(false));
-        match self {
-            Painter::Gpu(ctx) => {
-                let result = render_frames_reusing(
-                    ctx,
-                    plan,
-                    traj,
-                    Redraw::Changed,
-                    || sink.spare(),
-                    // The GPU redraws what changed since the previous frame, so it draws every
-                    // frame; only the wanted ones are written.
-                    |i, img| {
-                        if !keep(i) || sink.push(i, img) {
-                            Ok(())
-                        } else {
-                            Err(())
-                        }
-                    },
-                );
-                match result {
-                    Ok(()) => Ok(true),
-                    Err(FrameError::Render(e)) => Err(e.into()),
-                    Err(FrameError::Sink(())) => Ok(false),
-                }
-            }
-            Painter::Cpu { threads } => {
-                let (w, h) = (plan.width, plan.height);
-                let each = |i: usize, rgba: &[u8]| {
-                    if sink.write_here(i, w, h, rgba) {
-                        Ok(())
-                    } else {
-                        Err(())
-                    }
-                };
-                let mut spare = || sink.spare();
-                let mut in_order_writers = |_: usize, img| {
-                    if sink.push_in_order(img) {
-                        Ok(())
-                    } else {
-                        Err(())
-                    }
-                };
-                let in_order: Option<(&mut dyn FnMut() -> _, &mut dyn FnMut(_, _) -> _)> =
-                    match sink.wants_images_in_order() {
-                        true => Some((&mut spare, &mut in_order_writers)),
-                        false => None,
-                    };
-                let result = raster::frames::render_some_frames_in_place(
-                    plan, traj, *threads, &each, in_order, wanted,
-                );
-                match result {
-                    Ok(()) => Ok(true),
-                    Err(raster::frames::FrameError::Raster(e)) => Err(e.into()),
-                    Err(raster::frames::FrameError::Panicked) => {
-                        Err(Error::Internal("a CPU render worker panicked".into()))
-                    }
-                    Err(raster::frames::FrameError::Sink(())) => Ok(false),
-                }
-            }
+        let result = match wanted {
+            Some(wanted) => self.renderer.frames(plan, traj, &Only { sink, wanted }),
+            None => self.renderer.frames(plan, traj, sink),
+        };
+        match result {
+            Ok(()) => Ok(true),
+            Err(FrameError::Refused) => Ok(false),
+            Err(e) => Err(e.into()),
         }
     }
 }
 
-/// The tiny-skia release the CPU renderer is built with (recorded with the images it draws).
-const TINY_SKIA_VERSION: &str = "0.12";
-
-/// Draws whole scenes of one size with the chosen renderer.
-pub enum SceneDrawer<'a> {
-    Gpu(&'a GpuContext, Box<Renderer>),
-    Cpu,
+/// `--renderer gpu`: any adapter, software ones too.
+#[cfg(feature = "gpu")]
+fn open_gpu() -> Result<Painter, Error> {
+    Ok(Painter {
+        renderer: Box::new(GpuContext::new()?),
+    })
 }
 
-impl SceneDrawer<'_> {
-    pub fn draw(&mut self, scene: &Scene) -> Result<image::RgbaImage, Error> {
-        Ok(match self {
-            SceneDrawer::Gpu(ctx, r) => r.render(ctx, scene)?,
-            SceneDrawer::Cpu => raster::render_scene(scene)?,
-        })
+/// `--renderer gpu` in a build without the GPU renderer: refused, naming the feature.
+#[cfg(not(feature = "gpu"))]
+fn open_gpu() -> Result<Painter, Error> {
+    Err(crate::error::RenderError::NotBuilt.into())
+}
+
+/// `--renderer auto`: a hardware GPU, or the CPU renderer and why.
+#[cfg(feature = "gpu")]
+fn open_auto() -> Result<Opened, Error> {
+    match GpuContext::new_hardware() {
+        Ok(ctx) => Ok(Opened {
+            painter: Painter {
+                renderer: Box::new(ctx),
+            },
+            fallback: None,
+        }),
+        Err(RenderError::NoAdapter(why)) => Ok(Opened {
+            painter: Painter::cpu(),
+            fallback: Some(why),
+        }),
+        Err(e) => Err(e.into()),
     }
+}
+
+/// `--renderer auto` in a build without the GPU renderer: the CPU renderer, with nothing to
+/// note (there was no GPU to look for).
+#[cfg(not(feature = "gpu"))]
+fn open_auto() -> Result<Opened, Error> {
+    Ok(Opened {
+        painter: Painter::cpu(),
+        fallback: None,
+    })
 }

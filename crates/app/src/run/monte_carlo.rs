@@ -81,9 +81,10 @@ pub fn run_monte_carlo(
     let sim: &Simulation = &scenario.simulation;
     let rows = statistics_rows(run.trajectory.len(), frame_rows);
     let acc = accumulator(run, rows, frame_rows.is_some(), noise);
-    let mut note = None;
-    if let Some(Painter::Gpu(ctx)) = painter {
-        match wmr_gpu::render::monte_carlo::covers(sim, noise) {
+    #[cfg(feature = "gpu")]
+    let note = match painter.and_then(Painter::gpu) {
+        None => None,
+        Some(ctx) => match wmr_gpu::render::monte_carlo::covers(sim, noise) {
             Ok(()) => {
                 let mc = wmr_gpu::render::monte_carlo::run_gpu(ctx, sim, noise, acc)?;
                 return Ok(Some(MonteCarloOutcome {
@@ -92,14 +93,15 @@ pub fn run_monte_carlo(
                     note: None,
                 }));
             }
-            Err(why) => {
-                note = Some(format!(
-                    "note: [noise]: the {} samples are stepped on the CPU, not the GPU: {why}",
-                    noise.samples
-                ));
-            }
-        }
-    }
+            Err(why) => Some(format!(
+                "note: [noise]: the {} samples are stepped on the CPU, not the GPU: {why}",
+                noise.samples
+            )),
+        },
+    };
+    // Without the `gpu` feature there is no GPU to step them on.
+    #[cfg(not(feature = "gpu"))]
+    let (note, _) = (None, painter);
     let mc = run_cpu(sim, noise, acc, wmr_output::compare::parallel::workers())?;
     Ok(Some(MonteCarloOutcome {
         run: mc,

@@ -41,21 +41,20 @@ pub(super) fn draw(
         output::png::write_in_staging(&plot_dir.join(format!("{name}.png")), img)?;
         Ok(format!("plots/{name}.png"))
     };
-    match painter {
-        // One GPU drawer: its pipelines serve every plot.
-        Painter::Gpu(_) => {
-            let mut drawer = painter.scenes(w, h, style.title_px)?;
-            plots
-                .iter()
-                .map(|p| write(&p.name, &drawer.draw(&p.figure.scene())?))
-                .collect()
-        }
-        Painter::Cpu { .. } => plots
+    if painter.renderer().parallel_scenes() {
+        plots
             .par_iter()
             .map(|p| {
                 let mut drawer = painter.scenes(w, h, style.title_px)?;
                 write(&p.name, &drawer.draw(&p.figure.scene())?)
             })
-            .collect(),
+            .collect()
+    } else {
+        // One drawer (the GPU's): its pipelines serve every plot.
+        let mut drawer = painter.scenes(w, h, style.title_px)?;
+        plots
+            .iter()
+            .map(|p| write(&p.name, &drawer.draw(&p.figure.scene())?))
+            .collect()
     }
 }

@@ -1,5 +1,6 @@
 //! Renders every frame of a [`FramePlan`] on the CPU, frames in parallel on all cores, handed
-//! to the sink in order.
+//! to the [`FrameSink`] on the workers that draw them or in order (the CPU renderer's
+//! [`crate::renderer::Renderer::frames`]).
 //!
 //! The static layers are drawn once: under the path (axes, grid, reference) alone, and with
 //! the layer over it (box, ticks, labels, legend). The path and the robot are clipped to the
@@ -18,11 +19,13 @@
 //! ([`workers_within_budget`]), so it stays bounded however large the frames.
 
 use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::sync_channel;
 use std::sync::{Condvar, Mutex};
 
 use super::{Canvas, RasterError, pixel_span};
 use crate::draw::Primitive;
+use crate::renderer::{FrameError, FrameSink, FrameSinkHere, Refused};
 use crate::view::FramePlan;
 use wmr_base::color::WHITE;
 use wmr_model::kinematics::Trajectory;
@@ -51,14 +54,6 @@ fn worker_count(plan: &FramePlan, threads: usize, ordered: bool) -> usize {
     fit.clamp(1, plan.rows.len().max(1))
 }
 
-/// A failure while rendering frames: the rasterizer's, a worker's panic, or the sink's.
-#[derive(Debug)]
-pub enum FrameError<E> {
-    Raster(RasterError),
-    Panicked,
-    Sink(E),
-}
-
 /// Which frames are taken and which the sink has had, shared by the workers.
 struct Progress {
     next: usize,
@@ -66,101 +61,62 @@ struct Progress {
     stop: bool,
 }
 
-/// Takes a finished frame on the worker that drew it: its index and straight RGBA bytes.
-pub type EachFrame<'a, E> = dyn Fn(usize, &[u8]) -> Result<(), E> + Sync + 'a;
-/// Returns an image the ordered sink is done with, to be filled again.
-pub type Spare<'a> = dyn FnMut() -> Option<image::RgbaImage> + 'a;
-/// Takes frames as images, in index order.
-pub type InOrder<'a, E> = dyn FnMut(usize, image::RgbaImage) -> Result<(), E> + 'a;
-
-/// What becomes of each finished frame: handed, as straight RGBA bytes, to a function on the
-/// worker that drew it (in any order, no copy), and/or copied into an image for a sink that
-/// takes them in index order.
-struct Outputs<'a, E> {
-    each: Option<&'a EachFrame<'a, E>>,
-    /// Frames to draw (all when `None`); only without an ordered sink.
-    wanted: Option<&'a [bool]>,
-    ordered: Option<Ordered<'a, E>>,
+/// Where the finished frames go: to the sink's [`FrameSinkHere::write_here`] on the worker
+/// that drew each (in any order, no copy) when it has one, and as images in index order to
+/// [`FrameSink::push`] (or, with `here`, [`FrameSinkHere::push_in_order`]) when it needs them.
+#[derive(Clone, Copy)]
+struct Outputs<'a> {
+    sink: &'a dyn FrameSink,
+    here: Option<&'a dyn FrameSinkHere>,
 }
 
-struct Ordered<'a, E> {
-    spare: &'a mut Spare<'a>,
-    sink: &'a mut InOrder<'a, E>,
+impl Outputs<'_> {
+    /// Whether frames go to the sink as images in index order.
+    fn ordered(&self) -> bool {
+        self.here.is_none_or(|h| h.wants_in_order())
+    }
+
+    /// Whether the workers skip the frames the sink does not want: only when nothing waits for
+    /// every frame in order.
+    fn skips(&self, frame: usize) -> bool {
+        !self.ordered() && !self.sink.wants(frame)
+    }
+
+    /// Frame `frame` as an image, in order.
+    fn push(&self, frame: usize, img: image::RgbaImage) -> Result<(), Refused> {
+        match self.here {
+            Some(h) => h.push_in_order(frame, img),
+            None if self.sink.wants(frame) => self.sink.push(frame, img),
+            None => Ok(()),
+        }
+    }
 }
 
-/// Draws the frames of `plan` on `threads` workers (at least one) and passes each (index,
-/// image) to `sink` in index order; `spare` hands back images the sink is done with, to be
-/// filled again.
-pub fn render_frames<E: Send>(
+/// Draws the frames of `plan` on `threads` workers (at least one) into `sink`: the
+/// [`crate::renderer::Renderer::frames`] of [`super::CpuRenderer`]. With
+/// [`FrameSink::here`], each worker hands the frames it drew to the sink's
+/// [`FrameSinkHere::write_here`] (only the frames the sink wants, unless it also wants them
+/// in order); the frames are copied into images, in index order on the calling thread, only
+/// for a sink that takes them so. The path still grows through every frame, so each drawn
+/// frame is the one a whole run draws.
+pub(super) fn render(
     plan: &FramePlan,
     traj: &Trajectory,
     threads: usize,
-    mut spare: impl FnMut() -> Option<image::RgbaImage>,
-    mut sink: impl FnMut(usize, image::RgbaImage) -> Result<(), E>,
-) -> Result<(), FrameError<E>> {
+    sink: &dyn FrameSink,
+) -> Result<(), FrameError> {
     let outputs = Outputs {
-        each: None,
-        wanted: None,
-        ordered: Some(Ordered {
-            spare: &mut spare,
-            sink: &mut sink,
-        }),
+        sink,
+        here: sink.here(),
     };
-    run(plan, traj, threads, outputs)
-}
-
-/// Draws the frames of `plan` on `threads` workers, each of which hands the frames it drew to
-/// `each` (index and straight RGBA bytes, `width * height * 4`), in any order and with no
-/// copy: a worker that also encodes what it draws. With `in_order`, the frames are also copied
-/// into images for it, in index order, on the calling thread (`spare` returns images it is
-/// done with).
-pub fn render_frames_in_place<E: Send>(
-    plan: &FramePlan,
-    traj: &Trajectory,
-    threads: usize,
-    each: &EachFrame<'_, E>,
-    in_order: Option<(&mut Spare<'_>, &mut InOrder<'_, E>)>,
-) -> Result<(), FrameError<E>> {
-    render_some_frames_in_place(plan, traj, threads, each, in_order, None)
-}
-
-/// [`render_frames_in_place`] drawing only the frames `wanted` marks (all when `None`), as a
-/// golden check needs; the path still grows through every frame, so each drawn frame is the
-/// one a whole run draws. `wanted` is ignored when frames are also asked for in order.
-pub fn render_some_frames_in_place<E: Send>(
-    plan: &FramePlan,
-    traj: &Trajectory,
-    threads: usize,
-    each: &EachFrame<'_, E>,
-    in_order: Option<(&mut Spare<'_>, &mut InOrder<'_, E>)>,
-    wanted: Option<&[bool]>,
-) -> Result<(), FrameError<E>> {
-    let outputs = Outputs {
-        each: Some(each),
-        wanted: wanted.filter(|_| in_order.is_none()),
-        ordered: in_order.map(|(spare, sink)| Ordered { spare, sink }),
-    };
-    run(plan, traj, threads, outputs)
-}
-
-fn run<E: Send>(
-    plan: &FramePlan,
-    traj: &Trajectory,
-    threads: usize,
-    outputs: Outputs<'_, E>,
-) -> Result<(), FrameError<E>> {
-    let layers = FrameLayers::new(plan).map_err(FrameError::Raster)?;
+    let layers = FrameLayers::new(plan)?;
     let count = plan.rows.len();
-    let Outputs {
-        each,
-        wanted,
-        ordered,
-    } = outputs;
-    let threads = worker_count(plan, threads, ordered.is_some());
+    let ordered = outputs.ordered();
+    let threads = worker_count(plan, threads, ordered);
     // Without an ordered sink nothing waits for frames in order: no window.
     let window = match ordered {
-        Some(_) => WINDOW_PER_THREAD * threads,
-        None => usize::MAX,
+        true => WINDOW_PER_THREAD * threads,
+        false => usize::MAX,
     };
     let progress = Mutex::new(Progress {
         next: 0,
@@ -169,15 +125,14 @@ fn run<E: Send>(
     });
     let turn = Condvar::new();
     let pool: Mutex<Vec<image::RgbaImage>> = Mutex::new(Vec::new());
-    let each_error: Mutex<Option<E>> = Mutex::new(None);
+    let refused_here = AtomicBool::new(false);
     let (tx, rx) = sync_channel::<(usize, image::RgbaImage)>(WINDOW_PER_THREAD * threads);
-    let wants_images = ordered.is_some();
     std::thread::scope(|s| {
         let workers: Vec<_> = (0..threads)
             .map(|_| {
                 let tx = tx.clone();
                 let (progress, turn, pool, layers) = (&progress, &turn, &pool, &layers);
-                let each_error = &each_error;
+                let refused_here = &refused_here;
                 s.spawn(move || {
                     // A worker that panics stops the others, which would wait forever for the
                     // frame it took.
@@ -186,22 +141,24 @@ fn run<E: Send>(
                     let mut trail = Trail::new(&layers.under);
                     let mut previous = None;
                     while let Some(frame) = take(progress, turn, count, window) {
-                        if wanted.is_some_and(|w| !w.get(frame).copied().unwrap_or(false)) {
+                        if outputs.skips(frame) {
                             continue;
                         }
                         trail.extend_to(plan, frame);
                         layers.draw(&mut canvas, &trail.canvas, plan, traj, previous, frame);
                         previous = Some(frame);
                         let rgba = canvas.rgba();
-                        if let Some(each) = each
-                            && let Err(e) = each(frame, &rgba)
+                        if let Some(here) = outputs.here
+                            && here
+                                .write_here(frame, plan.width, plan.height, &rgba)
+                                .is_err()
                         {
-                            lock(each_error).get_or_insert(e);
+                            refused_here.store(true, Ordering::Relaxed);
                             lock(progress).stop = true;
                             turn.notify_all();
                             break;
                         }
-                        if wants_images {
+                        if ordered {
                             let mut img = lock(pool).pop().unwrap_or_default();
                             if img.dimensions() == (plan.width, plan.height) {
                                 img.copy_from_slice(&rgba);
@@ -224,17 +181,17 @@ fn run<E: Send>(
         drop(tx);
         let mut emitted = 0;
         let mut result = Ok(());
-        if let Some(Ordered { spare, sink }) = ordered {
+        if ordered {
             let mut ready = BTreeMap::new();
             'receive: for (frame, img) in rx.iter() {
                 ready.insert(frame, img);
                 while let Some(img) = ready.remove(&emitted) {
-                    if let Err(e) = sink(emitted, img) {
-                        result = Err(FrameError::Sink(e));
+                    if outputs.push(emitted, img).is_err() {
+                        result = Err(FrameError::Refused);
                         break 'receive;
                     }
                     emitted += 1;
-                    if let Some(img) = spare() {
+                    if let Some(img) = sink.spare() {
                         lock(&pool).push(img);
                     }
                     lock(&progress).emitted = emitted;
@@ -246,13 +203,13 @@ fn run<E: Send>(
         }
         drop(rx);
         let panicked = workers.into_iter().any(|w| w.join().is_err());
-        if let Some(e) = lock(&each_error).take() {
-            return Err(FrameError::Sink(e));
+        if refused_here.load(Ordering::Relaxed) {
+            return Err(FrameError::Refused);
         }
         if panicked {
             return Err(FrameError::Panicked);
         }
-        let done = if wants_images {
+        let done = if ordered {
             emitted
         } else {
             lock(&progress).next
@@ -356,7 +313,7 @@ fn reach(items: &[Primitive], w: u32, h: u32) -> (u32, u32, u32, u32) {
 }
 
 /// Frame `frame` drawn layer by layer over the whole image, as the GPU path draws a frame:
-/// the reference the composed frames of [`render_frames`] are tested against.
+/// the reference the composed frames of [`super::CpuRenderer`] are tested against.
 pub fn render_frame_whole(
     plan: &FramePlan,
     traj: &Trajectory,

@@ -6,8 +6,8 @@
 //! (dashes split by the one [`crate::draw::scene::dash_polyline`]), text is the font's glyph
 //! bitmaps placed by the one [`crate::draw::text::place_glyphs`] rule and blended 1:1 onto
 //! whole pixels, clip rectangles keep the pixels whose centres they hold. Only rasterization
-//! differs from the GPU path; the layout is the caller's. [`frames`] renders a run's frames on
-//! all cores. Deterministic: the same primitives give the same bytes on every machine and
+//! differs from the GPU path; the layout is the caller's. [`CpuRenderer`] is this renderer
+//! behind [`crate::renderer::Renderer`]; [`frames`] renders a run's frames on all cores. Deterministic: the same primitives give the same bytes on every machine and
 //! thread count (no floating-point work depends on scheduling). Knows nothing of GPUs, robots
 //! or files.
 
@@ -22,9 +22,63 @@ use tiny_skia::{
 use crate::draw::scene::dash_polyline;
 use crate::draw::text::{PlacedGlyph, font, place_glyphs, raster_size, text_to_px};
 use crate::draw::{Anchor, Primitive, Rect, Scene};
+use crate::renderer::{FrameError, FrameSink, Renderer, SceneDrawer};
+use crate::view::FramePlan;
+use wmr_model::kinematics::Trajectory;
 
 /// Largest side the CPU renderer draws (the scenario checks its own, smaller limit first).
 pub const MAX_SIDE: u32 = 16_384;
+
+/// The tiny-skia release the CPU renderer is built with (recorded with the images it draws).
+pub const TINY_SKIA_VERSION: &str = "0.12";
+
+/// The embedded CPU renderer, drawing a run's frames on `threads` workers (at least one; the
+/// bytes are the same for any number).
+#[derive(Clone, Copy, Debug)]
+pub struct CpuRenderer {
+    pub threads: usize,
+}
+
+impl Renderer for CpuRenderer {
+    fn kind(&self) -> &'static str {
+        "cpu"
+    }
+
+    fn description(&self) -> String {
+        // No thread count: the images are the same bytes for any, and so is summary.json.
+        format!("wmr CPU renderer (tiny-skia {TINY_SKIA_VERSION})")
+    }
+
+    fn max_side(&self) -> u32 {
+        MAX_SIDE
+    }
+
+    fn frames(
+        &self,
+        plan: &FramePlan,
+        traj: &Trajectory,
+        sink: &dyn FrameSink,
+    ) -> Result<(), FrameError> {
+        frames::render(plan, traj, self.threads, sink)
+    }
+
+    fn scenes(&self, _: u32, _: u32, _: f32) -> Result<Box<dyn SceneDrawer + '_>, FrameError> {
+        Ok(Box::new(Scenes))
+    }
+
+    fn parallel_scenes(&self) -> bool {
+        true
+    }
+}
+
+/// The CPU renderer's scene drawer: each scene on a canvas of its own.
+struct Scenes;
+
+impl SceneDrawer for Scenes {
+    fn draw(&mut self, scene: &Scene) -> Result<image::RgbaImage, FrameError> {
+        Ok(render_scene(scene)?)
+    }
+}
 
 /// Why the CPU renderer could not draw.
 #[derive(Debug, thiserror::Error)]

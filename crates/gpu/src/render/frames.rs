@@ -1,6 +1,7 @@
-//! Renders every frame of a [`FramePlan`]: static layers tessellated once, the path built once
-//! by a compute pass, the robot placed per frame by another, and frames kept in flight so the
-//! GPU renders frame k+1 while frame k is read back and handed to the sink (PNG workers).
+//! Renders every frame of a [`FramePlan`] into a [`FrameSink`]: static layers tessellated
+//! once, the path built once by a compute pass, the robot placed per frame by another, and
+//! frames kept in flight so the GPU renders frame k+1 while frame k is read back and handed to
+//! the sink (PNG workers).
 //!
 //! Only what changed is rasterized: frame 0 is drawn whole, and each later frame redraws, in
 //! full (every layer, clipped to the rectangle), the rectangle covering the robot's previous
@@ -20,6 +21,7 @@ use super::{GpuContext, RenderError};
 use wmr_base::color::WHITE;
 use wmr_draw::draw::Rect;
 use wmr_draw::draw::Vertex;
+use wmr_draw::renderer::{FrameError, FrameSink};
 use wmr_draw::view::FramePlan;
 use wmr_model::kinematics::Trajectory;
 
@@ -34,76 +36,48 @@ const SNAP: u32 = 32;
 /// flight stays alive until its commands are done).
 const MAX_TARGETS: usize = 16;
 
-/// A failure while rendering frames: the GPU's, or the sink's.
-#[derive(Debug)]
-pub enum FrameError<E> {
-    Render(RenderError),
-    Sink(E),
-}
-
-impl<E> From<RenderError> for FrameError<E> {
-    fn from(e: RenderError) -> Self {
-        Self::Render(e)
-    }
-}
-
-/// Draws the frames of `plan` in order, passing each (index, image) to `sink`.
-pub fn render_frames<E>(
-    ctx: &GpuContext,
-    plan: &FramePlan,
-    traj: &Trajectory,
-    sink: impl FnMut(usize, image::RgbaImage) -> Result<(), E>,
-) -> Result<(), FrameError<E>> {
-    render_frames_as(ctx, plan, traj, Redraw::Changed, sink)
-}
-
 /// How much of each frame is rasterized.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Redraw {
-    /// Only the rectangles that changed since the previous frame (the default).
+    /// Only the rectangles that changed since the previous frame (the GPU renderer's
+    /// [`wmr_draw::renderer::Renderer::frames`]).
     Changed,
     /// Every frame whole (the reference the default is tested against).
     Whole,
 }
 
-/// [`render_frames`] with a choice of [`Redraw`].
-pub fn render_frames_as<E>(
+/// Draws the frames of `plan` in order and hands those `sink` wants to its
+/// [`FrameSink::push`] (each frame is drawn from the previous, so every frame is drawn), in
+/// images [`FrameSink::spare`] hands back when it has them: no fresh pages to fault in for
+/// every frame.
+pub fn render_frames(
     ctx: &GpuContext,
     plan: &FramePlan,
     traj: &Trajectory,
     redraw: Redraw,
-    sink: impl FnMut(usize, image::RgbaImage) -> Result<(), E>,
-) -> Result<(), FrameError<E>> {
-    render_frames_reusing(ctx, plan, traj, redraw, || None, sink)
-}
-
-/// [`render_frames_as`] that fills images `spare` hands back (frames the sink is done with)
-/// before it allocates new ones: no fresh pages to fault in for every frame.
-pub fn render_frames_reusing<E>(
-    ctx: &GpuContext,
-    plan: &FramePlan,
-    traj: &Trajectory,
-    redraw: Redraw,
-    mut spare: impl FnMut() -> Option<image::RgbaImage>,
-    mut sink: impl FnMut(usize, image::RgbaImage) -> Result<(), E>,
-) -> Result<(), FrameError<E>> {
+    sink: &dyn FrameSink,
+) -> Result<(), FrameError> {
     let mut layers = Layers::new(ctx, plan)?;
     let (w, h) = (plan.width, plan.height);
     let mut canvas = image::RgbaImage::from_pixel(w, h, image::Rgba([255, 255, 255, 255]));
     let mut in_flight: VecDeque<(usize, Vec<PendingFrame>)> =
         VecDeque::with_capacity(IN_FLIGHT + 1);
-    let mut finish = |frame: usize,
-                      parts: Vec<PendingFrame>,
-                      canvas: &mut image::RgbaImage|
-     -> Result<(), FrameError<E>> {
+    let finish = |frame: usize,
+                  parts: Vec<PendingFrame>,
+                  canvas: &mut image::RgbaImage|
+     -> Result<(), FrameError> {
         for part in parts {
             part.wait_into(&ctx.device, canvas)?;
         }
-        let mut out = spare()
+        if !sink.wants(frame) {
+            return Ok(());
+        }
+        let mut out = sink
+            .spare()
             .filter(|img| img.dimensions() == canvas.dimensions())
             .unwrap_or_else(|| image::RgbaImage::new(w, h));
         out.copy_from_slice(canvas);
-        sink(frame, out).map_err(FrameError::Sink)
+        Ok(sink.push(frame, out)?)
     };
     for frame in 0..plan.rows.len() {
         let rects = if frame == 0 || redraw == Redraw::Whole {

@@ -1,6 +1,8 @@
-//! Headless instance, adapter and device creation.
+//! Headless instance, adapter and device creation, and the [`GpuContext`] as wmr's GPU
+//! renderer behind [`wmr_draw::renderer::Renderer`].
 
 use super::RenderError;
+use wmr_draw::renderer::{FrameError, SceneDrawer};
 
 /// A device and queue with a description of the adapter they run on.
 pub struct GpuContext {
@@ -200,6 +202,60 @@ impl GpuContext {
     /// Largest texture side this device accepts.
     pub fn max_side(&self) -> u32 {
         self.device.limits().max_texture_dimension_2d
+    }
+}
+
+/// The GPU renderer: frames redrawn where they changed ([`super::frames::Redraw::Changed`]),
+/// scenes on one [`Renderer`](super::Renderer) per size, whose pipelines serve every scene.
+impl wmr_draw::renderer::Renderer for GpuContext {
+    fn kind(&self) -> &'static str {
+        "gpu"
+    }
+
+    fn description(&self) -> String {
+        self.adapter_description()
+    }
+
+    fn max_side(&self) -> u32 {
+        GpuContext::max_side(self)
+    }
+
+    fn frames(
+        &self,
+        plan: &wmr_draw::view::FramePlan,
+        traj: &wmr_model::kinematics::Trajectory,
+        sink: &dyn wmr_draw::renderer::FrameSink,
+    ) -> Result<(), FrameError> {
+        super::frames::render_frames(self, plan, traj, super::frames::Redraw::Changed, sink)
+    }
+
+    fn scenes(
+        &self,
+        width: u32,
+        height: u32,
+        title_px: f32,
+    ) -> Result<Box<dyn SceneDrawer + '_>, FrameError> {
+        let renderer = super::Renderer::new(self, width, height, title_px)?;
+        Ok(Box::new(Scenes {
+            ctx: self,
+            renderer,
+        }))
+    }
+
+    fn parallel_scenes(&self) -> bool {
+        false
+    }
+}
+
+/// The GPU's scene drawer: one pipeline renderer of one size.
+struct Scenes<'a> {
+    ctx: &'a GpuContext,
+    renderer: super::Renderer,
+}
+
+impl SceneDrawer for Scenes<'_> {
+    fn draw(&mut self, scene: &wmr_draw::draw::Scene) -> Result<image::RgbaImage, FrameError> {
+        Ok(self.renderer.render(self.ctx, scene)?)
     }
 }
 

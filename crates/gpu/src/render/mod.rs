@@ -4,7 +4,8 @@
 //! [`pipeline::Renderer`] draws [`wmr_draw::draw::Primitive`]s with 4x MSAA into an off-screen
 //! texture and reads the pixels back; [`compute`] adds the compute passes that place the robot
 //! and build the path for every frame of a run, and [`frames`] renders a run's frames with
-//! them. All GPU work borrows a `GpuContext`, so tests hand in their own. WGSL sources live in
+//! them. A `GpuContext` is the GPU renderer behind [`wmr_draw::renderer::Renderer`] (in
+//! [`gpu`]). All GPU work borrows a `GpuContext`, so tests hand in their own. WGSL sources live in
 //! `shaders/` and are embedded at build time. It draws what `view` and `plot` lay out and knows
 //! nothing of control, dynamics or scenario files.
 
@@ -93,4 +94,10 @@ pub enum RenderError {
     },
     #[error("image size {width} x {height} exceeds this adapter's limit of {limit} px")]
     TooLarge { width: u32, height: u32, limit: u32 },
+}
+
+impl From<RenderError> for wmr_draw::renderer::FrameError {
+    fn from(e: RenderError) -> Self {
+        Self::Gpu(Box::new(e))
+    }
 }

@@ -1,8 +1,9 @@
 //! Where rendered frames go: numbered PNG files written by worker threads, an optional GIF and
 //! an optional MP4 each streamed by a thread of its own, and a progress bar on a terminal,
-//! behind one [`FrameSink`]. The
-//! renderer hands each frame over in order and keeps going while the workers encode; at most a
-//! few frames are in memory however long the run, and fewer the larger they are
+//! behind one [`FrameSink`], which any renderer draws into through
+//! [`wmr_draw::renderer::FrameSink`]. The renderer hands each frame over in order (or writes
+//! its PNG on the thread that drew it) and keeps going while the workers encode; at most a few
+//! frames are in memory however long the run, and fewer the larger they are
 //! ([`QUEUE_BUDGET_BYTES`]).
 
 use std::io::IsTerminal;
@@ -14,6 +15,7 @@ use std::thread::JoinHandle;
 
 use super::png::PngPool;
 use super::{AtomicFile, OutputError, WriteError, create_dir};
+use wmr_draw::renderer::{self, FrameSinkHere, Refused};
 
 /// Frames queued for the PNG workers, the GIF writer and the video writer, each, at most.
 pub const QUEUE: usize = 4;
@@ -89,7 +91,7 @@ pub struct FrameSink {
     spare: Mutex<Receiver<image::RgbaImage>>,
     count: usize,
     pool: PngPool,
-    /// Frames written by the renderer's own threads ([`FrameSink::write_here`]), and the first
+    /// Frames written by the renderer's own threads ([`FrameSinkHere::write_here`]), and the first
     /// error one of them met.
     written_here: AtomicUsize,
     error_here: Mutex<Option<WriteError>>,
@@ -146,77 +148,8 @@ impl FrameSink {
         })
     }
 
-    /// An image a writer is done with, if any: the next frame can be drawn into it instead of
-    /// a new one. At most the frames in flight exist at once, however long the run.
-    pub fn spare(&self) -> Option<image::RgbaImage> {
-        self.spare.lock().ok()?.try_recv().ok()
-    }
-
-    /// Writes frame `i` (straight RGBA bytes) as its PNG on the calling thread: for a renderer
-    /// whose threads encode the frames they draw, in any order, with no copy of the pixels.
-    /// False once a write failed (this one or another), which [`FrameSink::finish`] reports.
-    pub fn write_here(&self, i: usize, width: u32, height: u32, rgba: &[u8]) -> bool {
-        if super::transaction::interrupted().is_some() || self.failed_here() {
-            return false;
-        }
-        let path = self.dir.join(frame_name(i, self.count));
-        match super::png::write_rgba_in_staging(&path, width, height, rgba) {
-            Ok(()) => {
-                self.written_here.fetch_add(1, Ordering::Relaxed);
-                if let Some(b) = &self.bar {
-                    b.inc(1);
-                }
-                true
-            }
-            Err(e) => {
-                if let Ok(mut slot) = self.error_here.lock() {
-                    slot.get_or_insert(e);
-                }
-                false
-            }
-        }
-    }
-
     fn failed_here(&self) -> bool {
         self.error_here.lock().map_or(true, |e| e.is_some())
-    }
-
-    /// Whether frames must also come in order as images ([`FrameSink::push_in_order`]): when a
-    /// GIF or a video is written.
-    pub fn wants_images_in_order(&self) -> bool {
-        self.gif.is_some() || self.video.is_some()
-    }
-
-    /// Hands frame `i` to the GIF and video writers only (its PNG was written by
-    /// [`FrameSink::write_here`]); frames must come in order. False once one of them stopped.
-    pub fn push_in_order(&self, img: image::RgbaImage) -> bool {
-        if super::transaction::interrupted().is_some() {
-            return false;
-        }
-        let img = Arc::new(img);
-        [&self.gif, &self.video]
-            .into_iter()
-            .flatten()
-            .all(|(tx, _)| tx.send(img.clone()).is_ok())
-    }
-
-    /// Hands frame `i` over; blocks while the queues are full. False once a writer has stopped
-    /// on an error, which [`FrameSink::finish`] then reports, or once the process was
-    /// interrupted.
-    pub fn push(&self, i: usize, img: image::RgbaImage) -> bool {
-        if super::transaction::interrupted().is_some() {
-            return false;
-        }
-        let img = Arc::new(img);
-        for (tx, _) in [&self.gif, &self.video].into_iter().flatten() {
-            // A writer that stopped reports why from `finish`.
-            let _ = tx.send(img.clone());
-        }
-        if let Some(b) = &self.bar {
-            b.inc(1);
-        }
-        self.pool
-            .submit(self.dir.join(frame_name(i, self.count)), img)
     }
 
     /// Waits for the writers; returns how many PNG frames were written.
@@ -251,6 +184,93 @@ impl FrameSink {
             return Err(e.into());
         }
         gif.and(video).map(|()| written)
+    }
+}
+
+/// How a renderer hands frames over: whole frames in order to the PNG workers and the GIF and
+/// video writers ([`renderer::FrameSink::push`], the GPU's way), or each frame's PNG written
+/// on the thread that drew it and only the GIF and the video fed in order
+/// ([`FrameSinkHere`], the CPU renderer's way). A refused frame means a writer stopped on an
+/// error (which [`FrameSink::finish`] reports) or the process was interrupted.
+impl renderer::FrameSink for FrameSink {
+    /// An image a writer is done with, if any: the next frame can be drawn into it instead of
+    /// a new one. At most the frames in flight exist at once, however long the run.
+    fn spare(&self) -> Option<image::RgbaImage> {
+        self.spare.lock().ok()?.try_recv().ok()
+    }
+
+    /// Hands frame `i` over; blocks while the queues are full.
+    fn push(&self, i: usize, img: image::RgbaImage) -> Result<(), Refused> {
+        if super::transaction::interrupted().is_some() {
+            return Err(Refused);
+        }
+        let img = Arc::new(img);
+        for (tx, _) in [&self.gif, &self.video].into_iter().flatten() {
+            // A writer that stopped reports why from `finish`.
+            let _ = tx.send(img.clone());
+        }
+        if let Some(b) = &self.bar {
+            b.inc(1);
+        }
+        match self
+            .pool
+            .submit(self.dir.join(frame_name(i, self.count)), img)
+        {
+            true => Ok(()),
+            false => Err(Refused),
+        }
+    }
+
+    fn here(&self) -> Option<&dyn FrameSinkHere> {
+        Some(self)
+    }
+}
+
+impl FrameSinkHere for FrameSink {
+    /// Writes frame `i` (straight RGBA bytes) as its PNG on the calling thread, with no copy
+    /// of the pixels.
+    fn write_here(&self, i: usize, width: u32, height: u32, rgba: &[u8]) -> Result<(), Refused> {
+        if super::transaction::interrupted().is_some() || self.failed_here() {
+            return Err(Refused);
+        }
+        let path = self.dir.join(frame_name(i, self.count));
+        match super::png::write_rgba_in_staging(&path, width, height, rgba) {
+            Ok(()) => {
+                self.written_here.fetch_add(1, Ordering::Relaxed);
+                if let Some(b) = &self.bar {
+                    b.inc(1);
+                }
+                Ok(())
+            }
+            Err(e) => {
+                if let Ok(mut slot) = self.error_here.lock() {
+                    slot.get_or_insert(e);
+                }
+                Err(Refused)
+            }
+        }
+    }
+
+    /// When a GIF or a video is written.
+    fn wants_in_order(&self) -> bool {
+        self.gif.is_some() || self.video.is_some()
+    }
+
+    /// Hands frame `i` to the GIF and video writers only (its PNG was written by
+    /// [`FrameSinkHere::write_here`]).
+    fn push_in_order(&self, _i: usize, img: image::RgbaImage) -> Result<(), Refused> {
+        if super::transaction::interrupted().is_some() {
+            return Err(Refused);
+        }
+        let img = Arc::new(img);
+        match [&self.gif, &self.video]
+            .into_iter()
+            .flatten()
+            .all(|(tx, _)| tx.send(img.clone()).is_ok())
+        {
+            true => Ok(()),
+            false => Err(Refused),
+        }
     }
 }
 
