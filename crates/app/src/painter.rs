@@ -160,3 +160,68 @@ fn open_auto() -> Result<Opened, Error> {
         fallback: None,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_cpu_renderer_is_chosen_once_and_is_no_gpu() {
+        let opened = Painter::open(RendererChoice::Cpu).expect("the CPU renderer opens");
+        assert!(opened.fallback.is_none());
+        let p = opened.painter;
+        assert_eq!(p.kind(), "cpu");
+        assert_eq!(p.renderer().kind(), "cpu");
+        assert!(p.description().contains("tiny-skia"), "{}", p.description());
+        assert_eq!(p.max_side(), wmr_draw::raster::MAX_SIDE);
+        #[cfg(feature = "gpu")]
+        assert!(
+            p.gpu().is_none(),
+            "the CPU renderer has no GPU for the compute passes"
+        );
+    }
+
+    /// The GPU painter is the GPU's context too, for the Monte Carlo compute pass. Without an
+    /// adapter this is skipped with a note, except in CI (as the integration tests do).
+    #[cfg(feature = "gpu")]
+    #[test]
+    fn the_gpu_renderer_lends_its_context_to_the_compute_passes() {
+        let opened = match Painter::open(RendererChoice::Gpu) {
+            Ok(opened) => opened,
+            Err(e) if std::env::var_os("CI").is_some() => panic!("CI has no GPU adapter: {e}"),
+            Err(e) => return eprintln!("skipping: {e}"),
+        };
+        assert_eq!(opened.painter.kind(), "gpu");
+        assert!(opened.painter.gpu().is_some());
+    }
+
+    /// `auto` opens something in every build: a hardware GPU, or the CPU renderer.
+    #[test]
+    fn auto_opens_a_renderer() {
+        let opened = Painter::open(RendererChoice::Auto).expect("auto always opens one");
+        match opened.painter.kind() {
+            "cpu" => {}
+            "gpu" => assert!(opened.fallback.is_none()),
+            other => panic!("unknown renderer {other}"),
+        }
+    }
+
+    /// Without the `gpu` feature, `gpu` is refused as bad input naming the feature, and `auto`
+    /// is the CPU renderer with nothing to note.
+    #[cfg(not(feature = "gpu"))]
+    #[test]
+    fn without_the_gpu_feature_gpu_is_refused_naming_it() {
+        let Err(e) = Painter::open(RendererChoice::Gpu) else {
+            panic!("a build without the GPU renderer opened one");
+        };
+        assert_eq!(e.exit_code(), 2);
+        let msg = e.to_string();
+        assert!(msg.contains("without the `gpu` feature"), "{msg}");
+        let auto = Painter::open(RendererChoice::Auto).expect("auto opens the CPU renderer");
+        assert_eq!(auto.painter.kind(), "cpu");
+        assert!(
+            auto.fallback.is_none(),
+            "no note: there was no GPU to look for"
+        );
+    }
+}

@@ -158,21 +158,8 @@ pub(super) fn render(
                             turn.notify_all();
                             break;
                         }
-                        if ordered {
-                            let mut img = lock(pool).pop().unwrap_or_default();
-                            if img.dimensions() == (plan.width, plan.height) {
-                                img.copy_from_slice(&rgba);
-                            } else {
-                                img = image::RgbaImage::from_raw(
-                                    plan.width,
-                                    plan.height,
-                                    rgba.into_owned(),
-                                )
-                                .expect("the canvas has the plan's size");
-                            }
-                            if tx.send((frame, img)).is_err() {
-                                break;
-                            }
+                        if ordered && tx.send((frame, copied(pool, plan, rgba))).is_err() {
+                            break;
                         }
                     }
                 })
@@ -219,6 +206,22 @@ pub(super) fn render(
         }
         result
     })
+}
+
+/// A frame's bytes in an image, one of `pool`'s when it has one of the frame's size.
+fn copied(
+    pool: &Mutex<Vec<image::RgbaImage>>,
+    plan: &FramePlan,
+    rgba: std::borrow::Cow<'_, [u8]>,
+) -> image::RgbaImage {
+    let mut img = lock(pool).pop().unwrap_or_default();
+    if img.dimensions() == (plan.width, plan.height) {
+        img.copy_from_slice(&rgba);
+        img
+    } else {
+        image::RgbaImage::from_raw(plan.width, plan.height, rgba.into_owned())
+            .expect("the canvas has the plan's size")
+    }
 }
 
 /// The static layers of a run's frames, drawn once.
