@@ -7,9 +7,10 @@
 //! bitmaps placed by the one [`crate::draw::text::place_glyphs`] rule and blended 1:1 onto
 //! whole pixels, clip rectangles keep the pixels whose centres they hold. Only rasterization
 //! differs from the GPU path; the layout is the caller's. [`CpuRenderer`] is this renderer
-//! behind [`crate::renderer::Renderer`]; [`frames`] renders a run's frames on all cores. Deterministic: the same primitives give the same bytes on every machine and
-//! thread count (no floating-point work depends on scheduling). Knows nothing of GPUs, robots
-//! or files.
+//! behind [`crate::renderer::Renderer`]; [`frames`] renders a run's frames on all cores.
+//! Deterministic: the same primitives give the same bytes on every machine and thread count
+//! (no floating-point work depends on scheduling). Knows nothing of GPUs or files; of a run it
+//! knows only the [`FramePlan`] that `view` lays out and the trajectory its overlay reads.
 
 pub mod frames;
 
