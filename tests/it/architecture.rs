@@ -128,7 +128,10 @@ fn the_layer_crates_depend_only_downwards() {
                 .flat_map(|t| t["kind"].as_array().unwrap())
                 .filter_map(|k| k.as_str())
                 .collect();
-            assert!(!kinds.contains(&"lib"), "the CLI crate has a library target");
+            assert!(
+                !kinds.contains(&"lib"),
+                "the CLI crate has a library target"
+            );
             assert!(kinds.contains(&"bin"));
         }
     }
@@ -138,8 +141,17 @@ fn the_layer_crates_depend_only_downwards() {
 /// The crates in `package`'s normal dependency tree, under the given extra flags.
 fn tree(package: &str, flags: &[&str]) -> BTreeSet<String> {
     let mut args = vec![
-        "tree", "--locked", "--offline", "-e", "normal", "--prefix", "none", "--format", "{p}",
-        "-p", package,
+        "tree",
+        "--locked",
+        "--offline",
+        "-e",
+        "normal",
+        "--prefix",
+        "none",
+        "--format",
+        "{p}",
+        "-p",
+        package,
     ];
     args.extend_from_slice(flags);
     cargo(&args)
@@ -153,7 +165,15 @@ fn tree(package: &str, flags: &[&str]) -> BTreeSet<String> {
 fn the_model_has_no_image_gpu_or_video_code_and_the_lean_build_has_no_gpu_or_video() {
     let model = tree("wmr-model", &[]);
     assert!(model.contains("nalgebra"), "the tree was read: {model:?}");
-    for banned in ["wgpu", "naga", "image", "openh264", "mp4", "tiny-skia", "png"] {
+    for banned in [
+        "wgpu",
+        "naga",
+        "image",
+        "openh264",
+        "mp4",
+        "tiny-skia",
+        "png",
+    ] {
         assert!(!model.contains(banned), "wmr-model depends on {banned}");
     }
     let lean = tree("wmr", &["--no-default-features"]);
@@ -206,8 +226,7 @@ fn module_edges() -> BTreeMap<String, BTreeMap<String, BTreeSet<String>>> {
                 .take_while(|c| c.is_alphanumeric() || *c == '_')
                 .collect();
             // Items of the crate root (`crate::Error`) are not modules of their own.
-            if !name.is_empty() && name != from && name.chars().next().unwrap().is_lowercase()
-            {
+            if !name.is_empty() && name != from && name.chars().next().unwrap().is_lowercase() {
                 out.insert(name);
             }
         }
@@ -243,7 +262,10 @@ fn no_module_imports_a_module_that_imports_it_back() {
         let mut done = BTreeSet::new();
         for m in edges.keys() {
             let cycle = visit(m, &edges, &mut Vec::new(), &mut done);
-            assert!(cycle.is_none(), "{krate}: modules import each other: {cycle:?}");
+            assert!(
+                cycle.is_none(),
+                "{krate}: modules import each other: {cycle:?}"
+            );
         }
     }
 }
@@ -251,10 +273,18 @@ fn no_module_imports_a_module_that_imports_it_back() {
 /// Inside a crate, the modules each module must not import (Cargo orders the crates; this
 /// orders the modules a crate holds).
 const FORBIDDEN: &[(&str, &str, &[&str])] = &[
-    ("crates/model/src", "kinematics", &["control", "dynamics", "scenario"]),
+    (
+        "crates/model/src",
+        "kinematics",
+        &["control", "dynamics", "scenario"],
+    ),
     ("crates/model/src", "control", &["dynamics", "scenario"]),
     ("crates/model/src", "dynamics", &["control", "scenario"]),
-    ("crates/draw/src", "draw", &["plot", "view", "raster", "vector"]),
+    (
+        "crates/draw/src",
+        "draw",
+        &["plot", "view", "raster", "vector"],
+    ),
     ("crates/draw/src", "plot", &["view", "raster", "vector"]),
     ("crates/draw/src", "view", &["raster", "vector"]),
     ("crates/draw/src", "vector", &["view", "plot"]),
@@ -389,8 +419,12 @@ fn errors_are_typed() {
             );
         }
     }
-    assert!(is_value_parser("pub fn positive(s: &str) -> Result<f64, String> {"));
-    assert!(!is_value_parser("pub fn new(k: usize) -> Result<Shard, String> {"));
+    assert!(is_value_parser(
+        "pub fn positive(s: &str) -> Result<f64, String> {"
+    ));
+    assert!(!is_value_parser(
+        "pub fn new(k: usize) -> Result<Shard, String> {"
+    ));
 }
 
 /// Files from outside are read only through `infile` (or `compare::input`, for PNGs, by the

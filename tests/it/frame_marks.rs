@@ -76,7 +76,7 @@ fn reddish(p: [u8; 4]) -> bool {
 
 #[test]
 fn the_lookahead_circle_is_centred_on_the_robot_in_every_frame() {
-    the_lookahead_circle_is_centred_on_the_robot_in_every_frame_on(&[TestRenderer::Cpu]);
+    the_lookahead_circle_is_centred_on_the_robot_in_every_frame_on(&[TestRenderer::cpu()]);
 }
 
 fn the_lookahead_circle_is_centred_on_the_robot_in_every_frame_on(renderers: &[TestRenderer]) {
@@ -144,7 +144,7 @@ fn the_lookahead_circle_is_centred_on_the_robot_in_every_frame_on(renderers: &[T
 
 #[test]
 fn tracking_frames_mark_the_desired_pose_on_the_reference() {
-    tracking_frames_mark_the_desired_pose_on_the_reference_on(&[TestRenderer::Cpu]);
+    tracking_frames_mark_the_desired_pose_on_the_reference_on(&[TestRenderer::cpu()]);
 }
 
 fn tracking_frames_mark_the_desired_pose_on_the_reference_on(renderers: &[TestRenderer]) {
@@ -211,7 +211,7 @@ fn grey(p: [u8; 4], level: u8) -> bool {
 
 #[test]
 fn mecanum_wheels_show_their_rollers_and_plain_wheels_do_not() {
-    mecanum_wheels_show_their_rollers_and_plain_wheels_do_not_on(&[TestRenderer::Cpu]);
+    mecanum_wheels_show_their_rollers_and_plain_wheels_do_not_on(&[TestRenderer::cpu()]);
 }
 
 fn mecanum_wheels_show_their_rollers_and_plain_wheels_do_not_on(renderers: &[TestRenderer]) {
@@ -251,7 +251,7 @@ fn mecanum_wheels_show_their_rollers_and_plain_wheels_do_not_on(renderers: &[Tes
 
 #[test]
 fn a_wheel_on_the_body_edge_is_drawn_whole_over_the_outline() {
-    a_wheel_on_the_body_edge_is_drawn_whole_over_the_outline_on(&[TestRenderer::Cpu]);
+    a_wheel_on_the_body_edge_is_drawn_whole_over_the_outline_on(&[TestRenderer::cpu()]);
 }
 
 fn a_wheel_on_the_body_edge_is_drawn_whole_over_the_outline_on(renderers: &[TestRenderer]) {
@@ -292,25 +292,25 @@ pub(crate) const GPU: &[GpuTest] = &[
     GpuTest::new(
         "the_lookahead_circle_is_centred_on_the_robot_in_every_frame",
         |ctx| {
-            the_lookahead_circle_is_centred_on_the_robot_in_every_frame_on(&[TestRenderer::Gpu(
+            the_lookahead_circle_is_centred_on_the_robot_in_every_frame_on(&[TestRenderer::gpu(
                 ctx,
             )])
         },
     ),
     GpuTest::new(
         "tracking_frames_mark_the_desired_pose_on_the_reference",
-        |ctx| tracking_frames_mark_the_desired_pose_on_the_reference_on(&[TestRenderer::Gpu(ctx)]),
+        |ctx| tracking_frames_mark_the_desired_pose_on_the_reference_on(&[TestRenderer::gpu(ctx)]),
     ),
     GpuTest::new(
         "mecanum_wheels_show_their_rollers_and_plain_wheels_do_not",
         |ctx| {
-            mecanum_wheels_show_their_rollers_and_plain_wheels_do_not_on(&[TestRenderer::Gpu(ctx)])
+            mecanum_wheels_show_their_rollers_and_plain_wheels_do_not_on(&[TestRenderer::gpu(ctx)])
         },
     ),
     GpuTest::new(
         "a_wheel_on_the_body_edge_is_drawn_whole_over_the_outline",
         |ctx| {
-            a_wheel_on_the_body_edge_is_drawn_whole_over_the_outline_on(&[TestRenderer::Gpu(ctx)])
+            a_wheel_on_the_body_edge_is_drawn_whole_over_the_outline_on(&[TestRenderer::gpu(ctx)])
         },
     ),
 ];

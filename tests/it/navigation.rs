@@ -335,7 +335,7 @@ fn bad_navigation_input_is_refused_with_location() {
 
 #[test]
 fn frames_show_waypoints_and_the_lookahead_point() {
-    waypoints_and_lookahead_point_drawn_by(&common::TestRenderer::Cpu);
+    waypoints_and_lookahead_point_drawn_by(&common::TestRenderer::cpu());
 }
 
 fn waypoints_and_lookahead_point_drawn_by(renderer: &common::TestRenderer) {
@@ -397,5 +397,5 @@ fn pure_pursuit_drives_omni_and_mecanum_robots_too() {
 /// The tests of this module that need an adapter (the `gpu` target runs them).
 pub(crate) const GPU: &[GpuTest] = &[GpuTest::new(
     "frames_show_waypoints_and_the_lookahead_point",
-    |ctx| waypoints_and_lookahead_point_drawn_by(&common::TestRenderer::Gpu(ctx)),
+    |ctx| waypoints_and_lookahead_point_drawn_by(&common::TestRenderer::gpu(ctx)),
 )];

@@ -54,7 +54,7 @@ fn every_run_gets_its_plots_and_wheel_names() {
 
 #[test]
 fn rendered_plots_show_their_curves_inside_the_axes_only() {
-    plots_show_their_curves_inside_the_axes_only(&common::TestRenderer::Cpu);
+    plots_show_their_curves_inside_the_axes_only(&common::TestRenderer::cpu());
 }
 
 fn plots_show_their_curves_inside_the_axes_only(renderer: &common::TestRenderer) {
@@ -326,7 +326,7 @@ fn axis_labels_name_what_they_show() {
 
 #[test]
 fn pursuit_path_plots_draw_the_waypoint_path() {
-    pursuit_path_plots_draw_the_waypoint_path_on(&[common::TestRenderer::Cpu]);
+    pursuit_path_plots_draw_the_waypoint_path_on(&[common::TestRenderer::cpu()]);
 }
 
 fn pursuit_path_plots_draw_the_waypoint_path_on(renderers: &[common::TestRenderer]) {
@@ -444,9 +444,9 @@ fn font_scale_scales_every_text_of_plots_and_frames_and_is_bounded() {
 pub(crate) const GPU: &[GpuTest] = &[
     GpuTest::new(
         "rendered_plots_show_their_curves_inside_the_axes_only",
-        |ctx| plots_show_their_curves_inside_the_axes_only(&common::TestRenderer::Gpu(ctx)),
+        |ctx| plots_show_their_curves_inside_the_axes_only(&common::TestRenderer::gpu(ctx)),
     ),
     GpuTest::new("pursuit_path_plots_draw_the_waypoint_path", |ctx| {
-        pursuit_path_plots_draw_the_waypoint_path_on(&[common::TestRenderer::Gpu(ctx)])
+        pursuit_path_plots_draw_the_waypoint_path_on(&[common::TestRenderer::gpu(ctx)])
     }),
 ];

@@ -122,7 +122,7 @@ fn assert_robots_at_poses(
 
 #[test]
 fn each_run_is_drawn_in_its_colour_at_its_pose_with_a_legend_entry() {
-    each_run_is_drawn_in_its_colour_at_its_pose_with_a_legend_entry_on(&[TestRenderer::Cpu]);
+    each_run_is_drawn_in_its_colour_at_its_pose_with_a_legend_entry_on(&[TestRenderer::cpu()]);
 }
 
 fn each_run_is_drawn_in_its_colour_at_its_pose_with_a_legend_entry_on(renderers: &[TestRenderer]) {
@@ -155,7 +155,7 @@ fn each_run_is_drawn_in_its_colour_at_its_pose_with_a_legend_entry_on(renderers:
 
 #[test]
 fn a_run_that_ends_early_stays_at_its_end_pose() {
-    a_run_that_ends_early_stays_at_its_end_pose_on(&[TestRenderer::Cpu]);
+    a_run_that_ends_early_stays_at_its_end_pose_on(&[TestRenderer::cpu()]);
 }
 
 fn a_run_that_ends_early_stays_at_its_end_pose_on(renderers: &[TestRenderer]) {
@@ -458,12 +458,12 @@ pub(crate) const GPU: &[GpuTest] = &[
         "each_run_is_drawn_in_its_colour_at_its_pose_with_a_legend_entry",
         |ctx| {
             each_run_is_drawn_in_its_colour_at_its_pose_with_a_legend_entry_on(&[
-                TestRenderer::Gpu(ctx),
+                TestRenderer::gpu(ctx),
             ])
         },
     ),
     GpuTest::new("a_run_that_ends_early_stays_at_its_end_pose", |ctx| {
-        a_run_that_ends_early_stays_at_its_end_pose_on(&[TestRenderer::Gpu(ctx)])
+        a_run_that_ends_early_stays_at_its_end_pose_on(&[TestRenderer::gpu(ctx)])
     }),
     GpuTest::new(
         "together_frames_compose_as_drawn_whole_and_the_gpu_redraw_matches",

@@ -1,25 +1,9 @@
-//! Shared by the integration tests: a GPU context, or a skip when there is none (a failure in
-//! CI), and the binary run with a time limit.
-
-use wmr_app::render::GpuContext;
+//! Shared by the integration tests: the binary run with a time limit, the renderer under test,
+//! run-folder checks, the browser, and the GPU tables (`gpu_tests`) the `gpu` target runs.
 
 #[allow(dead_code)] // only the browser tests use it
 pub mod browser;
 pub mod gpu_tests;
-
-/// A context on the machine's adapter. Without one the test is skipped with a note, except
-/// when `CI` is set: there a missing adapter is a failure, so CI cannot pass without rendering.
-#[allow(dead_code)] // a test crate may share this module for its other helpers only
-pub fn gpu() -> Option<GpuContext> {
-    match GpuContext::new() {
-        Ok(ctx) => Some(ctx),
-        Err(e) if std::env::var_os("CI").is_some() => panic!("CI has no GPU adapter: {e}"),
-        Err(e) => {
-            eprintln!("skipping: {e}");
-            None
-        }
-    }
-}
 
 /// Runs the binary in `dir`, killing it (and failing the test) if it takes over `limit`.
 #[allow(dead_code)] // not every test crate that shares this module runs the binary this way
@@ -40,23 +24,21 @@ pub fn wmr_within<S: AsRef<std::ffi::OsStr> + std::fmt::Debug>(
     wait_within(child, limit, &args)
 }
 
-/// A renderer under test: the embedded CPU renderer, always, and the GPU one where there is an
-/// adapter (or in CI, where its absence fails as in [`gpu`]), both through the one
+/// A renderer under test: the embedded CPU renderer, or the GPU one on the context a `gpu`
+/// trial opened (ignored where there is no adapter, failed in CI), both through the one
 /// [`Renderer`](wmr_app::renderer::Renderer) trait.
 #[allow(dead_code)] // a handful live for a test at a time
 pub struct TestRenderer(Box<dyn wmr_app::renderer::Renderer>);
 
 #[allow(dead_code)]
 impl TestRenderer {
-    pub fn all() -> Vec<TestRenderer> {
-        let mut out = vec![TestRenderer::cpu()];
-        out.extend(gpu().map(|ctx| TestRenderer(Box::new(ctx))));
-        out
-    }
-
-    /// The CPU renderer on two threads.
     pub fn cpu() -> TestRenderer {
         TestRenderer(Box::new(wmr_app::raster::CpuRenderer { threads: 2 }))
+    }
+
+    /// The GPU renderer on the context a `GpuTest` trial opened.
+    pub fn gpu(ctx: wmr_app::render::GpuContext) -> TestRenderer {
+        TestRenderer(Box::new(ctx))
     }
 
     pub fn name(&self) -> &'static str {

@@ -11,7 +11,6 @@
 //! duration, a whole number of ticks of a timescale chosen so that it is exact
 //! ([`VideoTiming`]). This module formats data; it knows nothing of commands, drawing or GPUs.
 
-
 /// The longest side openh264 encodes, and the other side's limit (H.264 level 5.2).
 pub const MAX_LONG_SIDE: u32 = 3840;
 pub const MAX_SHORT_SIDE: u32 = 2160;

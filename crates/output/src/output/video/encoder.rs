@@ -10,7 +10,10 @@ use openh264::encoder::{
 };
 use openh264::formats::YUVSlices;
 
-use super::{KEY_FRAME_MIN_FRAMES, KEY_FRAME_SECONDS, QP, VideoError, VideoTiming, check_size, coded_size, i420_into};
+use super::{
+    KEY_FRAME_MIN_FRAMES, KEY_FRAME_SECONDS, QP, VideoError, VideoTiming, check_size, coded_size,
+    i420_into,
+};
 
 /// An MP4 being written: frames go in with [`Mp4Stream::push`], in order, and
 /// [`Mp4Stream::finish`] writes the index (`moov`). Memory holds one frame and the index.
@@ -196,4 +199,3 @@ fn strip_start_code(nal: &[u8]) -> &[u8] {
         _ => nal,
     }
 }
-
