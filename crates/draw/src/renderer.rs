@@ -6,9 +6,19 @@
 //! the sink's business: this module knows nothing of files, wgpu or commands.
 
 use crate::draw::Scene;
-use crate::raster::RasterError;
 use crate::view::FramePlan;
 use wmr_model::kinematics::Trajectory;
+
+/// The longest side, in pixels, of an image the CPU renderer draws (`raster::MAX_SIDE`).
+pub const MAX_SIDE: u32 = 16_384;
+
+/// Why the CPU renderer could not draw (here, beside the one [`FrameError`] that carries it, so
+/// that this module names nothing of `raster`, which implements the trait).
+#[derive(Debug, thiserror::Error)]
+pub enum RasterError {
+    #[error("image size {width} x {height} is outside 1..={MAX_SIDE} px a side")]
+    Size { width: u32, height: u32 },
+}
 
 /// A renderer: the frames of a plan into a sink, a scene into an image.
 pub trait Renderer: std::any::Any + Send + Sync {

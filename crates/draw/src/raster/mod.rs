@@ -28,7 +28,7 @@ use crate::view::FramePlan;
 use wmr_model::kinematics::Trajectory;
 
 /// Largest side the CPU renderer draws (the scenario checks its own, smaller limit first).
-pub const MAX_SIDE: u32 = 16_384;
+pub use crate::renderer::{MAX_SIDE, RasterError};
 
 /// The tiny-skia release the CPU renderer is built with (recorded with the images it draws).
 pub const TINY_SKIA_VERSION: &str = "0.12";
@@ -79,13 +79,6 @@ impl SceneDrawer for Scenes {
     fn draw(&mut self, scene: &Scene) -> Result<image::RgbaImage, FrameError> {
         Ok(render_scene(scene)?)
     }
-}
-
-/// Why the CPU renderer could not draw.
-#[derive(Debug, thiserror::Error)]
-pub enum RasterError {
-    #[error("image size {width} x {height} is outside 1..={MAX_SIDE} px a side")]
-    Size { width: u32, height: u32 },
 }
 
 /// A glyph's coverage bitmap and its placement metrics (fontdue's convention).
