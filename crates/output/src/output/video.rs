@@ -21,12 +21,15 @@ pub const MAX_SHORT_SIDE: u32 = 2160;
 /// no stray pixels around lines and text; at 26, 40.5 dB with dots beside edges, at 30 blotches;
 /// openh264's default rate control leaves dots in white areas. Smaller quantizers only grow
 /// the file (14: 22 % larger, no visible change).
+#[cfg(feature = "video")]
 const QP: u8 = 18;
 
 /// Key frames (where a player can seek to) come every this many seconds or this many frames,
 /// whichever is longer: a key frame costs several times a frame that only changes where the
 /// robot moved (at the lecture's 2 frames a second, one every 2 s made the file 2.5 x larger).
+#[cfg(feature = "video")]
 const KEY_FRAME_SECONDS: f64 = 2.0;
+#[cfg(feature = "video")]
 const KEY_FRAME_MIN_FRAMES: f64 = 60.0;
 
 /// A timescale is at least this many ticks a second, so the ticks stay readable in tools.
