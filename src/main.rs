@@ -28,20 +28,20 @@ enum WmrCommand {
     Run(wmr_app::run::Args),
     /// Compare two PNG files, or two folders of them file by file: exit 0 when all match,
     /// 1 when any differs beyond tolerance, 2 when they cannot be compared.
-    Compare(wmr_app::compare_files::Args),
+    Compare(cli::compare::Args),
     /// Write golden sets: per scenario the chosen frames, the summary plots and a golden.toml
     /// manifest of the settings, renderer, tolerances and pixel hashes.
-    Golden(wmr_app::golden::GoldenArgs),
+    Golden(cli::golden::Args),
     /// Draw every golden set under a folder again and compare: exit 0 when all match, 1 when
     /// any image differs, 2 for bad usage or an invalid scenario or manifest, 3 when the check
     /// cannot be made (no renderer of the goldens' kind, unreadable images).
-    Check(wmr_app::golden::CheckDirArgs),
+    Check(cli::check::Args),
     /// Print a robot's wheel table, A, W, rank of A and whether it is omnidirectional.
     Model(wmr_app::model::Args),
     /// Run every variant of a sweep file (a base scenario and the keys that vary) on all
     /// cores: sweep.csv, plots of each metric against each key; `--shard K/N` runs a share and
     /// `wmr sweep merge` joins the shares.
-    Sweep(wmr_app::sweep::Args),
+    Sweep(cli::sweep::Args),
     /// List the built-in scenarios.
     List(wmr_app::list::Args),
     /// Identify the grey-box PWM model from an encoder record (CSV columns
@@ -52,11 +52,11 @@ enum WmrCommand {
 fn main() -> ExitCode {
     let result = match Cli::parse().command {
         WmrCommand::Run(a) => wmr_app::run::execute(&a),
-        WmrCommand::Compare(a) => wmr_app::compare_files::execute(&a),
-        WmrCommand::Golden(a) => wmr_app::golden::execute_golden(&a),
-        WmrCommand::Check(a) => wmr_app::golden::execute_check(&a),
+        WmrCommand::Compare(a) => cli::compare::execute(&a),
+        WmrCommand::Golden(a) => cli::golden::execute(&a),
+        WmrCommand::Check(a) => cli::check::execute(&a),
         WmrCommand::Model(a) => wmr_app::model::execute(&a),
-        WmrCommand::Sweep(a) => wmr_app::sweep::execute(&a),
+        WmrCommand::Sweep(a) => cli::sweep::execute(&a),
         WmrCommand::List(a) => wmr_app::list::execute(&a),
         WmrCommand::Identify(a) => wmr_app::identify::execute(&a),
     };

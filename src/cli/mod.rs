@@ -1,6 +1,10 @@
 //! The command line: each subcommand's clap `Args` and the one conversion of its flags into
 //! the library's typed options (`wmr_app`). Nothing here simulates, draws or writes.
 
+pub mod check;
+pub mod compare;
+pub mod golden;
+pub mod sweep;
 // Used as the subcommands' Args move here from wmr-app.
 #[allow(dead_code)]
 pub mod values;

@@ -1,5 +1,10 @@
 //! `wmr compare EXPECTED ACTUAL`: two PNG files, or two folders of them file by file, with the
 //! tolerances, difference images and reports that `wmr run --check` shares.
+//!
+//! The API: [`compare`] over [`CompareOptions`] gives the [`Report`]; it prints nothing (its
+//! progress goes to a callback). [`CheckArgs`] is `wmr run --check`'s flags and lines while
+//! run's flags are parsed in this crate; it goes once the CLI parses them (`src/cli/compare.rs`
+//! has the same struct).
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -11,19 +16,15 @@ use wmr_output::compare::{
 };
 use wmr_output::output;
 
-/// `wmr compare EXPECTED ACTUAL [tolerances]`.
-#[derive(clap::Args, Debug, Clone)]
-pub struct Args {
-    pub expected: PathBuf,
-    pub actual: PathBuf,
-    /// Print nothing when all match, and only the failures otherwise.
-    #[arg(long, short)]
-    pub quiet: bool,
-    #[command(flatten)]
-    pub check: CheckArgs,
+/// How two images or folders are compared and what the comparison writes: what `wmr compare`
+/// and `wmr run --check DIR` (a folder without a manifest) take from their flags.
+#[derive(Clone, Debug, Default)]
+pub struct CompareOptions {
+    pub tolerances: Tolerances,
+    pub outputs: CompareOutputs,
 }
 
-/// Comparison tolerances and outputs, shared by `compare` and `run --check`.
+/// `wmr run --check`'s comparison tolerances and outputs (transitional, see the module doc).
 #[derive(clap::Args, Debug, Clone)]
 pub struct CheckArgs {
     /// YIQ colour-difference threshold per pixel, 0 to 1.
@@ -105,6 +106,17 @@ fn percentile_limit(s: &str) -> Result<(f64, f64), String> {
 }
 
 impl CheckArgs {
+    pub fn options(&self) -> CompareOptions {
+        CompareOptions {
+            tolerances: self.tolerances(),
+            outputs: CompareOutputs {
+                diff_dir: self.diff_dir.clone(),
+                report_md: self.report.clone(),
+                html: self.html.clone(),
+            },
+        }
+    }
+
     pub fn tolerances(&self) -> Tolerances {
         Tolerances {
             threshold: self.threshold,
@@ -128,11 +140,6 @@ impl CheckArgs {
         coverage: Coverage,
         quiet: bool,
     ) -> Result<Verdict, Error> {
-        let outs = CompareOutputs {
-            diff_dir: self.diff_dir.clone(),
-            report_md: self.report.clone(),
-            html: self.html.clone(),
-        };
         // Each image's line as it is compared (in name order; only failures with `quiet`),
         // under a progress bar on a terminal; the JSON report once at the end.
         let mut bar: Option<indicatif::ProgressBar> = None;
@@ -161,14 +168,7 @@ impl CheckArgs {
                 }
             }
         };
-        let report = compare(
-            expected,
-            actual,
-            &self.tolerances(),
-            coverage,
-            &outs,
-            &mut progress,
-        );
+        let report = compare(expected, actual, coverage, &self.options(), &mut progress);
         if let Some(b) = bar {
             b.finish_and_clear();
         }
@@ -207,11 +207,6 @@ impl CheckArgs {
     }
 }
 
-pub fn execute(args: &Args) -> Result<Verdict, Error> {
-    args.check
-        .run(&args.expected, &args.actual, Coverage::Same, args.quiet)
-}
-
 /// Where a comparison's outputs go.
 #[derive(Clone, Debug, Default)]
 pub struct CompareOutputs {
@@ -227,11 +222,11 @@ pub struct CompareOutputs {
 pub fn compare(
     expected: &Path,
     actual: &Path,
-    tol: &Tolerances,
     coverage: Coverage,
-    out: &CompareOutputs,
+    opts: &CompareOptions,
     progress: &mut dyn FnMut(Progress<'_>),
 ) -> Result<Report, Error> {
+    let (tol, out) = (&opts.tolerances, &opts.outputs);
     super::interrupt::install();
     let outputs = super::outputs::ReportOutputs::begin(
         out.diff_dir.as_deref(),

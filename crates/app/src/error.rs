@@ -50,7 +50,7 @@ pub enum Error {
     /// SIGINT or SIGTERM stopped the command before it committed anything.
     #[error(
         "interrupted by {}; nothing of this run was kept, the output keeps its previous run",
-        crate::interrupt::signal_name(*.0)
+        signal_name(*.0)
     )]
     Interrupted(i32),
     /// A sweep ran and wrote its table, but some variants' runs failed (their rows say why).
@@ -110,5 +110,16 @@ impl Error {
             | Self::Internal(_) => 1,
             Self::Interrupted(sig) => 128 + sig,
         }
+    }
+}
+
+/// The name of a signal the interrupt handler catches (here, not in `interrupt`, which
+/// returns this module's errors: no cycle between the two).
+pub fn signal_name(sig: i32) -> &'static str {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    match sig {
+        SIGINT => "SIGINT",
+        SIGTERM => "SIGTERM",
+        _ => "a signal",
     }
 }

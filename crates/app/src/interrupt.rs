@@ -66,12 +66,3 @@ pub fn check() -> Result<(), Error> {
         None => Ok(()),
     }
 }
-
-/// The name of a signal the handler catches.
-pub fn signal_name(sig: i32) -> &'static str {
-    match sig {
-        SIGINT => "SIGINT",
-        SIGTERM => "SIGTERM",
-        _ => "a signal",
-    }
-}

@@ -41,6 +41,7 @@ pub enum Verdict {
 }
 
 impl Verdict {
+    /// [`Verdict::Pass`] when `passed`, else [`Verdict::Differ`].
     pub fn from_passed(passed: bool) -> Self {
         if passed { Self::Pass } else { Self::Differ }
     }
@@ -48,7 +49,7 @@ impl Verdict {
 
 /// JSON for stdout. Serializing the crate's own report types cannot fail (maps have string
 /// keys; non-finite numbers become null), so a failure is a bug.
-pub(crate) fn to_json<T: serde::Serialize>(value: &T) -> Result<String, crate::Error> {
+pub fn to_json<T: serde::Serialize>(value: &T) -> Result<String, crate::Error> {
     serde_json::to_string_pretty(value).map_err(|e| crate::Error::Internal(e.to_string()))
 }
 

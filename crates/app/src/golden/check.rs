@@ -3,11 +3,14 @@
 //! (identical pixel hashes pass at once; a missing or unlisted image fails). Every path a
 //! manifest names stays inside the check's root ([`trust`]), and a set rewritten while it is
 //! checked is checked again whole ([`set`]).
+//!
+//! Nothing here prints (but [`check_run`], until `wmr run` is split): [`check`] tells its
+//! caller of each set through [`CheckEvent`]s and returns the report, which [`summary_line`]
+//! and [`failure_line`] put in words.
 
 mod set;
 mod trust;
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use super::{Scratch, render_into};
@@ -20,32 +23,45 @@ use wmr_model::scenario::{RendererChoice, Scenario};
 use wmr_output::compare::manifest::{self, ImageRecord, Manifest};
 use wmr_output::compare::{ImageReport, Report, Tolerances, compare_images, load_png};
 
-/// `wmr check DIR`.
-#[derive(clap::Args, Debug, Clone)]
-pub struct CheckDirArgs {
+/// What `wmr check` is asked to check and write.
+#[derive(Clone, Debug, Default)]
+pub struct CheckOptions {
     /// Folder searched for `golden.toml` manifests (itself and below).
     pub dir: PathBuf,
     /// The folder every scenario and image a manifest names must lie in (after `..` and
-    /// links); default: the repository holding DIR (the nearest folder above it with a
-    /// `.git`), else DIR itself.
-    #[arg(long, value_name = "DIR")]
+    /// links); `None`: the repository holding `dir` (the nearest folder above it with a
+    /// `.git`), else `dir` itself.
     pub root: Option<PathBuf>,
-    /// Print nothing on success, and only the failures otherwise.
-    #[arg(long, short)]
-    pub quiet: bool,
-    /// Write a difference image and an expected | actual | difference strip per failing image.
-    #[arg(long)]
+    /// A difference image and an expected | actual | difference strip per failing image.
     pub diff_dir: Option<PathBuf>,
-    /// Write a markdown summary (for a CI job summary, e.g. "$GITHUB_STEP_SUMMARY").
-    #[arg(long)]
+    /// A markdown summary (for a CI job summary).
     pub report: Option<PathBuf>,
-    /// Write a self-contained HTML page of the check (every picture embedded; opens from a
-    /// CI artifact).
-    #[arg(long, value_name = "R.html")]
+    /// A self-contained HTML page of the check.
     pub html: Option<PathBuf>,
-    /// Print the report as JSON on stdout.
-    #[arg(long)]
-    pub json: bool,
+}
+
+/// What a check tells its caller while it runs, for progress and for failures shown as soon
+/// as they are found.
+#[derive(Clone, Copy, Debug)]
+pub enum CheckEvent<'a> {
+    /// Every manifest and scenario was read: this many sets are about to be drawn again.
+    Started(usize),
+    /// The set of this label (its folder below the checked one) is about to be drawn.
+    Drawing(&'a str),
+    /// A set was checked: its images' reports (a scenario's own failure first, as an image
+    /// named after the set), and the note when another adapter drew than the goldens'.
+    Checked {
+        images: &'a [ImageReport],
+        note: Option<&'a str>,
+    },
+}
+
+/// What `wmr run --check DIR` found where DIR holds a manifest.
+#[derive(Clone, Debug)]
+pub struct RunCheck {
+    pub report: Report,
+    /// Set when another adapter drew than the one that made the golden images.
+    pub adapter_note: Option<String>,
 }
 
 /// Most manifests one check reads, and how deep it looks for them.
@@ -198,15 +214,28 @@ pub fn manifest_renderer(m: &Manifest) -> RendererChoice {
     }
 }
 
-/// Compares a run drawn with a manifest's settings with its golden folder `dir`; prints the
-/// failures (and with `quiet` nothing else) and the summary; says whether all matched.
-pub fn check_run(
+/// Compares a run drawn with a manifest's settings with its golden folder `dir`, writing the
+/// difference images of failures into `diff_dir` (a folder transaction, put in place once the
+/// comparison is complete).
+pub fn check_outcome(
     dir: &Path,
     m: &Manifest,
     outcome: &RunOutcome,
     diff_dir: Option<&Path>,
-    quiet: bool,
-) -> Result<Verdict, Error> {
+) -> Result<RunCheck, Error> {
+    let outputs = crate::outputs::ReportOutputs::begin(diff_dir, None, None)?;
+    let checked = compare_run(dir, m, outcome, outputs.diff_path())?;
+    outputs.commit()?;
+    Ok(checked)
+}
+
+/// [`check_outcome`] with the difference images written into `diff_dir` as it is.
+fn compare_run(
+    dir: &Path,
+    m: &Manifest,
+    outcome: &RunOutcome,
+    diff_dir: Option<&Path>,
+) -> Result<RunCheck, Error> {
     let label = dir
         .file_name()
         .map_or_else(|| "golden".into(), |n| n.to_string_lossy().into_owned());
@@ -218,9 +247,6 @@ pub fn check_run(
         .map(|why| failed(label.clone(), why.clone()))
         .collect();
     images.extend(checked.images);
-    if let Some(n) = checked.adapter_note.filter(|_| !quiet) {
-        wmr_base::say!("note: {n}");
-    }
     let report = Report {
         expected: dir.display().to_string(),
         actual: outcome.out_dir.display().to_string(),
@@ -230,6 +256,27 @@ pub fn check_run(
         missing_in_actual: Vec::new(),
         missing_in_expected: Vec::new(),
     };
+    Ok(RunCheck {
+        report,
+        adapter_note: checked.adapter_note,
+    })
+}
+
+/// `wmr run --check DIR`'s comparison and lines while run's flags are parsed in this crate
+/// (`run::execute`): the failures (and with `quiet` nothing else) and the summary. Goes once
+/// the CLI prints a [`check_outcome`] itself (`src/cli/check.rs`, `run_check`).
+pub fn check_run(
+    dir: &Path,
+    m: &Manifest,
+    outcome: &RunOutcome,
+    diff_dir: Option<&Path>,
+    quiet: bool,
+) -> Result<Verdict, Error> {
+    let checked = compare_run(dir, m, outcome, diff_dir)?;
+    if let Some(n) = checked.adapter_note.filter(|_| !quiet) {
+        wmr_base::say!("note: {n}");
+    }
+    let report = checked.report;
     for i in report.images.iter().filter(|i| !i.passed) {
         print!("{}", shown::lines(&failure_line(i)));
     }
@@ -326,70 +373,54 @@ fn check_image(
     Ok(report)
 }
 
-pub fn execute_check(args: &CheckDirArgs) -> Result<Verdict, Error> {
-    if !args.dir.is_dir() {
+/// Draws every golden set under `opts.dir` again and compares exactly the images each
+/// manifest lists, then writes the requested difference images, markdown report and HTML
+/// page (each a transaction claimed before the check); the report says whether all matched,
+/// an error that the check could not be made. `progress` hears of each set.
+pub fn check(
+    opts: &CheckOptions,
+    progress: &mut dyn FnMut(CheckEvent<'_>),
+) -> Result<Report, Error> {
+    if !opts.dir.is_dir() {
         return Err(Error::Usage(format!(
             "{}: no such folder of golden sets",
-            wmr_base::shown::path(&args.dir)
+            wmr_base::shown::path(&opts.dir)
         )));
     }
     crate::interrupt::install();
     // Every output claimed before the check, so one wmr must not write is refused first.
     let outputs = crate::outputs::ReportOutputs::begin(
-        args.diff_dir.as_deref(),
-        args.report.as_deref(),
-        args.html.as_deref(),
+        opts.diff_dir.as_deref(),
+        opts.report.as_deref(),
+        opts.html.as_deref(),
     )?;
-    let kept = args.html.as_ref().map(|_| Scratch::new(usize::MAX));
+    let kept = opts.html.as_ref().map(|_| Scratch::new(usize::MAX));
     // The difference images go into the diff folder's staging folder.
-    let mut inner = args.clone();
-    inner.diff_dir = outputs.diff.as_ref().map(|t| t.path().to_path_buf());
-    let report = check_dir(&inner, kept.as_ref().map(|k| k.0.as_path()))?;
+    let diff_staging = outputs.diff_path();
+    let keep = kept.as_ref().map(|k| k.0.as_path());
+    let report = check_dir(opts, diff_staging, keep, progress)?;
     crate::interrupt::check()?;
-    let failed = report.images.iter().filter(|i| !i.passed).count();
-    if let (Some(md), Some(tx)) = (&args.report, &outputs.report) {
-        let text = wmr_output::compare::report::markdown(&report, md, args.diff_dir.as_deref());
+    if let (Some(md), Some(tx)) = (&opts.report, &outputs.report) {
+        let text = wmr_output::compare::report::markdown(&report, md, opts.diff_dir.as_deref());
         wmr_output::output::write_atomically(tx.path(), |w| w.write_all(text.as_bytes()))?;
     }
     if let (Some(tx), Some(kept)) = (&outputs.html, &kept) {
         let src = wmr_output::compare::html::Sources {
-            expected: &args.dir,
+            expected: &opts.dir,
             actual: &kept.0,
-            diff_dir: inner.diff_dir.as_deref(),
+            diff_dir: diff_staging,
         };
         wmr_output::output::write_atomically(tx.path(), |w| {
             wmr_output::compare::html::write(&report, &src, w)
         })?;
     }
     outputs.commit()?;
-    // With --json, stdout holds the JSON document alone; the other lines go to stderr.
-    let note = |line: String| {
-        if args.json {
-            wmr_base::say_err!("{line}");
-        } else {
-            wmr_base::say!("{line}");
-        }
-    };
-    if args.json {
-        println!("{}", crate::to_json(&report)?);
-    } else if !args.quiet || failed > 0 {
-        wmr_base::say!("{}", summary_line(&report));
-    }
-    let loud = !args.quiet || failed > 0;
-    for (path, what) in [(&args.report, "report"), (&args.html, "page")] {
-        if let Some(p) = path.as_ref().filter(|_| loud) {
-            note(format!("{what}: {}", wmr_base::shown::path(p)));
-        }
-    }
-    if let Some(d) = args.diff_dir.as_ref().filter(|_| failed > 0) {
-        note(format!("difference images: {}", wmr_base::shown::path(d)));
-    }
-    Ok(Verdict::from_passed(report.passed))
+    Ok(report)
 }
 
 /// A failing image's line: its measures when it was compared, else why it was not. The name
 /// (from file names and the manifest) is shown escaped: it cannot start a line of its own.
-fn failure_line(i: &ImageReport) -> String {
+pub fn failure_line(i: &ImageReport) -> String {
     let name = shown::text(&i.name);
     if i.width == 0 {
         format!("FAIL {name}: {}\n", shown::text(&i.failures.join("; ")))
@@ -434,14 +465,19 @@ pub fn summary_line(r: &Report) -> String {
     }
 }
 
-/// Checks every manifest under `args.dir`, printing each failing image as it is found.
-fn check_dir(args: &CheckDirArgs, keep_failing: Option<&Path>) -> Result<Report, Error> {
-    let boundary = trust::Boundary::new(&args.dir, args.root.as_deref())?;
-    let paths = manifest::find(&args.dir, boundary.root(), MAX_DEPTH, MAX_MANIFESTS)?;
+/// Checks every manifest under `opts.dir`, telling `progress` of each set as it is checked.
+fn check_dir(
+    opts: &CheckOptions,
+    diff_dir: Option<&Path>,
+    keep_failing: Option<&Path>,
+    progress: &mut dyn FnMut(CheckEvent<'_>),
+) -> Result<Report, Error> {
+    let boundary = trust::Boundary::new(&opts.dir, opts.root.as_deref())?;
+    let paths = manifest::find(&opts.dir, boundary.root(), MAX_DEPTH, MAX_MANIFESTS)?;
     if paths.is_empty() {
         return Err(Error::Usage(format!(
             "{}: no {} under it (write golden sets with `wmr golden`)",
-            shown::path(&args.dir),
+            shown::path(&opts.dir),
             manifest::FILE
         )));
     }
@@ -451,20 +487,13 @@ fn check_dir(args: &CheckDirArgs, keep_failing: Option<&Path>) -> Result<Report,
         .map(|p| set::read(&boundary, p))
         .collect::<Result<Vec<_>, _>>()?;
     crate::interrupt::install();
-    let bar = (!args.quiet && !args.json && std::io::stderr().is_terminal()).then(|| {
-        let b = indicatif::ProgressBar::new(sets.len() as u64);
-        b.set_style(
-            indicatif::ProgressStyle::with_template("checking [{bar:40}] {pos}/{len} {msg}")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        b
-    });
+    progress(CheckEvent::Started(sets.len()));
     let mut painters = Painters::default();
     // The report states one set of tolerances: the manifests', when they all agree.
     let first = sets[0].manifest.tolerances.clone();
     let shared = sets.iter().all(|s| s.manifest.tolerances == first);
     let mut report = Report {
-        expected: args.dir.display().to_string(),
+        expected: opts.dir.display().to_string(),
         actual: "drawn again".into(),
         tolerances: if shared { first } else { Tolerances::default() },
         passed: true,
@@ -476,17 +505,14 @@ fn check_dir(args: &CheckDirArgs, keep_failing: Option<&Path>) -> Result<Report,
         crate::interrupt::check()?;
         let dir = set.path.parent().unwrap_or(Path::new("."));
         let label = dir
-            .strip_prefix(&args.dir)
+            .strip_prefix(&opts.dir)
             .ok()
             .filter(|p| !p.as_os_str().is_empty())
             .unwrap_or(dir)
             .to_string_lossy()
             .replace('\\', "/");
-        if let Some(b) = &bar {
-            b.set_message(shown::text(&label).into_owned());
-        }
+        progress(CheckEvent::Drawing(&label));
         let scratch = Scratch::new(k);
-        let diff_dir = args.diff_dir.as_deref();
         let mut checked = check_stable(
             &boundary,
             set,
@@ -505,31 +531,10 @@ fn check_dir(args: &CheckDirArgs, keep_failing: Option<&Path>) -> Result<Report,
             }
         }
         report.images.append(&mut checked.images);
-        // Each failure as soon as its scenario is checked, above the progress bar.
-        let lines: String = report.images[start..]
-            .iter()
-            .filter(|i| !i.passed)
-            .map(failure_line)
-            .collect();
-        let note = checked
-            .adapter_note
-            .filter(|_| !args.quiet)
-            .map(|n| format!("note: {n}\n"))
-            .unwrap_or_default();
-        let anything = !(lines.is_empty() && note.is_empty());
-        if anything && !args.json {
-            let out = shown::lines(&format!("{note}{lines}")).into_owned();
-            match &bar {
-                Some(b) => b.suspend(|| print!("{out}")),
-                None => print!("{out}"),
-            }
-        }
-        if let Some(b) = &bar {
-            b.inc(1);
-        }
-    }
-    if let Some(b) = bar {
-        b.finish_and_clear();
+        progress(CheckEvent::Checked {
+            images: &report.images[start..],
+            note: checked.adapter_note.as_deref(),
+        });
     }
     report.passed = report.images.iter().all(|i| i.passed);
     Ok(report)

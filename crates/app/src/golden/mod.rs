@@ -8,16 +8,20 @@
 //! before anything is written or any folder made; each set is then drawn in a [`Scratch`]
 //! folder, copied into its set's staging folder, and the sets are put in place one after the
 //! other once all of them are complete.
+//!
+//! The API: [`write`] over [`GoldenOptions`] gives a [`GoldenReport`]; [`check`] over
+//! [`CheckOptions`] gives the comparison's [`Report`](wmr_output::compare::Report). Neither
+//! prints: the caller shows the sets, the failures and the summary ([`summary_line`]).
 
 pub mod check;
 
 pub use check::{
-    CheckDirArgs, apply_manifest, check_run, execute_check, manifest_in, manifest_renderer,
+    CheckEvent, CheckOptions, RunCheck, apply_manifest, check, check_outcome, check_run,
+    failure_line, manifest_in, manifest_renderer, summary_line,
 };
 
 use std::path::{Path, PathBuf};
 
-use super::Verdict;
 use super::painter::Painter;
 use super::run::{Options, RunOutcome, run_scenario_on, simulate, write_run_outcome};
 use crate::Error;
@@ -29,54 +33,54 @@ use wmr_output::output::WriteError;
 use wmr_output::output::leftovers::ScratchRoot;
 use wmr_output::output::transaction::{self, Transaction};
 
-/// `wmr golden SCENARIO... --out DIR`.
-#[derive(clap::Args, Debug, Clone)]
-pub struct GoldenArgs {
+/// The frames a golden set keeps unless told otherwise.
+pub const DEFAULT_FRAMES: &str = "first,middle,last";
+
+/// What `wmr golden` is asked to write.
+#[derive(Clone, Debug)]
+pub struct GoldenOptions {
     /// Scenario files or built-in names.
-    #[arg(required = true, num_args = 1..)]
     pub scenarios: Vec<String>,
     /// Folder of the golden sets: one subfolder per scenario, named after it.
-    #[arg(long, short)]
     pub out: PathBuf,
-    /// Frames to keep: `first,middle,last`, `all`, or frame numbers (`0,50,100`; the words
-    /// may be mixed in).
-    #[arg(long, default_value = "first,middle,last")]
+    /// Frames to keep: `first,middle,last`, `all`, or frame numbers ([`frame_selection`]).
     pub frames: String,
-    /// Frame size, WxH (default: the scenario's).
-    #[arg(long, value_parser = size_arg)]
+    /// Frame size and summary plot size, WxH (default: the scenario's).
     pub size: Option<(u32, u32)>,
-    /// Summary plot size, WxH (default: the scenario's).
-    #[arg(long, value_parser = size_arg)]
     pub plot_size: Option<(u32, u32)>,
-    /// The renderer; `cpu` (the default) gives the same bytes on every machine, so the
-    /// manifest asks for exact equality; `gpu` records the default tolerances.
-    #[arg(long, value_enum, default_value = "cpu")]
+    /// `cpu` gives the same bytes on every machine, so the manifest asks for exact equality;
+    /// `gpu` records the default tolerances.
     pub renderer: RendererChoice,
-    /// Print nothing on success.
-    #[arg(long, short)]
-    pub quiet: bool,
 }
 
-/// Clap value parser: `WxH`, each side 16 to the scenario limit.
-fn size_arg(s: &str) -> Result<(u32, u32), String> {
-    let (w, h) = s
-        .split_once(['x', 'X'])
-        .ok_or_else(|| format!("`{s}` is not WIDTHxHEIGHT"))?;
-    let side = |v: &str| -> Result<u32, String> {
-        let n: u32 = v
-            .trim()
-            .parse()
-            .map_err(|_| format!("`{v}` is not a whole number"))?;
-        if (16..=wmr_model::scenario::MAX_SIDE).contains(&n) {
-            Ok(n)
-        } else {
-            Err(format!(
-                "{n} px is outside 16..={}",
-                wmr_model::scenario::MAX_SIDE
-            ))
+impl GoldenOptions {
+    /// The sets of `scenarios` in `out`, with the default frames and the CPU renderer.
+    pub fn new(scenarios: Vec<String>, out: PathBuf) -> Self {
+        Self {
+            scenarios,
+            out,
+            frames: DEFAULT_FRAMES.into(),
+            size: None,
+            plot_size: None,
+            renderer: RendererChoice::Cpu,
         }
-    };
-    Ok((side(w)?, side(h)?))
+    }
+}
+
+/// One golden set `wmr golden` put in place.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct WrittenSet {
+    pub folder: PathBuf,
+    /// How many images its manifest lists.
+    pub images: usize,
+    /// "cpu" or "gpu".
+    pub renderer: &'static str,
+}
+
+/// What `wmr golden` wrote: its sets, in the order of the scenarios.
+#[derive(Clone, Debug, Default)]
+pub struct GoldenReport {
+    pub sets: Vec<WrittenSet>,
 }
 
 /// The frames `spec` keeps out of `n` (sorted, unique); a bad word or a number out of range is
@@ -217,7 +221,7 @@ struct Planned {
 /// Loads, checks and simulates every scenario, checks its `--frames` selection against its
 /// run and its set's destination: everything that can refuse the command, before anything is
 /// written.
-fn plan(args: &GoldenArgs) -> Result<Vec<Planned>, Error> {
+fn plan(args: &GoldenOptions) -> Result<Vec<Planned>, Error> {
     if std::fs::metadata(&args.out).is_ok_and(|m| !m.is_dir()) {
         return Err(Error::Usage(format!(
             "--out {}: exists and is not a folder",
@@ -310,7 +314,12 @@ fn stage_set(p: Planned, painter: &Painter, tx: &Transaction) -> Result<usize, E
     Ok(m.images.len())
 }
 
-pub fn execute_golden(args: &GoldenArgs) -> Result<Verdict, Error> {
+/// Writes a golden set per scenario, as one transaction per set put in place after all of
+/// them are drawn; `on_written` hears of each set as it is put in place.
+pub fn write(
+    args: &GoldenOptions,
+    on_written: &mut dyn FnMut(&WrittenSet),
+) -> Result<GoldenReport, Error> {
     super::interrupt::install();
     let plans = plan(args)?;
     let painter = Painter::open(args.renderer)?.painter;
@@ -324,17 +333,18 @@ pub fn execute_golden(args: &GoldenArgs) -> Result<Verdict, Error> {
         *count = stage_set(p, &painter, tx)?;
     }
     super::interrupt::check()?;
-    for (tx, folder, count) in staged {
+    let mut report = GoldenReport::default();
+    for (tx, folder, images) in staged {
         tx.commit()?;
-        if !args.quiet {
-            wmr_base::say!(
-                "wrote {} ({count} images, {})",
-                wmr_base::shown::path(&folder),
-                painter.kind()
-            );
-        }
+        let set = WrittenSet {
+            folder,
+            images,
+            renderer: painter.kind(),
+        };
+        on_written(&set);
+        report.sets.push(set);
     }
-    Ok(Verdict::Pass)
+    Ok(report)
 }
 
 /// The tolerances a new golden set records: exact for the CPU renderer (the same bytes on
@@ -348,7 +358,7 @@ fn golden_tolerances(renderer: &str) -> Tolerances {
 
 #[cfg(test)]
 mod tests {
-    use super::frame_selection;
+    use super::{CheckOptions, Error, GoldenOptions, check, frame_selection, write};
 
     #[test]
     fn frame_words_and_numbers_pick_sorted_unique_frames() {
@@ -361,5 +371,23 @@ mod tests {
         assert!(frame_selection("10", 10).is_err());
         assert!(frame_selection("fist", 10).is_err());
         assert!(frame_selection("first", 0).unwrap().is_empty());
+    }
+
+    #[test]
+    fn the_api_refuses_what_the_commands_refuse_before_writing() {
+        let missing = std::env::temp_dir().join(format!("wmr-no-such-{}", std::process::id()));
+        let opts = CheckOptions {
+            dir: missing.clone(),
+            ..CheckOptions::default()
+        };
+        let e = check(&opts, &mut |_| panic!("nothing is checked")).unwrap_err();
+        assert!(matches!(e, Error::Usage(ref m) if m.ends_with("no such folder of golden sets")));
+        let file = std::env::temp_dir().join(format!("wmr-golden-file-{}", std::process::id()));
+        std::fs::write(&file, b"").unwrap();
+        let opts = GoldenOptions::new(vec!["lecture10-spiral".into()], file.clone());
+        let e = write(&opts, &mut |_| panic!("nothing is written")).unwrap_err();
+        std::fs::remove_file(&file).unwrap();
+        assert!(matches!(e, Error::Usage(ref m) if m.ends_with("exists and is not a folder")));
+        assert!(!missing.exists());
     }
 }

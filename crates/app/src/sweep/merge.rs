@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::table::{self, SweepInfo, Table};
-use super::{SweepOutcome, Verdict, failed_rows, plots};
+use super::{SweepReport, failed_rows, plots};
 use crate::Error;
 use crate::painter::Painter;
 use wmr_base::shown;
@@ -30,30 +30,15 @@ pub const MAX_SHARD_DIRS: usize = super::shard::MAX_SHARDS;
 /// How deep a shard's `variants/` tree may go (`variants/v0000/frames/frame_0000.png` is 3).
 const MAX_TREE_DEPTH: usize = 8;
 
-#[derive(clap::Args, Debug, Clone)]
-pub struct MergeArgs {
+/// What `wmr sweep merge` is asked to join.
+#[derive(Clone, Debug)]
+pub struct MergeOptions {
     /// The shards' output folders, in any order.
-    #[arg(required = true)]
     pub shards: Vec<PathBuf>,
     /// The merged sweep's folder.
-    #[arg(long, short)]
     pub out: PathBuf,
     /// Which renderer draws the sweep plots.
-    #[arg(long, value_enum)]
-    pub renderer: Option<RendererChoice>,
-    /// Print nothing on success.
-    #[arg(long, short)]
-    pub quiet: bool,
-}
-
-pub fn execute(args: &MergeArgs) -> Result<Verdict, Error> {
-    crate::interrupt::install();
-    let outcome = merge(
-        &args.shards,
-        &args.out,
-        args.renderer.unwrap_or(RendererChoice::Auto),
-    )?;
-    super::finish(&outcome, args.quiet)
+    pub renderer: RendererChoice,
 }
 
 fn usage<T>(m: String) -> Result<T, Error> {
@@ -61,11 +46,9 @@ fn usage<T>(m: String) -> Result<T, Error> {
 }
 
 /// Reads and checks every shard, then writes the merged sweep into `out` as one transaction.
-pub fn merge(
-    dirs: &[PathBuf],
-    out: &Path,
-    renderer: RendererChoice,
-) -> Result<SweepOutcome, Error> {
+pub fn merge(opts: &MergeOptions) -> Result<SweepReport, Error> {
+    crate::interrupt::install();
+    let (dirs, out) = (opts.shards.as_slice(), opts.out.as_path());
     let start = Instant::now();
     if dirs.len() > MAX_SHARD_DIRS {
         return usage(format!(
@@ -95,7 +78,7 @@ pub fn merge(
             check_variant_folders(dir, info)?;
         }
     }
-    let opened = Painter::open(renderer)?;
+    let opened = Painter::open(opts.renderer)?;
     let tx = Transaction::folder(out)?;
     let staging = tx.path().to_path_buf();
     let rows_sha256 = table.write(&staging.join("sweep.csv"))?;
@@ -126,7 +109,7 @@ pub fn merge(
     info.write(&staging.join("sweep.json"))?;
     crate::interrupt::check()?;
     tx.commit()?;
-    Ok(SweepOutcome {
+    Ok(SweepReport {
         out_dir: out.to_path_buf(),
         info,
         seconds: start.elapsed().as_secs_f64(),

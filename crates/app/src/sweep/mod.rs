@@ -3,13 +3,15 @@
 //! sweep asks, each variant's own files under `variants/vNNNN/`; `--shard K/N` (or a
 //! scheduler's array-job variables) runs one share, and `wmr sweep merge` joins the shares.
 //! The whole sweep is one transaction, as a run is.
+//!
+//! The API: [`load`] a sweep file, pick the share with [`resolve_shard`], [`run`] it (or
+//! [`merge`] the shares) into a [`SweepReport`]; printing it is the caller's.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use rayon::prelude::*;
 
-use super::Verdict;
 use super::painter::Painter;
 use super::run::{Options, check_frame_count, write::write_run};
 use crate::Error;
@@ -24,127 +26,56 @@ mod plots;
 pub mod shard;
 pub mod table;
 
-use shard::{Shard, ShardSource};
-use table::{SweepInfo, Table};
-
-/// `wmr sweep SWEEP.toml [--out DIR] [--shard K/N]`, or `wmr sweep merge SHARD_DIR... --out DIR`.
-#[derive(clap::Args, Debug, Clone)]
-#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
-pub struct Args {
-    #[command(subcommand)]
-    pub command: Option<SweepCommand>,
-    /// The sweep file: a base scenario and the keys that vary.
-    #[arg(required = true)]
-    pub sweep: Option<PathBuf>,
-    /// Output folder (default: out/<sweep file name>).
-    #[arg(long, short)]
-    pub out: Option<PathBuf>,
-    /// Run only the variants i with i mod N = K. Default: from SLURM_ARRAY_TASK_ID and
-    /// SLURM_ARRAY_TASK_COUNT, or JOB_COMPLETION_INDEX with --shards N.
-    #[arg(long, value_parser = shard::parse_shard, value_name = "K/N")]
-    pub shard: Option<Shard>,
-    /// How many shards a Kubernetes Indexed Job's JOB_COMPLETION_INDEX counts up to.
-    #[arg(long, value_name = "N")]
-    pub shards: Option<usize>,
-    /// Which renderer draws the plots and pictures (as `wmr run --renderer`).
-    #[arg(long, value_enum)]
-    pub renderer: Option<RendererChoice>,
-    /// Print nothing on success.
-    #[arg(long, short)]
-    pub quiet: bool,
-}
-
-#[derive(clap::Subcommand, Debug, Clone)]
-pub enum SweepCommand {
-    /// Join the folders of a sweep's shards into one, as the unsharded sweep would have
-    /// written it: exit 2 when shards are missing, repeated or of another sweep.
-    Merge(merge::MergeArgs),
-}
+pub use merge::{MergeOptions, merge};
+pub use shard::{Shard, ShardError, ShardSource, resolve as resolve_shard};
+pub use table::SweepInfo;
+use table::Table;
 
 /// What a sweep is asked to do.
 #[derive(Clone, Debug)]
 pub struct SweepOptions {
+    /// The sweep's folder (replaced as one transaction).
     pub out: PathBuf,
+    /// The share of the variants to run; `None` runs them all.
     pub shard: Option<Shard>,
     pub renderer: RendererChoice,
 }
 
-/// What a sweep wrote.
-pub struct SweepOutcome {
+/// What a sweep (or a merge of its shards) wrote.
+#[derive(Clone, Debug)]
+pub struct SweepReport {
     pub out_dir: PathBuf,
+    /// What `sweep.json` says: the variants, the rows, how many failed, the plots.
     pub info: SweepInfo,
     pub seconds: f64,
     /// Why `auto` drew with the CPU renderer, when it did.
     pub renderer_fallback: Option<String>,
 }
 
-pub fn execute(args: &Args) -> Result<Verdict, Error> {
-    if let Some(SweepCommand::Merge(m)) = &args.command {
-        return merge::execute(m);
+impl SweepReport {
+    /// The sweep's files are written either way; a sweep with failed variants is an error
+    /// ([`Error::VariantsFailed`], exit 1) naming the table whose rows say why.
+    pub fn failures(&self) -> Result<(), Error> {
+        if self.info.failed > 0 {
+            return Err(Error::VariantsFailed {
+                failed: self.info.failed,
+                rows: self.info.rows,
+                table: self.out_dir.join("sweep.csv"),
+            });
+        }
+        Ok(())
     }
-    let path = args.sweep.as_ref().expect("clap requires the sweep file");
-    super::interrupt::install();
-    let sweep = Sweep::from_path(path)?;
-    let resolved = shard::resolve(args.shard, args.shards, |k| std::env::var(k).ok())?;
-    let out = args.out.clone().unwrap_or_else(|| {
-        let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("sweep");
-        Path::new("out").join(stem)
-    });
-    let shard = resolved.as_ref().map(|(s, _)| *s).filter(|s| s.count > 1);
-    if !args.quiet
-        && let Some((s, from)) = &resolved
-        && *from != ShardSource::Flag
-    {
-        let var = match from {
-            ShardSource::Slurm => "SLURM_ARRAY_TASK_ID",
-            _ => "JOB_COMPLETION_INDEX",
-        };
-        eprintln!("shard {s} (from {var})");
-    }
-    let opts = SweepOptions {
-        out,
-        shard,
-        renderer: args.renderer.unwrap_or(RendererChoice::Auto),
-    };
-    let outcome = run_sweep(&sweep, &opts)?;
-    finish(&outcome, args.quiet)
 }
 
-/// Prints what the sweep did; a sweep with failed variants exits 1 once its files are written.
-pub(super) fn finish(outcome: &SweepOutcome, quiet: bool) -> Result<Verdict, Error> {
-    let info = &outcome.info;
-    if !quiet {
-        if let Some(why) = &outcome.renderer_fallback {
-            eprintln!("{}", super::painter::fallback_note(why));
-        }
-        let share = match info.shard {
-            Some(s) => format!(" (shard {s} of {} variants)", info.variants),
-            None => String::new(),
-        };
-        wmr_base::say!(
-            "sweep {}: {} variants{share} in {:.2} s, {} failed",
-            info.sweep,
-            info.rows,
-            outcome.seconds,
-            info.failed
-        );
-        wmr_base::say!("  {}", outcome.out_dir.join("sweep.csv").display());
-        if !info.plots.is_empty() {
-            wmr_base::say!(
-                "  {} plots in {}",
-                info.plots.len(),
-                outcome.out_dir.join("plots").display()
-            );
-        }
-    }
-    if info.failed > 0 {
-        return Err(Error::VariantsFailed {
-            failed: info.failed,
-            rows: info.rows,
-            table: outcome.out_dir.join("sweep.csv"),
-        });
-    }
-    Ok(Verdict::Pass)
+/// Reads and checks a sweep file (its base scenario included).
+pub fn load(path: &Path) -> Result<Sweep, Error> {
+    Ok(Sweep::from_path(path)?)
+}
+
+/// Where a sweep file's sweep goes by default: `out/<file stem>`.
+pub fn default_out(path: &Path) -> PathBuf {
+    let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("sweep");
+    Path::new("out").join(stem)
 }
 
 /// The most simulation steps one sweep (or one shard of it) runs over all its variants, under
@@ -209,7 +140,8 @@ fn concurrent_variants(longest: u64) -> usize {
 
 /// Checks every variant (refusing the sweep at the first invalid one, in variant order, before
 /// anything runs), then runs this shard's variants on all cores and writes the sweep.
-pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> Result<SweepOutcome, Error> {
+pub fn run(sweep: &Sweep, opts: &SweepOptions) -> Result<SweepReport, Error> {
+    super::interrupt::install();
     let start = Instant::now();
     let (_, longest) = check_variants(sweep, opts.shard)?;
     let whole = opts.shard.is_none();
@@ -269,7 +201,7 @@ pub fn run_sweep(sweep: &Sweep, opts: &SweepOptions) -> Result<SweepOutcome, Err
     info.write(&staging.join("sweep.json"))?;
     super::interrupt::check()?;
     tx.commit()?;
-    Ok(SweepOutcome {
+    Ok(SweepReport {
         out_dir: opts.out.clone(),
         info,
         seconds: start.elapsed().as_secs_f64(),

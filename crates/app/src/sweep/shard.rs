@@ -24,17 +24,12 @@ impl fmt::Display for Shard {
 }
 
 impl Shard {
-    pub fn new(index: usize, count: usize) -> Result<Self, String> {
+    pub fn new(index: usize, count: usize) -> Result<Self, ShardError> {
         if count == 0 || count > MAX_SHARDS {
-            return Err(format!(
-                "the shard count must be 1 to {MAX_SHARDS} (got {count})"
-            ));
+            return Err(ShardError::Count(count));
         }
         if index >= count {
-            return Err(format!(
-                "shard {index} of {count} does not exist: shards are numbered 0 to {}",
-                count - 1
-            ));
+            return Err(ShardError::NoSuchShard { index, count });
         }
         Ok(Self { index, count })
     }
@@ -50,17 +45,16 @@ impl Shard {
     }
 }
 
-/// Clap value parser for `--shard K/N`.
-pub fn parse_shard(s: &str) -> Result<Shard, String> {
-    let (k, n) = s
-        .split_once('/')
-        .ok_or_else(|| format!("`{s}` is not K/N (shard K of N, from 0), as in 0/4"))?;
-    let num = |t: &str| {
-        t.trim()
-            .parse::<usize>()
-            .map_err(|_| format!("`{s}`: `{t}` is not a whole number"))
-    };
-    Shard::new(num(k)?, num(n)?)
+/// A shard that does not exist.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum ShardError {
+    #[error("the shard count must be 1 to {MAX_SHARDS} (got {0})")]
+    Count(usize),
+    #[error(
+        "shard {index} of {count} does not exist: shards are numbered 0 to {}",
+        .count - 1
+    )]
+    NoSuchShard { index: usize, count: usize },
 }
 
 /// Where a shard came from, for the terminal.
@@ -69,6 +63,17 @@ pub enum ShardSource {
     Flag,
     Slurm,
     Kubernetes,
+}
+
+impl ShardSource {
+    /// The scheduler's variable that gave the shard (`None` for `--shard`).
+    pub fn variable(&self) -> Option<&'static str> {
+        match self {
+            ShardSource::Flag => None,
+            ShardSource::Slurm => Some("SLURM_ARRAY_TASK_ID"),
+            ShardSource::Kubernetes => Some("JOB_COMPLETION_INDEX"),
+        }
+    }
 }
 
 /// The shard to run: `--shard`, else a Slurm array task, else a Kubernetes Indexed Job's pod
@@ -164,11 +169,13 @@ mod tests {
     }
 
     #[test]
-    fn the_flag_parses_and_is_checked() {
-        assert_eq!(parse_shard("2/4"), Ok(Shard { index: 2, count: 4 }));
-        for bad in ["4/4", "1", "a/2", "0/0", "-1/3"] {
-            assert!(parse_shard(bad).is_err(), "{bad}");
-        }
+    fn a_shard_that_does_not_exist_says_why() {
+        assert_eq!(
+            Shard::new(4, 4).unwrap_err().to_string(),
+            "shard 4 of 4 does not exist: shards are numbered 0 to 3"
+        );
+        assert_eq!(Shard::new(0, 0), Err(ShardError::Count(0)));
+        assert!(Shard::new(0, MAX_SHARDS + 1).is_err());
     }
 
     #[test]

@@ -1,0 +1,177 @@
+//! `wmr check DIR`: its flags, turned into [`wmr_app::golden::CheckOptions`], and what it prints:
+//! each failing image as soon as its set is checked (above a progress bar on a terminal), the
+//! summary or the JSON report, and where the report, page and difference images are. Also the
+//! lines of `wmr run --check DIR` where DIR holds a manifest ([`run_check`]).
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+use wmr_app::compare::Report;
+use wmr_app::compare::manifest::Manifest;
+use wmr_app::golden::{self, CheckEvent, CheckOptions, RunCheck, failure_line, summary_line};
+use wmr_app::run::RunOutcome;
+use wmr_app::{Error, Verdict, shown};
+
+/// `wmr check DIR`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct Args {
+    /// Folder searched for `golden.toml` manifests (itself and below).
+    pub dir: PathBuf,
+    /// The folder every scenario and image a manifest names must lie in (after `..` and
+    /// links); default: the repository holding DIR (the nearest folder above it with a
+    /// `.git`), else DIR itself.
+    #[arg(long, value_name = "DIR")]
+    pub root: Option<PathBuf>,
+    /// Print nothing on success, and only the failures otherwise.
+    #[arg(long, short)]
+    pub quiet: bool,
+    /// Write a difference image and an expected | actual | difference strip per failing image.
+    #[arg(long)]
+    pub diff_dir: Option<PathBuf>,
+    /// Write a markdown summary (for a CI job summary, e.g. "$GITHUB_STEP_SUMMARY").
+    #[arg(long)]
+    pub report: Option<PathBuf>,
+    /// Write a self-contained HTML page of the check (every picture embedded; opens from a
+    /// CI artifact).
+    #[arg(long, value_name = "R.html")]
+    pub html: Option<PathBuf>,
+    /// Print the report as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+impl Args {
+    pub fn options(&self) -> CheckOptions {
+        CheckOptions {
+            dir: self.dir.clone(),
+            root: self.root.clone(),
+            diff_dir: self.diff_dir.clone(),
+            report: self.report.clone(),
+            html: self.html.clone(),
+        }
+    }
+}
+
+/// Prints each set's failures (and, unless quiet, its adapter note) as it is checked, under a
+/// progress bar when stderr is a terminal; nothing with `--json`.
+struct Progress<'a> {
+    args: &'a Args,
+    bar: Option<indicatif::ProgressBar>,
+}
+
+impl Progress<'_> {
+    fn event(&mut self, e: CheckEvent<'_>) {
+        let args = self.args;
+        match e {
+            CheckEvent::Started(n) => {
+                if !args.quiet && !args.json && std::io::stderr().is_terminal() {
+                    let b = indicatif::ProgressBar::new(n as u64);
+                    b.set_style(
+                        indicatif::ProgressStyle::with_template(
+                            "checking [{bar:40}] {pos}/{len} {msg}",
+                        )
+                        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+                    );
+                    self.bar = Some(b);
+                }
+            }
+            CheckEvent::Drawing(label) => {
+                if let Some(b) = &self.bar {
+                    b.set_message(shown::text(label).into_owned());
+                }
+            }
+            CheckEvent::Checked { images, note } => {
+                // Each failure as soon as its scenario is checked, above the progress bar.
+                let lines: String = images
+                    .iter()
+                    .filter(|i| !i.passed)
+                    .map(failure_line)
+                    .collect();
+                let note = note
+                    .filter(|_| !args.quiet)
+                    .map(|n| format!("note: {n}\n"))
+                    .unwrap_or_default();
+                let anything = !(lines.is_empty() && note.is_empty());
+                if anything && !args.json {
+                    let out = shown::lines(&format!("{note}{lines}")).into_owned();
+                    match &self.bar {
+                        Some(b) => b.suspend(|| print!("{out}")),
+                        None => print!("{out}"),
+                    }
+                }
+                if let Some(b) = &self.bar {
+                    b.inc(1);
+                }
+            }
+        }
+    }
+}
+
+pub fn execute(args: &Args) -> Result<Verdict, Error> {
+    let mut progress = Progress { args, bar: None };
+    let report = golden::check(&args.options(), &mut |e| progress.event(e))?;
+    if let Some(b) = progress.bar.take() {
+        b.finish_and_clear();
+    }
+    print_check(args, &report)?;
+    Ok(Verdict::from_passed(report.passed))
+}
+
+/// The summary (or the JSON report) and where the written files are.
+fn print_check(args: &Args, report: &Report) -> Result<(), Error> {
+    let failed = report.images.iter().filter(|i| !i.passed).count();
+    // With --json, stdout holds the JSON document alone; the other lines go to stderr.
+    let note = |line: String| {
+        if args.json {
+            wmr_app::say_err!("{line}");
+        } else {
+            wmr_app::say!("{line}");
+        }
+    };
+    if args.json {
+        println!("{}", wmr_app::to_json(report)?);
+    } else if !args.quiet || failed > 0 {
+        wmr_app::say!("{}", summary_line(report));
+    }
+    let loud = !args.quiet || failed > 0;
+    for (path, what) in [(&args.report, "report"), (&args.html, "page")] {
+        if let Some(p) = path.as_ref().filter(|_| loud) {
+            note(format!("{what}: {}", shown::path(p)));
+        }
+    }
+    if let Some(d) = args.diff_dir.as_ref().filter(|_| failed > 0) {
+        note(format!("difference images: {}", shown::path(d)));
+    }
+    Ok(())
+}
+
+/// `wmr run SCEN --check DIR` where DIR holds the manifest `m`: compares the run with the
+/// golden set (difference images of failures into `diff_dir`) and prints the failures (and
+/// with `quiet` nothing else) and the summary.
+#[allow(dead_code)] // For `wmr run`'s flags once they are parsed here (src/cli/run.rs).
+pub fn run_check(
+    dir: &Path,
+    m: &Manifest,
+    outcome: &RunOutcome,
+    diff_dir: Option<&Path>,
+    quiet: bool,
+) -> Result<Verdict, Error> {
+    let checked = golden::check_outcome(dir, m, outcome, diff_dir)?;
+    Ok(print_run_check(&checked, quiet))
+}
+
+/// What [`run_check`] prints, for a [`RunCheck`] made already.
+#[allow(dead_code)] // As run_check.
+pub fn print_run_check(checked: &RunCheck, quiet: bool) -> Verdict {
+    if let Some(n) = checked.adapter_note.as_ref().filter(|_| !quiet) {
+        wmr_app::say!("note: {n}");
+    }
+    let report = &checked.report;
+    for i in report.images.iter().filter(|i| !i.passed) {
+        print!("{}", shown::lines(&failure_line(i)));
+    }
+    if !quiet || !report.passed {
+        println!("{}", summary_line(report));
+    }
+    Verdict::from_passed(report.passed)
+}

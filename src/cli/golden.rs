@@ -1,0 +1,85 @@
+//! `wmr golden SCENARIO... --out DIR`: its flags, turned into [`wmr_app::golden::GoldenOptions`],
+//! and the line printed per set written. Knows nothing of how a set is drawn or checked.
+
+use std::path::PathBuf;
+
+use wmr_app::golden::{self, GoldenOptions};
+use wmr_app::scenario::RendererChoice;
+use wmr_app::{Error, Verdict};
+
+/// `wmr golden SCENARIO... --out DIR`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct Args {
+    /// Scenario files or built-in names.
+    #[arg(required = true, num_args = 1..)]
+    pub scenarios: Vec<String>,
+    /// Folder of the golden sets: one subfolder per scenario, named after it.
+    #[arg(long, short)]
+    pub out: PathBuf,
+    /// Frames to keep: `first,middle,last`, `all`, or frame numbers (`0,50,100`; the words
+    /// may be mixed in).
+    #[arg(long, default_value = golden::DEFAULT_FRAMES)]
+    pub frames: String,
+    /// Frame size, WxH (default: the scenario's).
+    #[arg(long, value_parser = size_arg)]
+    pub size: Option<(u32, u32)>,
+    /// Summary plot size, WxH (default: the scenario's).
+    #[arg(long, value_parser = size_arg)]
+    pub plot_size: Option<(u32, u32)>,
+    /// The renderer; `cpu` (the default) gives the same bytes on every machine, so the
+    /// manifest asks for exact equality; `gpu` records the default tolerances.
+    #[arg(long, value_enum, default_value = "cpu")]
+    pub renderer: RendererChoice,
+    /// Print nothing on success.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+impl Args {
+    pub fn options(&self) -> GoldenOptions {
+        GoldenOptions {
+            scenarios: self.scenarios.clone(),
+            out: self.out.clone(),
+            frames: self.frames.clone(),
+            size: self.size,
+            plot_size: self.plot_size,
+            renderer: self.renderer,
+        }
+    }
+}
+
+/// Clap value parser: `WxH`, each side 16 to the scenario limit.
+fn size_arg(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("`{s}` is not WIDTHxHEIGHT"))?;
+    let side = |v: &str| -> Result<u32, String> {
+        let n: u32 = v
+            .trim()
+            .parse()
+            .map_err(|_| format!("`{v}` is not a whole number"))?;
+        if (16..=wmr_app::scenario::MAX_SIDE).contains(&n) {
+            Ok(n)
+        } else {
+            Err(format!(
+                "{n} px is outside 16..={}",
+                wmr_app::scenario::MAX_SIDE
+            ))
+        }
+    };
+    Ok((side(w)?, side(h)?))
+}
+
+pub fn execute(args: &Args) -> Result<Verdict, Error> {
+    golden::write(&args.options(), &mut |set| {
+        if !args.quiet {
+            wmr_app::say!(
+                "wrote {} ({} images, {})",
+                wmr_app::shown::path(&set.folder),
+                set.images,
+                set.renderer
+            );
+        }
+    })?;
+    Ok(Verdict::Pass)
+}
