@@ -194,8 +194,9 @@ mod tests {
 
     #[test]
     fn the_root_is_the_nearest_repository() {
-        let t = tempfile::tempdir().unwrap();
-        let real = std::fs::canonicalize(t.path()).unwrap();
+        let t = std::env::temp_dir().join(format!("wmr-trust-test-{}", std::process::id()));
+        std::fs::create_dir_all(&t).unwrap();
+        let real = std::fs::canonicalize(&t).unwrap();
         std::fs::create_dir_all(real.join("repo/tests/golden")).unwrap();
         std::fs::create_dir(real.join("repo/.git")).unwrap();
         let g = real.join("repo/tests/golden");
@@ -204,6 +205,7 @@ mod tests {
         assert_eq!(repository_root(&g).unwrap(), g);
         assert!(Boundary::new(&g, Some(&real.join("repo"))).is_ok());
         assert!(Boundary::new(&real, Some(&g)).is_err());
+        std::fs::remove_dir_all(&t).unwrap();
     }
 
     #[test]
