@@ -220,45 +220,45 @@ impl SweepInfo {
                 }
             ))
         })?;
-        info.check().map_err(bad)?;
+        info.check(bad)?;
         Ok(info)
     }
 
     /// Every field within what a sweep writes.
-    fn check(&self) -> Result<(), String> {
+    fn check(&self, bad: impl Fn(String) -> Error) -> Result<(), Error> {
         let short = |s: &str| s.chars().count() <= 4096;
         if !short(&self.wmr_version) || !short(&self.sweep) || !short(&self.scenario) {
-            return Err("a name is over 4096 characters".into());
+            return Err(bad("a name is over 4096 characters".into()));
         }
         for (name, h) in [
             ("sweep_sha256", &self.sweep_sha256),
             ("rows_sha256", &self.rows_sha256),
         ] {
             if !is_sha256(h) {
-                return Err(format!(
+                return Err(bad(format!(
                     "`{name}` is not a SHA-256 as wmr writes it (64 lower-case hex digits)"
-                ));
+                )));
             }
         }
         if !(1..=MAX_VARIANTS).contains(&self.variants) {
-            return Err(format!(
+            return Err(bad(format!(
                 "`variants` is {}: a sweep has 1 to {MAX_VARIANTS}",
                 self.variants
-            ));
+            )));
         }
         if self.keys.is_empty() || self.keys.len() > MAX_KEYS {
-            return Err(format!(
+            return Err(bad(format!(
                 "{} keys: a sweep has 1 to {MAX_KEYS}",
                 self.keys.len()
-            ));
+            )));
         }
         for (j, k) in self.keys.iter().enumerate() {
             if KeyPath::parse(k).is_err() || self.keys[..j].contains(k) {
-                return Err(format!(
+                return Err(bad(format!(
                     "key {} (`{}`) is not a key path, or is there twice",
                     j + 1,
                     shown::text(&k.chars().take(80).collect::<String>())
-                ));
+                )));
             }
         }
         let known: Vec<&str> = METRIC_GROUPS
@@ -271,38 +271,38 @@ impl SweepInfo {
             .filter(|c| self.metrics.iter().any(|m| m == c))
             .collect();
         if in_order != self.metrics.iter().map(String::as_str).collect::<Vec<_>>() {
-            return Err(format!(
+            return Err(bad(format!(
                 "`metrics` must be metric columns wmr writes, each once, in table order ({})",
                 known.join(", ")
-            ));
+            )));
         }
         if let Some(s) = self.shard {
-            Shard::new(s.index, s.count).map_err(|e| format!("`shard`: {e}"))?;
+            Shard::new(s.index, s.count).map_err(|e| bad(format!("`shard`: {e}")))?;
             if self.rows != s.len(self.variants) {
-                return Err(format!(
+                return Err(bad(format!(
                     "`rows` is {} but shard {s} of {} variants has {}",
                     self.rows,
                     self.variants,
                     s.len(self.variants)
-                ));
+                )));
             }
             if !self.plots.is_empty() {
-                return Err("a shard draws no plots, but `plots` lists some".into());
+                return Err(bad("a shard draws no plots, but `plots` lists some".into()));
             }
         } else if self.rows != self.variants {
-            return Err(format!(
+            return Err(bad(format!(
                 "`rows` is {} but the sweep has {} variants",
                 self.rows, self.variants
-            ));
+            )));
         }
         if self.failed > self.rows {
-            return Err(format!(
+            return Err(bad(format!(
                 "`failed` is {}, more than its {} rows",
                 self.failed, self.rows
-            ));
+            )));
         }
         if !matches!(self.renderer.as_deref(), None | Some("gpu" | "cpu")) {
-            return Err("`renderer` is neither \"gpu\" nor \"cpu\"".into());
+            return Err(bad("`renderer` is neither \"gpu\" nor \"cpu\"".into()));
         }
         Ok(())
     }
