@@ -3,8 +3,8 @@
 
 use std::path::PathBuf;
 
+use super::values::RendererArg;
 use wmr_app::golden::{self, GoldenOptions};
-use wmr_app::scenario::RendererChoice;
 use wmr_app::{Error, Verdict};
 
 /// `wmr golden SCENARIO... --out DIR`.
@@ -29,7 +29,7 @@ pub struct Args {
     /// The renderer; `cpu` (the default) gives the same bytes on every machine, so the
     /// manifest asks for exact equality; `gpu` records the default tolerances.
     #[arg(long, value_enum, default_value = "cpu")]
-    pub renderer: RendererChoice,
+    pub renderer: RendererArg,
     /// Print nothing on success.
     #[arg(long, short)]
     pub quiet: bool,
@@ -43,7 +43,7 @@ impl Args {
             frames: self.frames.clone(),
             size: self.size,
             plot_size: self.plot_size,
-            renderer: self.renderer,
+            renderer: self.renderer.into(),
         }
     }
 }

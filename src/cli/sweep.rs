@@ -6,6 +6,7 @@
 
 use std::path::PathBuf;
 
+use super::values::RendererArg;
 use wmr_app::scenario::RendererChoice;
 use wmr_app::sweep::{self, MergeOptions, Shard, SweepOptions, SweepReport};
 use wmr_app::{Error, Verdict};
@@ -31,7 +32,7 @@ pub struct Args {
     pub shards: Option<usize>,
     /// Which renderer draws the plots and pictures (as `wmr run --renderer`).
     #[arg(long, value_enum)]
-    pub renderer: Option<RendererChoice>,
+    pub renderer: Option<RendererArg>,
     /// Print nothing on success.
     #[arg(long, short)]
     pub quiet: bool,
@@ -55,7 +56,7 @@ pub struct MergeArgs {
     pub out: PathBuf,
     /// Which renderer draws the sweep plots.
     #[arg(long, value_enum)]
-    pub renderer: Option<RendererChoice>,
+    pub renderer: Option<RendererArg>,
     /// Print nothing on success.
     #[arg(long, short)]
     pub quiet: bool,
@@ -66,7 +67,7 @@ impl MergeArgs {
         MergeOptions {
             shards: self.shards.clone(),
             out: self.out.clone(),
-            renderer: self.renderer.unwrap_or(RendererChoice::Auto),
+            renderer: self.renderer.map_or(RendererChoice::Auto, Into::into),
         }
     }
 }
@@ -103,7 +104,7 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
     let opts = SweepOptions {
         out: args.out.clone().unwrap_or_else(|| sweep::default_out(path)),
         shard,
-        renderer: args.renderer.unwrap_or(RendererChoice::Auto),
+        renderer: args.renderer.map_or(RendererChoice::Auto, Into::into),
     };
     let report = sweep::run(&loaded, &opts)?;
     finish(&report, args.quiet)

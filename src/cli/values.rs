@@ -1,6 +1,29 @@
 //! Clap value parsers shared by the subcommands' flags: the only place where a flag's text
 //! becomes a number, with `Result<_, String>` as clap's value-parser contract wants. They know
-//! nothing of what the numbers mean.
+//! nothing of what the numbers mean; and `--renderer`'s value enum.
+
+use wmr_app::scenario::RendererChoice;
+
+/// `--renderer`'s values, as clap lists them (the library's [`RendererChoice`] knows no clap).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum RendererArg {
+    /// A hardware GPU when there is one, the embedded CPU renderer otherwise.
+    Auto,
+    /// A GPU adapter (hardware, or a software driver such as Mesa's lavapipe).
+    Gpu,
+    /// The embedded CPU renderer (tiny-skia): the same bytes on every machine.
+    Cpu,
+}
+
+impl From<RendererArg> for RendererChoice {
+    fn from(r: RendererArg) -> Self {
+        match r {
+            RendererArg::Auto => RendererChoice::Auto,
+            RendererArg::Gpu => RendererChoice::Gpu,
+            RendererArg::Cpu => RendererChoice::Cpu,
+        }
+    }
+}
 
 /// Clap value parser: a finite number > 0.
 pub fn positive(s: &str) -> Result<f64, String> {
