@@ -6,8 +6,9 @@
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
-use wmr_app::compare::Report;
+use super::compare::CheckArgs;
 use wmr_app::compare::manifest::Manifest;
+use wmr_app::compare::{Coverage, Report};
 use wmr_app::golden::{self, CheckEvent, CheckOptions, RunCheck, failure_line, summary_line};
 use wmr_app::run::RunOutcome;
 use wmr_app::{Error, Verdict, shown};
@@ -145,19 +146,26 @@ fn print_check(args: &Args, report: &Report) -> Result<(), Error> {
     Ok(())
 }
 
-/// `wmr run SCEN --check DIR` where DIR holds the manifest `m`: compares the run with the
-/// golden set (difference images of failures into `diff_dir`) and prints the failures (and
-/// with `quiet` nothing else) and the summary.
+/// `wmr run SCEN --check DIR`'s comparison and lines, after the run: where DIR holds the
+/// manifest `m` (the run was drawn with its settings), the images it lists, printing the
+/// failures (and with `quiet` nothing else) and the summary; otherwise every image of DIR
+/// against the run's file of the same path, as `wmr compare` prints it.
 #[allow(dead_code)] // For `wmr run`'s flags once they are parsed here (src/cli/run.rs).
 pub fn run_check(
     dir: &Path,
-    m: &Manifest,
+    m: Option<&Manifest>,
     outcome: &RunOutcome,
-    diff_dir: Option<&Path>,
+    compare: &CheckArgs,
     quiet: bool,
 ) -> Result<Verdict, Error> {
-    let checked = golden::check_outcome(dir, m, outcome, diff_dir)?;
-    Ok(print_run_check(&checked, quiet))
+    match m {
+        Some(m) => {
+            let diff_dir = compare.diff_dir.as_deref();
+            let checked = golden::check_outcome(dir, m, outcome, diff_dir)?;
+            Ok(print_run_check(&checked, quiet))
+        }
+        None => compare.run(dir, &outcome.out_dir, Coverage::ExpectedOnly, quiet),
+    }
 }
 
 /// What [`run_check`] prints, for a [`RunCheck`] made already.
