@@ -4,6 +4,10 @@
 pub mod check;
 pub mod compare;
 pub mod golden;
+pub mod identify;
+pub mod list;
+pub mod model;
+pub mod run;
 pub mod sweep;
 // Used as the subcommands' Args move here from wmr-app.
 #[allow(dead_code)]

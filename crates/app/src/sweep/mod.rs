@@ -13,7 +13,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use super::painter::Painter;
-use super::run::{Options, check_frame_count, write::write_run};
+use super::run::{RunOptions as Options, check_frame_count, write::write_run};
 use crate::Error;
 use wmr_model::scenario::RendererChoice;
 use wmr_model::scenario::sweep::{Sweep, SweepRender, cell};
