@@ -150,7 +150,6 @@ fn print_check(args: &Args, report: &Report) -> Result<(), Error> {
 /// manifest `m` (the run was drawn with its settings), the images it lists, printing the
 /// failures (and with `quiet` nothing else) and the summary; otherwise every image of DIR
 /// against the run's file of the same path, as `wmr compare` prints it.
-#[allow(dead_code)] // For `wmr run`'s flags once they are parsed here (src/cli/run.rs).
 pub fn run_check(
     dir: &Path,
     m: Option<&Manifest>,
@@ -169,7 +168,6 @@ pub fn run_check(
 }
 
 /// What [`run_check`] prints, for a [`RunCheck`] made already.
-#[allow(dead_code)] // As run_check.
 pub fn print_run_check(checked: &RunCheck, quiet: bool) -> Verdict {
     if let Some(n) = checked.adapter_note.as_ref().filter(|_| !quiet) {
         wmr_app::say!("note: {n}");

@@ -9,6 +9,4 @@ pub mod list;
 pub mod model;
 pub mod run;
 pub mod sweep;
-// Used as the subcommands' Args move here from wmr-app.
-#[allow(dead_code)]
 pub mod values;

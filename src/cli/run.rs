@@ -4,8 +4,8 @@
 
 use std::path::PathBuf;
 
+use super::compare::CheckArgs;
 use super::values::RendererArg;
-use wmr_app::compare_files::CheckArgs;
 use wmr_app::kinematics::Integrator;
 use wmr_app::run::{self, RunOptions, VectorFormats};
 use wmr_app::{Error, Verdict, shown};
@@ -194,7 +194,16 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
         }
         print!("{}", shown::lines(&run::describe_run(&outcome)));
     }
-    wmr_app::run_check::compare(&opts, &outcome, &args.compare, args.quiet)
+    match &opts.check {
+        Some(dir) => super::check::run_check(
+            dir,
+            outcome.golden.as_ref(),
+            &outcome,
+            &args.compare,
+            args.quiet,
+        ),
+        None => Ok(Verdict::Pass),
+    }
 }
 
 /// `wmr run A B ... --together` (or an integrator list): every run in one picture.

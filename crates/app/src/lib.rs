@@ -54,24 +54,3 @@ impl Verdict {
 pub fn to_json<T: serde::Serialize>(value: &T) -> Result<String, crate::Error> {
     serde_json::to_string_pretty(value).map_err(|e| crate::Error::Internal(e.to_string()))
 }
-
-/// Clap value parser: a number in 0..=1.
-pub(crate) fn unit_interval(s: &str) -> Result<f64, String> {
-    let v: f64 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
-    if (0.0..=1.0).contains(&v) {
-        Ok(v)
-    } else {
-        Err(format!("{v} is not between 0 and 1"))
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn value_parsers_refuse_what_they_should() {
-        assert_eq!(unit_interval("1"), Ok(1.0));
-        assert!(unit_interval("1.01").is_err() && unit_interval("NaN").is_err());
-    }
-}

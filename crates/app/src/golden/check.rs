@@ -4,9 +4,8 @@
 //! manifest names stays inside the check's root ([`trust`]), and a set rewritten while it is
 //! checked is checked again whole ([`set`]).
 //!
-//! Nothing here prints (but [`check_run`], until `wmr run` is split): [`check`] tells its
-//! caller of each set through [`CheckEvent`]s and returns the report, which [`summary_line`]
-//! and [`failure_line`] put in words.
+//! Nothing here prints: [`check`] tells its caller of each set through [`CheckEvent`]s and
+//! returns the report, which [`summary_line`] and [`failure_line`] put in words.
 
 mod set;
 mod trust;
@@ -15,7 +14,6 @@ use std::path::{Path, PathBuf};
 
 use super::{Scratch, render_into};
 use crate::Error;
-use crate::Verdict;
 use crate::painter::Painter;
 use crate::run::RunOutcome;
 use wmr_base::shown;
@@ -260,30 +258,6 @@ fn compare_run(
         report,
         adapter_note: checked.adapter_note,
     })
-}
-
-/// `wmr run --check DIR`'s comparison and lines while run's flags are parsed in this crate
-/// (`run::execute`): the failures (and with `quiet` nothing else) and the summary. Goes once
-/// the CLI prints a [`check_outcome`] itself (`src/cli/check.rs`, `run_check`).
-pub fn check_run(
-    dir: &Path,
-    m: &Manifest,
-    outcome: &RunOutcome,
-    diff_dir: Option<&Path>,
-    quiet: bool,
-) -> Result<Verdict, Error> {
-    let checked = compare_run(dir, m, outcome, diff_dir)?;
-    if let Some(n) = checked.adapter_note.filter(|_| !quiet) {
-        wmr_base::say!("note: {n}");
-    }
-    let report = checked.report;
-    for i in report.images.iter().filter(|i| !i.passed) {
-        print!("{}", shown::lines(&failure_line(i)));
-    }
-    if !quiet || !report.passed {
-        println!("{}", summary_line(&report));
-    }
-    Ok(Verdict::from_passed(report.passed))
 }
 
 /// How many frames the run drew or would have drawn (a check draws only the listed ones).

@@ -16,8 +16,8 @@
 pub mod check;
 
 pub use check::{
-    CheckEvent, CheckOptions, RunCheck, apply_manifest, check, check_outcome, check_run,
-    failure_line, manifest_in, manifest_renderer, summary_line,
+    CheckEvent, CheckOptions, RunCheck, apply_manifest, check, check_outcome, failure_line,
+    manifest_in, manifest_renderer, summary_line,
 };
 
 use std::path::{Path, PathBuf};

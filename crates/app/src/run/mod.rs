@@ -52,7 +52,7 @@ pub struct RunOutcome {
     /// The Monte Carlo samples' statistics, for a scenario with `[noise]`.
     pub monte_carlo: Option<monte_carlo::MonteCarloOutcome>,
     /// The manifest of the `check` folder whose settings the run was drawn with, if it has one
-    /// ([`crate::run_check::compare`] compares exactly the images it lists).
+    /// ([`crate::golden::check_outcome`] compares exactly the images it lists).
     pub golden: Option<Manifest>,
 }
 
