@@ -53,21 +53,23 @@ fn size_arg(s: &str) -> Result<(u32, u32), String> {
     let (w, h) = s
         .split_once(['x', 'X'])
         .ok_or_else(|| format!("`{s}` is not WIDTHxHEIGHT"))?;
-    let side = |v: &str| -> Result<u32, String> {
-        let n: u32 = v
-            .trim()
-            .parse()
-            .map_err(|_| format!("`{v}` is not a whole number"))?;
-        if (16..=wmr_app::scenario::MAX_SIDE).contains(&n) {
-            Ok(n)
-        } else {
-            Err(format!(
-                "{n} px is outside 16..={}",
-                wmr_app::scenario::MAX_SIDE
-            ))
-        }
-    };
     Ok((side(w)?, side(h)?))
+}
+
+/// One side of `WxH`: a whole number of pixels, 16 to the scenario limit.
+fn side(s: &str) -> Result<u32, String> {
+    let n: u32 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a whole number"))?;
+    if (16..=wmr_app::scenario::MAX_SIDE).contains(&n) {
+        Ok(n)
+    } else {
+        Err(format!(
+            "{n} px is outside 16..={}",
+            wmr_app::scenario::MAX_SIDE
+        ))
+    }
 }
 
 pub fn execute(args: &Args) -> Result<Verdict, Error> {
