@@ -1,25 +1,9 @@
-//! Shared by the integration tests: a GPU context, or a skip when there is none (a failure in
-//! CI), and the binary run with a time limit.
-
-use wmr_app::render::GpuContext;
+//! Shared by the integration tests: the binary run with a time limit, the renderer under test,
+//! run-folder checks, the browser, and the GPU tables (`gpu_tests`) the `gpu` target runs.
 
 #[allow(dead_code)] // only the browser tests use it
 pub mod browser;
 pub mod gpu_tests;
-
-/// A context on the machine's adapter. Without one the test is skipped with a note, except
-/// when `CI` is set: there a missing adapter is a failure, so CI cannot pass without rendering.
-#[allow(dead_code)] // a test crate may share this module for its other helpers only
-pub fn gpu() -> Option<GpuContext> {
-    match GpuContext::new() {
-        Ok(ctx) => Some(ctx),
-        Err(e) if std::env::var_os("CI").is_some() => panic!("CI has no GPU adapter: {e}"),
-        Err(e) => {
-            eprintln!("skipping: {e}");
-            None
-        }
-    }
-}
 
 /// Runs the binary in `dir`, killing it (and failing the test) if it takes over `limit`.
 #[allow(dead_code)] // not every test crate that shares this module runs the binary this way
@@ -40,40 +24,32 @@ pub fn wmr_within<S: AsRef<std::ffi::OsStr> + std::fmt::Debug>(
     wait_within(child, limit, &args)
 }
 
-/// A renderer under test: the embedded CPU renderer, always, and the GPU one where there is an
-/// adapter (or in CI, where its absence fails as in [`gpu`]).
-#[allow(dead_code, clippy::large_enum_variant)] // a handful live for a test at a time
-pub enum TestRenderer {
-    Cpu,
-    Gpu(GpuContext),
-}
+/// A renderer under test: the embedded CPU renderer, or the GPU one on the context a `gpu`
+/// trial opened (ignored where there is no adapter, failed in CI), both through the one
+/// [`Renderer`](wmr_app::renderer::Renderer) trait.
+#[allow(dead_code)] // a handful live for a test at a time
+pub struct TestRenderer(Box<dyn wmr_app::renderer::Renderer>);
 
 #[allow(dead_code)]
 impl TestRenderer {
-    pub fn all() -> Vec<TestRenderer> {
-        let mut out = vec![TestRenderer::Cpu];
-        out.extend(gpu().map(TestRenderer::Gpu));
-        out
+    pub fn cpu() -> TestRenderer {
+        TestRenderer(Box::new(wmr_app::raster::CpuRenderer { threads: 2 }))
+    }
+
+    /// The GPU renderer on the context a `GpuTest` trial opened.
+    pub fn gpu(ctx: wmr_app::render::GpuContext) -> TestRenderer {
+        TestRenderer(Box::new(ctx))
     }
 
     pub fn name(&self) -> &'static str {
-        match self {
-            TestRenderer::Cpu => "cpu",
-            TestRenderer::Gpu(_) => "gpu",
-        }
+        self.0.kind()
     }
 
     /// A whole scene (a plot).
     pub fn scene(&self, scene: &wmr_app::draw::Scene, title_px: f32) -> image::RgbaImage {
-        match self {
-            TestRenderer::Cpu => wmr_app::raster::render_scene(scene).expect("CPU render"),
-            TestRenderer::Gpu(ctx) => {
-                let mut r =
-                    wmr_app::render::Renderer::new(ctx, scene.width, scene.height, title_px)
-                        .expect("renderer");
-                r.render(ctx, scene).expect("GPU render")
-            }
-        }
+        self.0
+            .scene(scene, title_px)
+            .unwrap_or_else(|e| panic!("{} render: {e}", self.name()))
     }
 
     /// Every frame of `plan`, in order.
@@ -82,29 +58,11 @@ impl TestRenderer {
         plan: &wmr_app::view::FramePlan,
         traj: &wmr_app::kinematics::Trajectory,
     ) -> Vec<image::RgbaImage> {
-        let mut frames = Vec::new();
-        let ok = match self {
-            TestRenderer::Cpu => wmr_app::raster::frames::render_frames::<()>(
-                plan,
-                traj,
-                2,
-                || None,
-                |_, img| {
-                    frames.push(img);
-                    Ok(())
-                },
-            )
-            .is_ok(),
-            TestRenderer::Gpu(ctx) => {
-                wmr_app::render::frames::render_frames::<()>(ctx, plan, traj, |_, img| {
-                    frames.push(img);
-                    Ok(())
-                })
-                .is_ok()
-            }
-        };
-        assert!(ok, "{} render failed", self.name());
-        frames
+        let sink = wmr_app::renderer::Collect::default();
+        self.0
+            .frames(plan, traj, &sink)
+            .unwrap_or_else(|e| panic!("{} render failed: {e}", self.name()));
+        sink.into_frames()
     }
 }
 
