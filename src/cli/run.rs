@@ -100,13 +100,13 @@ impl Args {
 pub struct IntegratorList(pub Vec<Integrator>);
 
 /// Parses `--integrator LIST`, naming an empty or unknown item by its place in the list.
-pub fn parse_integrators(list: &str) -> Result<IntegratorList, String> {
+pub fn parse_integrators(s: &str) -> Result<IntegratorList, String> {
     let give = "give euler, rk4 or exact, or a comma list of them";
-    if list.is_empty() {
+    if s.is_empty() {
         return Err(format!("--integrator is empty; {give}"));
     }
-    let shown = shown::text(list);
-    list.split(',')
+    let shown = shown::text(s);
+    s.split(',')
         .enumerate()
         .map(|(k, item)| match item.trim() {
             "euler" => Ok(Integrator::Euler),
