@@ -69,10 +69,8 @@ pub struct RenderSettings {
 }
 
 /// Which renderer draws a run's pictures (`[render] renderer`, `--renderer`; the flag's value
-/// enum is the CLI's, with the optional `clap` feature only for command-line arguments that
-/// still live in `wmr-app`).
+/// enum, `RendererArg`, is the CLI's).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
-#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum RendererChoice {
     /// A hardware GPU when there is one, the embedded CPU renderer otherwise.
