@@ -506,6 +506,8 @@ fn made_up_report(failing: usize, passing: usize) -> wmr_app::compare::Report {
         notes: Vec::new(),
         diff_image: (!passed).then(|| name.replace(".png", ".diff.png")),
         strip_image: (!passed).then(|| name.replace(".png", ".strip.png")),
+        masked: Vec::new(),
+        masked_pixels: 0,
         name,
     };
     let mut images: Vec<_> = (0..failing)

@@ -290,6 +290,8 @@ fn unmeasured(name: String) -> ImageReport {
         notes: Vec::new(),
         diff_image: None,
         strip_image: None,
+        masked: Vec::new(),
+        masked_pixels: 0,
     }
 }
 

@@ -4,6 +4,7 @@
 //! Writes difference images, a JSON report, a markdown summary and an HTML page. Knows nothing
 //! of robots.
 
+pub mod check_report;
 pub mod flip;
 pub mod html;
 pub mod input;
@@ -127,6 +128,11 @@ pub struct ImageReport {
     /// Difference image and expected | actual | difference strip, when written.
     pub diff_image: Option<String>,
     pub strip_image: Option<String>,
+    /// Pixel rectangles [x, y, width, height] left out of the comparison (a manifest's
+    /// `[[mask]]` entries, resolved for this image), and how many pixels they cover.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub masked: Vec<[u32; 4]>,
+    pub masked_pixels: u64,
 }
 
 /// The pixel-by-pixel comparison (pixelmatch's count), with a mark per pixel when `marks`.
@@ -262,6 +268,8 @@ fn measure(
         notes: Vec::new(),
         diff_image: None,
         strip_image: None,
+        masked: Vec::new(),
+        masked_pixels: 0,
     };
     report.failures = pixel_failures(&report, tol);
     measure_flip(&mut report, expected, actual, px.changed, tol);
