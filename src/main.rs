@@ -8,7 +8,6 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod cli;
-use wmr_app::Verdict;
 
 #[derive(Parser)]
 #[command(
@@ -61,8 +60,7 @@ fn main() -> ExitCode {
         WmrCommand::Identify(a) => cli::identify::execute(&a),
     };
     match result {
-        Ok(Verdict::Pass) => ExitCode::SUCCESS,
-        Ok(Verdict::Differ) => ExitCode::from(1),
+        Ok(verdict) => ExitCode::from(verdict.exit_code()),
         Err(e) => {
             let code = e.exit_code();
             let msg = format!("error: {:#}", anyhow::Error::from(e));

@@ -7,9 +7,10 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use super::compare::CheckArgs;
+use wmr_app::compare::Coverage;
+use wmr_app::compare::check_report::CheckReport;
 use wmr_app::compare::manifest::Manifest;
-use wmr_app::compare::{Coverage, Report};
-use wmr_app::golden::{self, CheckEvent, CheckOptions, RunCheck, failure_line, summary_line};
+use wmr_app::golden::{self, CheckEvent, CheckOptions, failure_line, problem_line, summary_line};
 use wmr_app::run::RunOutcome;
 use wmr_app::{Error, Verdict, shown};
 
@@ -39,6 +40,13 @@ pub struct Args {
     /// Print the report as JSON on stdout.
     #[arg(long)]
     pub json: bool,
+    /// Scenario files that must each have a golden set (a glob such as 'scenarios/*.toml',
+    /// quoted; repeatable): one without a set fails the check.
+    #[arg(long, value_name = "GLOB")]
+    pub scenarios: Vec<String>,
+    /// Fail a set made by another wmr version (otherwise a note).
+    #[arg(long)]
+    pub strict_version: bool,
 }
 
 impl Args {
@@ -49,6 +57,8 @@ impl Args {
             diff_dir: self.diff_dir.clone(),
             report: self.report.clone(),
             html: self.html.clone(),
+            scenarios: self.scenarios.clone(),
+            strict_version: self.strict_version,
         }
     }
 }
@@ -81,23 +91,23 @@ impl Progress<'_> {
                     b.set_message(shown::text(label).into_owned());
                 }
             }
-            CheckEvent::Checked { images, note } => {
-                // Each failure as soon as its scenario is checked, above the progress bar.
-                let lines: String = images
+            CheckEvent::Checked { set, images } => {
+                // Each failure as soon as its set is checked, above the progress bar: the
+                // set's own findings first, then its images.
+                let mut lines: String = set.problems.iter().map(|p| problem_line(set, p)).collect();
+                lines.extend(images.iter().filter(|i| !i.passed).map(failure_line));
+                let note: String = set
+                    .notes
                     .iter()
-                    .filter(|i| !i.passed)
-                    .map(failure_line)
-                    .collect();
-                let note = note
                     .filter(|_| !args.quiet)
                     .map(|n| format!("note: {n}\n"))
-                    .unwrap_or_default();
+                    .collect();
                 let anything = !(lines.is_empty() && note.is_empty());
                 if anything && !args.json {
                     let out = shown::lines(&format!("{note}{lines}")).into_owned();
                     match &self.bar {
-                        Some(b) => b.suspend(|| print!("{out}")),
-                        None => print!("{out}"),
+                        Some(b) => b.suspend(|| wmr_app::out!("{out}")),
+                        None => wmr_app::out!("{out}"),
                     }
                 }
                 if let Some(b) = &self.bar {
@@ -115,12 +125,21 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
         b.finish_and_clear();
     }
     print_check(args, &report)?;
-    Ok(Verdict::from_passed(report.passed))
+    Ok(Verdict::from_exit_code(report.exit_code()))
 }
 
 /// The summary (or the JSON report) and where the written files are.
-fn print_check(args: &Args, report: &Report) -> Result<(), Error> {
-    let failed = report.images.iter().filter(|i| !i.passed).count();
+fn print_check(args: &Args, report: &CheckReport) -> Result<(), Error> {
+    for u in &report.uncovered {
+        let line = format!(
+            "FAIL {}: no golden set draws this scenario\n",
+            shown::text(u)
+        );
+        if !args.json {
+            wmr_app::out!("{}", shown::lines(&line));
+        }
+    }
+    let failed = usize::from(!report.passed());
     // With --json, stdout holds the JSON document alone; the other lines go to stderr.
     let note = |line: String| {
         if args.json {
@@ -130,7 +149,7 @@ fn print_check(args: &Args, report: &Report) -> Result<(), Error> {
         }
     };
     if args.json {
-        println!("{}", wmr_app::to_json(report)?);
+        wmr_app::outln!("{}", wmr_app::to_json(report)?);
     } else if !args.quiet || failed > 0 {
         wmr_app::say!("{}", summary_line(report));
     }
@@ -167,17 +186,22 @@ pub fn run_check(
     }
 }
 
-/// What [`run_check`] prints, for a [`RunCheck`] made already.
-pub fn print_run_check(checked: &RunCheck, quiet: bool) -> Verdict {
-    if let Some(n) = checked.adapter_note.as_ref().filter(|_| !quiet) {
-        wmr_app::say!("note: {n}");
+/// What [`run_check`] prints, for a report of the one set made already.
+pub fn print_run_check(checked: &CheckReport, quiet: bool) -> Verdict {
+    for set in &checked.sets {
+        for n in set.notes.iter().filter(|_| !quiet) {
+            wmr_app::say!("note: {n}");
+        }
+        for p in &set.problems {
+            wmr_app::out!("{}", shown::lines(&problem_line(set, p)));
+        }
     }
     let report = &checked.report;
     for i in report.images.iter().filter(|i| !i.passed) {
-        print!("{}", shown::lines(&failure_line(i)));
+        wmr_app::out!("{}", shown::lines(&failure_line(i)));
     }
-    if !quiet || !report.passed {
-        println!("{}", summary_line(report));
+    if !quiet || !checked.passed() {
+        wmr_app::outln!("{}", summary_line(checked));
     }
-    Verdict::from_passed(report.passed)
+    Verdict::from_exit_code(checked.exit_code())
 }

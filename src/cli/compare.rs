@@ -160,8 +160,8 @@ impl CheckArgs {
                     let line = wmr_app::compare::report::image_line(i);
                     let line = wmr_app::shown::lines(&line);
                     match &bar {
-                        Some(b) => b.suspend(|| print!("{line}")),
-                        None => print!("{line}"),
+                        Some(b) => b.suspend(|| wmr_app::out!("{line}")),
+                        None => wmr_app::out!("{line}"),
                     }
                 }
                 if let Some(b) = &bar {
@@ -175,18 +175,18 @@ impl CheckArgs {
         }
         let report = report?;
         if self.json {
-            println!("{}", wmr_app::to_json(&report)?);
+            wmr_app::outln!("{}", wmr_app::to_json(&report)?);
         } else if !quiet || !report.passed {
             // A single file pair has no folder progress: its line comes here.
             if report.images.len() == 1 && !std::path::Path::new(expected).is_dir() {
                 let i = &report.images[0];
                 if !quiet || !i.passed {
                     let line = wmr_app::compare::report::image_line(i);
-                    print!("{}", wmr_app::shown::lines(&line));
+                    wmr_app::out!("{}", wmr_app::shown::lines(&line));
                 }
             }
             let tail = wmr_app::compare::report::tail(&report);
-            print!("{}", wmr_app::shown::lines(&tail));
+            wmr_app::out!("{}", wmr_app::shown::lines(&tail));
         }
         if !self.json && (!quiet || !report.passed) {
             // Where the reader finds the details.

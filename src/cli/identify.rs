@@ -132,7 +132,7 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
     wmr_app::interrupt::install();
     let (report, files) = identify::identify(&opts)?;
     if args.json {
-        println!("{}", report.json()?);
+        wmr_app::outln!("{}", report.json()?);
     } else {
         wmr_app::say!("{}", identify::describe(&report).trim_end());
         for f in files {

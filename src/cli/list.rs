@@ -7,6 +7,6 @@ use wmr_app::{Error, Verdict};
 pub struct Args {}
 
 pub fn execute(_args: &Args) -> Result<Verdict, Error> {
-    print!("{}", wmr_app::list::list_text());
+    wmr_app::out!("{}", wmr_app::list::list_text());
     Ok(Verdict::Pass)
 }

@@ -16,9 +16,9 @@ pub struct Args {
 pub fn execute(args: &Args) -> Result<Verdict, Error> {
     let sc = wmr_app::run::load(Some(&args.scenario))?;
     if args.json {
-        println!("{}", wmr_app::model::model_json_text(&sc)?);
+        wmr_app::outln!("{}", wmr_app::model::model_json_text(&sc)?);
     } else {
-        print!(
+        wmr_app::out!(
             "{}",
             wmr_app::shown::lines(&wmr_app::model::model_text(&sc))
         );

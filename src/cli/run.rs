@@ -192,7 +192,7 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
         for w in run::slip_warnings(&outcome.run) {
             eprintln!("{}", shown::lines(&w));
         }
-        print!("{}", shown::lines(&run::describe_run(&outcome)));
+        wmr_app::out!("{}", shown::lines(&run::describe_run(&outcome)));
     }
     match &opts.check {
         Some(dir) => super::check::run_check(
@@ -220,7 +220,7 @@ fn execute_together(args: &Args, opts: &RunOptions) -> Result<Verdict, Error> {
         eprintln!("renderer: {r}");
     }
     if !args.quiet {
-        print!(
+        wmr_app::out!(
             "{}",
             shown::lines(&run::together::describe_together(&outcome))
         );

@@ -91,7 +91,7 @@ fn a_golden_set_describes_itself_and_a_rerender_passes() {
     let o = wmr(t.path(), &["check", "g"]);
     assert!(o.status.success(), "{}{}", out(&o), err(&o));
     assert!(
-        out(&o).contains("all 14 images match in 2 scenarios"),
+        out(&o).contains("all 14 images match in 2 sets"),
         "{}",
         out(&o)
     );
@@ -157,7 +157,7 @@ fn a_changed_scenario_and_missing_or_extra_images_fail() {
         ),
         "{text}"
     );
-    assert!(text.contains("images differ in 2 of 2 scenarios"), "{text}");
+    assert!(text.contains("images differ in 2 of 2 sets"), "{text}");
     assert!(
         text.contains("report: r.md") && text.contains("difference images: d"),
         "{text}"
@@ -216,10 +216,11 @@ fn bad_manifests_are_bad_input_and_impossible_checks_exit_3() {
     .unwrap();
     let o = wmr(t.path(), &["check", "g"]);
     assert_eq!(o.status.code(), Some(2), "{}", err(&o));
+    // The set's error entry is reported with the findings, on stdout.
     assert!(
-        err(&o).contains("golden.toml") && err(&o).contains("render.renderer"),
+        out(&o).contains("golden.toml") && out(&o).contains("render.renderer"),
         "{}",
-        err(&o)
+        out(&o)
     );
     std::fs::write(&m, good.replace("[[image]]", "[[image]]\nbogus = 1")).unwrap();
     let o = wmr(t.path(), &["check", "g"]);
@@ -234,7 +235,7 @@ fn bad_manifests_are_bad_input_and_impossible_checks_exit_3() {
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(3), "{}", err(&o));
-    assert!(err(&o).contains("could not be made"), "{}", err(&o));
+    assert!(out(&o).contains("could not be made"), "{}", out(&o));
     // The same for `wmr run --check` without a manifest, when the GPU asked for is missing.
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_wmr"))
         .args([

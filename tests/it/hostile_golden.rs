@@ -113,8 +113,9 @@ fn refused(t: &tempfile::TempDir, extra: &[&str], key: &str) -> String {
     let o = wmr_env(t.path(), &args, &[("HOSTILE_CANARY", "canary-secret-42")]);
     let text = all(&o);
     assert_eq!(o.status.code(), Some(2), "{text}");
+    // The set's error entry, on stdout with the other findings.
     assert!(
-        err(&o).contains(&format!("small/golden.toml: key `{key}`:")),
+        text.contains(&format!("small/golden.toml: key `{key}`:")),
         "{text}"
     );
     assert!(!text.contains("canary-secret-42"), "{text}");
@@ -251,7 +252,7 @@ fn file_names_cannot_inject_workflow_commands_or_escapes() {
     let o = wmr(t.path(), &["check", "g"]);
     assert_eq!(o.status.code(), Some(2), "{}", all(&o));
     assert_no_injection(&o);
-    assert!(err(&o).contains("\\x1b]0;pwned"), "{}", all(&o));
+    assert!(all(&o).contains("\\x1b]0;pwned"), "{}", all(&o));
 }
 
 #[test]
@@ -262,7 +263,7 @@ fn linked_sets_are_followed_inside_the_root_and_refused_outside() {
     std::os::unix::fs::symlink(t.path().join("elsewhere"), t.path().join("g/linked")).unwrap();
     let o = wmr(t.path(), &["check", "g"]);
     assert_eq!(o.status.code(), Some(0), "{}", all(&o));
-    assert!(all(&o).contains("match in 2 scenarios"), "{}", all(&o));
+    assert!(all(&o).contains("match in 2 sets"), "{}", all(&o));
     // Checked, not just counted: a changed image of the linked set fails.
     let p = t.path().join("elsewhere/small/frames/frame_0000.png");
     let mut img = image::open(&p).unwrap().to_rgba8();
@@ -345,7 +346,7 @@ fn staging_and_scratch_folders_are_not_sets() {
     }
     let o = wmr(t.path(), &["check", "g"]);
     assert_eq!(o.status.code(), Some(0), "{}", all(&o));
-    assert!(all(&o).contains("match in 1 scenarios"), "{}", all(&o));
+    assert!(all(&o).contains("match in 1 set"), "{}", all(&o));
     assert!(!all(&o).contains("wmr-"), "{}", all(&o));
 }
 
@@ -379,7 +380,7 @@ fn impossible_manifest_values_are_located_bad_input() {
     for (from, to, key) in cases {
         std::fs::write(manifest(&t), good.replacen(from, &to, 1)).unwrap();
         let o = wmr(t.path(), &["check", "g"]);
-        let e = err(&o);
+        let e = all(&o);
         assert_eq!(o.status.code(), Some(2), "{to}: {}", all(&o));
         let at = e.find("small/golden.toml:").expect("names the manifest");
         let place = &e[at + "small/golden.toml:".len()..];
@@ -425,7 +426,7 @@ fn a_check_during_a_rewrite_sees_the_old_or_the_new_set() {
         let o = wmr(&dir, &["check", "g"]);
         assert_eq!(o.status.code(), Some(0), "check {check}: {}", all(&o));
         assert!(
-            all(&o).contains("all 65 images match in 1 scenarios"),
+            all(&o).contains("all 65 images match in 1 set"),
             "{}",
             all(&o)
         );

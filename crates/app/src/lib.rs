@@ -24,7 +24,7 @@ pub mod run;
 pub mod run_check;
 pub mod sweep;
 
-pub use wmr_base::{color, infile, located, markup, numfmt, say, say_err, shown};
+pub use wmr_base::{color, infile, located, markup, numfmt, out, outln, say, say_err, shown};
 pub use wmr_draw::{draw, plot, raster, renderer, vector, view};
 #[cfg(feature = "gpu")]
 pub use wmr_gpu::render;
@@ -40,12 +40,38 @@ pub enum Verdict {
     Pass,
     /// A comparison found differences beyond tolerance (exit 1): not an error, not a pass.
     Differ,
+    /// The command finished and reported everything, but some of its input was invalid
+    /// (exit 2): a check whose report holds a set that could not be read.
+    Invalid,
+    /// The command finished, but some of what it was to check could not be checked here
+    /// (exit 3): a set that needs a GPU where none opens.
+    Unchecked,
 }
 
 impl Verdict {
     /// [`Verdict::Pass`] when `passed`, else [`Verdict::Differ`].
     pub fn from_passed(passed: bool) -> Self {
         if passed { Self::Pass } else { Self::Differ }
+    }
+
+    /// The verdict of a finished check's exit code (0, 1, 2 or 3).
+    pub fn from_exit_code(code: u8) -> Self {
+        match code {
+            0 => Self::Pass,
+            2 => Self::Invalid,
+            3 => Self::Unchecked,
+            _ => Self::Differ,
+        }
+    }
+
+    /// The process's exit code.
+    pub fn exit_code(self) -> u8 {
+        match self {
+            Self::Pass => 0,
+            Self::Differ => 1,
+            Self::Invalid => 2,
+            Self::Unchecked => 3,
+        }
     }
 }
 

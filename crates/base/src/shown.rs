@@ -91,7 +91,26 @@ pub fn lines(msg: &str) -> Cow<'_, str> {
 macro_rules! say {
     ($($arg:tt)*) => {{
         let msg = format!($($arg)*);
-        println!("{}", $crate::shown::lines(&msg));
+        $crate::outln!("{}", $crate::shown::lines(&msg));
+    }};
+}
+
+/// `print!` that does not panic when stdout is closed (`wmr check | head`): a reader that
+/// went away is not wmr's failure, and the exit code still says how the command went.
+#[macro_export]
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = write!(std::io::stdout(), $($arg)*);
+    }};
+}
+
+/// `println!` that does not panic when stdout is closed, as [`out!`].
+#[macro_export]
+macro_rules! outln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
     }};
 }
 

@@ -4,9 +4,15 @@
 //! manifest names stays inside the check's root ([`trust`]), and a set rewritten while it is
 //! checked is checked again whole ([`set`]).
 //!
+//! A check always finishes: a set that cannot be read or drawn becomes an error entry of the
+//! report ([`entries`]) and every other set is still checked; `--scenarios` adds the scenario
+//! files no set draws ([`coverage`]).
+//!
 //! Nothing here prints: [`check`] tells its caller of each set through [`CheckEvent`]s and
-//! returns the report, which [`summary_line`] and [`failure_line`] put in words.
+//! returns the [`CheckReport`], which [`summary_line`] and [`failure_line`] put in words.
 
+mod coverage;
+mod entries;
 mod set;
 mod trust;
 
@@ -18,8 +24,11 @@ use crate::painter::Painter;
 use crate::run::RunOutcome;
 use wmr_base::shown;
 use wmr_model::scenario::{RendererChoice, Scenario};
+use wmr_output::compare::check_report::{CheckReport, SetProblem, SetReport, counts_line};
 use wmr_output::compare::manifest::{self, ImageRecord, Manifest};
 use wmr_output::compare::{ImageReport, Report, Tolerances, compare_images, load_png};
+
+pub use entries::RUNNING_VERSION;
 
 /// What `wmr check` is asked to check and write.
 #[derive(Clone, Debug, Default)]
@@ -36,6 +45,10 @@ pub struct CheckOptions {
     pub report: Option<PathBuf>,
     /// A self-contained HTML page of the check.
     pub html: Option<PathBuf>,
+    /// Glob patterns of scenario files that must each have a golden set (`--scenarios`).
+    pub scenarios: Vec<String>,
+    /// A set made by another wmr version fails instead of carrying a note.
+    pub strict_version: bool,
 }
 
 /// What a check tells its caller while it runs, for progress and for failures shown as soon
@@ -46,20 +59,12 @@ pub enum CheckEvent<'a> {
     Started(usize),
     /// The set of this label (its folder below the checked one) is about to be drawn.
     Drawing(&'a str),
-    /// A set was checked: its images' reports (a scenario's own failure first, as an image
-    /// named after the set), and the note when another adapter drew than the goldens'.
+    /// A set was checked (or could not be): its entry (set-level problems and notes) and its
+    /// images' reports.
     Checked {
+        set: &'a SetReport,
         images: &'a [ImageReport],
-        note: Option<&'a str>,
     },
-}
-
-/// What `wmr run --check DIR` found where DIR holds a manifest.
-#[derive(Clone, Debug)]
-pub struct RunCheck {
-    pub report: Report,
-    /// Set when another adapter drew than the one that made the golden images.
-    pub adapter_note: Option<String>,
 }
 
 /// Most manifests one check reads, and how deep it looks for them.
@@ -69,35 +74,41 @@ const MAX_DEPTH: usize = 16;
 /// What one manifest's check found.
 struct Checked {
     images: Vec<ImageReport>,
-    scenario_failures: Vec<String>,
+    problems: Vec<SetProblem>,
     /// Set when another adapter draws than the one that made the golden images.
     adapter_note: Option<String>,
 }
 
 /// The renderers a check opens, one of each kind at most.
+/// A renderer opened, or why it could not be (kept, so a missing GPU is probed once).
+type Opened = Result<Painter, String>;
+
 #[derive(Default)]
 struct Painters {
-    cpu: Option<Painter>,
-    gpu: Option<Painter>,
+    cpu: Option<Opened>,
+    gpu: Option<Opened>,
 }
 
 impl Painters {
-    /// The painter of `kind`; a GPU that cannot be opened means the check cannot be made.
+    /// The painter of `kind`; a GPU that cannot be opened means the set cannot be checked.
     fn get(&mut self, kind: &str) -> Result<&Painter, Error> {
         let (slot, choice) = match kind {
             "gpu" => (&mut self.gpu, RendererChoice::Gpu),
             _ => (&mut self.cpu, RendererChoice::Cpu),
         };
         if slot.is_none() {
-            let opened = Painter::open(choice).map_err(|e| match e {
-                Error::Render(r) => Error::Unavailable(format!(
+            *slot = Some(match Painter::open(choice) {
+                Ok(opened) => Ok(opened.painter),
+                Err(Error::Render(r)) => Err(format!(
                     "the golden images were drawn on a GPU and none can be opened here: {r}"
                 )),
-                other => other,
-            })?;
-            *slot = Some(opened.painter);
+                Err(other) => Err(other.to_string()),
+            });
         }
-        Ok(slot.as_ref().expect("opened above"))
+        match slot.as_ref().expect("opened above") {
+            Ok(p) => Ok(p),
+            Err(why) => Err(Error::Unavailable(why.clone())),
+        }
     }
 }
 
@@ -145,14 +156,14 @@ fn compare_outcome(
     let dir = path.parent().unwrap_or(Path::new("."));
     let mut checked = Checked {
         images: Vec::with_capacity(m.images.len()),
-        scenario_failures: Vec::new(),
+        problems: Vec::new(),
         adapter_note: None,
     };
     if n != m.render.frame_count {
-        checked.scenario_failures.push(format!(
-            "the run draws {n} frames, the golden set was made from {}",
-            m.render.frame_count
-        ));
+        checked.problems.push(SetProblem::FrameCount {
+            drawn: n,
+            golden: m.render.frame_count,
+        });
     }
     let adapter = outcome.renderer.clone().unwrap_or_default();
     if m.render.renderer == "gpu" && adapter != m.render.adapter {
@@ -214,13 +225,13 @@ pub fn manifest_renderer(m: &Manifest) -> RendererChoice {
 
 /// Compares a run drawn with a manifest's settings with its golden folder `dir`, writing the
 /// difference images of failures into `diff_dir` (a folder transaction, put in place once the
-/// comparison is complete).
+/// comparison is complete): a report of one set.
 pub fn check_outcome(
     dir: &Path,
     m: &Manifest,
     outcome: &RunOutcome,
     diff_dir: Option<&Path>,
-) -> Result<RunCheck, Error> {
+) -> Result<CheckReport, Error> {
     let outputs = crate::outputs::ReportOutputs::begin(diff_dir, None, None)?;
     let checked = compare_run(dir, m, outcome, outputs.diff_path())?;
     outputs.commit()?;
@@ -233,31 +244,35 @@ fn compare_run(
     m: &Manifest,
     outcome: &RunOutcome,
     diff_dir: Option<&Path>,
-) -> Result<RunCheck, Error> {
+) -> Result<CheckReport, Error> {
     let label = dir
         .file_name()
         .map_or_else(|| "golden".into(), |n| n.to_string_lossy().into_owned());
+    let path = dir.join(manifest::FILE);
     let n = planned_frames(outcome);
-    let checked = compare_outcome(&dir.join(manifest::FILE), m, &label, outcome, n, diff_dir)?;
-    let mut images: Vec<ImageReport> = checked
-        .scenario_failures
-        .iter()
-        .map(|why| failed(label.clone(), why.clone()))
-        .collect();
-    images.extend(checked.images);
-    let report = Report {
-        expected: dir.display().to_string(),
-        actual: outcome.out_dir.display().to_string(),
-        tolerances: m.tolerances.clone(),
-        passed: images.iter().all(|i| i.passed),
-        images,
-        missing_in_actual: Vec::new(),
-        missing_in_expected: Vec::new(),
+    let checked = compare_outcome(&path, m, &label, outcome, n, diff_dir)?;
+    let mut set = entries::describe(dir.parent().unwrap_or(dir), &path, Some(m));
+    set.label = label;
+    set.problems = checked.problems;
+    set.notes.extend(checked.adapter_note);
+    entries::version(&mut set, false);
+    set.image_count = checked.images.len();
+    let mut c = CheckReport {
+        report: Report {
+            expected: dir.display().to_string(),
+            actual: outcome.out_dir.display().to_string(),
+            tolerances: m.tolerances.clone(),
+            passed: true,
+            images: checked.images,
+            missing_in_actual: Vec::new(),
+            missing_in_expected: Vec::new(),
+        },
+        sets: vec![set],
+        uncovered: Vec::new(),
+        wmr_version: RUNNING_VERSION.into(),
     };
-    Ok(RunCheck {
-        report,
-        adapter_note: checked.adapter_note,
-    })
+    c.report.passed = c.passed();
+    Ok(c)
 }
 
 /// How many frames the run drew or would have drawn (a check draws only the listed ones).
@@ -351,18 +366,22 @@ fn check_image(
 
 /// Draws every golden set under `opts.dir` again and compares exactly the images each
 /// manifest lists, then writes the requested difference images, markdown report and HTML
-/// page (each a transaction claimed before the check); the report says whether all matched,
-/// an error that the check could not be made. `progress` hears of each set.
+/// page (each a transaction claimed before the check). A set that cannot be read or drawn is
+/// an entry of the report, not an error: the error is only for a check that cannot start (no
+/// such folder, no manifest, an output wmr must not write) or is interrupted. `progress`
+/// hears of each set.
 pub fn check(
     opts: &CheckOptions,
     progress: &mut dyn FnMut(CheckEvent<'_>),
-) -> Result<Report, Error> {
+) -> Result<CheckReport, Error> {
     if !opts.dir.is_dir() {
         return Err(Error::Usage(format!(
             "{}: no such folder of golden sets",
             wmr_base::shown::path(&opts.dir)
         )));
     }
+    // The patterns are the command line's: a typo is refused before anything is drawn.
+    let matched = coverage::expand(&opts.scenarios)?;
     crate::interrupt::install();
     // Every output claimed before the check, so one wmr must not write is refused first.
     let outputs = crate::outputs::ReportOutputs::begin(
@@ -374,10 +393,18 @@ pub fn check(
     // The difference images go into the diff folder's staging folder.
     let diff_staging = outputs.diff_path();
     let keep = kept.as_ref().map(|k| k.0.as_path());
-    let report = check_dir(opts, diff_staging, keep, progress)?;
+    let mut report = check_dir(opts, diff_staging, keep, progress)?;
+    let drawn: Vec<PathBuf> = report
+        .sets
+        .iter()
+        .filter_map(|s| s.scenario_resolved.as_ref().map(PathBuf::from))
+        .collect();
+    report.uncovered = coverage::uncovered(&matched, &drawn);
+    report.report.passed = report.passed();
     crate::interrupt::check()?;
     if let (Some(md), Some(tx)) = (&opts.report, &outputs.report) {
-        let text = wmr_output::compare::report::markdown(&report, md, opts.diff_dir.as_deref());
+        let text =
+            wmr_output::compare::report::markdown(&report.report, md, opts.diff_dir.as_deref());
         wmr_output::output::write_atomically(tx.path(), |w| w.write_all(text.as_bytes()))?;
     }
     if let (Some(tx), Some(kept)) = (&outputs.html, &kept) {
@@ -387,7 +414,7 @@ pub fn check(
             diff_dir: diff_staging,
         };
         wmr_output::output::write_atomically(tx.path(), |w| {
-            wmr_output::compare::html::write(&report, &src, w)
+            wmr_output::compare::html::write(&report.report, &src, w)
         })?;
     }
     outputs.commit()?;
@@ -408,37 +435,28 @@ pub fn failure_line(i: &ImageReport) -> String {
     }
 }
 
-/// `3 of 615 images differ in 2 of 30 scenarios`, or `all 615 images match in 30 scenarios`.
-pub fn summary_line(r: &Report) -> String {
-    let total = r.images.len();
-    let failed: Vec<&ImageReport> = r.images.iter().filter(|i| !i.passed).collect();
-    fn scenario(name: &str) -> Option<(&str, &str)> {
-        name.rsplit_once("/frames/")
-            .or_else(|| name.rsplit_once("/plots/"))
+/// `3 of 615 images differ in 2 of 30 sets; 1 set could not be checked`, or `all 615 images
+/// match in 30 sets` ([`counts_line`]: images and set-level findings counted apart).
+pub fn summary_line(r: &CheckReport) -> String {
+    counts_line(r)
+}
+
+/// The line of a set-level finding.
+///
+/// A finding of several lines (a scenario error quotes its line) keeps its first line on the
+/// `FAIL` line and indents the others, each escaped on its own, so none can begin a line.
+pub fn problem_line(set: &SetReport, p: &SetProblem) -> String {
+    let words = p.words();
+    let mut lines = words.lines();
+    let mut s = format!(
+        "FAIL {}: {}\n",
+        shown::text(&set.label),
+        shown::text(lines.next().unwrap_or_default())
+    );
+    for more in lines {
+        s.push_str(&format!("    {}\n", shown::text(more)));
     }
-    let mut all: Vec<&str> = r
-        .images
-        .iter()
-        .map(|i| scenario(&i.name).map_or(i.name.as_str(), |(s, _)| s))
-        .collect();
-    all.sort_unstable();
-    all.dedup();
-    let mut bad: Vec<&str> = failed
-        .iter()
-        .map(|i| scenario(&i.name).map_or(i.name.as_str(), |(s, _)| s))
-        .collect();
-    bad.sort_unstable();
-    bad.dedup();
-    if failed.is_empty() {
-        format!("all {total} images match in {} scenarios", all.len())
-    } else {
-        format!(
-            "{} of {total} images differ in {} of {} scenarios",
-            failed.len(),
-            bad.len(),
-            all.len()
-        )
-    }
+    s
 }
 
 /// Checks every manifest under `opts.dir`, telling `progress` of each set as it is checked.
@@ -447,7 +465,7 @@ fn check_dir(
     diff_dir: Option<&Path>,
     keep_failing: Option<&Path>,
     progress: &mut dyn FnMut(CheckEvent<'_>),
-) -> Result<Report, Error> {
+) -> Result<CheckReport, Error> {
     let boundary = trust::Boundary::new(&opts.dir, opts.root.as_deref())?;
     let paths = manifest::find(&opts.dir, boundary.root(), MAX_DEPTH, MAX_MANIFESTS)?;
     if paths.is_empty() {
@@ -457,63 +475,89 @@ fn check_dir(
             manifest::FILE
         )));
     }
-    // Every manifest and scenario is read, and refused, before anything is drawn.
-    let sets = paths
-        .iter()
-        .map(|p| set::read(&boundary, p))
-        .collect::<Result<Vec<_>, _>>()?;
-    crate::interrupt::install();
+    // Every manifest and scenario is read before anything is drawn; one that cannot be read
+    // is the set's error entry.
+    let mut sets = Vec::with_capacity(paths.len());
+    for p in &paths {
+        crate::interrupt::check()?;
+        sets.push(match set::read(&boundary, p) {
+            Ok(s) => Ok(s),
+            Err(e @ Error::Interrupted(_)) => return Err(e),
+            Err(e) => {
+                let m = entries::manifest_alone(&boundary, p);
+                Err(entries::unreadable(&opts.dir, p, m.as_ref(), &e))
+            }
+        });
+    }
     progress(CheckEvent::Started(sets.len()));
     let mut painters = Painters::default();
-    // The report states one set of tolerances: the manifests', when they all agree.
-    let first = sets[0].manifest.tolerances.clone();
-    let shared = sets.iter().all(|s| s.manifest.tolerances == first);
-    let mut report = Report {
-        expected: opts.dir.display().to_string(),
-        actual: "drawn again".into(),
-        tolerances: if shared { first } else { Tolerances::default() },
-        passed: true,
-        images: Vec::new(),
-        missing_in_actual: Vec::new(),
-        missing_in_expected: Vec::new(),
+    let mut report = CheckReport {
+        report: Report {
+            expected: opts.dir.display().to_string(),
+            actual: "drawn again".into(),
+            tolerances: shared_tolerances(&sets),
+            passed: true,
+            images: Vec::new(),
+            missing_in_actual: Vec::new(),
+            missing_in_expected: Vec::new(),
+        },
+        sets: Vec::with_capacity(sets.len()),
+        uncovered: Vec::new(),
+        wmr_version: RUNNING_VERSION.into(),
     };
     for (k, set) in sets.into_iter().enumerate() {
         crate::interrupt::check()?;
-        let dir = set.path.parent().unwrap_or(Path::new("."));
-        let label = dir
-            .strip_prefix(&opts.dir)
-            .ok()
-            .filter(|p| !p.as_os_str().is_empty())
-            .unwrap_or(dir)
-            .to_string_lossy()
-            .replace('\\', "/");
-        progress(CheckEvent::Drawing(&label));
-        let scratch = Scratch::new(k);
-        let mut checked = check_stable(
-            &boundary,
-            set,
-            &label,
-            &mut painters,
-            &scratch.0,
-            (diff_dir, keep_failing),
-        )?;
-        let start = report.images.len();
-        for why in &checked.scenario_failures {
-            report.images.push(failed(label.clone(), why.clone()));
-        }
-        if let Some(note) = &checked.adapter_note {
-            for i in &mut checked.images {
-                i.notes.push(note.clone());
+        let start = report.report.images.len();
+        let entry = match set {
+            Err(entry) => entry,
+            Ok(set) => {
+                let mut entry = entries::describe(&opts.dir, &set.path, Some(&set.manifest));
+                progress(CheckEvent::Drawing(&entry.label));
+                let scratch = Scratch::new(k);
+                let ctx = (diff_dir, keep_failing);
+                match check_stable(&boundary, set, &entry.label, &mut painters, &scratch.0, ctx) {
+                    Ok(mut checked) => {
+                        entry.problems.append(&mut checked.problems);
+                        if let Some(note) = checked.adapter_note {
+                            for i in &mut checked.images {
+                                i.notes.push(note.clone());
+                            }
+                            entry.notes.push(note);
+                        }
+                        report.report.images.append(&mut checked.images);
+                    }
+                    Err(e @ Error::Interrupted(_)) => return Err(e),
+                    Err(e) => entry.problems.push(entries::problem_of(&e)),
+                }
+                entries::version(&mut entry, opts.strict_version);
+                entry
             }
-        }
-        report.images.append(&mut checked.images);
+        };
+        report.sets.push(SetReport {
+            first_image: start,
+            image_count: report.report.images.len() - start,
+            ..entry
+        });
         progress(CheckEvent::Checked {
-            images: &report.images[start..],
-            note: checked.adapter_note.as_deref(),
+            set: report.sets.last().expect("pushed above"),
+            images: &report.report.images[start..],
         });
     }
-    report.passed = report.images.iter().all(|i| i.passed);
+    report.report.passed = report.passed();
     Ok(report)
+}
+
+/// The tolerances the report states: the readable manifests', when they all agree.
+fn shared_tolerances(sets: &[Result<set::Set, SetReport>]) -> Tolerances {
+    let mut readable = sets.iter().filter_map(|s| s.as_ref().ok());
+    let Some(first) = readable.next().map(|s| s.manifest.tolerances.clone()) else {
+        return Tolerances::default();
+    };
+    if readable.all(|s| s.manifest.tolerances == first) {
+        first
+    } else {
+        Tolerances::default()
+    }
 }
 
 /// Draws a set again and compares what it lists; `label` prefixes image names. When `wmr

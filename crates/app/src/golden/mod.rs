@@ -16,8 +16,8 @@
 pub mod check;
 
 pub use check::{
-    CheckEvent, CheckOptions, RunCheck, apply_manifest, check, check_outcome, failure_line,
-    manifest_in, manifest_renderer, summary_line,
+    CheckEvent, CheckOptions, RUNNING_VERSION, apply_manifest, check, check_outcome, failure_line,
+    manifest_in, manifest_renderer, problem_line, summary_line,
 };
 
 use std::path::{Path, PathBuf};

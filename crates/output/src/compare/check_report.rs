@@ -59,7 +59,8 @@ pub enum SetProblem {
     Unavailable { message: String },
     /// The run draws another number of frames than the set was made from (exit 1).
     FrameCount { drawn: usize, golden: usize },
-    /// The set's scenario file is gone (exit 1): delete the set or restore the scenario.
+    /// The set's scenario file is gone (exit 2, as a set that cannot be read): delete the set
+    /// or restore the scenario.
     Orphaned { message: String },
     /// Made by another wmr version, a failure with `--strict-version` (exit 1); without it,
     /// the same fact is a note.
@@ -67,10 +68,10 @@ pub enum SetProblem {
 }
 
 impl SetProblem {
-    /// The exit code this finding asks for: 2 invalid, 3 unavailable, 1 otherwise.
+    /// The exit code this finding asks for: 2 invalid or orphaned, 3 unavailable, 1 otherwise.
     pub fn exit_code(&self) -> u8 {
         match self {
-            Self::Invalid { .. } => 2,
+            Self::Invalid { .. } | Self::Orphaned { .. } => 2,
             Self::Unavailable { .. } => 3,
             _ => 1,
         }
@@ -137,6 +138,9 @@ impl CheckReport {
     }
 }
 
+/// A kind of set-level finding: which problems are of it, and its words for one set and many.
+type ProblemKind = (fn(&SetProblem) -> bool, &'static str, &'static str);
+
 /// `2 of 72 images differ in 1 of 10 sets; 1 set draws a different number of frames; 1 set
 /// could not be checked`, or `all 72 images match in 10 sets`: images and sets counted apart.
 pub fn counts_line(c: &CheckReport) -> String {
@@ -155,7 +159,9 @@ pub fn counts_line(c: &CheckReport) -> String {
             format!("{n} {many}")
         }
     };
-    let mut s = if failing == 0 {
+    let mut s = if images.is_empty() {
+        format!("no image compared in {}", plural(sets, "set", "sets"))
+    } else if failing == 0 {
         format!(
             "all {} match in {}",
             plural(images.len(), "image", "images"),
@@ -168,7 +174,7 @@ pub fn counts_line(c: &CheckReport) -> String {
             plural(sets, "set", "sets")
         )
     };
-    let kinds: [(fn(&SetProblem) -> bool, &str, &str); 5] = [
+    let kinds: [ProblemKind; 5] = [
         (
             |p| matches!(p, SetProblem::FrameCount { .. }),
             "set draws a different number of frames",

@@ -147,7 +147,12 @@ impl Boundary {
             .and_then(|s| s.to_str())
             .unwrap_or("scenario");
         // Inside the root and a bounded regular file: its errors may quote it.
-        Ok(Scenario::parse(&src, &file.display().to_string(), stem)?)
+        let shown_as = super::entries::resolved_for_display(&file);
+        Ok(Scenario::parse(
+            &src,
+            &shown_as.display().to_string(),
+            stem,
+        )?)
     }
 }
 
