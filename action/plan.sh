@@ -48,8 +48,15 @@ if [ -z "$version" ]; then
     root="${GITHUB_ACTION_PATH:?GITHUB_ACTION_PATH is not set}"
     # The files the binary is built from; a tag that moves, or `uses: ./`, still gets the
     # binary of the source it names.
-    revision="src-$(cd "$root" && find Cargo.toml Cargo.lock build.rs src crates assets shaders scenarios \
-        -path '*/target' -prune -o -type f -print0 2>/dev/null |
+    built_from=()
+    for f in Cargo.toml Cargo.lock build.rs src crates assets shaders scenarios; do
+        if [ -e "$root/$f" ]; then built_from+=("$f"); fi
+    done
+    if [ ${#built_from[@]} -eq 0 ]; then
+        echo "::error::wmr: $root holds no wmr source (Cargo.toml, src, ...)"
+        exit 2
+    fi
+    revision="src-$(cd "$root" && find "${built_from[@]}" -path '*/target' -prune -o -type f -print0 |
         LC_ALL=C sort -z | xargs -0 -r sha256sum | sha256sum | cut -c1-16)"
 else
     source=git

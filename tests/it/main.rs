@@ -46,6 +46,7 @@ mod golden_check;
 mod pixelmatch;
 
 // Commands end to end through the binary.
+mod action;
 mod cli;
 mod cli_mutations;
 mod sweep;
