@@ -28,7 +28,7 @@ inputs:
     required: false
     default: auto
   args:
-    description: More `wmr check` flags (e.g. --scenarios 'scenarios/*.toml' --strict-version), split at white space.
+    description: "More `wmr check` flags, quoted as in a shell but never expanded, e.g. --scenarios 'scenarios/*.toml' --strict-version."
     required: false
     default: ""
   artifact-name:
@@ -64,8 +64,9 @@ runs:
         WMR_REPOSITORY: ${{ inputs.repository }}
         WMR_ACTION_REPOSITORY: ${{ github.action_repository }}
 
-    # restore and save apart: actions/cache saves only when the job succeeds, and a first
-    # check of a pull request often fails.
+    # Restored and saved apart: actions/cache saves only when the job succeeds, and a first
+    # check of a pull request often fails. Another revision's entry (restore-keys) brings
+    # cargo's registry back, and is not a hit: the install builds (--force) and saves anew.
     - id: cache
       if: inputs.install != 'false'
       uses: actions/cache/restore@v4
@@ -76,6 +77,7 @@ runs:
           ~/.cargo/registry/cache/
           ~/.cargo/git/db/
         key: ${{ steps.plan.outputs.cache-key }}
+        restore-keys: wmr-${{ runner.os }}-
 
     - id: install
       shell: bash

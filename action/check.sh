@@ -11,7 +11,7 @@
 # page (where the artifact is) instead of runner-local images. Writes `exit-code`,
 # `pr-comment` (the file, when written) and `report-dir` to "$GITHUB_OUTPUT" and exits with
 # wmr's exit code (0 all match, 1 a difference, 2 bad input, 3 the check could not be made).
-# WMR_ARGS: more `wmr check` flags, split at white space.
+# WMR_ARGS: more `wmr check` flags (quoted as in a shell, never expanded).
 set -euo pipefail
 
 path="${WMR_PATH:-goldens}"
@@ -19,7 +19,15 @@ out="${WMR_OUT:-${RUNNER_TEMP:?RUNNER_TEMP is not set}/wmr-golden-report}"
 gh_out="${GITHUB_OUTPUT:?GITHUB_OUTPUT is not set}"
 summary="${GITHUB_STEP_SUMMARY:-$out/summary.md}"
 run_url="${GITHUB_SERVER_URL:-https://github.com}/${GITHUB_REPOSITORY:?GITHUB_REPOSITORY is not set}/actions/runs/${GITHUB_RUN_ID:?GITHUB_RUN_ID is not set}"
-read -r -a extra <<<"${WMR_ARGS:-}"
+# WMR_ARGS split as xargs does: at white space, with '...', "..." and \ quoting, and no
+# expansion of any kind (no globs, no variables, no commands).
+words="$(mktemp)"
+if ! printf '%s' "${WMR_ARGS:-}" | xargs -r printf '%s\0' >"$words"; then
+    echo "::error::wmr: input args: unmatched quote in: ${WMR_ARGS:-}"
+    exit 2
+fi
+mapfile -d '' -t extra <"$words"
+rm -f -- "$words"
 
 # Lavapipe complains on stderr without it.
 if [ -z "${XDG_RUNTIME_DIR:-}" ]; then

@@ -348,7 +348,10 @@ fn check_runs_wmr_with_every_report_and_fails_with_its_exit_code() {
             &[
                 ("FAKE_EXIT", &c),
                 ("WMR_PATH", "golden sets"),
-                ("WMR_ARGS", "--strict-version  --scenarios scenarios/*.toml"),
+                (
+                    "WMR_ARGS",
+                    "--strict-version  --scenarios 'scenarios/*.toml'",
+                ),
             ],
             None,
         );
@@ -376,6 +379,34 @@ fn check_runs_wmr_with_every_report_and_fails_with_its_exit_code() {
     let o = r.run("check.sh", &[], None);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     assert_eq!(r.outputs()["pr-comment"], "");
+
+    // `args` is quoted as in a shell and never expanded.
+    let argc = r.path("argc");
+    r.fake(
+        "wmr",
+        &format!(
+            "echo $# >'{}'; printf '%s\\n' \"$@\" | tail -3 >>'{}'",
+            argc.display(),
+            argc.display()
+        ),
+    );
+    let o = r.run(
+        "check.sh",
+        &[("WMR_ARGS", r#"--only 'a b',"c d" $HOME"#)],
+        None,
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let seen = std::fs::read_to_string(&argc).unwrap();
+    assert_eq!(seen, "20\n--only\na b,c d\n$HOME\n", "{seen}");
+    let _ = std::fs::remove_file(r.path("calls.log"));
+    let o = r.run("check.sh", &[("WMR_ARGS", "--only 'unclosed")], None);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        text(&o).contains("input args: unmatched quote"),
+        "{}",
+        text(&o)
+    );
+    assert_eq!(r.calls(), "", "wmr is not run");
 }
 
 const SCENARIO: &str = "name = \"spin-test\"\n[robot]\nkind = \"differential\"\nwheel_radius = 0.2\nhalf_track = 0.5\n[sim]\ndt = 0.1\n[[segment]]\nduration = 10.0\nwheel_speeds = [0.5, 0.2]\n[render]\nstride = 5\n";
