@@ -47,6 +47,7 @@ mod golden_findings;
 mod pixelmatch;
 
 // Commands end to end through the binary.
+mod action;
 mod cli;
 mod cli_mutations;
 mod sweep;
