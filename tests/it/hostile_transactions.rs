@@ -404,7 +404,7 @@ fn json_keeps_stdout_pure_whatever_else_is_asked() {
             String::from_utf8_lossy(&o.stdout)
         )
     });
-    assert_eq!(doc["passed"], false);
+    assert_eq!(doc["report"]["passed"], false);
     let e = err(&o);
     assert!(
         e.contains("page: r.html") && e.contains("report: r.md"),

@@ -81,7 +81,10 @@ struct Checked {
 
 /// The renderers a check opens, one of each kind at most.
 /// A renderer opened, or why it could not be (kept, so a missing GPU is probed once).
-type Opened = Result<Painter, String>;
+type Opened = Result<Painter, Unopened>;
+
+/// Why a renderer could not be opened, in words (each set that needs it reports them).
+struct Unopened(String);
 
 #[derive(Default)]
 struct Painters {
@@ -99,15 +102,15 @@ impl Painters {
         if slot.is_none() {
             *slot = Some(match Painter::open(choice) {
                 Ok(opened) => Ok(opened.painter),
-                Err(Error::Render(r)) => Err(format!(
+                Err(Error::Render(r)) => Err(Unopened(format!(
                     "the golden images were drawn on a GPU and none can be opened here: {r}"
-                )),
-                Err(other) => Err(other.to_string()),
+                ))),
+                Err(other) => Err(Unopened(other.to_string())),
             });
         }
         match slot.as_ref().expect("opened above") {
             Ok(p) => Ok(p),
-            Err(why) => Err(Error::Unavailable(why.clone())),
+            Err(why) => Err(Error::Unavailable(why.0.clone())),
         }
     }
 }
