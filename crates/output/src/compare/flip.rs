@@ -140,6 +140,32 @@ pub fn stats(
     pool(error_map(expected, actual, win), w * h, percentiles)
 }
 
+/// [`stats`] over the pixels `mask` leaves: the error map in the window with the covered
+/// pixels taken out, pooled over the pixels left (the covered ones counted nowhere). The
+/// caller has made the covered pixels of both images the same.
+pub fn stats_outside(
+    expected: &RgbaImage,
+    actual: &RgbaImage,
+    changed: [usize; 4],
+    percentiles: &[f64],
+    mask: &super::mask::Mask,
+) -> (f64, Vec<f64>) {
+    let (w, h) = (expected.width() as usize, expected.height() as usize);
+    let win = Window::around(changed, margin(PIXELS_PER_DEGREE), w, h);
+    let map = error_map(expected, actual, win);
+    let values = map
+        .into_iter()
+        .enumerate()
+        .filter(|(i, _)| {
+            let (x, y) = (win.x0 + i % win.width(), win.y0 + i / win.width());
+            !mask.covers(y * w + x)
+        })
+        .map(|(_, v)| v)
+        .collect();
+    let left = (w * h).saturating_sub(mask.pixels() as usize);
+    pool(values, left, percentiles)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -273,7 +273,7 @@ fn load_pictures(r: &Report, src: &Sources, i: &ImageReport) -> Result<[Vec<u8>;
                 });
             }
             let (_, marks) = super::pixel_diff(&e, &a, &r.tolerances, true);
-            let d = super::diff_image(&e, &marks.unwrap_or_default());
+            let d = super::diff_image_masked(&e, &marks.unwrap_or_default(), &i.masked);
             let mut png = Vec::new();
             crate::output::png::encode(&d, &mut png).map_err(|source| CompareError::Write {
                 path: PathBuf::from("difference image"),

@@ -19,6 +19,7 @@ use super::Tolerances;
 mod find;
 mod located;
 mod validate;
+mod validate_masks;
 
 pub use find::{Found, find, is_wmr_scratch};
 pub use located::Located;
@@ -46,6 +47,10 @@ pub struct Manifest {
     /// The images of the set, by path relative to the manifest's folder.
     #[serde(rename = "image")]
     pub images: Vec<ImageRecord>,
+    /// Parts of the images left out of the comparison (`[[mask]]`); none by default, and an
+    /// empty list is not written, so a manifest without masks reads and writes as before.
+    #[serde(default, rename = "mask", skip_serializing_if = "Vec::is_empty")]
+    pub masks: Vec<MaskRecord>,
 }
 
 /// The render settings the images were drawn with (the rest come from the scenario file).
@@ -75,6 +80,48 @@ pub struct ImageRecord {
     /// SHA-256 of the decoded pixels: width and height (4 bytes each, big-endian), then the
     /// RGBA bytes row by row.
     pub sha256: String,
+}
+
+/// A `[[mask]]` entry: pixels of some images left out of the comparison (and shown hatched).
+/// Either a drawn element wmr knows (`element`, with `run` for the robot of a named run) or a
+/// pixel rectangle (`rect`), never both; `images` limits it to the listed images that match
+/// one of its globs (all of them without). Checked by [`validate`].
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaskRecord {
+    /// One of [`MASK_ELEMENTS`]: where the check's own drawing put it, image by image.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub element: Option<String>,
+    /// With `element = "robot"`: the run whose robot (runs drawn together); default the first.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub run: Option<String>,
+    /// [x, y, width, height] in pixels, from the image's top left corner.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rect: Option<[u32; 4]>,
+    /// Globs over the image paths the manifest lists (`frames/*`, `plots/path.png`); `*` stays
+    /// within one folder, `**` crosses folders. Empty: every image.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub images: Vec<String>,
+}
+
+/// The elements a mask can name.
+pub const MASK_ELEMENTS: [&str; 4] = ["title", "legend", "time", "robot"];
+
+/// Most `[[mask]]` entries one manifest may hold, and most globs one entry may list.
+pub const MAX_MASKS: usize = 1_000;
+
+/// The globs of a mask's `images`, as a check matches them against the listed image paths.
+pub fn mask_globs(patterns: &[String]) -> Result<globset::GlobSet, globset::Error> {
+    let mut b = globset::GlobSetBuilder::new();
+    for p in patterns {
+        b.add(
+            globset::GlobBuilder::new(p)
+                .literal_separator(true)
+                .backslash_escape(true)
+                .build()?,
+        );
+    }
+    b.build()
 }
 
 /// Why a manifest cannot be used (all bad input: exit 2).

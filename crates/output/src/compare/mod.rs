@@ -9,6 +9,7 @@ pub mod flip;
 pub mod html;
 pub mod input;
 pub mod manifest;
+pub mod mask;
 pub mod parallel;
 mod paths;
 pub mod pixelmatch;
@@ -172,7 +173,7 @@ fn pixel_failures(r: &ImageReport, tol: &Tolerances) -> Vec<String> {
             Vec::new()
         };
     }
-    let total = u64::from(r.width) * u64::from(r.height);
+    let total = (u64::from(r.width) * u64::from(r.height)).saturating_sub(r.masked_pixels);
     let allowed = tol
         .max_diff_pixels
         .max((tol.max_diff_ratio * total as f64).floor() as u64);
@@ -215,13 +216,17 @@ fn measure_flip(
     actual: &RgbaImage,
     changed: Option<[usize; 4]>,
     tol: &Tolerances,
+    mask: Option<&mask::Mask>,
 ) {
     let ps: Vec<f64> = tol.flip_percentiles.iter().map(|(p, _)| *p).collect();
     let values = match changed {
         None => vec![0.0; ps.len()],
         Some(_) if !r.failures.is_empty() && !tol.flip_always => return,
         Some(changed) => {
-            let (mean, values) = flip::stats(expected, actual, changed, &ps);
+            let (mean, values) = match mask {
+                Some(m) => flip::stats_outside(expected, actual, changed, &ps, m),
+                None => flip::stats(expected, actual, changed, &ps),
+            };
             r.flip_mean = Some(mean);
             values
         }
@@ -238,20 +243,42 @@ pub fn compare_images(
     actual: &RgbaImage,
     tol: &Tolerances,
 ) -> (ImageReport, Vec<u8>) {
-    let (report, marks) = measure(name, expected, actual, tol, true);
+    let (report, marks) = measure(name, expected, actual, tol, true, None);
     (report, marks.unwrap_or_default())
 }
 
-/// [`compare_images`], with the marks only when asked for.
+/// [`compare_images`] with the pixels inside `masked` ([x, y, width, height] each, clipped to
+/// the image) left out: they count nowhere (pixels over the threshold, their ratio, which is
+/// of the pixels left, the largest channel difference, FLIP, pooled over the pixels left) and
+/// the report names them (`masked`, `masked_pixels`). No rectangles: [`compare_images`].
+pub fn compare_images_masked(
+    name: &str,
+    expected: &RgbaImage,
+    actual: &RgbaImage,
+    tol: &Tolerances,
+    masked: &[[u32; 4]],
+) -> (ImageReport, Vec<u8>) {
+    let m = mask::Mask::new(masked, expected.width(), expected.height());
+    let m = (!masked.is_empty()).then_some(&m);
+    let (report, marks) = measure(name, expected, actual, tol, true, m);
+    (report, marks.unwrap_or_default())
+}
+
+/// [`compare_images`], with the marks only when asked for, and `mask`'s pixels left out.
 fn measure(
     name: &str,
     expected: &RgbaImage,
     actual: &RgbaImage,
     tol: &Tolerances,
     want_marks: bool,
+    mask: Option<&mask::Mask>,
 ) -> (ImageReport, Option<Vec<u8>>) {
     let (w, h) = expected.dimensions();
-    let total = u64::from(w) * u64::from(h);
+    // The covered pixels are made the expected image's, so nothing measured sees them.
+    let covered = mask.map(|m| mask::with_pixels_of(actual, expected, m));
+    let actual = covered.as_ref().unwrap_or(actual);
+    let masked_pixels = mask.map_or(0, mask::Mask::pixels);
+    let total = (u64::from(w) * u64::from(h)).saturating_sub(masked_pixels);
     let (px, marks) = pixel_diff(expected, actual, tol, want_marks);
     let mut report = ImageReport {
         name: name.to_string(),
@@ -268,11 +295,11 @@ fn measure(
         notes: Vec::new(),
         diff_image: None,
         strip_image: None,
-        masked: Vec::new(),
-        masked_pixels: 0,
+        masked: mask.map_or_else(Vec::new, |m| m.rects().to_vec()),
+        masked_pixels,
     };
     report.failures = pixel_failures(&report, tol);
-    measure_flip(&mut report, expected, actual, px.changed, tol);
+    measure_flip(&mut report, expected, actual, px.changed, tol, mask);
     let flip = flip_failures(&report, tol);
     report.failures.extend(flip);
     report.passed = report.failures.is_empty();
@@ -284,6 +311,13 @@ fn measure(
 pub fn diff_image(expected: &RgbaImage, marks: &[u8]) -> RgbaImage {
     let mut out = RgbaImage::new(expected.width(), expected.height());
     pixelmatch::draw_diff(&pixels(expected), marks, &mut out);
+    out
+}
+
+/// [`diff_image`] with the rectangles `masked` drawn hatched ([`mask::hatch`]).
+pub fn diff_image_masked(expected: &RgbaImage, marks: &[u8], masked: &[[u32; 4]]) -> RgbaImage {
+    let mut out = diff_image(expected, marks);
+    mask::hatch(&mut out, masked);
     out
 }
 

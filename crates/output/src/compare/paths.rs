@@ -41,7 +41,8 @@ pub(crate) fn confined_name(name: &str) -> String {
 
 /// Writes the difference image and strip of a failed comparison into `dir` and names them in
 /// `report`. Their names come from the image's name made to stay inside `dir`
-/// ([`confined_name`]), whatever paths the compared images had.
+/// ([`confined_name`]), whatever paths the compared images had. The rectangles of
+/// `report.masked` are drawn hatched in both ([`super::mask`]).
 pub fn write_diff_images(
     dir: &Path,
     report: &mut ImageReport,
@@ -49,13 +50,22 @@ pub fn write_diff_images(
     a: &RgbaImage,
     marks: &[u8],
 ) -> Result<(), CompareError> {
-    let d = super::diff_image(e, marks);
+    // Masked pixels hatched: opaque in the difference image, translucent over the others.
+    let d = super::diff_image_masked(e, marks, &report.masked);
     let name = confined_name(&report.name);
     let stem = name.trim_end_matches(".png").trim_end_matches(".PNG");
     let diff_rel = format!("{stem}.diff.png");
     let strip_rel = format!("{stem}.strip.png");
     write_png(&dir.join(&diff_rel), &d)?;
-    write_png(&dir.join(&strip_rel), &super::strip(e, a, &d))?;
+    let strip = if report.masked.is_empty() {
+        super::strip(e, a, &d)
+    } else {
+        let (mut e, mut a) = (e.clone(), a.clone());
+        super::mask::shade(&mut e, &report.masked);
+        super::mask::shade(&mut a, &report.masked);
+        super::strip(&e, &a, &d)
+    };
+    write_png(&dir.join(&strip_rel), &strip)?;
     report.diff_image = Some(diff_rel);
     report.strip_image = Some(strip_rel);
     Ok(())
@@ -92,7 +102,7 @@ fn compare_pair(
             ah: a_img.height(),
         });
     }
-    let (mut report, marks) = super::measure(name, &e, a_img, tol, diff_dir.is_some());
+    let (mut report, marks) = super::measure(name, &e, a_img, tol, diff_dir.is_some(), None);
     for (path, from) in [(expected, e_from), (actual, a_from)] {
         report
             .notes

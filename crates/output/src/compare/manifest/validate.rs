@@ -15,7 +15,7 @@ use super::{MAX_IMAGES, Manifest};
 use wmr_base::shown::text;
 
 /// Where a value is in the file (its contents are not kept).
-type Place = Spanned<IgnoredAny>;
+pub(super) type Place = Spanned<IgnoredAny>;
 
 /// The places of the keys checked here, read from the same text; a key that cannot be placed
 /// is reported without a line.
@@ -27,6 +27,7 @@ struct Places {
     render: Option<RenderPlaces>,
     tolerances: Option<TolerancePlaces>,
     image: Vec<ImagePlaces>,
+    mask: Vec<Spanned<super::validate_masks::MaskPlaces>>,
 }
 
 #[derive(Deserialize, Default)]
@@ -88,7 +89,8 @@ pub(super) fn check(m: &Manifest, loc: &Source) -> Result<(), Located> {
     }
     check_render(m, places.render.unwrap_or_default(), &err)?;
     check_tolerances(m, places.tolerances.unwrap_or_default(), &err)?;
-    check_images(m, &places.image, &err)
+    check_images(m, &places.image, &err)?;
+    super::validate_masks::check(&m.masks, &places.mask, &err)
 }
 
 type Err<'a> = &'a dyn Fn(Option<Range<usize>>, &str, String) -> Located;
