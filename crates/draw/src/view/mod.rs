@@ -4,6 +4,7 @@
 //! vocabulary; it knows nothing of the GPU, files or the command line, and never feeds back into
 //! the simulation. [`wmr_gpu::render`] turns what it builds into pixels.
 
+pub mod elements;
 mod frame_layers;
 pub mod frame_plan;
 pub mod identification;
