@@ -7,6 +7,7 @@
 //! Nothing here prints: [`check`] tells its caller of each set through [`CheckEvent`]s and
 //! returns the report, which [`summary_line`] and [`failure_line`] put in words.
 
+mod masks;
 mod set;
 mod trust;
 
@@ -19,7 +20,7 @@ use crate::run::RunOutcome;
 use wmr_base::shown;
 use wmr_model::scenario::{RendererChoice, Scenario};
 use wmr_output::compare::manifest::{self, ImageRecord, Manifest};
-use wmr_output::compare::{ImageReport, Report, Tolerances, compare_images, load_png};
+use wmr_output::compare::{ImageReport, Report, Tolerances, compare_images_masked, load_png};
 
 /// What `wmr check` is asked to check and write.
 #[derive(Clone, Debug, Default)]
@@ -163,6 +164,7 @@ fn compare_outcome(
             shown::text(&adapter)
         ));
     }
+    let masks = masks::Masks::new(path, m, outcome)?;
     for (k, rec) in m.images.iter().enumerate() {
         crate::interrupt::check()?;
         let golden = trust::golden_image(path, dir, k, &rec.path)?;
@@ -172,7 +174,7 @@ fn compare_outcome(
             m,
             label,
             &outcome.out_dir,
-            diff_dir,
+            (diff_dir, &masks.rects(&rec.path)),
         )?);
     }
     for extra in set::unlisted_images(dir, m, MAX_DEPTH) {
@@ -296,14 +298,15 @@ fn unmeasured(name: String) -> ImageReport {
 }
 
 /// One listed image: identical pixel hashes pass at once; otherwise the golden file is
-/// compared pixel by pixel with the manifest's tolerances.
+/// compared pixel by pixel with the manifest's tolerances. The pixels in `masked` count
+/// nowhere (hashes compared with them blanked) and are drawn hatched in the pictures.
 fn check_image(
     golden: Option<&Path>,
     rec: &ImageRecord,
     m: &Manifest,
     label: &str,
     rendered_dir: &Path,
-    diff_dir: Option<&Path>,
+    (diff_dir, masked): (Option<&Path>, &[[u32; 4]]),
 ) -> Result<ImageReport, Error> {
     let name = format!("{label}/{}", rec.path);
     let Some(golden) = golden else {
@@ -323,13 +326,16 @@ fn check_image(
         ));
     }
     let (actual, _) = load_png(&rendered).map_err(unavailable)?;
-    if manifest::pixel_hash(&actual) == rec.sha256 {
+    if masks::identical(&expected, &actual, &rec.sha256, masked) {
         let (width, height) = actual.dimensions();
+        let (masked, masked_pixels) = masks::covered(masked, width, height);
         return Ok(ImageReport {
             width,
             height,
             flip_mean: Some(0.0),
             notes: vec!["identical pixels (SHA-256)".into()],
+            masked,
+            masked_pixels,
             ..unmeasured(name)
         });
     }
@@ -340,7 +346,8 @@ fn check_image(
             format!("golden is {}x{}, drawn {}x{}", e.0, e.1, a.0, a.1),
         ));
     }
-    let (mut report, marks) = compare_images(&name, &expected, &actual, &m.tolerances);
+    let (mut report, marks) =
+        compare_images_masked(&name, &expected, &actual, &m.tolerances, masked);
     if !report.passed
         && let Some(d) = diff_dir
     {

@@ -309,6 +309,7 @@ fn stage_set(p: Planned, painter: &Painter, tx: &Transaction) -> Result<usize, E
         render: record_base,
         tolerances: golden_tolerances(painter.kind()),
         images,
+        masks: Vec::new(),
     };
     wmr_output::output::write_in_staging(&tx.path().join(manifest::FILE), |w| {
         w.write_all(m.to_toml().as_bytes())
