@@ -39,7 +39,11 @@ fn refused(path: &Path, k: usize, key: &str, why: String) -> Error {
 
 impl<'a> Masks<'a> {
     /// The masks of manifest `m` (at `path`) for `outcome`, the run drawn with its settings.
-    pub(super) fn new(path: &Path, m: &'a Manifest, outcome: &'a RunOutcome) -> Result<Self, Error> {
+    pub(super) fn new(
+        path: &Path,
+        m: &'a Manifest,
+        outcome: &'a RunOutcome,
+    ) -> Result<Self, Error> {
         let first = outcome.scenario.simulation.name.as_str();
         let mut masks = Vec::with_capacity(m.masks.len());
         for (k, mask) in m.masks.iter().enumerate() {
