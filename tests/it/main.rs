@@ -22,6 +22,7 @@ mod steering;
 
 // Drawing and rendering: frames, plots, the CPU renderer, shaders.
 mod frame_marks;
+mod mask_elements;
 mod plots;
 mod raster;
 mod render;
