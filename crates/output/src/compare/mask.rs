@@ -131,7 +131,7 @@ pub const HATCH_WHITE: [u8; 4] = [255, 255, 255, 255];
 
 /// Whether (x, y) lies on one of the hatch's grey stripes.
 pub fn on_grey_stripe(x: u32, y: u32) -> bool {
-    (x + y) / HATCH_STRIPE % 2 == 0
+    ((x + y) / HATCH_STRIPE).is_multiple_of(2)
 }
 
 fn each_pixel(img: &mut RgbaImage, rects: &[[u32; 4]], f: impl Fn(u32, u32, &mut Rgba<u8>)) {
@@ -164,8 +164,8 @@ pub fn hatch(img: &mut RgbaImage, rects: &[[u32; 4]]) {
 pub fn shade(img: &mut RgbaImage, rects: &[[u32; 4]]) {
     each_pixel(img, rects, |x, y, p| {
         if on_grey_stripe(x, y) {
-            for c in 0..3 {
-                p.0[c] = ((u16::from(p.0[c]) + u16::from(HATCH_GREY[c])) / 2) as u8;
+            for (v, g) in p.0.iter_mut().zip(HATCH_GREY).take(3) {
+                *v = ((u16::from(*v) + u16::from(g)) / 2) as u8;
             }
             p.0[3] = 255;
         }
