@@ -22,6 +22,7 @@ mod steering;
 
 // Drawing and rendering: frames, plots, the CPU renderer, shaders.
 mod frame_marks;
+mod mask_elements;
 mod plots;
 mod raster;
 mod render;
@@ -44,6 +45,7 @@ mod compare_flip;
 mod golden;
 mod golden_check;
 mod golden_findings;
+mod golden_masks;
 mod pixelmatch;
 
 // Commands end to end through the binary.
