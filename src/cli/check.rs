@@ -1,7 +1,8 @@
 //! `wmr check DIR`: its flags, turned into [`wmr_app::golden::CheckOptions`], and what it prints:
 //! each failing image as soon as its set is checked (above a progress bar on a terminal), the
 //! summary or the JSON report, and where the report, page and difference images are. Also the
-//! lines of `wmr run --check DIR` where DIR holds a manifest ([`run_check`]).
+//! lines of `wmr run --check DIR` where DIR holds a manifest ([`run_check`]). With `--update`,
+//! `--propose OUT` or `--apply OUT`, what the update changed and what still fails.
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -9,7 +10,10 @@ use std::path::{Path, PathBuf};
 use super::compare::CheckArgs;
 use wmr_app::compare::manifest::Manifest;
 use wmr_app::compare::{Coverage, Report};
-use wmr_app::golden::{self, CheckEvent, CheckOptions, RunCheck, failure_line, summary_line};
+use wmr_app::golden::{
+    self, ApplyOptions, CheckEvent, CheckOptions, RunCheck, UpdateMode, UpdateOptions,
+    failure_line, summary_line,
+};
 use wmr_app::run::RunOutcome;
 use wmr_app::{Error, Verdict, shown};
 
@@ -39,6 +43,44 @@ pub struct Args {
     /// Print the report as JSON on stdout.
     #[arg(long)]
     pub json: bool,
+    /// Accept what fails into the golden sets, with each manifest's own settings kept:
+    /// `failing` (the default) rewrites the failing images and removes PNGs the new manifest
+    /// does not list; `missing` only draws listed images missing from their folders.
+    #[arg(
+        long,
+        value_enum,
+        value_name = "WHAT",
+        num_args = 0..=1,
+        default_missing_value = "failing",
+        require_equals = true,
+        conflicts_with = "json"
+    )]
+    pub update: Option<UpdateArg>,
+    /// With --update: only the sets (by label, `carol-mecanum`) and images (by name,
+    /// `carol-mecanum/frames/frame_0000.png`) named; globs allowed.
+    #[arg(long, value_name = "PATTERN", value_delimiter = ',', requires = "update")]
+    pub only: Vec<String>,
+    /// With --update: write the changed images and manifests into OUT (their paths below DIR
+    /// mirrored), leaving DIR untouched; `--apply OUT` puts them in place.
+    #[arg(long, value_name = "OUT", requires = "update")]
+    pub propose: Option<PathBuf>,
+    /// Put a proposal written by --propose (e.g. a CI artifact) into the sets of DIR; it is
+    /// checked as untrusted input first.
+    #[arg(
+        long,
+        value_name = "OUT",
+        conflicts_with_all = ["update", "json", "diff_dir", "report", "html", "root"]
+    )]
+    pub apply: Option<PathBuf>,
+}
+
+/// `--update`'s values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum UpdateArg {
+    /// Everything that fails.
+    Failing,
+    /// Only listed images missing from their folders.
+    Missing,
 }
 
 impl Args {
@@ -58,6 +100,8 @@ impl Args {
 struct Progress<'a> {
     args: &'a Args,
     bar: Option<indicatif::ProgressBar>,
+    /// Print failures as they are found (not while updating: what is left is printed after).
+    failures: bool,
 }
 
 impl Progress<'_> {
@@ -85,7 +129,7 @@ impl Progress<'_> {
                 // Each failure as soon as its scenario is checked, above the progress bar.
                 let lines: String = images
                     .iter()
-                    .filter(|i| !i.passed)
+                    .filter(|i| !i.passed && self.failures)
                     .map(failure_line)
                     .collect();
                 let note = note
@@ -109,7 +153,17 @@ impl Progress<'_> {
 }
 
 pub fn execute(args: &Args) -> Result<Verdict, Error> {
-    let mut progress = Progress { args, bar: None };
+    if let Some(from) = &args.apply {
+        return apply(args, from);
+    }
+    if let Some(what) = args.update {
+        return update(args, what);
+    }
+    let mut progress = Progress {
+        args,
+        bar: None,
+        failures: true,
+    };
     let report = golden::check(&args.options(), &mut |e| progress.event(e))?;
     if let Some(b) = progress.bar.take() {
         b.finish_and_clear();
@@ -180,4 +234,63 @@ pub fn print_run_check(checked: &RunCheck, quiet: bool) -> Verdict {
         println!("{}", summary_line(report));
     }
     Verdict::from_passed(report.passed)
+}
+
+/// `wmr check DIR --update[=WHAT] [--only ...] [--propose OUT]`: the check, then the update;
+/// prints what is still failing and what changed (nothing with -q when all is in place).
+fn update(args: &Args, what: UpdateArg) -> Result<Verdict, Error> {
+    let opts = UpdateOptions {
+        check: args.options(),
+        mode: match what {
+            UpdateArg::Failing => UpdateMode::Failing,
+            UpdateArg::Missing => UpdateMode::Missing,
+        },
+        only: args.only.clone(),
+        propose: args.propose.clone(),
+    };
+    let mut progress = Progress {
+        args,
+        bar: None,
+        failures: false,
+    };
+    let summary = golden::update(&opts, &mut |e| progress.event(e))?;
+    if let Some(b) = progress.bar.take() {
+        b.finish_and_clear();
+    }
+    let lines: String = summary.remaining.iter().map(failure_line).collect();
+    print!("{}", shown::lines(&lines));
+    let verb = if args.propose.is_some() { "proposed" } else { "updated" };
+    if !args.quiet || summary.exit_code != 0 {
+        wmr_app::say!("{}", summary.line(verb));
+        for (path, what) in [(&args.report, "report (of the check before the update)"), (&args.html, "page")] {
+            if let Some(p) = path {
+                wmr_app::say!("{what}: {}", shown::path(p));
+            }
+        }
+    }
+    verdict(summary.exit_code)
+}
+
+/// `wmr check DIR --apply OUT`.
+fn apply(args: &Args, from: &Path) -> Result<Verdict, Error> {
+    let opts = ApplyOptions {
+        dir: args.dir.clone(),
+        from: from.to_path_buf(),
+    };
+    let summary = golden::apply(&opts)?;
+    if !args.quiet {
+        wmr_app::say!("{}", summary.line("applied"));
+    }
+    verdict(summary.exit_code)
+}
+
+/// The verdict of an exit code an update leaves: 0 pass, 1 differ; 2 and 3 (sets it could not
+/// update) as the errors they are.
+fn verdict(code: u8) -> Result<Verdict, Error> {
+    match code {
+        0 => Ok(Verdict::Pass),
+        2 => Err(Error::Usage("some golden sets are invalid and were not updated".into())),
+        3 => Err(Error::Unavailable("some golden sets could not be drawn here".into())),
+        _ => Ok(Verdict::Differ),
+    }
 }

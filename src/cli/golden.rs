@@ -1,5 +1,6 @@
 //! `wmr golden SCENARIO... --out DIR`: its flags, turned into [`wmr_app::golden::GoldenOptions`],
-//! and the line printed per set written. Knows nothing of how a set is drawn or checked.
+//! and the line printed per set written. Knows nothing of how a set is drawn or checked. A flag
+//! left out keeps an existing set's setting (its manifest's), else the default.
 
 use std::path::PathBuf;
 
@@ -17,19 +18,20 @@ pub struct Args {
     #[arg(long, short)]
     pub out: PathBuf,
     /// Frames to keep: `first,middle,last`, `all`, or frame numbers (`0,50,100`; the words
-    /// may be mixed in).
-    #[arg(long, default_value = golden::DEFAULT_FRAMES)]
-    pub frames: String,
-    /// Frame size, WxH (default: the scenario's).
+    /// may be mixed in). Default: an existing set's frames, else first,middle,last.
+    #[arg(long)]
+    pub frames: Option<String>,
+    /// Frame size, WxH (default: an existing set's, else the scenario's).
     #[arg(long, value_parser = size_arg)]
     pub size: Option<(u32, u32)>,
-    /// Summary plot size, WxH (default: the scenario's).
+    /// Summary plot size, WxH (default: an existing set's, else the scenario's).
     #[arg(long, value_parser = size_arg)]
     pub plot_size: Option<(u32, u32)>,
-    /// The renderer; `cpu` (the default) gives the same bytes on every machine, so the
-    /// manifest asks for exact equality; `gpu` records the default tolerances.
-    #[arg(long, value_enum, default_value = "cpu")]
-    pub renderer: RendererArg,
+    /// The renderer; `cpu` gives the same bytes on every machine, so the manifest asks for
+    /// exact equality; `gpu` records the default tolerances. Default: an existing set's
+    /// renderer and tolerances, else cpu.
+    #[arg(long, value_enum)]
+    pub renderer: Option<RendererArg>,
     /// Print nothing on success.
     #[arg(long, short)]
     pub quiet: bool,
@@ -43,7 +45,7 @@ impl Args {
             frames: self.frames.clone(),
             size: self.size,
             plot_size: self.plot_size,
-            renderer: self.renderer.into(),
+            renderer: self.renderer.map(Into::into),
         }
     }
 }

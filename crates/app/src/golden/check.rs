@@ -7,8 +7,8 @@
 //! Nothing here prints: [`check`] tells its caller of each set through [`CheckEvent`]s and
 //! returns the report, which [`summary_line`] and [`failure_line`] put in words.
 
-mod set;
-mod trust;
+pub(super) mod set;
+pub(super) mod trust;
 
 use std::path::{Path, PathBuf};
 

@@ -9,16 +9,25 @@
 //! folder, copied into its set's staging folder, and the sets are put in place one after the
 //! other once all of them are complete.
 //!
+//! A set that exists already (its `golden.toml` reads) keeps its settings: `wmr golden` draws
+//! it again with the manifest's frames selection, sizes, renderer and tolerances unless a flag
+//! overrides them ([`settings`]).
+//!
 //! The API: [`write`] over [`GoldenOptions`] gives a [`GoldenReport`]; [`check`] over
-//! [`CheckOptions`] gives the comparison's [`Report`](wmr_output::compare::Report). Neither
-//! prints: the caller shows the sets, the failures and the summary ([`summary_line`]).
+//! [`CheckOptions`] gives the comparison's [`Report`](wmr_output::compare::Report); [`update`]
+//! and [`apply`] accept changes into the sets ([`update`](mod@update)). None prints: the
+//! caller shows the sets, the failures and the summary ([`summary_line`]).
 
 pub mod check;
+mod settings;
+pub mod update;
 
 pub use check::{
     CheckEvent, CheckOptions, RunCheck, apply_manifest, check, check_outcome, failure_line,
     manifest_in, manifest_renderer, summary_line,
 };
+pub use settings::reselect;
+pub use update::{ApplyOptions, UpdateMode, UpdateOptions, UpdateSummary, apply, update};
 
 use std::path::{Path, PathBuf};
 
@@ -45,14 +54,17 @@ pub struct GoldenOptions {
     pub scenarios: Vec<String>,
     /// Folder of the golden sets: one subfolder per scenario, named after it.
     pub out: PathBuf,
-    /// Frames to keep: `first,middle,last`, `all`, or frame numbers ([`frame_selection`]).
-    pub frames: String,
-    /// Frame size and summary plot size, WxH (default: the scenario's).
+    /// Frames to keep: `first,middle,last`, `all`, or frame numbers ([`frame_selection`]);
+    /// `None`: an existing set's selection, else [`DEFAULT_FRAMES`].
+    pub frames: Option<String>,
+    /// Frame size and summary plot size, WxH (default: an existing set's, else the
+    /// scenario's).
     pub size: Option<(u32, u32)>,
     pub plot_size: Option<(u32, u32)>,
     /// `cpu` gives the same bytes on every machine, so the manifest asks for exact equality;
-    /// `gpu` records the default tolerances.
-    pub renderer: RendererChoice,
+    /// `gpu` records the default tolerances. `None`: an existing set's renderer (and its
+    /// tolerances), else `cpu`.
+    pub renderer: Option<RendererChoice>,
 }
 
 impl GoldenOptions {
@@ -61,10 +73,10 @@ impl GoldenOptions {
         Self {
             scenarios,
             out,
-            frames: DEFAULT_FRAMES.into(),
+            frames: None,
             size: None,
             plot_size: None,
-            renderer: RendererChoice::Cpu,
+            renderer: None,
         }
     }
 }
@@ -215,9 +227,14 @@ struct Planned {
     /// The set's folder, and the scenario as its manifest names it.
     folder: PathBuf,
     source: String,
-    /// The frames the run draws, and those the set keeps.
+    /// The frames the run draws, and those the set keeps (and the selection, recorded).
     frame_count: usize,
     frames: Vec<usize>,
+    select: Option<String>,
+    /// The renderer it is drawn with, and the tolerances its manifest records (an existing
+    /// set's, or those of the renderer).
+    renderer: RendererChoice,
+    tolerances: Option<Tolerances>,
 }
 
 /// Loads, checks and simulates every scenario, checks its `--frames` selection against its
@@ -242,14 +259,15 @@ fn plan(args: &GoldenOptions) -> Result<Vec<Planned>, Error> {
                 wmr_base::shown::text(arg)
             )));
         }
-        if let Some((w, h)) = args.size {
-            (scenario.render.width, scenario.render.height) = (w, h);
-        }
-        if let Some((w, h)) = args.plot_size {
-            (scenario.render.plot_width, scenario.render.plot_height) = (w, h);
-        }
         let folder = args.out.join(&name);
         transaction::refuse_foreign_folder(&folder)?;
+        let kept = settings::Kept::of(&folder, args);
+        if let Some((w, h)) = kept.size {
+            (scenario.render.width, scenario.render.height) = (w, h);
+        }
+        if let Some((w, h)) = kept.plot_size {
+            (scenario.render.plot_width, scenario.render.plot_height) = (w, h);
+        }
         let source = if Path::new(arg).is_file() {
             relative(&folder, Path::new(arg))
                 .to_string_lossy()
@@ -260,7 +278,7 @@ fn plan(args: &GoldenOptions) -> Result<Vec<Planned>, Error> {
         // Simulated first: which frames to keep depends on how many the run has.
         let run = simulate(&mut scenario, &scratch_options(&folder, Vec::new()))?;
         let frame_count = frame_count(run.trajectory.len(), scenario.render.stride);
-        let frames = frame_selection(&args.frames, frame_count).map_err(|e| match e {
+        let frames = kept.frames(frame_count).map_err(|e| match e {
             Error::Usage(m) => Error::Usage(format!("{}: {m}", wmr_base::shown::text(&name))),
             other => other,
         })?;
@@ -271,6 +289,9 @@ fn plan(args: &GoldenOptions) -> Result<Vec<Planned>, Error> {
             source,
             frame_count,
             frames,
+            select: kept.select,
+            renderer: kept.renderer,
+            tolerances: kept.tolerances,
         });
     }
     Ok(plans)
@@ -287,6 +308,7 @@ fn stage_set(p: Planned, painter: &Painter, tx: &Transaction) -> Result<usize, E
         stride: p.scenario.render.stride,
         frame_count: p.frame_count,
         frames: p.frames.clone(),
+        select: p.select.clone(),
     };
     let scratch = Scratch::new(0);
     let opts = scratch_options(&scratch.0, p.frames.clone());
@@ -303,11 +325,14 @@ fn stage_set(p: Planned, painter: &Painter, tx: &Transaction) -> Result<usize, E
             sha256: file_hash(&to)?,
         });
     }
+    let tolerances = p
+        .tolerances
+        .unwrap_or_else(|| golden_tolerances(painter.kind()));
     let m = Manifest {
         wmr_version: env!("CARGO_PKG_VERSION").into(),
         scenario: p.source,
         render: record_base,
-        tolerances: golden_tolerances(painter.kind()),
+        tolerances,
         images,
     };
     wmr_output::output::write_in_staging(&tx.path().join(manifest::FILE), |w| {
@@ -324,24 +349,30 @@ pub fn write(
 ) -> Result<GoldenReport, Error> {
     super::interrupt::install();
     let plans = plan(args)?;
-    let painter = Painter::open(args.renderer)?.painter;
+    // Every renderer the sets need, opened before any drawing.
+    let mut painters = settings::Painters::default();
+    for p in &plans {
+        painters.open(p.renderer)?;
+    }
     // Every set's destination claimed before any drawing: a busy one stops the command early.
     let mut staged = Vec::with_capacity(plans.len());
     for p in &plans {
-        staged.push((Transaction::folder(&p.folder)?, p.folder.clone(), 0usize));
+        staged.push((Transaction::folder(&p.folder)?, p.folder.clone(), 0usize, "cpu"));
     }
-    for (p, (tx, _, count)) in plans.into_iter().zip(staged.iter_mut()) {
+    for (p, (tx, _, count, kind)) in plans.into_iter().zip(staged.iter_mut()) {
         super::interrupt::check()?;
-        *count = stage_set(p, &painter, tx)?;
+        let painter = painters.open(p.renderer)?;
+        *kind = painter.kind();
+        *count = stage_set(p, painter, tx)?;
     }
     super::interrupt::check()?;
     let mut report = GoldenReport::default();
-    for (tx, folder, images) in staged {
+    for (tx, folder, images, renderer) in staged {
         tx.commit()?;
         let set = WrittenSet {
             folder,
             images,
-            renderer: painter.kind(),
+            renderer,
         };
         on_written(&set);
         report.sets.push(set);

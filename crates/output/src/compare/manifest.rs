@@ -65,6 +65,11 @@ pub struct RenderRecord {
     /// How many frames the run drew, and which the set keeps (indices).
     pub frame_count: usize,
     pub frames: Vec<usize>,
+    /// The `--frames` selection the set was made with (`first,middle,last`, `all`, frame
+    /// numbers), evaluated again when the run draws another number of frames; absent in sets
+    /// made before it was recorded (their `frames` stand for themselves).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub select: Option<String>,
 }
 
 /// One image of the set.

@@ -38,6 +38,7 @@ struct RenderPlaces {
     stride: Option<Place>,
     frame_count: Option<Place>,
     frames: Option<Spanned<Vec<Place>>>,
+    select: Option<Place>,
 }
 
 #[derive(Deserialize, Default)]
@@ -152,6 +153,47 @@ fn check_render(m: &Manifest, p: RenderPlaces, err: Err) -> Result<(), Located> 
                 format!(
                     "must be sorted and unique: frame {f} comes after frame {}",
                     r.frames[k - 1]
+                ),
+            ));
+        }
+    }
+    check_select(r.select.as_deref(), &p, err)
+}
+
+/// Longest `render.select` read: a selection is a few words or frame numbers.
+const MAX_SELECT_BYTES: usize = 64 * 1024;
+
+/// `render.select`, when present: comma-separated `first`, `middle`, `last`, `all` or frame
+/// numbers, not empty. Numbers past the frame count are allowed: the selection is evaluated
+/// again against the count a run draws (one past it means its last frame).
+fn check_select(select: Option<&str>, p: &RenderPlaces, err: Err) -> Result<(), Located> {
+    let Some(s) = select else { return Ok(()) };
+    let at = span(&p.select);
+    if s.len() > MAX_SELECT_BYTES {
+        return Err(err(
+            at,
+            "render.select",
+            format!("{} bytes, over the limit of {MAX_SELECT_BYTES}", s.len()),
+        ));
+    }
+    let words: Vec<&str> = s.split(',').map(str::trim).filter(|w| !w.is_empty()).collect();
+    if words.is_empty() {
+        return Err(err(
+            at,
+            "render.select",
+            "is empty; it is the frames selection: first, middle, last, all or frame numbers"
+                .into(),
+        ));
+    }
+    for w in words {
+        let known = matches!(w, "first" | "middle" | "last" | "all") || w.parse::<usize>().is_ok();
+        if !known {
+            return Err(err(
+                at,
+                "render.select",
+                format!(
+                    "`{}` is not first, middle, last, all or a frame number",
+                    text(w)
                 ),
             ));
         }
@@ -327,6 +369,12 @@ sha256 = "0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef"
         let m = Manifest::parse(GOOD, "g/golden.toml").unwrap();
         assert_eq!(m.render.frames, [0, 10, 20]);
         assert_eq!(Manifest::parse(&m.to_toml(), "again").unwrap(), m);
+        assert_eq!(m.render.select, None, "absent in older manifests");
+        assert!(!m.to_toml().contains("select"), "and not written when absent");
+        let with = GOOD.replace("frames = [0, 10, 20]", "frames = [0, 10, 20]\nselect = \"first,5,last\"");
+        let m = Manifest::parse(&with, "g/golden.toml").unwrap();
+        assert_eq!(m.render.select.as_deref(), Some("first,5,last"));
+        assert_eq!(Manifest::parse(&m.to_toml(), "again").unwrap(), m);
     }
 
     #[test]
@@ -381,6 +429,14 @@ sha256 = "0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef"
             (
                 ("renderer = \"cpu\"", "renderer = \"tpu\""),
                 ":5:12: key `render.renderer`",
+            ),
+            (
+                ("frames = [0, 10, 20]", "frames = [0, 10, 20]\nselect = \"first,fist\""),
+                ":12:10: key `render.select`: `fist` is not first",
+            ),
+            (
+                ("frames = [0, 10, 20]", "frames = [0, 10, 20]\nselect = \" , \""),
+                ":12:10: key `render.select`: is empty",
             ),
         ];
         for (edit, want) in cases {
