@@ -58,7 +58,12 @@ pub struct Args {
     pub update: Option<UpdateArg>,
     /// With --update: only the sets (by label, `carol-mecanum`) and images (by name,
     /// `carol-mecanum/frames/frame_0000.png`) named; globs allowed.
-    #[arg(long, value_name = "PATTERN", value_delimiter = ',', requires = "update")]
+    #[arg(
+        long,
+        value_name = "PATTERN",
+        value_delimiter = ',',
+        requires = "update"
+    )]
     pub only: Vec<String>,
     /// With --update: write the changed images and manifests into OUT (their paths below DIR
     /// mirrored), leaving DIR untouched; `--apply OUT` puts them in place.
@@ -259,10 +264,17 @@ fn update(args: &Args, what: UpdateArg) -> Result<Verdict, Error> {
     }
     let lines: String = summary.remaining.iter().map(failure_line).collect();
     print!("{}", shown::lines(&lines));
-    let verb = if args.propose.is_some() { "proposed" } else { "updated" };
+    let verb = if args.propose.is_some() {
+        "proposed"
+    } else {
+        "updated"
+    };
     if !args.quiet || summary.exit_code != 0 {
         wmr_app::say!("{}", summary.line(verb));
-        for (path, what) in [(&args.report, "report (of the check before the update)"), (&args.html, "page")] {
+        for (path, what) in [
+            (&args.report, "report (of the check before the update)"),
+            (&args.html, "page"),
+        ] {
             if let Some(p) = path {
                 wmr_app::say!("{what}: {}", shown::path(p));
             }
@@ -289,8 +301,12 @@ fn apply(args: &Args, from: &Path) -> Result<Verdict, Error> {
 fn verdict(code: u8) -> Result<Verdict, Error> {
     match code {
         0 => Ok(Verdict::Pass),
-        2 => Err(Error::Usage("some golden sets are invalid and were not updated".into())),
-        3 => Err(Error::Unavailable("some golden sets could not be drawn here".into())),
+        2 => Err(Error::Usage(
+            "some golden sets are invalid and were not updated".into(),
+        )),
+        3 => Err(Error::Unavailable(
+            "some golden sets could not be drawn here".into(),
+        )),
         _ => Ok(Verdict::Differ),
     }
 }

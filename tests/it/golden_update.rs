@@ -98,8 +98,14 @@ fn update_rewrites_exactly_the_failing_images_and_keeps_hand_edits() {
     let o = wmr(t.path(), &["check", "g"]);
     assert_eq!(o.status.code(), Some(1), "{}", all(&o));
     let failed = failing(&o);
-    assert!(failed.contains("spin-test/frames/frame_0000.png"), "{failed:?}");
-    assert!(failed.iter().all(|n| n.starts_with("spin-test/")), "{failed:?}");
+    assert!(
+        failed.contains("spin-test/frames/frame_0000.png"),
+        "{failed:?}"
+    );
+    assert!(
+        failed.iter().all(|n| n.starts_with("spin-test/")),
+        "{failed:?}"
+    );
     let before = snapshot(&t.path().join("g"));
     std::thread::sleep(Duration::from_millis(20));
     let o = wmr(t.path(), &["check", "g", "--update"]);
@@ -132,7 +138,11 @@ fn update_rewrites_exactly_the_failing_images_and_keeps_hand_edits() {
         .map(|(a, b)| (*a, *b))
         .collect();
     assert_eq!(changed.len(), failed.len(), "{changed:?}");
-    assert!(changed.iter().all(|(a, b)| a.starts_with("sha256 = ") && b.starts_with("sha256 = ")));
+    assert!(
+        changed
+            .iter()
+            .all(|(a, b)| a.starts_with("sha256 = ") && b.starts_with("sha256 = "))
+    );
     assert!(new.contains("[tolerances]   # reviewed by hand\n") && new.contains("# the student's"));
     check_passes(t.path());
     // Nothing fails any more: nothing to update, nothing touched; -q prints nothing.
@@ -151,19 +161,40 @@ fn only_accepts_the_named_images_and_leaves_the_others_failing() {
     // A pattern that names nothing is a usage error naming it, before anything is written.
     let o = wmr(
         t.path(),
-        &["check", "g", "--update", "--only", "spin-test/frames/frame_0000.png,nope*"],
+        &[
+            "check",
+            "g",
+            "--update",
+            "--only",
+            "spin-test/frames/frame_0000.png,nope*",
+        ],
     );
     common::assert_refused(&o, &["--only", "`nope*`"]);
     assert_eq!(snapshot(&g), before);
     let o = wmr(t.path(), &["check", "g", "--only", "spin-test"]);
-    assert_eq!(o.status.code(), Some(2), "--only needs --update: {}", all(&o));
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "--only needs --update: {}",
+        all(&o)
+    );
     let o = wmr(
         t.path(),
-        &["check", "g", "--update", "--only", "spin-test/frames/frame_0000.png"],
+        &[
+            "check",
+            "g",
+            "--update",
+            "--only",
+            "spin-test/frames/frame_0000.png",
+        ],
     );
     assert_eq!(o.status.code(), Some(1), "others still fail: {}", all(&o));
     assert!(out(&o).contains("updated 1 image in 1 set"), "{}", out(&o));
-    assert!(out(&o).contains("FAIL spin-test/frames/frame_0010.png"), "{}", out(&o));
+    assert!(
+        out(&o).contains("FAIL spin-test/frames/frame_0010.png"),
+        "{}",
+        out(&o)
+    );
     let after = snapshot(&g);
     let f0 = "spin-test/frames/frame_0000.png";
     assert_ne!(before[f0].0, after[f0].0, "the named image is rewritten");
@@ -175,9 +206,15 @@ fn only_accepts_the_named_images_and_leaves_the_others_failing() {
     let o = wmr(t.path(), &["check", "g"]);
     let failed = failing(&o);
     assert!(!failed.contains(f0), "{failed:?}");
-    assert!(failed.contains("spin-test/frames/frame_0010.png"), "{failed:?}");
+    assert!(
+        failed.contains("spin-test/frames/frame_0010.png"),
+        "{failed:?}"
+    );
     // A glob over the plots, then the set by its label: everything passes.
-    let o = wmr(t.path(), &["check", "g", "--update", "--only", "spin-test/plots/*"]);
+    let o = wmr(
+        t.path(),
+        &["check", "g", "--update", "--only", "spin-test/plots/*"],
+    );
     assert_eq!(o.status.code(), Some(1), "{}", all(&o));
     let failed = failing(&wmr(t.path(), &["check", "g"]));
     assert!(failed.iter().all(|n| n.contains("/frames/")), "{failed:?}");
@@ -197,7 +234,11 @@ fn manifest(t: &Path) -> toml::Value {
 }
 
 fn ints(v: &toml::Value) -> Vec<i64> {
-    v.as_array().unwrap().iter().map(|f| f.as_integer().unwrap()).collect()
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f.as_integer().unwrap())
+        .collect()
 }
 
 fn frames_in(t: &Path) -> Vec<String> {
@@ -212,7 +253,10 @@ fn frames_in(t: &Path) -> Vec<String> {
 #[test]
 fn a_stride_change_selects_the_frames_again_and_leaves_no_stale_file() {
     let t = golden_set();
-    assert_eq!(manifest(t.path())["render"]["select"].as_str(), Some("first,middle,last"));
+    assert_eq!(
+        manifest(t.path())["render"]["select"].as_str(),
+        Some("first,middle,last")
+    );
     change_stride(t.path(), 4);
     let o = wmr(t.path(), &["check", "g"]);
     assert!(out(&o).contains("the run draws 26 frames"), "{}", all(&o));
@@ -222,8 +266,15 @@ fn a_stride_change_selects_the_frames_again_and_leaves_no_stale_file() {
     let m = manifest(t.path());
     assert_eq!(m["render"]["frame_count"].as_integer(), Some(26));
     assert_eq!(m["render"]["stride"].as_integer(), Some(4));
-    assert_eq!(ints(&m["render"]["frames"]), [0, 13, 25], "first, middle, last again");
-    assert_eq!(frames_in(t.path()), ["frame_0000.png", "frame_0013.png", "frame_0025.png"]);
+    assert_eq!(
+        ints(&m["render"]["frames"]),
+        [0, 13, 25],
+        "first, middle, last again"
+    );
+    assert_eq!(
+        frames_in(t.path()),
+        ["frame_0000.png", "frame_0013.png", "frame_0025.png"]
+    );
     common::whole(&t.path().join("g/spin-test"));
     check_passes(t.path());
     // A set without a recorded selection keeps its frames that still exist, plus the last.
@@ -234,7 +285,10 @@ fn a_stride_change_selects_the_frames_again_and_leaves_no_stale_file() {
     let o = wmr(t.path(), &["check", "g", "--update"]);
     assert_eq!(o.status.code(), Some(0), "{}", all(&o));
     assert_eq!(ints(&manifest(t.path())["render"]["frames"]), [0, 13, 20]);
-    assert_eq!(frames_in(t.path()), ["frame_0000.png", "frame_0013.png", "frame_0020.png"]);
+    assert_eq!(
+        frames_in(t.path()),
+        ["frame_0000.png", "frame_0013.png", "frame_0020.png"]
+    );
     check_passes(t.path());
 }
 
@@ -248,10 +302,23 @@ fn update_missing_restores_a_deleted_image_only() {
     change_wheel(t.path());
     let before = snapshot(&g);
     let o = wmr(t.path(), &["check", "g", "--update=missing"]);
-    assert_eq!(o.status.code(), Some(1), "the changed set still fails: {}", all(&o));
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "the changed set still fails: {}",
+        all(&o)
+    );
     assert!(out(&o).contains("updated 1 image in 1 set"), "{}", out(&o));
-    assert!(out(&o).contains("FAIL spin-test/frames/frame_0000.png"), "{}", out(&o));
-    assert_eq!(std::fs::read(g.join(gone)).unwrap(), original, "drawn again, same bytes");
+    assert!(
+        out(&o).contains("FAIL spin-test/frames/frame_0000.png"),
+        "{}",
+        out(&o)
+    );
+    assert_eq!(
+        std::fs::read(g.join(gone)).unwrap(),
+        original,
+        "drawn again, same bytes"
+    );
     let after = snapshot(&g);
     for (name, v) in &before {
         if name.ends_with(".png") || name.ends_with("golden.toml") {
@@ -259,7 +326,11 @@ fn update_missing_restores_a_deleted_image_only() {
         }
     }
     let o = wmr(t.path(), &["check", "g"]);
-    assert!(failing(&o).iter().all(|n| n.starts_with("spin-test/")), "{}", out(&o));
+    assert!(
+        failing(&o).iter().all(|n| n.starts_with("spin-test/")),
+        "{}",
+        out(&o)
+    );
 }
 
 #[test]
@@ -269,7 +340,10 @@ fn a_proposal_leaves_the_sets_untouched_and_applies_into_a_passing_check() {
     let g = t.path().join("g");
     let before = snapshot(&g);
     let failed = failing(&wmr(t.path(), &["check", "g"]));
-    let o = wmr(t.path(), &["check", "g", "--update", "--propose", "g/inside"]);
+    let o = wmr(
+        t.path(),
+        &["check", "g", "--update", "--propose", "g/inside"],
+    );
     common::assert_refused(&o, &["--propose", "inside the checked folder"]);
     let o = wmr(t.path(), &["check", "g", "--update", "--propose", "p"]);
     assert_eq!(o.status.code(), Some(0), "{}", all(&o));
@@ -283,7 +357,12 @@ fn a_proposal_leaves_the_sets_untouched_and_applies_into_a_passing_check() {
     want.insert("spin-test/golden.toml".into());
     assert_eq!(proposed, want, "the changed images and their manifest only");
     let o = wmr(t.path(), &["check", "g", "--apply", "p", "--update"]);
-    assert_eq!(o.status.code(), Some(2), "--apply conflicts with --update: {}", all(&o));
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "--apply conflicts with --update: {}",
+        all(&o)
+    );
     let o = wmr(t.path(), &["check", "g", "--apply", "p"]);
     assert_eq!(o.status.code(), Some(0), "{}", all(&o));
     assert!(out(&o).contains(&format!("applied {} images in 1 set", failed.len())));
@@ -400,12 +479,21 @@ fn golden_again_keeps_the_sets_settings_unless_flags_override_them() {
         let o = wmr(t.path(), &args);
         assert!(o.status.success(), "{}", all(&o));
     };
-    golden(&["--size", "400x400", "--plot-size", "160x120", "--frames", "0,10,20,55"]);
+    golden(&[
+        "--size",
+        "400x400",
+        "--plot-size",
+        "160x120",
+        "--frames",
+        "0,10,20,55",
+    ]);
     let p = t.path().join("g/spin-test/golden.toml");
     let text = std::fs::read_to_string(&p).unwrap();
-    let text = text
-        .replacen("exact = true", "exact = false", 1)
-        .replacen("max_diff_ratio = 0.0", "max_diff_ratio = 0.001", 1);
+    let text = text.replacen("exact = true", "exact = false", 1).replacen(
+        "max_diff_ratio = 0.0",
+        "max_diff_ratio = 0.001",
+        1,
+    );
     std::fs::write(&p, text).unwrap();
     golden(&[]);
     let m = manifest(t.path());

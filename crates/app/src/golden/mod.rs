@@ -357,7 +357,12 @@ pub fn write(
     // Every set's destination claimed before any drawing: a busy one stops the command early.
     let mut staged = Vec::with_capacity(plans.len());
     for p in &plans {
-        staged.push((Transaction::folder(&p.folder)?, p.folder.clone(), 0usize, "cpu"));
+        staged.push((
+            Transaction::folder(&p.folder)?,
+            p.folder.clone(),
+            0usize,
+            "cpu",
+        ));
     }
     for (p, (tx, _, count, kind)) in plans.into_iter().zip(staged.iter_mut()) {
         super::interrupt::check()?;

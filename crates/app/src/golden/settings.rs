@@ -92,7 +92,10 @@ impl Kept {
             "gpu" => RendererChoice::Gpu,
             _ => RendererChoice::Cpu,
         });
-        let renderer = args.renderer.or(old_renderer).unwrap_or(RendererChoice::Cpu);
+        let renderer = args
+            .renderer
+            .or(old_renderer)
+            .unwrap_or(RendererChoice::Cpu);
         let pair = |p: [u32; 2]| (p[0], p[1]);
         // Tolerances go with the renderer: another one starts from its own.
         let tolerances = old

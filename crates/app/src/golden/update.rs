@@ -158,7 +158,10 @@ fn pick(f: &FoundSet, mode: UpdateMode, only: Option<&Only>) -> Option<Pick> {
 fn refuse_proposal_inside(out: &Path, dir: &Path) -> Result<(), Error> {
     let abs = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
     let real_dir = std::fs::canonicalize(dir).unwrap_or_else(|_| abs(dir));
-    let parent = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let parent = out
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     let real_out = std::fs::canonicalize(parent)
         .map(|p| p.join(out.file_name().unwrap_or_default()))
         .unwrap_or_else(|_| abs(out));

@@ -13,7 +13,7 @@
 use std::collections::BTreeSet;
 use std::path::{Component, Path, PathBuf};
 
-use super::stage::keep_rest;
+use super::stage::{keep_rest, link_or_copy};
 use super::{MAX_DEPTH, MAX_MANIFESTS, UpdateSummary};
 use crate::Error;
 use crate::golden::check::trust::golden_image;
@@ -39,8 +39,7 @@ struct Proposed {
     path: PathBuf,
     text: String,
     manifest: Manifest,
-    /// The set's folder in OUT (resolved), and its target below DIR.
-    from_dir: PathBuf,
+    /// The set's target below DIR.
     target: PathBuf,
     /// Per listed image: the file in OUT that replaces it, when the proposal has one.
     sources: Vec<Option<PathBuf>>,
@@ -57,7 +56,11 @@ fn refused(path: &Path, key: &str, why: String) -> Error {
 /// The manifest at `path` in the proposal `out` (resolved): inside it, bounded, checked.
 fn read_manifest(out: &Path, path: &Path) -> Result<(String, Manifest), Error> {
     let real = infile::within(out, path).map_err(|e| {
-        refused(path, "symbolic link", format!("leads out of the proposal folder: {e}"))
+        refused(
+            path,
+            "symbolic link",
+            format!("leads out of the proposal folder: {e}"),
+        )
     })?;
     let text = infile::read_text(&real, manifest::MAX_BYTES).map_err(|why| {
         Error::Manifest(ManifestError::Read {
@@ -75,7 +78,11 @@ fn read_manifest(out: &Path, path: &Path) -> Result<(String, Manifest), Error> {
 fn target_of(dir: &Path, out: &Path, from: &Path, manifest: &Path) -> Result<PathBuf, Error> {
     let rel = from.strip_prefix(out).unwrap_or(from);
     if !rel.components().all(|c| matches!(c, Component::Normal(_))) {
-        return Err(refused(manifest, "path", "is not below the proposal folder".into()));
+        return Err(refused(
+            manifest,
+            "path",
+            "is not below the proposal folder".into(),
+        ));
     }
     let target = dir.join(rel);
     let inside = |p: &Path| {
@@ -83,7 +90,11 @@ fn target_of(dir: &Path, out: &Path, from: &Path, manifest: &Path) -> Result<Pat
             refused(
                 manifest,
                 "path",
-                format!("its set's place {} is not inside {}: {e}", shown::path(p), shown::path(dir)),
+                format!(
+                    "its set's place {} is not inside {}: {e}",
+                    shown::path(p),
+                    shown::path(dir)
+                ),
             )
         })
     };
@@ -136,8 +147,13 @@ fn plan(dir: &Path, out: &Path) -> Result<Vec<Proposed>, Error> {
         let from = path.parent().unwrap_or(out).to_path_buf();
         let target = target_of(dir, out, &from, &path)?;
         let from_dir = infile::within(&out_real, &from).map_err(|e| {
-            refused(&path, "path", format!("its folder leads out of the proposal: {e}"))
+            refused(
+                &path,
+                "path",
+                format!("its folder leads out of the proposal: {e}"),
+            )
         })?;
+        // Each image: a regular file inside its set's folder in the proposal, or none there.
         let mut sources = Vec::with_capacity(m.images.len());
         for (k, i) in m.images.iter().enumerate() {
             let src = golden_image(&path, &from_dir, k, &i.path)?;
@@ -158,7 +174,6 @@ fn plan(dir: &Path, out: &Path) -> Result<Vec<Proposed>, Error> {
             path,
             text,
             manifest: m,
-            from_dir,
             target,
             sources,
         };
@@ -194,29 +209,29 @@ fn stage(p: &Proposed, staging: &Path) -> Result<(usize, usize), Error> {
         crate::interrupt::check()?;
         let to = staging.join(&i.path);
         create_dir(to.parent().unwrap_or(staging))?;
-        let from = match src {
-            Some(src) => {
-                let bytes = infile::read_bytes(src, MAX_FILE_BYTES).map_err(|why| {
-                    refused(&p.path, &format!("image[{k}].path"), format!("`{}` {why}", shown::text(&i.path)))
-                })?;
-                std::fs::write(&to, bytes).map_err(|e| Error::Write(WriteError::new(&to, e)))?;
-                copied += 1;
-                None
-            }
-            None => Some(p.target.join(&i.path)),
-        };
-        if let Some(from) = from {
-            // Unchanged: from the set itself, through the same checks as the check's.
+        let key = format!("image[{k}].path");
+        if let Some(src) = src {
+            // Read once, within bounds; the copy in the staging folder is what is checked.
+            let bytes = infile::read_bytes(src, MAX_FILE_BYTES).map_err(|why| {
+                refused(&p.path, &key, format!("`{}` {why}", shown::text(&i.path)))
+            })?;
+            std::fs::write(&to, bytes).map_err(|e| Error::Write(WriteError::new(&to, e)))?;
+            copied += 1;
+        } else {
+            // Unchanged: from the set itself, through the check's own checks of an image.
             let tm = p.target.join(manifest::FILE);
             let real = golden_image(&tm, &p.target, k, &i.path)?.ok_or_else(|| {
-                refused(&p.path, &format!("image[{k}].path"), format!("`{}` is gone", shown::text(&i.path)))
+                refused(&p.path, &key, format!("`{}` is gone", shown::text(&i.path)))
             })?;
-            debug_assert!(from.exists());
-            super::stage::link_or_copy(&real, &to)?;
+            link_or_copy(&real, &to)?;
         }
         let (img, _) = load_png(&to)?;
         if manifest::pixel_hash(&img) != i.sha256 {
-            let whose = if src.is_some() { "the proposal's" } else { "the set's unchanged" };
+            let whose = if src.is_some() {
+                "the proposal's"
+            } else {
+                "the set's unchanged"
+            };
             return Err(refused(
                 &p.path,
                 &format!("image[{k}].sha256"),
@@ -228,7 +243,9 @@ fn stage(p: &Proposed, staging: &Path) -> Result<(usize, usize), Error> {
             ));
         }
     }
-    write_in_staging(&staging.join(manifest::FILE), |w| w.write_all(p.text.as_bytes()))?;
+    write_in_staging(&staging.join(manifest::FILE), |w| {
+        w.write_all(p.text.as_bytes())
+    })?;
     Ok((copied, removed))
 }
 
@@ -237,7 +254,10 @@ fn stage(p: &Proposed, staging: &Path) -> Result<(usize, usize), Error> {
 pub fn apply(opts: &ApplyOptions) -> Result<UpdateSummary, Error> {
     for (flag, p) in [("DIR", &opts.dir), ("--apply", &opts.from)] {
         if !p.is_dir() {
-            return Err(Error::Usage(format!("{flag} {}: no such folder", shown::path(p))));
+            return Err(Error::Usage(format!(
+                "{flag} {}: no such folder",
+                shown::path(p)
+            )));
         }
     }
     crate::interrupt::install();
@@ -252,7 +272,6 @@ pub fn apply(opts: &ApplyOptions) -> Result<UpdateSummary, Error> {
         summary.images += copied;
         summary.removed += removed;
         summary.sets += 1;
-        let _ = &p.from_dir;
     }
     crate::interrupt::check()?;
     for tx in staged {

@@ -12,13 +12,22 @@ use wmr_output::compare::manifest::{ImageRecord, Manifest};
 
 /// `old_text` (which reads as `old`) with the values where `new` differs from `old` written
 /// in; the result reads as `new` (checked, else an internal error).
-pub fn rewrite(old_text: &str, old: &Manifest, new: &Manifest, file: &str) -> Result<String, Error> {
+pub fn rewrite(
+    old_text: &str,
+    old: &Manifest,
+    new: &Manifest,
+    file: &str,
+) -> Result<String, Error> {
     let internal = |why: String| Error::Internal(format!("{file}: rewriting the manifest: {why}"));
     let mut doc: DocumentMut = old_text
         .parse()
         .map_err(|e| internal(format!("it no longer parses: {e}")))?;
     if new.wmr_version != old.wmr_version {
-        set(doc.as_table_mut(), "wmr_version", Value::from(new.wmr_version.as_str()));
+        set(
+            doc.as_table_mut(),
+            "wmr_version",
+            Value::from(new.wmr_version.as_str()),
+        );
     }
     let render = doc
         .get_mut("render")
@@ -26,17 +35,17 @@ pub fn rewrite(old_text: &str, old: &Manifest, new: &Manifest, file: &str) -> Re
         .ok_or_else(|| internal("no [render] table".into()))?;
     let (o, n) = (&old.render, &new.render);
     if n.adapter != o.adapter {
-        set_like(render, "adapter", Value::from(n.adapter.as_str()));
+        set(render, "adapter", Value::from(n.adapter.as_str()));
     }
     if n.stride != o.stride {
-        set_like(render, "stride", Value::from(n.stride as i64));
+        set(render, "stride", Value::from(n.stride as i64));
     }
     if n.frame_count != o.frame_count {
-        set_like(render, "frame_count", Value::from(n.frame_count as i64));
+        set(render, "frame_count", Value::from(n.frame_count as i64));
     }
     if n.frames != o.frames {
         let frames: Array = n.frames.iter().map(|&f| f as i64).collect();
-        set_like(render, "frames", Value::Array(frames));
+        set(render, "frames", Value::Array(frames));
     }
     if new.images != old.images {
         images(&mut doc, &old.images, &new.images);
@@ -44,17 +53,15 @@ pub fn rewrite(old_text: &str, old: &Manifest, new: &Manifest, file: &str) -> Re
     let text = doc.to_string();
     match Manifest::parse(&text, file) {
         Ok(m) if &m == new => Ok(text),
-        Ok(_) => Err(internal("the edited text does not read as the new manifest".into())),
+        Ok(_) => Err(internal(
+            "the edited text does not read as the new manifest".into(),
+        )),
         Err(e) => Err(internal(format!("the edited text does not read: {e}"))),
     }
 }
 
 /// Sets `key` of `t` to `v`, keeping the old value's spacing and trailing comment.
-fn set(t: &mut Table, key: &str, v: Value) {
-    set_like(t, key, v);
-}
-
-fn set_like(t: &mut dyn toml_edit::TableLike, key: &str, mut v: Value) {
+fn set(t: &mut dyn toml_edit::TableLike, key: &str, mut v: Value) {
     match t.get_mut(key).and_then(Item::as_value_mut) {
         Some(old) => {
             *v.decor_mut() = old.decor().clone();
@@ -72,7 +79,10 @@ fn set_like(t: &mut dyn toml_edit::TableLike, key: &str, mut v: Value) {
 fn images(doc: &mut DocumentMut, old: &[ImageRecord], new: &[ImageRecord]) {
     let same_paths = old.len() == new.len() && old.iter().zip(new).all(|(a, b)| a.path == b.path);
     let Some(aot) = doc.get_mut("image").and_then(Item::as_array_of_tables_mut) else {
-        doc.insert("image", Item::ArrayOfTables(new_list(new, None, &ArrayOfTables::new())));
+        doc.insert(
+            "image",
+            Item::ArrayOfTables(new_list(new, None, &ArrayOfTables::new())),
+        );
         return;
     };
     if same_paths {

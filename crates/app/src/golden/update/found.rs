@@ -144,7 +144,9 @@ impl Only {
             .filter(|(_, g)| {
                 !sets.iter().any(|s| {
                     g.is_match(&s.label)
-                        || s.images.iter().any(|r| g.is_match(format!("{}/{r}", s.label)))
+                        || s.images
+                            .iter()
+                            .any(|r| g.is_match(format!("{}/{r}", s.label)))
                 })
             })
             .map(|(p, _)| format!("`{}`", shown::text(p)))
@@ -188,7 +190,10 @@ mod tests {
     #[test]
     fn images_go_to_the_longest_label_and_patterns_must_match() {
         let dir = Path::new("g");
-        let m = [PathBuf::from("g/a/golden.toml"), PathBuf::from("g/a/b/golden.toml")];
+        let m = [
+            PathBuf::from("g/a/golden.toml"),
+            PathBuf::from("g/a/b/golden.toml"),
+        ];
         let images = [
             report("a/frames/frame_0000.png", true),
             report("a/b/frames/frame_0000.png", false),

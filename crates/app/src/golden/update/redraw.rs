@@ -103,13 +103,12 @@ fn draw(
 /// Reads the manifest's text again for the edit; it must still read as the set read.
 fn manifest_text(set: &Set) -> Result<String, Error> {
     let file = set.path.display().to_string();
-    let text =
-        wmr_base::infile::read_text(&set.path, manifest::MAX_BYTES).map_err(|why| {
-            Error::Manifest(manifest::ManifestError::Read {
-                path: set.path.clone(),
-                why: format!("the manifest {why}"),
-            })
-        })?;
+    let text = wmr_base::infile::read_text(&set.path, manifest::MAX_BYTES).map_err(|why| {
+        Error::Manifest(manifest::ManifestError::Read {
+            path: set.path.clone(),
+            why: format!("the manifest {why}"),
+        })
+    })?;
     if Manifest::parse(&text, &file).ok().as_ref() != Some(&set.manifest) {
         return Err(Error::Usage(format!(
             "{}: the manifest changed while the set was updated; run the update again",
@@ -218,9 +217,8 @@ pub fn redraw(
         let file = set.path.display().to_string();
         Some(super::edit::rewrite(&old_text, old, &new, &file)?)
     };
-    let real_dir = std::fs::canonicalize(&dir).map_err(|e| {
-        Error::Write(wmr_output::output::WriteError::new(&dir, e))
-    })?;
+    let real_dir = std::fs::canonicalize(&dir)
+        .map_err(|e| Error::Write(wmr_output::output::WriteError::new(&dir, e)))?;
     Ok(SetChange {
         label: found.label.clone(),
         dir,

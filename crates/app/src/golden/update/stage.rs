@@ -35,9 +35,8 @@ pub fn link_or_copy(from: &Path, to: &Path) -> Result<(), Error> {
 
 /// Fills `staging` with what stays of the set folder `dir`: every entry (wmr's marker,
 /// staging and lock files aside) except those in `skip` (paths relative to `dir`), files as
-/// links; returns the files skipped that existed.
-pub fn keep_rest(dir: &Path, staging: &Path, skip: &BTreeSet<String>) -> Result<usize, Error> {
-    let mut skipped = 0;
+/// links.
+pub fn keep_rest(dir: &Path, staging: &Path, skip: &BTreeSet<String>) -> Result<(), Error> {
     let mut stack = vec![(PathBuf::new(), 0usize)];
     while let Some((rel, level)) = stack.pop() {
         let from_dir = dir.join(&rel);
@@ -51,7 +50,6 @@ pub fn keep_rest(dir: &Path, staging: &Path, skip: &BTreeSet<String>) -> Result<
                 continue;
             }
             if skip.contains(&key) {
-                skipped += 1;
                 continue;
             }
             let (from, to) = (e.path(), staging.join(&r));
@@ -67,7 +65,7 @@ pub fn keep_rest(dir: &Path, staging: &Path, skip: &BTreeSet<String>) -> Result<
             }
         }
     }
-    Ok(skipped)
+    Ok(())
 }
 
 #[cfg(unix)]
@@ -77,7 +75,9 @@ fn symlink(target: &Path, at: &Path) -> Result<(), Error> {
 
 #[cfg(not(unix))]
 fn symlink(target: &Path, at: &Path) -> Result<(), Error> {
-    std::fs::copy(target, at).map(|_| ()).map_err(|e| write_err(at, e))
+    std::fs::copy(target, at)
+        .map(|_| ())
+        .map_err(|e| write_err(at, e))
 }
 
 /// Copies the drawn images of `c` into `into` (the set's staging folder, or its folder in a
@@ -104,7 +104,9 @@ pub fn in_place(c: &SetChange, staging: &Path) -> Result<usize, Error> {
     keep_rest(&c.real_dir, staging, &skip)?;
     copy_writes(c, staging)?;
     if let Some(text) = &c.new_text {
-        write_in_staging(&staging.join(manifest::FILE), |w| w.write_all(text.as_bytes()))?;
+        write_in_staging(&staging.join(manifest::FILE), |w| {
+            w.write_all(text.as_bytes())
+        })?;
     }
     Ok(removed
         .iter()

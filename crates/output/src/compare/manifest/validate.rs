@@ -176,7 +176,11 @@ fn check_select(select: Option<&str>, p: &RenderPlaces, err: Err) -> Result<(), 
             format!("{} bytes, over the limit of {MAX_SELECT_BYTES}", s.len()),
         ));
     }
-    let words: Vec<&str> = s.split(',').map(str::trim).filter(|w| !w.is_empty()).collect();
+    let words: Vec<&str> = s
+        .split(',')
+        .map(str::trim)
+        .filter(|w| !w.is_empty())
+        .collect();
     if words.is_empty() {
         return Err(err(
             at,
@@ -370,8 +374,14 @@ sha256 = "0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef"
         assert_eq!(m.render.frames, [0, 10, 20]);
         assert_eq!(Manifest::parse(&m.to_toml(), "again").unwrap(), m);
         assert_eq!(m.render.select, None, "absent in older manifests");
-        assert!(!m.to_toml().contains("select"), "and not written when absent");
-        let with = GOOD.replace("frames = [0, 10, 20]", "frames = [0, 10, 20]\nselect = \"first,5,last\"");
+        assert!(
+            !m.to_toml().contains("select"),
+            "and not written when absent"
+        );
+        let with = GOOD.replace(
+            "frames = [0, 10, 20]",
+            "frames = [0, 10, 20]\nselect = \"first,5,last\"",
+        );
         let m = Manifest::parse(&with, "g/golden.toml").unwrap();
         assert_eq!(m.render.select.as_deref(), Some("first,5,last"));
         assert_eq!(Manifest::parse(&m.to_toml(), "again").unwrap(), m);
@@ -431,11 +441,17 @@ sha256 = "0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef"
                 ":5:12: key `render.renderer`",
             ),
             (
-                ("frames = [0, 10, 20]", "frames = [0, 10, 20]\nselect = \"first,fist\""),
+                (
+                    "frames = [0, 10, 20]",
+                    "frames = [0, 10, 20]\nselect = \"first,fist\"",
+                ),
                 ":12:10: key `render.select`: `fist` is not first",
             ),
             (
-                ("frames = [0, 10, 20]", "frames = [0, 10, 20]\nselect = \" , \""),
+                (
+                    "frames = [0, 10, 20]",
+                    "frames = [0, 10, 20]\nselect = \" , \"",
+                ),
                 ":12:10: key `render.select`: is empty",
             ),
         ];
