@@ -46,6 +46,7 @@ impl Args {
             size: self.size,
             plot_size: self.plot_size,
             renderer: self.renderer.map(Into::into),
+            home: None,
         }
     }
 }

@@ -23,8 +23,8 @@ mod settings;
 pub mod update;
 
 pub use check::{
-    CheckEvent, CheckOptions, RunCheck, apply_manifest, check, check_outcome, failure_line,
-    manifest_in, manifest_renderer, summary_line,
+    CheckEvent, CheckOptions, RUNNING_VERSION, apply_manifest, check, check_outcome, failure_line,
+    manifest_in, manifest_renderer, problem_line, summary_line,
 };
 pub use settings::reselect;
 pub use update::{ApplyOptions, UpdateMode, UpdateOptions, UpdateSummary, apply, update};
@@ -65,6 +65,9 @@ pub struct GoldenOptions {
     /// `gpu` records the default tolerances. `None`: an existing set's renderer (and its
     /// tolerances), else `cpu`.
     pub renderer: Option<RendererChoice>,
+    /// Where the sets will live when `out` is not their place (a proposal of `wmr check
+    /// --update --propose`): each manifest names its scenario relative to `home/<name>`.
+    pub home: Option<PathBuf>,
 }
 
 impl GoldenOptions {
@@ -77,6 +80,7 @@ impl GoldenOptions {
             size: None,
             plot_size: None,
             renderer: None,
+            home: None,
         }
     }
 }
@@ -268,8 +272,9 @@ fn plan(args: &GoldenOptions) -> Result<Vec<Planned>, Error> {
         if let Some((w, h)) = kept.plot_size {
             (scenario.render.plot_width, scenario.render.plot_height) = (w, h);
         }
+        let home = args.home.as_ref().map_or(folder.clone(), |h| h.join(&name));
         let source = if Path::new(arg).is_file() {
-            relative(&folder, Path::new(arg))
+            relative(&home, Path::new(arg))
                 .to_string_lossy()
                 .replace('\\', "/")
         } else {

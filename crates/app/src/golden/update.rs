@@ -3,7 +3,8 @@
 //! through the check's trust boundary, drawn again with its own manifest's settings, and
 //! changed as little as it takes ([`redraw`]): the failing (or, with `--update=missing`, the
 //! missing) images written, the PNGs its new manifest does not list removed, the manifest
-//! edited in place ([`edit`]) only where a value changed. `--only` narrows the update to sets
+//! edited in place ([`edit`]) only where a value changed. `--update=missing` also writes a new
+//! set, as `wmr golden` does, for each `--scenarios` file that has none. `--only` narrows the update to sets
 //! and images by name ([`found::Only`]). The changes go into each set's folder as a
 //! transaction whose unchanged files are links of the old ones ([`stage`]), or, with
 //! `--propose OUT`, into OUT (a transaction) with the golden sets left untouched; `--apply
@@ -24,6 +25,7 @@ use std::path::{Path, PathBuf};
 use super::check::set;
 use super::check::trust::Boundary;
 use super::check::{CheckEvent, CheckOptions, check};
+use super::{GoldenOptions, write as write_sets};
 use crate::Error;
 use crate::painter::Painter;
 use found::{FoundSet, Only};
@@ -31,10 +33,10 @@ use redraw::{Pick, SetChange};
 use wmr_base::shown;
 use wmr_model::scenario::RendererChoice;
 use wmr_output::compare::ImageReport;
-use wmr_output::compare::manifest;
+use wmr_output::compare::check_report::{CheckReport, SetProblem, SetReport};
 use wmr_output::output::transaction::Transaction;
 
-/// Most manifests an update reads, and how deep it looks for them (the check's bounds).
+/// Most manifests a proposal holds, and how deep it looks for them (the check's bounds).
 const MAX_MANIFESTS: usize = 10_000;
 const MAX_DEPTH: usize = 16;
 
@@ -65,19 +67,24 @@ pub struct UpdateOptions {
 /// What an update or an apply changed, and what still fails.
 #[derive(Clone, Debug, Default)]
 pub struct UpdateSummary {
-    /// Images written (new or rewritten), sets changed, files removed.
+    /// Images written (new or rewritten), sets changed or added, files removed.
     pub images: usize,
     pub sets: usize,
     pub removed: usize,
-    /// The check's failures the update left: its image reports (a set-level failure as an
-    /// image named after the set).
+    /// The new sets' folders (`--update=missing` for scenarios without one).
+    pub added: Vec<PathBuf>,
+    /// The check's failures the update left: failing images, set-level findings (with their
+    /// set's entry), scenarios without a set.
     pub remaining: Vec<ImageReport>,
-    /// 0 when everything is now in place; else the exit code of what is left.
+    pub remaining_problems: Vec<(SetReport, SetProblem)>,
+    pub uncovered: Vec<String>,
+    /// 0 when everything is now in place; else the exit code of what is left (2 an invalid
+    /// set, 3 one that cannot be drawn here, 1 a difference).
     pub exit_code: u8,
     /// Where the changes were proposed, when they were.
     pub proposal: Option<PathBuf>,
     /// The check's own report, as it was before the update.
-    pub checked: Option<wmr_output::compare::Report>,
+    pub checked: Option<CheckReport>,
 }
 
 impl UpdateSummary {
@@ -107,6 +114,9 @@ impl UpdateSummary {
             (n, Some(_)) => s.push_str(&format!("; {} to remove", plural(n, "file"))),
             (n, None) => s.push_str(&format!("; removed {}", plural(n, "file"))),
         }
+        if !self.added.is_empty() {
+            s.push_str(&format!("; {} new", plural(self.added.len(), "set")));
+        }
         s
     }
 }
@@ -134,7 +144,7 @@ impl Painters {
 /// What `mode` and `only` pick of a set the check found, before it is read again (`Missing`
 /// is narrowed to its missing images once it is).
 fn pick(f: &FoundSet, mode: UpdateMode, only: Option<&Only>) -> Option<Pick> {
-    if f.blocked.is_some() {
+    if f.blocked {
         return None;
     }
     match (mode, only) {
@@ -194,8 +204,7 @@ pub fn update(
     };
     let report = check(&opts.check, progress)?;
     let boundary = Boundary::new(dir, opts.check.root.as_deref())?;
-    let manifests = manifest::find(dir, boundary.root(), MAX_DEPTH, MAX_MANIFESTS)?;
-    let found = found::from_images(dir, &manifests, &report.images);
+    let found = found::sets(&report);
     if let Some(o) = &only {
         o.refuse_unmatched(&found)?;
     }
@@ -217,13 +226,42 @@ pub fn update(
         }
         changes.push(redraw::redraw(&set, f, &pick, &mut painters, k)?);
     }
-    let mut summary = write(dir, &changes, proposal)?;
+    let new_sets = match opts.mode {
+        UpdateMode::Missing if only.is_none() => new_sets(dir, &report.uncovered)?,
+        _ => Vec::new(),
+    };
+    let mut summary = write(dir, &changes, &new_sets, proposal)?;
     summary.proposal = opts.propose.clone();
-    let (remaining, code) = remaining(&found, &changes);
-    summary.remaining = remaining;
-    summary.exit_code = code;
+    remaining(&mut summary, &found, &changes);
+    summary.uncovered = report
+        .uncovered
+        .iter()
+        .filter(|u| !new_sets.contains(u))
+        .cloned()
+        .collect();
+    if !summary.uncovered.is_empty() {
+        summary.exit_code = worst(summary.exit_code, 1);
+    }
     summary.checked = Some(report);
     Ok(summary)
+}
+
+/// The scenarios of `uncovered` to write new sets of into `dir`: each set's folder must not
+/// exist yet (a folder of that name belongs to another set, or to no set).
+fn new_sets(dir: &Path, uncovered: &[String]) -> Result<Vec<String>, Error> {
+    for u in uncovered {
+        let name = crate::run::load(Some(u))?.simulation.name;
+        let folder = dir.join(&name);
+        if std::fs::symlink_metadata(&folder).is_ok() {
+            return Err(Error::Usage(format!(
+                "{}: its golden set would be {}, which exists and does not draw it; give the \
+                 scenario another `name` or move that folder",
+                shown::text(u),
+                shown::path(&folder)
+            )));
+        }
+    }
+    Ok(uncovered.to_vec())
 }
 
 /// Writes the non-empty changes: into the proposal when there is one, else each set as a
@@ -231,9 +269,11 @@ pub fn update(
 fn write(
     dir: &Path,
     changes: &[SetChange],
+    new_sets: &[String],
     proposal: Option<Transaction>,
 ) -> Result<UpdateSummary, Error> {
     let mut summary = UpdateSummary::default();
+    let mut golden = GoldenOptions::new(new_sets.to_vec(), dir.to_path_buf());
     let changes: Vec<&SetChange> = changes.iter().filter(|c| !c.is_empty()).collect();
     for c in &changes {
         summary.images += c.writes.len();
@@ -244,6 +284,11 @@ fn write(
             let rel = c.dir.strip_prefix(dir).unwrap_or(Path::new(""));
             stage::propose(c, tx.path(), rel)?;
             summary.removed += c.removes.len();
+        }
+        if !new_sets.is_empty() {
+            // Drawn into the proposal, naming their scenarios as from their place in `dir`.
+            (golden.out, golden.home) = (tx.path().to_path_buf(), Some(dir.to_path_buf()));
+            add_sets(&golden, dir, &mut summary)?;
         }
         crate::interrupt::check()?;
         tx.commit()?;
@@ -261,31 +306,53 @@ fn write(
     for tx in staged {
         tx.commit()?;
     }
+    if !new_sets.is_empty() {
+        add_sets(&golden, dir, &mut summary)?;
+    }
     Ok(summary)
 }
 
+/// Writes the new sets `golden` asks for (as `wmr golden` does) and counts them; their
+/// folders are named as they will be in `dir`.
+fn add_sets(golden: &GoldenOptions, dir: &Path, s: &mut UpdateSummary) -> Result<(), Error> {
+    let written = write_sets(golden, &mut |_| {})?;
+    for w in written.sets {
+        s.images += w.images;
+        s.sets += 1;
+        let name = w.folder.file_name().unwrap_or_default();
+        s.added.push(dir.join(name));
+    }
+    Ok(())
+}
+
 /// The check's failures that the changes leave, and the exit code they ask for (0: none).
-fn remaining(found: &[FoundSet], changes: &[SetChange]) -> (Vec<ImageReport>, u8) {
-    let mut left = Vec::new();
+fn remaining(s: &mut UpdateSummary, found: &[FoundSet], changes: &[SetChange]) {
     let mut code = 0u8;
     for f in found {
         let change = changes.iter().find(|c| c.label == f.label);
-        if let Some((c, _)) = &f.blocked {
-            code = worst(code, *c);
+        for p in &f.entry.problems {
+            let fixed = change.is_some_and(|c| c.fixed_set)
+                && matches!(
+                    p,
+                    SetProblem::FrameCount { .. } | SetProblem::Version { .. }
+                );
+            if !fixed {
+                s.remaining_problems.push((f.entry.clone(), p.clone()));
+                code = worst(code, p.exit_code());
+            }
         }
         for r in &f.reports {
-            let fixed = match (change, r.name.strip_prefix(&format!("{}/", f.label))) {
-                (Some(c), Some(rel)) => c.fixed.contains(rel),
-                (Some(c), None) => c.fixed_set,
-                (None, _) => false,
-            };
-            if !fixed {
-                left.push(r.clone());
+            let rel = r
+                .name
+                .strip_prefix(&format!("{}/", f.label))
+                .unwrap_or(&r.name);
+            if !change.is_some_and(|c| c.fixed.contains(rel)) {
+                s.remaining.push(r.clone());
                 code = worst(code, 1);
             }
         }
     }
-    (left, code)
+    s.exit_code = code;
 }
 
 /// The worse of two exit codes: 2 invalid, 3 unavailable, 1 a difference, 0.

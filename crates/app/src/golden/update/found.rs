@@ -3,23 +3,25 @@
 //! version) or keeps it from being updated (an invalid or unavailable set, an orphaned one);
 //! and the `--only` patterns, which pick sets by label and images by name.
 //!
-//! Reads only the check's report and the manifests' places; knows nothing of drawing.
+//! Reads only the check's report; knows nothing of drawing.
 
 use std::collections::BTreeSet;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use globset::{GlobBuilder, GlobMatcher};
 
 use crate::Error;
 use wmr_base::shown;
 use wmr_output::compare::ImageReport;
+use wmr_output::compare::check_report::{CheckReport, SetProblem, SetReport};
 
 /// One golden set as the check found it.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct FoundSet {
-    /// The set's folder below the checked one (as the check names it).
+    /// The check's entry of the set.
+    pub entry: SetReport,
+    /// Its label and manifest, as found.
     pub label: String,
-    /// Its manifest, as found.
     pub manifest: PathBuf,
     /// Every image the check named, relative to the set's folder, and those that failed.
     pub images: BTreeSet<String>,
@@ -28,9 +30,8 @@ pub struct FoundSet {
     pub frame_count: bool,
     /// Made by another wmr version, and a failure (`--strict-version`).
     pub version: bool,
-    /// Why the set cannot be updated (invalid, unavailable, orphaned), and the exit code it
-    /// keeps asking for.
-    pub blocked: Option<(u8, String)>,
+    /// Whether the set cannot be updated (invalid, unavailable, orphaned).
+    pub blocked: bool,
     /// The check's reports of this set's failing images (what is still failing when the
     /// update leaves them).
     pub reports: Vec<ImageReport>,
@@ -39,64 +40,47 @@ pub struct FoundSet {
 impl FoundSet {
     /// Whether the check failed the set: an image, or the set as a whole.
     pub fn failed(&self) -> bool {
-        !self.failing.is_empty() || self.frame_count || self.version || self.blocked.is_some()
+        !self.failing.is_empty() || !self.entry.problems.is_empty()
     }
 }
 
-/// The label the check gives the set whose manifest is `manifest` under `dir`: the set's
-/// folder below `dir`, or the folder's own path when the set is `dir` itself.
-pub fn label(dir: &Path, manifest: &Path) -> String {
-    let folder = manifest.parent().unwrap_or(Path::new("."));
-    folder
-        .strip_prefix(dir)
-        .ok()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(folder)
-        .to_string_lossy()
-        .replace('\\', "/")
-}
-
-/// The sets of a check's image reports (names `LABEL/REL`, a set-level failure named
-/// `LABEL`), given the manifests the check found under `dir`.
-pub fn from_images(dir: &Path, manifests: &[PathBuf], images: &[ImageReport]) -> Vec<FoundSet> {
-    let mut sets: Vec<FoundSet> = manifests
+/// The sets of a check's report, in its order.
+pub fn sets(r: &CheckReport) -> Vec<FoundSet> {
+    r.sets
         .iter()
-        .map(|m| FoundSet {
-            label: label(dir, m),
-            manifest: m.clone(),
-            ..FoundSet::default()
-        })
-        .collect();
-    for i in images {
-        // The longest label the name starts with: sets may nest.
-        let best = sets
-            .iter()
-            .enumerate()
-            .filter(|(_, s)| {
-                i.name == s.label
-                    || i.name
-                        .strip_prefix(s.label.as_str())
-                        .is_some_and(|r| r.starts_with('/'))
-            })
-            .max_by_key(|(_, s)| s.label.len())
-            .map(|(k, _)| k);
-        let Some(k) = best else { continue };
-        let s = &mut sets[k];
-        if i.name == s.label {
-            // The one set-level failure a check reports as an image: the frame count.
-            s.frame_count |= !i.passed;
-        } else {
-            let rel = i.name[s.label.len() + 1..].to_string();
-            if !i.passed {
-                s.failing.insert(rel.clone());
+        .map(|s| {
+            let prefix = format!("{}/", s.label);
+            let mut f = FoundSet {
+                entry: s.clone(),
+                label: s.label.clone(),
+                manifest: PathBuf::from(&s.manifest),
+                images: BTreeSet::new(),
+                failing: BTreeSet::new(),
+                frame_count: false,
+                version: false,
+                blocked: false,
+                reports: Vec::new(),
+            };
+            for p in &s.problems {
+                match p {
+                    SetProblem::FrameCount { .. } => f.frame_count = true,
+                    SetProblem::Version { .. } => f.version = true,
+                    SetProblem::Invalid { .. }
+                    | SetProblem::Unavailable { .. }
+                    | SetProblem::Orphaned { .. } => f.blocked = true,
+                }
             }
-            s.images.insert(rel);
-        }
-        if !i.passed {
-            s.reports.push(i.clone());
-        }
-    }
-    sets
+            for i in s.images(&r.report) {
+                let rel = i.name.strip_prefix(&prefix).unwrap_or(&i.name).to_string();
+                if !i.passed {
+                    f.failing.insert(rel.clone());
+                    f.reports.push(i.clone());
+                }
+                f.images.insert(rel);
+            }
+            f
+        })
+        .collect()
 }
 
 /// The `--only` patterns: set labels or image names (`SET/frames/frame_0000.png`), globs
@@ -165,8 +149,9 @@ impl Only {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use wmr_output::compare::{Report, Tolerances};
 
-    fn report(name: &str, passed: bool) -> ImageReport {
+    fn image(name: &str, passed: bool) -> ImageReport {
         ImageReport {
             name: name.into(),
             passed,
@@ -187,22 +172,54 @@ mod tests {
         }
     }
 
+    fn entry(label: &str, first_image: usize, problems: Vec<SetProblem>) -> SetReport {
+        SetReport {
+            label: label.into(),
+            manifest: format!("g/{label}/golden.toml"),
+            scenario: None,
+            scenario_resolved: None,
+            made_by: None,
+            problems,
+            notes: Vec::new(),
+            first_image,
+            image_count: 1,
+        }
+    }
+
     #[test]
-    fn images_go_to_the_longest_label_and_patterns_must_match() {
-        let dir = Path::new("g");
-        let m = [
-            PathBuf::from("g/a/golden.toml"),
-            PathBuf::from("g/a/b/golden.toml"),
+    fn sets_and_patterns_of_a_report() {
+        let images = vec![
+            image("a/frames/frame_0000.png", true),
+            image("a/b/frames/frame_0000.png", false),
         ];
-        let images = [
-            report("a/frames/frame_0000.png", true),
-            report("a/b/frames/frame_0000.png", false),
-            report("a/b", false),
-        ];
-        let sets = from_images(dir, &m, &images);
-        assert_eq!(sets[0].label, "a");
+        let r = CheckReport {
+            report: Report {
+                expected: "g".into(),
+                actual: "drawn again".into(),
+                tolerances: Tolerances::default(),
+                passed: false,
+                images,
+                missing_in_actual: Vec::new(),
+                missing_in_expected: Vec::new(),
+            },
+            sets: vec![
+                entry("a", 0, Vec::new()),
+                entry(
+                    "a/b",
+                    1,
+                    vec![SetProblem::FrameCount {
+                        drawn: 3,
+                        golden: 2,
+                    }],
+                ),
+            ],
+            uncovered: Vec::new(),
+            wmr_version: "0".into(),
+        };
+        let sets = sets(&r);
         assert!(!sets[0].failed() && sets[0].images.len() == 1);
         assert!(sets[1].frame_count && sets[1].failing.contains("frames/frame_0000.png"));
+        assert_eq!(sets[1].manifest, PathBuf::from("g/a/b/golden.toml"));
         let only = Only::new(&["a/b/frames/*".into()]).unwrap().unwrap();
         assert!(only.image("a/b", "frames/frame_0000.png") && !only.set("a/b"));
         assert!(only.refuse_unmatched(&sets).is_ok());
