@@ -516,3 +516,58 @@ fn golden_again_keeps_the_sets_settings_unless_flags_override_them() {
     let o = wmr(t.path(), &["check", "g"]);
     assert!(o.status.success(), "{}", all(&o));
 }
+
+#[test]
+fn missing_adds_a_set_per_uncovered_scenario_and_invalid_sets_are_left_with_exit_2() {
+    let t = golden_set();
+    let other = SCENARIO.replace("spin-test", "spin-other");
+    std::fs::write(t.path().join("other.toml"), other).unwrap();
+    let o = wmr(t.path(), &["check", "g", "--scenarios", "*.toml"]);
+    assert_eq!(o.status.code(), Some(1), "{}", all(&o));
+    let o = wmr(
+        t.path(),
+        &["check", "g", "--scenarios", "*.toml", "--update=missing"],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", all(&o));
+    assert!(out(&o).contains("; 1 new set"), "{}", out(&o));
+    let m: toml::Value = toml::from_str(
+        &std::fs::read_to_string(t.path().join("g/spin-other/golden.toml")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(m["scenario"].as_str(), Some("../../other.toml"));
+    let o = wmr(t.path(), &["check", "g", "--scenarios", "*.toml"]);
+    assert!(o.status.success(), "{}", all(&o));
+    // One broken scenario: its set is left (exit 2), the other failing set is updated.
+    let broken = SCENARIO.replace("half_track", "half_trak");
+    std::fs::write(t.path().join("other.toml"), broken).unwrap();
+    change_wheel(t.path());
+    let o = wmr(t.path(), &["check", "g", "--update"]);
+    assert_eq!(o.status.code(), Some(2), "{}", all(&o));
+    assert!(out(&o).contains("FAIL spin-other: "), "{}", out(&o));
+    assert!(out(&o).contains("updated "), "{}", out(&o));
+    let failed = failing(&wmr(t.path(), &["check", "g"]));
+    let want = BTreeSet::from(["spin-other".to_string()]);
+    assert_eq!(failed, want, "no image fails any more, the broken set does");
+}
+
+#[cfg(unix)]
+#[test]
+fn a_proposal_cannot_write_through_a_linked_set_out_of_the_golden_folder() {
+    let t = golden_set();
+    change_wheel(t.path());
+    let o = wmr(t.path(), &["check", "g", "--update", "--propose", "p"]);
+    assert_eq!(o.status.code(), Some(0), "{}", all(&o));
+    // The proposal names a set `evil`, and `g/evil` leads out of `g`.
+    copy_tree(&t.path().join("p/spin-test"), &t.path().join("p/evil"));
+    let outside = tempfile::tempdir().unwrap();
+    std::os::unix::fs::symlink(outside.path(), t.path().join("g/evil")).unwrap();
+    let before = snapshot(&t.path().join("g"));
+    let o = wmr(t.path(), &["check", "g", "--apply", "p"]);
+    common::assert_refused(&o, &["p/evil/golden.toml", "is not inside"]);
+    assert_eq!(snapshot(&t.path().join("g")), before);
+    assert_eq!(
+        std::fs::read_dir(outside.path()).unwrap().count(),
+        0,
+        "nothing outside"
+    );
+}

@@ -115,7 +115,7 @@ impl UpdateSummary {
             (n, None) => s.push_str(&format!("; removed {}", plural(n, "file"))),
         }
         if !self.added.is_empty() {
-            s.push_str(&format!("; {} new", plural(self.added.len(), "set")));
+            s.push_str(&format!("; {}", plural(self.added.len(), "new set")));
         }
         s
     }
