@@ -180,13 +180,6 @@ fn plan(dir: &Path, out: &Path) -> Result<Vec<Proposed>, Error> {
         refuse_new_settings(&p)?;
         sets.push(p);
     }
-    if sets.is_empty() {
-        return Err(Error::Usage(format!(
-            "--apply {}: no {} in it (write a proposal with `wmr check DIR --update --propose OUT`)",
-            shown::path(out),
-            manifest::FILE
-        )));
-    }
     Ok(sets)
 }
 
