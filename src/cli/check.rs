@@ -280,14 +280,24 @@ fn update(args: &Args, what: UpdateArg) -> Result<Verdict, Error> {
         only: args.only.clone(),
         propose: args.propose.clone(),
     };
+    // A proposal leaves DIR as it is: the check's failures are printed as the check prints
+    // them; an update prints what it left failing after it.
+    let proposing = args.propose.is_some();
     let mut progress = Progress {
         args,
         bar: None,
-        failures: false,
+        failures: proposing,
     };
     let summary = golden::update(&opts, &mut |e| progress.event(e))?;
     if let Some(b) = progress.bar.take() {
         b.finish_and_clear();
+    }
+    if let Some(checked) = summary.checked.as_ref().filter(|_| proposing) {
+        print_check(args, checked)?;
+        if !args.quiet || summary.sets > 0 {
+            wmr_app::say!("{}", summary.line("proposed"));
+        }
+        return Ok(Verdict::from_exit_code(summary.exit_code));
     }
     let mut lines: String = summary
         .remaining_problems
@@ -302,13 +312,8 @@ fn update(args: &Args, what: UpdateArg) -> Result<Verdict, Error> {
         ));
     }
     wmr_app::out!("{}", shown::lines(&lines));
-    let verb = if args.propose.is_some() {
-        "proposed"
-    } else {
-        "updated"
-    };
     if !args.quiet || summary.exit_code != 0 {
-        wmr_app::say!("{}", summary.line(verb));
+        wmr_app::say!("{}", summary.line("updated"));
         for (path, what) in [
             (&args.report, "report (of the check before the update)"),
             (&args.html, "page"),

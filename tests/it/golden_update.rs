@@ -346,7 +346,17 @@ fn a_proposal_leaves_the_sets_untouched_and_applies_into_a_passing_check() {
     );
     common::assert_refused(&o, &["--propose", "inside the checked folder"]);
     let o = wmr(t.path(), &["check", "g", "--update", "--propose", "p"]);
-    assert_eq!(o.status.code(), Some(0), "{}", all(&o));
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "the sets still differ: {}",
+        all(&o)
+    );
+    assert_eq!(
+        failing(&o),
+        failed,
+        "the check's failures, as the check prints them"
+    );
     assert!(out(&o).contains(&format!("proposed {} images in 1 set in p", failed.len())));
     assert_eq!(snapshot(&g), before, "the sets are untouched");
     let proposed: BTreeSet<String> = snapshot(&t.path().join("p"))
@@ -394,7 +404,7 @@ fn a_hostile_proposal_is_refused_and_nothing_is_written() {
     let t = golden_set();
     change_wheel(t.path());
     let o = wmr(t.path(), &["check", "g", "--update", "--propose", "p"]);
-    assert_eq!(o.status.code(), Some(0), "{}", all(&o));
+    assert_eq!(o.status.code(), Some(1), "{}", all(&o));
     let g = t.path().join("g");
     let before = snapshot(&g);
     let frame = "spin-test/frames/frame_0000.png";
@@ -556,7 +566,7 @@ fn a_proposal_cannot_write_through_a_linked_set_out_of_the_golden_folder() {
     let t = golden_set();
     change_wheel(t.path());
     let o = wmr(t.path(), &["check", "g", "--update", "--propose", "p"]);
-    assert_eq!(o.status.code(), Some(0), "{}", all(&o));
+    assert_eq!(o.status.code(), Some(1), "{}", all(&o));
     // The proposal names a set `evil`, and `g/evil` leads out of `g`.
     copy_tree(&t.path().join("p/spin-test"), &t.path().join("p/evil"));
     let outside = tempfile::tempdir().unwrap();

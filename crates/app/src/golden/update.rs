@@ -79,7 +79,8 @@ pub struct UpdateSummary {
     pub remaining_problems: Vec<(SetReport, SetProblem)>,
     pub uncovered: Vec<String>,
     /// 0 when everything is now in place; else the exit code of what is left (2 an invalid
-    /// set, 3 one that cannot be drawn here, 1 a difference).
+    /// set, 3 one that cannot be drawn here, 1 a difference). A proposal leaves the sets as
+    /// they are: its exit code is the check's.
     pub exit_code: u8,
     /// Where the changes were proposed, when they were.
     pub proposal: Option<PathBuf>,
@@ -241,6 +242,9 @@ pub fn update(
         .collect();
     if !summary.uncovered.is_empty() {
         summary.exit_code = worst(summary.exit_code, 1);
+    }
+    if opts.propose.is_some() {
+        summary.exit_code = report.exit_code();
     }
     summary.checked = Some(report);
     Ok(summary)
