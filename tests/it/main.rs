@@ -46,6 +46,7 @@ mod golden;
 mod golden_check;
 mod golden_findings;
 mod golden_masks;
+mod golden_update;
 mod pixelmatch;
 
 // Commands end to end through the binary.

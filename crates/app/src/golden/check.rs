@@ -14,8 +14,9 @@
 mod coverage;
 mod entries;
 mod masks;
-mod set;
-mod trust;
+pub(super) mod set;
+pub(super) mod trust;
+mod words;
 
 use std::path::{Path, PathBuf};
 
@@ -25,11 +26,12 @@ use crate::painter::Painter;
 use crate::run::RunOutcome;
 use wmr_base::shown;
 use wmr_model::scenario::{RendererChoice, Scenario};
-use wmr_output::compare::check_report::{CheckReport, SetProblem, SetReport, counts_line};
+use wmr_output::compare::check_report::{CheckReport, SetProblem, SetReport};
 use wmr_output::compare::manifest::{self, ImageRecord, Manifest};
 use wmr_output::compare::{ImageReport, Report, Tolerances, compare_images_masked, load_png};
 
 pub use entries::RUNNING_VERSION;
+pub use words::{failure_line, problem_line, summary_line};
 
 /// What `wmr check` is asked to check and write.
 #[derive(Clone, Debug, Default)]
@@ -429,44 +431,6 @@ pub fn check(
     }
     outputs.commit()?;
     Ok(report)
-}
-
-/// A failing image's line: its measures when it was compared, else why it was not. The name
-/// (from file names and the manifest) is shown escaped: it cannot start a line of its own.
-pub fn failure_line(i: &ImageReport) -> String {
-    let name = shown::text(&i.name);
-    if i.width == 0 {
-        format!("FAIL {name}: {}\n", shown::text(&i.failures.join("; ")))
-    } else {
-        wmr_output::compare::report::image_line(&ImageReport {
-            name: name.into_owned(),
-            ..i.clone()
-        })
-    }
-}
-
-/// `3 of 615 images differ in 2 of 30 sets; 1 set could not be checked`, or `all 615 images
-/// match in 30 sets` ([`counts_line`]: images and set-level findings counted apart).
-pub fn summary_line(r: &CheckReport) -> String {
-    counts_line(r)
-}
-
-/// The line of a set-level finding.
-///
-/// A finding of several lines (a scenario error quotes its line) keeps its first line on the
-/// `FAIL` line and indents the others, each escaped on its own, so none can begin a line.
-pub fn problem_line(set: &SetReport, p: &SetProblem) -> String {
-    let words = p.words();
-    let mut lines = words.lines();
-    let mut s = format!(
-        "FAIL {}: {}\n",
-        shown::text(&set.label),
-        shown::text(lines.next().unwrap_or_default())
-    );
-    for more in lines {
-        s.push_str(&format!("    {}\n", shown::text(more)));
-    }
-    s
 }
 
 /// Checks every manifest under `opts.dir`, telling `progress` of each set as it is checked.
