@@ -273,8 +273,9 @@ fn a_bad_mask_is_bad_input_naming_its_line_and_key() {
         std::fs::write(&path, &original).unwrap();
         let first = add_masks(t.path(), &format!("[[mask]]\n{mask}"));
         let o = wmr(t.path(), &["check", "g"]);
-        assert_eq!(o.status.code(), Some(2), "{mask}: {}", err(&o));
-        let e = err(&o);
+        // A set's error entry: reported with the findings, on stdout.
+        let e = format!("{}{}", String::from_utf8_lossy(&o.stdout), err(&o));
+        assert_eq!(o.status.code(), Some(2), "{mask}: {e}");
         let at = format!("golden.toml:{}:", first + line_in);
         assert!(
             e.contains(&at) && e.contains(want),
@@ -292,10 +293,10 @@ fn a_bad_mask_is_bad_input_naming_its_line_and_key() {
     std::fs::write(&path, &original).unwrap();
     add_masks(t.path(), "[[mask]]\nelement = \"robot\"\nrun = \"other\"\n");
     let o = wmr(t.path(), &["check", "g", "-q"]);
-    assert_eq!(o.status.code(), Some(2), "{}", err(&o));
+    let e = format!("{}{}", String::from_utf8_lossy(&o.stdout), err(&o));
+    assert_eq!(o.status.code(), Some(2), "{e}");
     assert!(
-        err(&o).contains("golden.toml: key `mask[0].run`: no run named `other`"),
-        "{}",
-        err(&o)
+        e.contains("golden.toml: key `mask[0].run`: no run named `other`"),
+        "{e}"
     );
 }
