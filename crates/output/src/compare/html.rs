@@ -42,7 +42,7 @@ impl Sources<'_> {
 
 pub use wmr_base::markup::escape;
 
-const STYLE: &str = r#"
+pub(super) const STYLE: &str = r#"
 body { font: 15px/1.45 system-ui, -apple-system, "Segoe UI", sans-serif; margin: 1.5em 2em;
   color: #1d1d1f; background: #fff; }
 h1 { font-size: 1.5em; margin: 0 0 .3em; }
@@ -81,7 +81,7 @@ figure img { display: block; width: 100%; height: auto; image-rendering: pixelat
 [hidden] { display: none !important; }
 "#;
 
-const SCRIPT: &str = r#"
+pub(super) const SCRIPT: &str = r#"
 (function () {
   var filters = document.getElementById('filters');
   var buttons = filters.querySelectorAll('button');
@@ -139,7 +139,7 @@ pub fn write(r: &Report, src: &Sources, out: &mut dyn Write) -> io::Result<()> {
     }
     let mut budget = MAX_EMBEDDED_BYTES;
     for (k, i) in failing.iter().enumerate() {
-        write_failing(out, r, src, i, k < embedded, &mut budget)?;
+        write_failing(out, (r, src), i, k < embedded, &mut budget, "")?;
     }
     if failing.len() > embedded {
         writeln!(
@@ -154,7 +154,7 @@ pub fn write(r: &Report, src: &Sources, out: &mut dyn Write) -> io::Result<()> {
     writeln!(out, "<script>{SCRIPT}</script>\n</body>\n</html>")
 }
 
-fn badge(passed: bool) -> &'static str {
+pub(super) fn badge(passed: bool) -> &'static str {
     if passed {
         "<span class=\"pass-badge\">pass</span>"
     } else {
@@ -163,7 +163,7 @@ fn badge(passed: bool) -> &'static str {
 }
 
 /// The tolerances applied, in one sentence.
-fn tolerances(r: &Report) -> String {
+pub(super) fn tolerances(r: &Report) -> String {
     let t = &r.tolerances;
     if t.exact {
         return "Tolerance: identical pixels (--exact).".into();
@@ -202,14 +202,15 @@ const NUMBER_HEADS: &str = "<th class=\"n\">max channel diff</th>\
     <th class=\"n\">FLIP mean</th><th class=\"n\">size</th>";
 
 /// One failing image: its name, why it failed, its numbers and (when `pictures`) its expected,
-/// actual and difference pictures.
-fn write_failing(
+/// actual and difference pictures, then `extra` (markup made by the caller). An image that was
+/// not measured (missing, unreadable) has neither numbers nor pictures.
+pub(super) fn write_failing(
     out: &mut dyn Write,
-    r: &Report,
-    src: &Sources,
+    (r, src): (&Report, &Sources),
     i: &ImageReport,
     pictures: bool,
     budget: &mut u64,
+    extra: &str,
 ) -> io::Result<()> {
     let name = escape(&i.name);
     writeln!(
@@ -221,15 +222,19 @@ fn write_failing(
     for f in &i.failures {
         writeln!(out, "<li>{}</li>", escape(f))?;
     }
-    writeln!(
-        out,
-        "</ul>\n<table><tr>{NUMBER_HEADS}</tr><tr>{}</tr></table>",
-        numbers(i)
-    )?;
+    writeln!(out, "</ul>")?;
+    let measured = i.width > 0;
+    if measured {
+        writeln!(
+            out,
+            "<table><tr>{NUMBER_HEADS}</tr><tr>{}</tr></table>",
+            numbers(i)
+        )?;
+    }
     for n in &i.notes {
         writeln!(out, "<p class=\"note\">{}</p>", escape(n))?;
     }
-    if pictures {
+    if pictures && measured {
         match load_pictures(r, src, i) {
             Ok(p) if p.iter().map(|b| b.len() as u64).sum::<u64>() <= *budget => {
                 *budget -= p.iter().map(|b| b.len() as u64).sum::<u64>();
@@ -246,7 +251,7 @@ fn write_failing(
             )?,
         }
     }
-    writeln!(out, "</article>")
+    writeln!(out, "{extra}</article>")
 }
 
 /// The expected, actual and difference PNGs of a failing image: the files compared, and the
@@ -304,7 +309,7 @@ fn write_pictures(out: &mut dyn Write, name: &str, pngs: &[Vec<u8>; 3]) -> io::R
 }
 
 /// The files on one side only.
-fn write_missing(out: &mut dyn Write, r: &Report) -> io::Result<()> {
+pub(super) fn write_missing(out: &mut dyn Write, r: &Report) -> io::Result<()> {
     for (names, what) in [
         (&r.missing_in_actual, "Missing from actual"),
         (&r.missing_in_expected, "New files (not in expected)"),
@@ -326,7 +331,7 @@ fn write_missing(out: &mut dyn Write, r: &Report) -> io::Result<()> {
 }
 
 /// The passing images, one table row each.
-fn write_passing(out: &mut dyn Write, r: &Report) -> io::Result<()> {
+pub(super) fn write_passing(out: &mut dyn Write, r: &Report) -> io::Result<()> {
     let passing: Vec<&ImageReport> = r.images.iter().filter(|i| i.passed).collect();
     if passing.is_empty() {
         return Ok(());

@@ -4,14 +4,21 @@
 //! Writes difference images, a JSON report, a markdown summary and an HTML page. Knows nothing
 //! of robots.
 
+pub mod accept;
+pub mod check_html;
+pub mod check_markdown;
 pub mod check_report;
+#[cfg(test)]
+mod fixtures;
 pub mod flip;
 pub mod html;
 pub mod input;
+pub mod links;
 pub mod manifest;
 pub mod parallel;
 mod paths;
 pub mod pixelmatch;
+pub mod pr_comment;
 pub mod report;
 
 use std::path::PathBuf;

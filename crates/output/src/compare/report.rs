@@ -6,7 +6,7 @@ use std::path::Path;
 use super::{ImageReport, Report};
 
 /// How the FLIP mean reads in a report: its value, or why it was not computed.
-fn flip_mean(i: &ImageReport) -> String {
+pub(super) fn flip_mean(i: &ImageReport) -> String {
     i.flip_mean
         .map_or_else(|| "not needed".to_string(), |m| format!("{m:.5}"))
 }
@@ -128,21 +128,16 @@ pub fn counts_line(r: &Report) -> String {
 }
 
 /// A markdown summary for a CI job summary: the counts, a table of the failing images (with
-/// thumbnails of their strips and links to the difference images, relative to `report_path`,
-/// where `diff_dir` holds them) and missing files, and the passing images in one collapsed
+/// thumbnails of their strips and links to the difference images, relative to the folder of
+/// `report_path` ([`super::links`]), where `diff_dir` holds them) and missing files, and the passing images in one collapsed
 /// list.
 pub fn markdown(r: &Report, report_path: &Path, diff_dir: Option<&Path>) -> String {
-    let base = report_path.parent().unwrap_or(Path::new(""));
+    let base = super::links::report_folder(report_path);
     let link = |rel: &str| -> String {
-        let Some(d) = diff_dir else {
-            return url_path(rel);
-        };
-        let full = d.join(rel);
-        let p = full
-            .strip_prefix(base)
-            .map(|p| p.to_path_buf())
-            .unwrap_or(full);
-        url_path(&p.to_string_lossy().replace('\\', "/"))
+        match diff_dir {
+            Some(d) => super::links::link(&base, &d.join(rel)),
+            None => url_path(rel),
+        }
     };
     let mut s = String::new();
     let _ = writeln!(
@@ -209,7 +204,7 @@ pub fn markdown(r: &Report, report_path: &Path, diff_dir: Option<&Path>) -> Stri
 }
 
 /// The passing images: a count, and their names in a collapsed list.
-fn passing_list(s: &mut String, r: &Report) {
+pub(super) fn passing_list(s: &mut String, r: &Report) {
     let passing: Vec<&str> = r
         .images
         .iter()
