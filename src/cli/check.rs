@@ -7,6 +7,7 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use super::compare::CheckArgs;
+use wmr_app::compare::check_markdown::ReportMode;
 use wmr_app::compare::manifest::Manifest;
 use wmr_app::compare::{Coverage, Report};
 use wmr_app::golden::{self, CheckEvent, CheckOptions, RunCheck, failure_line, summary_line};
@@ -39,6 +40,51 @@ pub struct Args {
     /// Print the report as JSON on stdout.
     #[arg(long)]
     pub json: bool,
+    /// How the --report links: `local` links the difference images and page relative to the
+    /// report's folder; `summary` (for "$GITHUB_STEP_SUMMARY", which cannot show the runner's
+    /// files) links none and names each image's files inside the artifact, linking
+    /// --artifact-url.
+    #[arg(long, value_enum, default_value_t = ReportModeArg::Local)]
+    pub report_mode: ReportModeArg,
+    /// The page listing the CI artifact that holds the difference images and the page;
+    /// default: "$GITHUB_SERVER_URL/$GITHUB_REPOSITORY/actions/runs/$GITHUB_RUN_ID" when
+    /// those are set.
+    #[arg(long, value_name = "URL", value_parser = parse_url)]
+    pub artifact_url: Option<String>,
+    /// Write a compact Markdown body for a sticky pull-request comment (a `<!-- wmr-check -->`
+    /// marker line, the counts, the failing names, the command that accepts them).
+    #[arg(long, value_name = "FILE")]
+    pub pr_comment: Option<PathBuf>,
+}
+
+/// `--report-mode`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ReportModeArg {
+    Local,
+    Summary,
+}
+
+/// An `http://` or `https://` URL of printable characters, at most 2,000 bytes.
+fn parse_url(s: &str) -> Result<String, String> {
+    let scheme = s.starts_with("https://") || s.starts_with("http://");
+    if !scheme || s.len() > 2000 || s.chars().any(|c| c.is_control() || c.is_whitespace()) {
+        return Err(
+            "expected an http:// or https:// URL without spaces (at most 2,000 bytes)".into(),
+        );
+    }
+    Ok(s.to_string())
+}
+
+/// The run's page on GitHub Actions, from the variables every job has; `None` elsewhere.
+fn github_run_url() -> Option<String> {
+    let var = |k: &str| std::env::var(k).ok().filter(|v| !v.is_empty());
+    let url = format!(
+        "{}/{}/actions/runs/{}",
+        var("GITHUB_SERVER_URL")?.trim_end_matches('/'),
+        var("GITHUB_REPOSITORY")?,
+        var("GITHUB_RUN_ID")?
+    );
+    parse_url(&url).ok()
 }
 
 impl Args {
@@ -49,6 +95,13 @@ impl Args {
             diff_dir: self.diff_dir.clone(),
             report: self.report.clone(),
             html: self.html.clone(),
+            pr_comment: self.pr_comment.clone(),
+            report_mode: match self.report_mode {
+                ReportModeArg::Local => ReportMode::Local,
+                ReportModeArg::Summary => ReportMode::Summary,
+            },
+            artifact_url: self.artifact_url.clone().or_else(github_run_url),
+            dir_arg: self.dir.to_string_lossy().into_owned(),
         }
     }
 }
@@ -135,7 +188,11 @@ fn print_check(args: &Args, report: &Report) -> Result<(), Error> {
         wmr_app::say!("{}", summary_line(report));
     }
     let loud = !args.quiet || failed > 0;
-    for (path, what) in [(&args.report, "report"), (&args.html, "page")] {
+    for (path, what) in [
+        (&args.report, "report"),
+        (&args.html, "page"),
+        (&args.pr_comment, "pr comment"),
+    ] {
         if let Some(p) = path.as_ref().filter(|_| loud) {
             note(format!("{what}: {}", shown::path(p)));
         }

@@ -43,6 +43,7 @@ mod compare;
 mod compare_flip;
 mod golden;
 mod golden_check;
+mod golden_reports;
 mod pixelmatch;
 
 // Commands end to end through the binary.

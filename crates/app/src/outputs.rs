@@ -1,19 +1,41 @@
 //! The files a comparison writes besides its lines (`wmr check`, `wmr compare`, `wmr run
-//! --check`), each a transaction: the folder of difference images, the markdown report and the
-//! HTML page.
+//! --check`), each a transaction: the folder of difference images, the markdown report, the
+//! HTML page and (`wmr check`) the pull-request comment.
 
 use std::path::Path;
 
 use crate::Error;
-use wmr_output::output::transaction::Transaction;
+use wmr_output::compare::check_markdown::{self, MarkdownOptions, ReportMode};
+use wmr_output::compare::check_report::CheckReport;
+use wmr_output::compare::{check_html, html, pr_comment};
+use wmr_output::output::{self, transaction::Transaction};
 
 /// What a comparison writes besides its lines, each a transaction begun before it starts: the
-/// folder of difference images (holding exactly this comparison's), the markdown report and
-/// the HTML page. Put in place together once the comparison is complete; dropped, none is.
+/// folder of difference images (holding exactly this comparison's), the markdown report, the
+/// HTML page and the pull-request comment. Put in place together once the comparison is
+/// complete; dropped, none is.
 pub(crate) struct ReportOutputs {
     pub(crate) diff: Option<Transaction>,
     pub(crate) report: Option<Transaction>,
     pub(crate) html: Option<Transaction>,
+    pub(crate) pr_comment: Option<Transaction>,
+}
+
+/// What `wmr check`'s written reports need besides the check: the paths as given (links are
+/// made from them) and how the Markdown may link.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct CheckReportsIn<'a> {
+    /// The checked folder (the golden images the page shows), and as given on the command
+    /// line (for the accept commands).
+    pub(crate) dir: &'a Path,
+    pub(crate) dir_arg: &'a str,
+    /// The run's images kept for the page (with `--html`).
+    pub(crate) kept: Option<&'a Path>,
+    pub(crate) report: Option<&'a Path>,
+    pub(crate) diff_dir: Option<&'a Path>,
+    pub(crate) html: Option<&'a Path>,
+    pub(crate) mode: ReportMode,
+    pub(crate) artifact_url: Option<&'a str>,
 }
 
 impl ReportOutputs {
@@ -24,10 +46,21 @@ impl ReportOutputs {
         report: Option<&Path>,
         html: Option<&Path>,
     ) -> Result<Self, Error> {
+        Self::begin_with_comment(diff_dir, report, html, None)
+    }
+
+    /// [`Self::begin`] and `--pr-comment`.
+    pub(crate) fn begin_with_comment(
+        diff_dir: Option<&Path>,
+        report: Option<&Path>,
+        html: Option<&Path>,
+        pr_comment: Option<&Path>,
+    ) -> Result<Self, Error> {
         let named = [
             ("--diff-dir", diff_dir),
             ("--report", report),
             ("--html", html),
+            ("--pr-comment", pr_comment),
         ];
         let abs = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
         for (i, (flag, path)) in named.iter().enumerate() {
@@ -46,7 +79,40 @@ impl ReportOutputs {
             diff: diff_dir.map(Transaction::folder).transpose()?,
             report: report.map(Transaction::file).transpose()?,
             html: html.map(Transaction::file).transpose()?,
+            pr_comment: pr_comment.map(Transaction::file).transpose()?,
         })
+    }
+
+    /// Writes `wmr check`'s Markdown report, page and pull-request comment (those claimed)
+    /// into their staging files; [`Self::commit`] puts them in place.
+    pub(crate) fn write_check(&self, c: &CheckReport, w: &CheckReportsIn) -> Result<(), Error> {
+        if let (Some(md), Some(tx)) = (w.report, &self.report) {
+            let text = check_markdown::markdown(
+                c,
+                &MarkdownOptions {
+                    report_path: md,
+                    diff_dir: w.diff_dir,
+                    html: w.html,
+                    mode: w.mode,
+                    artifact_url: w.artifact_url,
+                    dir_arg: w.dir_arg,
+                },
+            );
+            output::write_atomically(tx.path(), |f| f.write_all(text.as_bytes()))?;
+        }
+        if let (Some(tx), Some(kept)) = (&self.html, w.kept) {
+            let src = html::Sources {
+                expected: w.dir,
+                actual: kept,
+                diff_dir: self.diff_path(),
+            };
+            output::write_atomically(tx.path(), |f| check_html::write(c, &src, w.dir_arg, f))?;
+        }
+        if let Some(tx) = &self.pr_comment {
+            let text = pr_comment::body(c, w.dir_arg, w.artifact_url);
+            output::write_atomically(tx.path(), |f| f.write_all(text.as_bytes()))?;
+        }
+        Ok(())
     }
 
     /// Where the difference images go: the diff folder's staging folder.
@@ -55,7 +121,10 @@ impl ReportOutputs {
     }
 
     pub(crate) fn commit(self) -> Result<(), Error> {
-        for tx in [self.diff, self.report, self.html].into_iter().flatten() {
+        for tx in [self.diff, self.report, self.html, self.pr_comment]
+            .into_iter()
+            .flatten()
+        {
             tx.commit()?;
         }
         Ok(())

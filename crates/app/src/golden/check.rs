@@ -36,6 +36,14 @@ pub struct CheckOptions {
     pub report: Option<PathBuf>,
     /// A self-contained HTML page of the check.
     pub html: Option<PathBuf>,
+    /// A Markdown body for a sticky pull-request comment.
+    pub pr_comment: Option<PathBuf>,
+    /// How the Markdown report links (`summary`: no runner-local files).
+    pub report_mode: wmr_output::compare::check_markdown::ReportMode,
+    /// The page listing the CI artifact with the difference images and the page.
+    pub artifact_url: Option<String>,
+    /// `dir` as given on the command line, for the accept commands (empty: `dir` shown).
+    pub dir_arg: String,
 }
 
 /// What a check tells its caller while it runs, for progress and for failures shown as soon
@@ -365,10 +373,11 @@ pub fn check(
     }
     crate::interrupt::install();
     // Every output claimed before the check, so one wmr must not write is refused first.
-    let outputs = crate::outputs::ReportOutputs::begin(
+    let outputs = crate::outputs::ReportOutputs::begin_with_comment(
         opts.diff_dir.as_deref(),
         opts.report.as_deref(),
         opts.html.as_deref(),
+        opts.pr_comment.as_deref(),
     )?;
     let kept = opts.html.as_ref().map(|_| Scratch::new(usize::MAX));
     // The difference images go into the diff folder's staging folder.
@@ -376,22 +385,44 @@ pub fn check(
     let keep = kept.as_ref().map(|k| k.0.as_path());
     let report = check_dir(opts, diff_staging, keep, progress)?;
     crate::interrupt::check()?;
-    if let (Some(md), Some(tx)) = (&opts.report, &outputs.report) {
-        let text = wmr_output::compare::report::markdown(&report, md, opts.diff_dir.as_deref());
-        wmr_output::output::write_atomically(tx.path(), |w| w.write_all(text.as_bytes()))?;
-    }
-    if let (Some(tx), Some(kept)) = (&outputs.html, &kept) {
-        let src = wmr_output::compare::html::Sources {
-            expected: &opts.dir,
-            actual: &kept.0,
-            diff_dir: diff_staging,
-        };
-        wmr_output::output::write_atomically(tx.path(), |w| {
-            wmr_output::compare::html::write(&report, &src, w)
-        })?;
-    }
+    let checked = wmr_output::compare::check_report::CheckReport {
+        report: report.clone(),
+        sets: Vec::new(),
+        uncovered: Vec::new(),
+        wmr_version: env!("CARGO_PKG_VERSION").into(),
+    };
+    write_reports(opts, &outputs, &checked, keep)?;
     outputs.commit()?;
     Ok(report)
+}
+
+/// Writes the Markdown report, the page and the pull-request comment of `c` (those asked for)
+/// into `outputs`' staging files; `kept` holds the run's images for the page.
+fn write_reports(
+    opts: &CheckOptions,
+    outputs: &crate::outputs::ReportOutputs,
+    c: &wmr_output::compare::check_report::CheckReport,
+    kept: Option<&Path>,
+) -> Result<(), Error> {
+    let shown_dir = opts.dir.to_string_lossy();
+    let dir_arg = if opts.dir_arg.is_empty() {
+        &shown_dir
+    } else {
+        opts.dir_arg.as_str()
+    };
+    outputs.write_check(
+        c,
+        &crate::outputs::CheckReportsIn {
+            dir: &opts.dir,
+            dir_arg,
+            kept,
+            report: opts.report.as_deref(),
+            diff_dir: opts.diff_dir.as_deref(),
+            html: opts.html.as_deref(),
+            mode: opts.report_mode,
+            artifact_url: opts.artifact_url.as_deref(),
+        },
+    )
 }
 
 /// A failing image's line: its measures when it was compared, else why it was not. The name

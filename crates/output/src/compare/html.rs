@@ -202,8 +202,8 @@ const NUMBER_HEADS: &str = "<th class=\"n\">max channel diff</th>\
     <th class=\"n\">FLIP mean</th><th class=\"n\">size</th>";
 
 /// One failing image: its name, why it failed, its numbers and (when `pictures`) its expected,
-/// actual and difference pictures, then `extra` (markup made by the caller). An image that was
-/// not measured (missing, unreadable) has neither numbers nor pictures.
+/// actual and difference pictures, with `extra` (markup made by the caller) under its name. An
+/// image that was not measured (missing, unreadable) has neither numbers nor pictures.
 pub(super) fn write_failing(
     out: &mut dyn Write,
     (r, src): (&Report, &Sources),
@@ -215,7 +215,7 @@ pub(super) fn write_failing(
     let name = escape(&i.name);
     writeln!(
         out,
-        "<article class=\"failing\" id=\"img-{}\">\n<h3>{name} {}</h3>\n<ul class=\"failures\">",
+        "<article class=\"failing\" id=\"img-{}\">\n<h3>{name} {}</h3>\n{extra}<ul class=\"failures\">",
         url_path(&i.name),
         badge(false)
     )?;
@@ -251,7 +251,7 @@ pub(super) fn write_failing(
             )?,
         }
     }
-    writeln!(out, "{extra}</article>")
+    writeln!(out, "</article>")
 }
 
 /// The expected, actual and difference PNGs of a failing image: the files compared, and the
