@@ -26,7 +26,7 @@ pub(crate) struct ReportOutputs {
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct CheckReportsIn<'a> {
     /// The checked folder (the golden images the page shows), and as given on the command
-    /// line (for the accept commands).
+    /// line (for the accept commands; empty: the folder shown).
     pub(crate) dir: &'a Path,
     pub(crate) dir_arg: &'a str,
     /// The run's images kept for the page (with `--html`).
@@ -36,6 +36,22 @@ pub(crate) struct CheckReportsIn<'a> {
     pub(crate) html: Option<&'a Path>,
     pub(crate) mode: ReportMode,
     pub(crate) artifact_url: Option<&'a str>,
+}
+
+impl<'a> CheckReportsIn<'a> {
+    /// What `opts` asks for; `kept` holds the run's images for the page.
+    pub(crate) fn of(opts: &'a crate::golden::CheckOptions, kept: Option<&'a Path>) -> Self {
+        Self {
+            dir: &opts.dir,
+            dir_arg: &opts.dir_arg,
+            kept,
+            report: opts.report.as_deref(),
+            diff_dir: opts.diff_dir.as_deref(),
+            html: opts.html.as_deref(),
+            mode: opts.report_mode,
+            artifact_url: opts.artifact_url.as_deref(),
+        }
+    }
 }
 
 impl ReportOutputs {
@@ -86,6 +102,12 @@ impl ReportOutputs {
     /// Writes `wmr check`'s Markdown report, page and pull-request comment (those claimed)
     /// into their staging files; [`Self::commit`] puts them in place.
     pub(crate) fn write_check(&self, c: &CheckReport, w: &CheckReportsIn) -> Result<(), Error> {
+        let shown = w.dir.to_string_lossy();
+        let dir_arg = if w.dir_arg.is_empty() {
+            &shown
+        } else {
+            w.dir_arg
+        };
         if let (Some(md), Some(tx)) = (w.report, &self.report) {
             let text = check_markdown::markdown(
                 c,
@@ -95,7 +117,7 @@ impl ReportOutputs {
                     html: w.html,
                     mode: w.mode,
                     artifact_url: w.artifact_url,
-                    dir_arg: w.dir_arg,
+                    dir_arg,
                 },
             );
             output::write_atomically(tx.path(), |f| f.write_all(text.as_bytes()))?;
@@ -106,10 +128,10 @@ impl ReportOutputs {
                 actual: kept,
                 diff_dir: self.diff_path(),
             };
-            output::write_atomically(tx.path(), |f| check_html::write(c, &src, w.dir_arg, f))?;
+            output::write_atomically(tx.path(), |f| check_html::write(c, &src, dir_arg, f))?;
         }
         if let Some(tx) = &self.pr_comment {
-            let text = pr_comment::body(c, w.dir_arg, w.artifact_url);
+            let text = pr_comment::body(c, dir_arg, w.artifact_url);
             output::write_atomically(tx.path(), |f| f.write_all(text.as_bytes()))?;
         }
         Ok(())

@@ -391,38 +391,9 @@ pub fn check(
         uncovered: Vec::new(),
         wmr_version: env!("CARGO_PKG_VERSION").into(),
     };
-    write_reports(opts, &outputs, &checked, keep)?;
+    outputs.write_check(&checked, &crate::outputs::CheckReportsIn::of(opts, keep))?;
     outputs.commit()?;
     Ok(report)
-}
-
-/// Writes the Markdown report, the page and the pull-request comment of `c` (those asked for)
-/// into `outputs`' staging files; `kept` holds the run's images for the page.
-fn write_reports(
-    opts: &CheckOptions,
-    outputs: &crate::outputs::ReportOutputs,
-    c: &wmr_output::compare::check_report::CheckReport,
-    kept: Option<&Path>,
-) -> Result<(), Error> {
-    let shown_dir = opts.dir.to_string_lossy();
-    let dir_arg = if opts.dir_arg.is_empty() {
-        &shown_dir
-    } else {
-        opts.dir_arg.as_str()
-    };
-    outputs.write_check(
-        c,
-        &crate::outputs::CheckReportsIn {
-            dir: &opts.dir,
-            dir_arg,
-            kept,
-            report: opts.report.as_deref(),
-            diff_dir: opts.diff_dir.as_deref(),
-            html: opts.html.as_deref(),
-            mode: opts.report_mode,
-            artifact_url: opts.artifact_url.as_deref(),
-        },
-    )
 }
 
 /// A failing image's line: its measures when it was compared, else why it was not. The name
