@@ -43,10 +43,12 @@ mod compare;
 mod compare_flip;
 mod golden;
 mod golden_check;
+mod golden_findings;
 mod golden_reports;
 mod pixelmatch;
 
 // Commands end to end through the binary.
+mod action;
 mod cli;
 mod cli_mutations;
 mod sweep;

@@ -96,8 +96,8 @@ pub fn write(c: &CheckReport, src: &Sources, dir_arg: &str, out: &mut dyn Write)
         out,
         "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
          <meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n\
-         <title>Golden check: {verdict}</title>\n<style>{STYLE}{CHECK_STYLE}</style>\n</head>\n\
-         <body>\n<h1>Golden check: {}</h1>\n<p class=\"summary\"><strong>{}</strong></p>\n\
+         <title>Image comparison: {verdict}</title>\n<style>{STYLE}{CHECK_STYLE}</style>\n</head>\n\
+         <body>\n<h1>Image comparison: {}</h1>\n<p class=\"summary\"><strong>{}</strong></p>\n\
          <p class=\"muted\">Checked <code>{}</code> with wmr {}. {}</p>\n\
          <div id=\"filters\" hidden>Show: <button type=\"button\" data-filter=\"failing\">\
          Failing only</button><button type=\"button\" data-filter=\"all\">All images</button></div>\n\

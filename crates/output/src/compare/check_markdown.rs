@@ -3,7 +3,8 @@
 //! (as `wmr compare`'s), the passing images collapsed, and the commands that accept what failed.
 //! Two modes: `local` links the difference images relative to the report's own folder;
 //! `summary` (a CI job summary, which cannot show the runner's files) links none and names each
-//! image's files inside the artifact instead, linking the artifact's page when known. Bounded
+//! image's files inside the artifact instead (the difference folder's name, then the file's
+//! path in it; the page's file name), linking the artifact's page when known. Bounded
 //! however large the check. Knows nothing of how the check was made.
 
 use std::fmt::Write as _;
@@ -60,9 +61,16 @@ pub fn code_block(text: &str) -> String {
     format!("{fence}sh\n{text}\n{fence}\n")
 }
 
-/// A path as written, with `/` between its parts.
-fn slashed(p: &Path) -> String {
-    p.to_string_lossy().replace('\\', "/")
+/// Where a file written below `folder` lies inside an artifact that uploads that folder (or
+/// the folder holding it): the folder's own name, then `rel` (`diffs/SET/frames/x.strip.png`
+/// for `--diff-dir "$RUNNER_TEMP/report/diffs"` as for `--diff-dir diffs`), with `/` between
+/// the parts.
+fn in_artifact(folder: &Path, rel: &str) -> String {
+    let name = links::absolute(folder)
+        .file_name()
+        .map(|n| format!("{}/", n.to_string_lossy()))
+        .unwrap_or_default();
+    format!("{name}{}", rel.replace('\\', "/"))
 }
 
 /// `[artifact](URL)` when the URL is known, else `the artifact`.
@@ -92,7 +100,7 @@ fn link_target(url: &str) -> String {
 pub fn markdown(c: &CheckReport, o: &MarkdownOptions) -> String {
     let mut s = String::new();
     let verdict = if c.passed() { "pass" } else { "FAIL" };
-    let _ = writeln!(s, "## Golden check: {verdict}\n");
+    let _ = writeln!(s, "## Image comparison: {verdict}\n");
     let _ = writeln!(s, "**{}**\n", markdown_escape(&counts_line(c)));
     where_things_are(&mut s, o);
     set_problems(&mut s, c);
@@ -123,7 +131,7 @@ fn where_things_are(s: &mut String, o: &MarkdownOptions) {
         ReportMode::Summary => writeln!(
             s,
             "The HTML report {} in {} shows every failing image and the boxes to accept them.\n",
-            markdown_escape(&slashed(html)),
+            markdown_escape(&html.file_name().unwrap_or_default().to_string_lossy()),
             artifact_words(o.artifact_url)
         ),
     };
@@ -219,8 +227,8 @@ fn pictures(i: &ImageReport, o: &MarkdownOptions) -> String {
         }
         ReportMode::Summary => format!(
             "{} and {} in {}",
-            markdown_escape(&slashed(&d.join(strip))),
-            markdown_escape(&slashed(&d.join(diff))),
+            markdown_escape(&in_artifact(d, strip)),
+            markdown_escape(&in_artifact(d, diff)),
             artifact_words(o.artifact_url)
         ),
     }

@@ -188,9 +188,10 @@ fn a_summary_links_no_file_of_the_runner() {
         "{text}"
     );
     assert!(
-        text.contains("The HTML report out/r.html in the artifact"),
+        text.contains("The HTML report r.html in the artifact"),
         "{text}"
     );
+    assert!(!md.contains("runner"), "no path of the runner: {md}");
     o.artifact_url = None;
     let md = markdown(&c, &o);
     assert!(targets(&md).is_empty(), "{md}");
