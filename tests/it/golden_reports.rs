@@ -392,3 +392,95 @@ fn the_page_gives_the_command_for_the_ticked_images() {
     std::fs::copy(&shot, &keep).unwrap();
     eprintln!("screenshot: {}", keep.display());
 }
+
+#[test]
+fn sets_that_fail_as_sets_are_entries_of_their_own_in_every_report() {
+    let t = failing_set();
+    let p = t.path();
+    // A second set whose scenario then gets a typo, a third whose run draws more frames.
+    let bob = SCENARIO.replace("spin-test", "bob");
+    let carol = SCENARIO.replace("spin-test", "carol");
+    std::fs::write(p.join("bob.toml"), &bob).unwrap();
+    std::fs::write(p.join("carol.toml"), &carol).unwrap();
+    for s in ["bob.toml", "carol.toml"] {
+        let o = wmr(
+            p,
+            &[
+                "golden",
+                s,
+                "--out",
+                "g",
+                "--size",
+                "120x120",
+                "--plot-size",
+                "160x120",
+                "-q",
+            ],
+        );
+        assert!(o.status.success(), "{}", err(&o));
+    }
+    std::fs::write(p.join("bob.toml"), bob.replace("half_track", "half_trak")).unwrap();
+    std::fs::write(
+        p.join("carol.toml"),
+        carol.replace("duration = 10.0", "duration = 12.0"),
+    )
+    .unwrap();
+    let o = wmr(
+        p,
+        &[
+            "check",
+            "g",
+            "--diff-dir",
+            "d",
+            "--report",
+            "r.md",
+            "--html",
+            "r.html",
+            "--pr-comment",
+            "pr.md",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", err(&o));
+    let md = std::fs::read_to_string(p.join("r.md")).unwrap();
+    let line = md
+        .lines()
+        .find(|l| l.starts_with("- **bob**: "))
+        .unwrap_or_else(|| panic!("{md}"));
+    assert!(
+        line.contains("half\\_trak") && line.ends_with("(manifest g/bob/golden.toml)"),
+        "{line}"
+    );
+    let carol_line = md
+        .lines()
+        .find(|l| l.starts_with("- **carol**: "))
+        .unwrap_or_else(|| panic!("{md}"));
+    assert!(carol_line.contains("frames"), "{carol_line}");
+    assert!(
+        !md.contains("| bob |") && !md.contains("| 0 | 0 (0.0000 %)"),
+        "{md}"
+    );
+    assert!(md.contains("wmr check g --update --only carol\n"), "{md}");
+    assert!(
+        !md.contains("--only bob"),
+        "a broken scenario is fixed, not accepted: {md}"
+    );
+    assert_eq!(
+        assert_links_resolve(p, "r.md") % 3,
+        1,
+        "three per image and the page"
+    );
+
+    let page = std::fs::read_to_string(p.join("r.html")).unwrap();
+    assert!(page.contains("<article class=\"failing set-problem\" id=\"set-bob\">"));
+    assert!(page.contains("<article class=\"failing set-problem\" id=\"set-carol\">"));
+    assert!(
+        !page.contains("0 x 0") && !page.contains("not a PNG file"),
+        "{page}"
+    );
+    assert!(page.contains("data-only=\"carol\""), "the set's own box");
+    assert!(!page.contains("data-only=\"bob\""));
+
+    let b = std::fs::read_to_string(p.join("pr.md")).unwrap();
+    assert!(b.contains("- set **bob**: g/bob/golden.toml"), "{b}");
+    assert!(b.contains("- set **carol**: "), "{b}");
+}

@@ -19,6 +19,7 @@ use super::{ImageReport, accept};
 
 const CHECK_STYLE: &str = r#"
 article.set-problem { border-left-color: #b26a00; }
+article.set-problem li { white-space: pre-wrap; font-family: ui-monospace, monospace; font-size: .9em; }
 .accept { margin: .5em 0 0; }
 .accept-box { font-weight: 600; cursor: pointer; }
 .accept-box input { transform: scale(1.25); margin-right: .4em; }
@@ -45,7 +46,7 @@ const ACCEPT_SCRIPT: &str = r#"
     panel.dataset.ticked = String(words.length);
     what.textContent = words.length
       ? 'This command accepts the ' + words.length + ' ticked (each set\u2019s settings kept):'
-      : 'Tick the images and sets to accept. With none ticked, this command accepts everything that failed:';
+      : 'Tick the images and sets to accept. With none ticked, this command accepts every failing image (each set\u2019s settings kept):';
     copied.textContent = '';
   }
   document.querySelectorAll('.accept-static').forEach(function (e) { e.hidden = true; });
@@ -114,7 +115,7 @@ pub fn write(c: &CheckReport, src: &Sources, dir_arg: &str, out: &mut dyn Write)
         let all = accept::command(dir_arg, &[]);
         writeln!(
             out,
-            "<p class=\"accept-static\">Accept everything that failed (each set's settings \
+            "<p class=\"accept-static\">Accept every failing image (each set's settings \
              kept): <code>{}</code></p>\n<section id=\"accept-panel\" hidden>\
              <h2>Accept</h2>\n<p id=\"accept-what\"></p>\n<pre><code id=\"accept-command\" \
              data-base=\"{}\">{}</code></pre>\n<button type=\"button\" id=\"accept-copy\">Copy\
@@ -268,6 +269,10 @@ mod tests {
         );
         assert!(html.contains("<li>scenarios/erin.toml</li>"));
         assert!(html.contains("340 pixels masked"));
+        assert!(
+            html.contains("key `half_trak`\n    5 | half_trak = 0.5</li>"),
+            "the whole message"
+        );
         // Two failing images and the frame-count set; the invalid set has no box.
         assert_eq!(html.matches("class=\"accept-tick\"").count(), 3);
         assert!(html.contains(

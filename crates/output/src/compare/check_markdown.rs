@@ -45,6 +45,12 @@ pub struct MarkdownOptions<'a> {
     pub dir_arg: &'a str,
 }
 
+/// The first line of a message (a scenario error's excerpt of its file follows on the next
+/// lines, which a Markdown list item would run together), [`clip`]ped.
+pub fn headline(text: &str) -> String {
+    clip(text.lines().next().unwrap_or_default())
+}
+
 /// `text` cut to [`MAX_MESSAGE_CHARS`] characters, with `...` when cut.
 pub fn clip(text: &str) -> String {
     match text.char_indices().nth(MAX_MESSAGE_CHARS) {
@@ -159,7 +165,7 @@ fn set_problems(s: &mut String, c: &CheckReport) {
     list(
         s,
         sets.iter().map(|x| {
-            let words: Vec<String> = x.problems.iter().map(|p| p.words()).collect();
+            let words: Vec<String> = x.problems.iter().map(|p| headline(&p.words())).collect();
             format!(
                 "**{}**: {} (manifest {})",
                 markdown_escape(&x.label),
@@ -180,7 +186,7 @@ fn notes(s: &mut String, c: &CheckReport) {
             format!(
                 "{}: {}",
                 markdown_escape(&x.label),
-                markdown_escape(&clip(n))
+                markdown_escape(&headline(n))
             )
         })
         .collect();
@@ -280,7 +286,7 @@ fn accept_commands(s: &mut String, c: &CheckReport, dir_arg: &str) {
     );
     let _ = writeln!(
         s,
-        "### Accept\n\nTo accept everything that failed (each set's settings kept), or one set:\n"
+        "### Accept\n\nTo accept every failing image (each set's settings kept), or one set's:\n"
     );
     s.push_str(&code_block(&lines.join("\n")));
     if sets.len() > MAX_LISTED {

@@ -142,6 +142,11 @@ fn sets_notes_and_scenarios_are_lines_of_their_own() {
         "{text}"
     );
     assert!(text.contains("judy-swerve: goldens/judy-swerve/golden.toml: key `scenario`"));
+    assert!(
+        text.contains("key `half_trak` (manifest goldens/judy-swerve/golden.toml)"),
+        "the headline only, on the set's line: {text}"
+    );
+    assert!(!text.contains("5 | half_trak"), "{text}");
     assert!(text.contains("alice: made by wmr 0.0.9, checked by wmr 0.1.0"));
     assert!(text.contains("scenarios/erin.toml"));
     // Images only in the table: no row for a set.

@@ -107,7 +107,7 @@ pub(crate) fn mixed() -> CheckReport {
             vec![SetProblem::Invalid {
                 message: "goldens/judy-swerve/golden.toml: key `scenario`: \
                           ../../scenarios/judy-swerve.toml (scenarios/judy-swerve.toml): \
-                          no such file"
+                          scenarios/judy-swerve.toml:5:1: key `half_trak`\n    5 | half_trak = 0.5"
                     .into(),
             }],
         ),

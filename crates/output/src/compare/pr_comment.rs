@@ -7,7 +7,7 @@
 use std::fmt::Write as _;
 
 use super::accept;
-use super::check_markdown::{artifact_words, clip, code_block};
+use super::check_markdown::{artifact_words, clip, code_block, headline};
 use super::check_report::{CheckReport, counts_line};
 use super::report::markdown_escape;
 
@@ -52,7 +52,7 @@ pub fn body(c: &CheckReport, dir_arg: &str, artifact_url: Option<&str>) -> Strin
     if accept::anything_to_accept(c) {
         let _ = writeln!(
             s,
-            "To accept every failing image and set (each set's settings kept; `--only NAME,...` picks some):\n"
+            "To accept the failing images (each set's settings kept; `--only NAME,...` picks some):\n"
         );
         s.push_str(&code_block(&clip(&accept::command(dir_arg, &[]))));
         s.push('\n');
@@ -62,13 +62,11 @@ pub fn body(c: &CheckReport, dir_arg: &str, artifact_url: Option<&str>) -> Strin
         .iter()
         .filter(|x| !x.problems.is_empty())
         .map(|x| {
-            let words: Vec<String> = x.problems.iter().map(|p| p.words()).collect();
-            let words = clip(&words.join("; "));
-            let words: String = words.chars().take(MAX_NAME_CHARS).collect();
+            let words: Vec<String> = x.problems.iter().map(|p| headline(&p.words())).collect();
             format!(
                 "set **{}**: {}",
                 shown_name(&x.label),
-                markdown_escape(&words)
+                shown_name(&words.join("; "))
             )
         })
         .collect();
