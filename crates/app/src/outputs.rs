@@ -152,3 +152,55 @@ impl ReportOutputs {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use wmr_output::compare::accept;
+
+    /// Names a folder can hold: glob characters, commas, quotes, white space, control
+    /// characters, a leading dash.
+    const NAMES: &[&str] = &[
+        "carol-mecanum/frames/frame_0000.png",
+        "my set/plots/path.png",
+        "a*b?[c]{d,e}\\f!/frames/x.png",
+        "-rf",
+        " lead and trail ",
+        "it's \"q\" $(x) `y` ;&|<>",
+        "new\nline\tand\x1besc",
+        "ψ/фрейм.png",
+    ];
+
+    #[test]
+    fn each_accept_word_is_one_shell_word_that_matches_exactly_its_name() {
+        for name in NAMES {
+            let pattern = accept::only_pattern(name);
+            let glob = globset::GlobBuilder::new(pattern.trim())
+                .literal_separator(true)
+                .build()
+                .unwrap_or_else(|e| panic!("{name:?}: {pattern}: {e}"))
+                .compile_matcher();
+            assert!(glob.is_match(name), "{name:?} by {pattern}");
+            assert!(!glob.is_match(format!("x{name}")), "{pattern}");
+            assert!(!pattern.contains(','), "{pattern}");
+            // The shell reads the quoted word back as the pattern, whole.
+            let Ok(out) = std::process::Command::new("bash")
+                .args(["-c", &format!("printf '%s\\0' {}", accept::only_word(name))])
+                .output()
+            else {
+                continue; // no bash here
+            };
+            assert_eq!(out.stdout, format!("{pattern}\0").into_bytes(), "{name:?}");
+        }
+        let cmd = accept::command("my goldens", &NAMES[..3]);
+        let out = std::process::Command::new("bash")
+            .args(["-c", &format!("printf '%s\\n' {}", &cmd["wmr ".len()..])])
+            .output();
+        if let Ok(out) = out {
+            let words = String::from_utf8(out.stdout).unwrap();
+            let words: Vec<&str> = words.lines().collect();
+            assert_eq!(words[..4], ["check", "my goldens", "--update", "--only"]);
+            assert_eq!(words.len(), 5, "one word for the list: {words:?}");
+            assert_eq!(words[4].split(',').count(), 3);
+        }
+    }
+}

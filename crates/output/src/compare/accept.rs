@@ -40,19 +40,23 @@ pub fn shell_quote(text: &str) -> String {
 }
 
 /// `name` as an `--only` pattern that matches it literally: each glob character in a class of
-/// its own (`[*]`), a `,` (which separates patterns) and a `\` as `?` (one character, which they
-/// are), and a leading `-` as `[-]` so the list is never read as a flag.
+/// its own (`[*]`), a `,` (which separates patterns), a `\` and white space at either end (which
+/// `--only` trims) as `?` (one character, which they are), and a leading `-` as `[-]` so the
+/// list is never read as a flag.
 pub fn only_pattern(name: &str) -> String {
     let mut s = String::with_capacity(name.len());
+    let last = name.chars().count().saturating_sub(1);
     for (k, c) in name.chars().enumerate() {
         match c {
-            '*' | '?' | '[' | ']' | '{' | '}' | '!' => {
+            '*' | '?' | '[' | ']' | '{' | '}' => {
                 s.push('[');
                 s.push(c);
                 s.push(']');
             }
             '-' if k == 0 => s.push_str("[-]"),
             ',' | '\\' => s.push('?'),
+            // `--only` trims its patterns.
+            c if c.is_whitespace() && (k == 0 || k == last) => s.push('?'),
             c => s.push(c),
         }
     }
@@ -128,6 +132,7 @@ mod tests {
         assert_eq!(only_pattern("a/frames/x.png"), "a/frames/x.png");
         assert_eq!(only_pattern("a*[b]{c}?"), "a[*][[]b[]][{]c[}][?]");
         assert_eq!(only_pattern("-set,x"), "[-]set?x");
+        assert_eq!(only_pattern(" a b\\!"), "?a b?!");
         assert_eq!(
             command("goldens", &["a/frames/x.png", "my set"]),
             "wmr check goldens --update --only a/frames/x.png,'my set'"
