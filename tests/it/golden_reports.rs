@@ -143,6 +143,16 @@ fn every_link_of_the_report_resolves_from_its_own_folder() {
         let n = assert_links_resolve(t.path(), report);
         assert!(n >= 4, "thumbnails, links and the page: {n}");
     }
+    // A report folder reached through a link to a deeper folder: the links are the ones a
+    // browser follows from where the file really is.
+    std::fs::create_dir_all(t.path().join("a/b")).unwrap();
+    std::os::unix::fs::symlink("a/b", t.path().join("deep")).unwrap();
+    let o = wmr(
+        t.path(),
+        &["check", "g", "--diff-dir", "diffs", "--report", "deep/s.md"],
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", err(&o));
+    assert!(assert_links_resolve(t.path(), "deep/s.md") >= 3);
     let md = std::fs::read_to_string(t.path().join("sub/summary.md")).unwrap();
     assert!(md.contains("](../diffs/spin-test/frames/"), "{md}");
     assert!(md.contains("[HTML report](../r.html)"), "{md}");

@@ -21,8 +21,8 @@ pub(crate) struct ReportOutputs {
     pub(crate) pr_comment: Option<Transaction>,
 }
 
-/// What `wmr check`'s written reports need besides the check: the paths as given (links are
-/// made from them) and how the Markdown may link.
+/// What `wmr check`'s written reports need besides the check and the outputs' own places
+/// (their links are made between those, as they will be once put in place).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct CheckReportsIn<'a> {
     /// The checked folder (the golden images the page shows), and as given on the command
@@ -31,27 +31,8 @@ pub(crate) struct CheckReportsIn<'a> {
     pub(crate) dir_arg: &'a str,
     /// The run's images kept for the page (with `--html`).
     pub(crate) kept: Option<&'a Path>,
-    pub(crate) report: Option<&'a Path>,
-    pub(crate) diff_dir: Option<&'a Path>,
-    pub(crate) html: Option<&'a Path>,
     pub(crate) mode: ReportMode,
     pub(crate) artifact_url: Option<&'a str>,
-}
-
-impl<'a> CheckReportsIn<'a> {
-    /// What `opts` asks for; `kept` holds the run's images for the page.
-    pub(crate) fn of(opts: &'a crate::golden::CheckOptions, kept: Option<&'a Path>) -> Self {
-        Self {
-            dir: &opts.dir,
-            dir_arg: &opts.dir_arg,
-            kept,
-            report: opts.report.as_deref(),
-            diff_dir: opts.diff_dir.as_deref(),
-            html: opts.html.as_deref(),
-            mode: opts.report_mode,
-            artifact_url: opts.artifact_url.as_deref(),
-        }
-    }
 }
 
 impl ReportOutputs {
@@ -108,13 +89,13 @@ impl ReportOutputs {
         } else {
             w.dir_arg
         };
-        if let (Some(md), Some(tx)) = (w.report, &self.report) {
+        if let Some(tx) = &self.report {
             let text = check_markdown::markdown(
                 c,
                 &MarkdownOptions {
-                    report_path: md,
-                    diff_dir: w.diff_dir,
-                    html: w.html,
+                    report_path: tx.target(),
+                    diff_dir: self.diff.as_ref().map(Transaction::target),
+                    html: self.html.as_ref().map(Transaction::target),
                     mode: w.mode,
                     artifact_url: w.artifact_url,
                     dir_arg,

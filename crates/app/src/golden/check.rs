@@ -414,7 +414,14 @@ pub fn check(
     report.uncovered = coverage::uncovered(&matched, &drawn);
     report.report.passed = report.passed();
     crate::interrupt::check()?;
-    outputs.write_check(&report, &crate::outputs::CheckReportsIn::of(opts, keep))?;
+    let reports = crate::outputs::CheckReportsIn {
+        dir: &opts.dir,
+        dir_arg: &opts.dir_arg,
+        kept: keep,
+        mode: opts.report_mode,
+        artifact_url: opts.artifact_url.as_deref(),
+    };
+    outputs.write_check(&report, &reports)?;
     outputs.commit()?;
     Ok(report)
 }
