@@ -1,7 +1,8 @@
 //! `wmr check DIR`: its flags, turned into [`wmr_app::golden::CheckOptions`], and what it prints:
 //! each failing image as soon as its set is checked (above a progress bar on a terminal), the
 //! summary or the JSON report, and where the report, page and difference images are. Also the
-//! lines of `wmr run --check DIR` where DIR holds a manifest ([`run_check`]).
+//! lines of `wmr run --check DIR` where DIR holds a manifest ([`run_check`]). With `--update`,
+//! `--propose OUT` or `--apply OUT`, what the update changed and what still fails.
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -11,7 +12,10 @@ use wmr_app::compare::Coverage;
 use wmr_app::compare::check_markdown::ReportMode;
 use wmr_app::compare::check_report::CheckReport;
 use wmr_app::compare::manifest::Manifest;
-use wmr_app::golden::{self, CheckEvent, CheckOptions, failure_line, problem_line, summary_line};
+use wmr_app::golden::{
+    self, ApplyOptions, CheckEvent, CheckOptions, UpdateMode, UpdateOptions, failure_line,
+    problem_line, summary_line,
+};
 use wmr_app::run::RunOutcome;
 use wmr_app::{Error, Verdict, shown};
 
@@ -63,6 +67,49 @@ pub struct Args {
     /// marker line, the counts, the failing names, the command that accepts them).
     #[arg(long, value_name = "FILE")]
     pub pr_comment: Option<PathBuf>,
+    /// Accept what fails into the golden sets, with each manifest's own settings kept:
+    /// `failing` (the default) rewrites the failing images and removes PNGs the new manifest
+    /// does not list; `missing` only draws listed images missing from their folders.
+    #[arg(
+        long,
+        value_enum,
+        value_name = "WHAT",
+        num_args = 0..=1,
+        default_missing_value = "failing",
+        require_equals = true,
+        conflicts_with = "json"
+    )]
+    pub update: Option<UpdateArg>,
+    /// With --update: only the sets (by label, `carol-mecanum`) and images (by name,
+    /// `carol-mecanum/frames/frame_0000.png`) named; globs allowed.
+    #[arg(
+        long,
+        value_name = "PATTERN",
+        value_delimiter = ',',
+        requires = "update"
+    )]
+    pub only: Vec<String>,
+    /// With --update: write the changed images and manifests into OUT (their paths below DIR
+    /// mirrored), leaving DIR untouched; `--apply OUT` puts them in place.
+    #[arg(long, value_name = "OUT", requires = "update")]
+    pub propose: Option<PathBuf>,
+    /// Put a proposal written by --propose (e.g. a CI artifact) into the sets of DIR; it is
+    /// checked as untrusted input first.
+    #[arg(
+        long,
+        value_name = "OUT",
+        conflicts_with_all = ["update", "json", "diff_dir", "report", "html", "root"]
+    )]
+    pub apply: Option<PathBuf>,
+}
+
+/// `--update`'s values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum UpdateArg {
+    /// Everything that fails.
+    Failing,
+    /// Only listed images missing from their folders.
+    Missing,
 }
 
 /// `--report-mode`.
@@ -121,6 +168,8 @@ impl Args {
 struct Progress<'a> {
     args: &'a Args,
     bar: Option<indicatif::ProgressBar>,
+    /// Print failures as they are found (not while updating: what is left is printed after).
+    failures: bool,
 }
 
 impl Progress<'_> {
@@ -155,6 +204,9 @@ impl Progress<'_> {
                     .filter(|_| !args.quiet)
                     .map(|n| format!("note: {n}\n"))
                     .collect();
+                if !self.failures {
+                    lines.clear();
+                }
                 let anything = !(lines.is_empty() && note.is_empty());
                 if anything && !args.json {
                     let out = shown::lines(&format!("{note}{lines}")).into_owned();
@@ -172,7 +224,17 @@ impl Progress<'_> {
 }
 
 pub fn execute(args: &Args) -> Result<Verdict, Error> {
-    let mut progress = Progress { args, bar: None };
+    if let Some(from) = &args.apply {
+        return apply(args, from);
+    }
+    if let Some(what) = args.update {
+        return update(args, what);
+    }
+    let mut progress = Progress {
+        args,
+        bar: None,
+        failures: true,
+    };
     let report = golden::check(&args.options(), &mut |e| progress.event(e))?;
     if let Some(b) = progress.bar.take() {
         b.finish_and_clear();
@@ -261,4 +323,76 @@ pub fn print_run_check(checked: &CheckReport, quiet: bool) -> Verdict {
         wmr_app::outln!("{}", summary_line(checked));
     }
     Verdict::from_exit_code(checked.exit_code())
+}
+
+/// `wmr check DIR --update[=WHAT] [--only ...] [--propose OUT]`: the check, then the update;
+/// prints what is still failing and what changed (nothing with -q when all is in place).
+fn update(args: &Args, what: UpdateArg) -> Result<Verdict, Error> {
+    let opts = UpdateOptions {
+        check: args.options(),
+        mode: match what {
+            UpdateArg::Failing => UpdateMode::Failing,
+            UpdateArg::Missing => UpdateMode::Missing,
+        },
+        only: args.only.clone(),
+        propose: args.propose.clone(),
+    };
+    // A proposal leaves DIR as it is: the check's failures are printed as the check prints
+    // them; an update prints what it left failing after it.
+    let proposing = args.propose.is_some();
+    let mut progress = Progress {
+        args,
+        bar: None,
+        failures: proposing,
+    };
+    let summary = golden::update(&opts, &mut |e| progress.event(e))?;
+    if let Some(b) = progress.bar.take() {
+        b.finish_and_clear();
+    }
+    if let Some(checked) = summary.checked.as_ref().filter(|_| proposing) {
+        print_check(args, checked)?;
+        if !args.quiet || summary.sets > 0 {
+            wmr_app::say!("{}", summary.line("proposed"));
+        }
+        return Ok(Verdict::from_exit_code(summary.exit_code));
+    }
+    let mut lines: String = summary
+        .remaining_problems
+        .iter()
+        .map(|(set, p)| problem_line(set, p))
+        .collect();
+    lines.extend(summary.remaining.iter().map(failure_line));
+    for u in &summary.uncovered {
+        lines.push_str(&format!(
+            "FAIL {}: no golden set draws this scenario\n",
+            shown::text(u)
+        ));
+    }
+    wmr_app::out!("{}", shown::lines(&lines));
+    if !args.quiet || summary.exit_code != 0 {
+        wmr_app::say!("{}", summary.line("updated"));
+        for (path, what) in [
+            (&args.report, "report (of the check before the update)"),
+            (&args.html, "page"),
+            (&args.pr_comment, "pr comment"),
+        ] {
+            if let Some(p) = path {
+                wmr_app::say!("{what}: {}", shown::path(p));
+            }
+        }
+    }
+    Ok(Verdict::from_exit_code(summary.exit_code))
+}
+
+/// `wmr check DIR --apply OUT`.
+fn apply(args: &Args, from: &Path) -> Result<Verdict, Error> {
+    let opts = ApplyOptions {
+        dir: args.dir.clone(),
+        from: from.to_path_buf(),
+    };
+    let summary = golden::apply(&opts)?;
+    if !args.quiet {
+        wmr_app::say!("{}", summary.line("applied"));
+    }
+    Ok(Verdict::from_exit_code(summary.exit_code))
 }

@@ -47,6 +47,7 @@ mod golden_check;
 mod golden_findings;
 mod golden_masks;
 mod golden_reports;
+mod golden_update;
 mod pixelmatch;
 
 // Commands end to end through the binary.
