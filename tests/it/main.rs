@@ -46,6 +46,7 @@ mod golden;
 mod golden_check;
 mod golden_findings;
 mod golden_masks;
+mod golden_reports;
 mod golden_update;
 mod pixelmatch;
 

@@ -52,6 +52,14 @@ pub struct CheckOptions {
     pub scenarios: Vec<String>,
     /// A set made by another wmr version fails instead of carrying a note.
     pub strict_version: bool,
+    /// A Markdown body for a sticky pull-request comment.
+    pub pr_comment: Option<PathBuf>,
+    /// How the Markdown report links (`summary`: no runner-local files).
+    pub report_mode: wmr_output::compare::check_markdown::ReportMode,
+    /// The page listing the CI artifact with the difference images and the page.
+    pub artifact_url: Option<String>,
+    /// `dir` as given on the command line, for the accept commands (empty: `dir` shown).
+    pub dir_arg: String,
 }
 
 /// What a check tells its caller while it runs, for progress and for failures shown as soon
@@ -396,10 +404,11 @@ pub fn check(
     let matched = coverage::expand(&opts.scenarios)?;
     crate::interrupt::install();
     // Every output claimed before the check, so one wmr must not write is refused first.
-    let outputs = crate::outputs::ReportOutputs::begin(
+    let outputs = crate::outputs::ReportOutputs::begin_with_comment(
         opts.diff_dir.as_deref(),
         opts.report.as_deref(),
         opts.html.as_deref(),
+        opts.pr_comment.as_deref(),
     )?;
     let kept = opts.html.as_ref().map(|_| Scratch::new(usize::MAX));
     // The difference images go into the diff folder's staging folder.
@@ -414,21 +423,14 @@ pub fn check(
     report.uncovered = coverage::uncovered(&matched, &drawn);
     report.report.passed = report.passed();
     crate::interrupt::check()?;
-    if let (Some(md), Some(tx)) = (&opts.report, &outputs.report) {
-        let text =
-            wmr_output::compare::report::markdown(&report.report, md, opts.diff_dir.as_deref());
-        wmr_output::output::write_atomically(tx.path(), |w| w.write_all(text.as_bytes()))?;
-    }
-    if let (Some(tx), Some(kept)) = (&outputs.html, &kept) {
-        let src = wmr_output::compare::html::Sources {
-            expected: &opts.dir,
-            actual: &kept.0,
-            diff_dir: diff_staging,
-        };
-        wmr_output::output::write_atomically(tx.path(), |w| {
-            wmr_output::compare::html::write(&report.report, &src, w)
-        })?;
-    }
+    let reports = crate::outputs::CheckReportsIn {
+        dir: &opts.dir,
+        dir_arg: &opts.dir_arg,
+        kept: keep,
+        mode: opts.report_mode,
+        artifact_url: opts.artifact_url.as_deref(),
+    };
+    outputs.write_check(&report, &reports)?;
     outputs.commit()?;
     Ok(report)
 }
