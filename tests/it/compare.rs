@@ -499,16 +499,9 @@ fn made_up_report(failing: usize, passing: usize) -> wmr_app::compare::Report {
         height: 8,
         max_channel_diff: if passed { 0 } else { 255 },
         diff_pixels: if passed { 0 } else { 3 },
-        diff_ratio: 0.0,
-        aa_pixels: 0,
-        flip_mean: None,
-        flip_percentiles: Vec::new(),
-        notes: Vec::new(),
         diff_image: (!passed).then(|| name.replace(".png", ".diff.png")),
         strip_image: (!passed).then(|| name.replace(".png", ".strip.png")),
-        masked: Vec::new(),
-        masked_pixels: 0,
-        name,
+        ..wmr_app::compare::ImageReport::unmeasured(name)
     };
     let mut images: Vec<_> = (0..failing)
         .map(|k| image(format!("fail_{k:03}.png"), false))

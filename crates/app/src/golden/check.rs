@@ -299,29 +299,7 @@ fn failed(name: String, why: String) -> ImageReport {
     ImageReport {
         passed: false,
         failures: vec![why],
-        ..unmeasured(name)
-    }
-}
-
-/// A report of an image that was not compared pixel by pixel: no measures, no size.
-fn unmeasured(name: String) -> ImageReport {
-    ImageReport {
-        name,
-        passed: true,
-        failures: Vec::new(),
-        width: 0,
-        height: 0,
-        max_channel_diff: 0,
-        diff_pixels: 0,
-        diff_ratio: 0.0,
-        aa_pixels: 0,
-        flip_mean: None,
-        flip_percentiles: Vec::new(),
-        notes: Vec::new(),
-        diff_image: None,
-        strip_image: None,
-        masked: Vec::new(),
-        masked_pixels: 0,
+        ..ImageReport::unmeasured(name)
     }
 }
 
@@ -364,7 +342,7 @@ fn check_image(
             notes: vec!["identical pixels (SHA-256)".into()],
             masked,
             masked_pixels,
-            ..unmeasured(name)
+            ..ImageReport::unmeasured(name)
         });
     }
     if expected.dimensions() != actual.dimensions() {

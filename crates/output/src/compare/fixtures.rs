@@ -20,14 +20,9 @@ pub(crate) fn image(set: &str, frame: usize, passed: bool) -> ImageReport {
         max_channel_diff: if passed { 0 } else { 200 },
         diff_pixels: if passed { 0 } else { 12 },
         diff_ratio: if passed { 0.0 } else { 12.0 / 640_000.0 },
-        aa_pixels: 0,
-        flip_mean: None,
-        flip_percentiles: Vec::new(),
-        notes: Vec::new(),
         diff_image: (!passed).then(|| format!("{rel}.diff.png")),
         strip_image: (!passed).then(|| format!("{rel}.strip.png")),
-        masked: Vec::new(),
-        masked_pixels: 0,
+        ..ImageReport::unmeasured(String::new())
     }
 }
 

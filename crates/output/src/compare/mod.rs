@@ -143,6 +143,31 @@ pub struct ImageReport {
     pub masked_pixels: u64,
 }
 
+impl ImageReport {
+    /// A passing report of an image that was not compared pixel by pixel: no measures, no
+    /// size, nothing masked. Callers set what they know (`..ImageReport::unmeasured(name)`).
+    pub fn unmeasured(name: String) -> Self {
+        Self {
+            name,
+            passed: true,
+            failures: Vec::new(),
+            width: 0,
+            height: 0,
+            max_channel_diff: 0,
+            diff_pixels: 0,
+            diff_ratio: 0.0,
+            aa_pixels: 0,
+            flip_mean: None,
+            flip_percentiles: Vec::new(),
+            notes: Vec::new(),
+            diff_image: None,
+            strip_image: None,
+            masked: Vec::new(),
+            masked_pixels: 0,
+        }
+    }
+}
+
 /// The pixel-by-pixel comparison (pixelmatch's count), with a mark per pixel when `marks`.
 fn pixel_diff(
     expected: &RgbaImage,

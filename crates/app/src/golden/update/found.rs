@@ -153,22 +153,8 @@ mod tests {
 
     fn image(name: &str, passed: bool) -> ImageReport {
         ImageReport {
-            name: name.into(),
             passed,
-            failures: Vec::new(),
-            width: 0,
-            height: 0,
-            max_channel_diff: 0,
-            diff_pixels: 0,
-            diff_ratio: 0.0,
-            aa_pixels: 0,
-            flip_mean: None,
-            flip_percentiles: Vec::new(),
-            notes: Vec::new(),
-            diff_image: None,
-            strip_image: None,
-            masked: Vec::new(),
-            masked_pixels: 0,
+            ..ImageReport::unmeasured(name.into())
         }
     }
 

@@ -338,10 +338,11 @@ fn check_images(m: &Manifest, places: &[ImagePlaces], err: Err) -> Result<(), Lo
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::super::{Manifest, ManifestError};
 
-    const GOOD: &str = r#"wmr_version = "1.0.0"
+    /// A valid manifest the validation tests edit (the masks' tests too).
+    pub(in super::super) const GOOD: &str = r#"wmr_version = "1.0.0"
 scenario = "lecture10-spin"
 
 [render]

@@ -198,25 +198,7 @@ fn check_images(
 mod tests {
     use super::super::{Manifest, ManifestError, MaskRecord};
 
-    const GOOD: &str = r#"wmr_version = "1.0.0"
-scenario = "lecture10-spin"
-
-[render]
-renderer = "cpu"
-adapter = "cpu"
-size = [64, 64]
-plot_size = [64, 64]
-stride = 5
-frame_count = 21
-frames = [0, 10, 20]
-
-[tolerances]
-exact = true
-
-[[image]]
-path = "frames/frame_0000.png"
-sha256 = "0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef"
-"#;
+    use super::super::validate::tests::GOOD;
 
     fn with(masks: &str) -> Result<Manifest, String> {
         let text = format!("{GOOD}{masks}");
