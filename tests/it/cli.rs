@@ -469,3 +469,48 @@ pub(crate) const GPU: &[GpuTest] = &[GpuTest::new(
     "an_unknown_adapter_exits_1_and_writes_nothing_and_verbose_names_the_adapter",
     |_| an_unknown_adapter_exits_1_and_writes_nothing_and_verbose_names_the_adapter_on(&["gpu"]),
 )];
+
+/// What drivers print while wmr probes for an adapter stays off standard error: on a machine
+/// without a desktop session (no `XDG_RUNTIME_DIR`), Mesa's Vulkan device-select layer prints
+/// `error: XDG_RUNTIME_DIR is invalid or not set in the environment.` once per instance, which
+/// a quiet run used to show twice before succeeding. Both the automatic choice (which falls
+/// back to the CPU renderer here) and an explicit `--renderer gpu` are quiet with `-q`.
+#[test]
+fn adapter_probing_prints_nothing_on_a_machine_without_a_session() {
+    let tmp = tempfile::tempdir().unwrap();
+    let quiet = |renderer: &str, out: &str| {
+        Command::new(env!("CARGO_BIN_EXE_wmr"))
+            .args([
+                "run",
+                "lecture10-spin",
+                "--renderer",
+                renderer,
+                "--out",
+                out,
+                "-q",
+            ])
+            .env_remove("XDG_RUNTIME_DIR")
+            .env_remove("WAYLAND_DISPLAY")
+            .env("WGPU_BACKEND", "vulkan,gl")
+            .current_dir(tmp.path())
+            .output()
+            .expect("the wmr binary runs")
+    };
+    let auto = quiet("auto", "a");
+    assert!(auto.status.success(), "{}", stderr(&auto));
+    assert_eq!(stderr(&auto), "", "a quiet automatic run prints nothing");
+    assert!(auto.stdout.is_empty());
+    let gpu = quiet("gpu", "g");
+    match gpu.status.code() {
+        Some(0) => {
+            assert_eq!(stderr(&gpu), "", "a quiet GPU run prints nothing");
+            assert!(tmp.path().join("g/frames/frame_0000.png").is_file());
+        }
+        // No adapter at all: the error is wmr's own, one message, no driver lines before it.
+        _ if std::env::var_os("CI").is_none() => {
+            let err = stderr(&gpu);
+            assert!(err.starts_with("error: no GPU adapter found"), "{err}");
+        }
+        _ => panic!("CI has no GPU adapter: {}", stderr(&gpu)),
+    }
+}

@@ -54,15 +54,27 @@ impl GpuContext {
     /// Opens a headless device. `WGPU_BACKEND` (e.g. `vulkan`, `gl`) restricts the backends;
     /// `WGPU_ADAPTER_NAME` picks the adapter whose name contains it (case-insensitive);
     /// otherwise a hardware adapter is preferred over a software one.
+    ///
+    /// What drivers print to standard error meanwhile is kept off the terminal
+    /// ([`super::driver_output`]); when no adapter opens, the error quotes it.
     pub fn new() -> Result<Self, RenderError> {
-        pollster::block_on(Self::new_async(true))
+        let (opened, drivers_said) =
+            super::driver_output::captured(|| pollster::block_on(Self::new_async(true)));
+        opened.map_err(|e| match e {
+            RenderError::NoAdapter(why) if !drivers_said.is_empty() => {
+                RenderError::NoAdapter(format!("{why}; the drivers said: {drivers_said}"))
+            }
+            e => e,
+        })
     }
 
     /// [`GpuContext::new`] that takes only a hardware (or virtual) GPU: a software rasterizer
     /// such as lavapipe or llvmpipe counts as no adapter, unless `WGPU_ADAPTER_NAME` asks for
     /// it by name.
+    /// What drivers print meanwhile is dropped: with no hardware GPU, wmr draws with the CPU
+    /// renderer and the drivers' complaints are no news to the user.
     pub fn new_hardware() -> Result<Self, RenderError> {
-        pollster::block_on(Self::new_async(false))
+        super::driver_output::captured(|| pollster::block_on(Self::new_async(false))).0
     }
 
     async fn new_async(accept_software: bool) -> Result<Self, RenderError> {

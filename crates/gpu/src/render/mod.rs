@@ -10,6 +10,7 @@
 //! nothing of control, dynamics or scenario files.
 
 pub mod compute;
+pub mod driver_output;
 pub mod frames;
 pub mod gpu;
 pub mod monte_carlo;
