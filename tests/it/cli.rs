@@ -336,7 +336,7 @@ fn invalid_scenario_exits_2_and_writes_nothing() {
     assert_eq!(o.status.code(), Some(2));
     let e = stderr(&o);
     assert!(
-        e.starts_with("error: bad.toml:8:12: key `segment[1].duration`"),
+        e.starts_with("error: bad.toml:8:12: key `segment[0].duration`"),
         "{e}"
     );
     assert!(!e.contains("panicked") && !e.contains("backtrace"), "{e}");

@@ -131,7 +131,7 @@ fn an_ackermann_car_takes_no_steering_angle_per_wheel() {
             &o,
             &[
                 &format!("car.toml:{line}:"),
-                &format!("key `segment[1].{key}`"),
+                &format!("key `segment[0].{key}`"),
                 "robot kind `ackermann` steers its 2 steerable wheels together",
                 "car = [v, steer_deg]",
             ],

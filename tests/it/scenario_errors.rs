@@ -71,7 +71,7 @@ fn missing_robot_and_missing_segments() {
     expect(
         &format!("{GOOD_ROBOT}{GOOD_SIM}[[segment]]\nduration = 1.0\n"),
         Some(7),
-        "segment[1]",
+        "segment[0]",
         "needs one input",
     );
 }
@@ -84,13 +84,13 @@ fn wrong_wheel_count_for_the_preset() {
     expect(
         &src,
         Some(9),
-        "segment[1].wheel_speeds",
+        "segment[0].wheel_speeds",
         "has 2 wheels (left, right), but 3",
     );
     let src = format!(
         "[robot]\nkind = \"mecanum\"\nwheel_radius = 0.05\nhalf_track = 0.2\nhalf_wheelbase = 0.2\n{GOOD_SIM}[[segment]]\nduration = 1.0\nmotor_rpm = [1.0, 2.0]\n"
     );
-    expect(&src, Some(10), "segment[1].motor_rpm", "has 4 wheels");
+    expect(&src, Some(10), "segment[0].motor_rpm", "has 4 wheels");
 }
 
 #[test]
@@ -119,13 +119,13 @@ fn non_positive_or_non_finite_numbers() {
     expect(
         &format!("{GOOD_ROBOT}{GOOD_SIM}[[segment]]\nduration = -1.0\nwheel_speeds = [1.0, 1.0]\n"),
         Some(8),
-        "segment[1].duration",
+        "segment[0].duration",
         "positive",
     );
     expect(
         &format!("{GOOD_ROBOT}{GOOD_SIM}[[segment]]\nduration = 1.0\nwheel_speeds = [nan, 1.0]\n"),
         Some(9),
-        "segment[1].wheel_speeds",
+        "segment[0].wheel_speeds",
         "finite",
     );
 }
@@ -137,7 +137,7 @@ fn duration_that_is_not_whole_steps_names_the_nearest_valid_value() {
     expect(
         &src,
         Some(8),
-        "segment[1].duration",
+        "segment[0].duration",
         "nearest valid duration is 10 s",
     );
     let src =
@@ -145,7 +145,7 @@ fn duration_that_is_not_whole_steps_names_the_nearest_valid_value() {
     expect(
         &src,
         Some(8),
-        "segment[1].duration",
+        "segment[0].duration",
         "nearest valid duration is 0.3 s",
     );
     // Shorter than one step.
@@ -154,7 +154,7 @@ fn duration_that_is_not_whole_steps_names_the_nearest_valid_value() {
     expect(
         &src,
         Some(8),
-        "segment[1].duration",
+        "segment[0].duration",
         "nearest valid duration is 0.1 s",
     );
 }
@@ -171,7 +171,7 @@ fn custom_robot_with_no_wheels_has_rank_zero() {
     expect(
         &src,
         Some(7),
-        "robot.wheel[1].roller_angle_deg",
+        "robot.wheel[0].roller_angle_deg",
         "tan(phi) infinite",
     );
 }
@@ -184,7 +184,7 @@ fn too_many_steps_is_refused() {
     expect(
         &src,
         Some(8),
-        "segment[1].duration",
+        "segment[0].duration",
         "over the limit of 5000000",
     );
 }
@@ -214,7 +214,7 @@ fn keys_that_do_not_apply_and_conflicting_keys() {
     let src = format!(
         "{GOOD_ROBOT}{GOOD_SIM}[[segment]]\nduration = 1.0\nwheel_speeds = [1.0, 1.0]\nunicycle = [1.0, 0.0]\n"
     );
-    expect(&src, Some(10), "segment[1].unicycle", "takes one input");
+    expect(&src, Some(10), "segment[0].unicycle", "takes one input");
 }
 
 #[test]
@@ -225,7 +225,7 @@ fn infeasible_twists_and_wheel_inputs_on_wheelless_robots() {
     expect(
         &src,
         Some(9),
-        "segment[1].body_velocity",
+        "segment[0].body_velocity",
         "cannot move sideways",
     );
     let src = format!(
@@ -234,7 +234,7 @@ fn infeasible_twists_and_wheel_inputs_on_wheelless_robots() {
     expect(
         &src,
         Some(7),
-        "segment[1].wheel_speeds",
+        "segment[0].wheel_speeds",
         "has no wheels; drive it with `unicycle",
     );
     // A mecanum robot can strafe.

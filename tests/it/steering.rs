@@ -297,7 +297,7 @@ fn the_cli_warns_of_slip_and_writes_steering_columns_and_summary_keys() {
     assert!(o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        err.contains("warning: segment 1:") && err.contains("slip up to 0.0250 m/s"),
+        err.contains("warning: segment[0]:") && err.contains("slip up to 0.0250 m/s"),
         "{err}"
     );
     let j: serde_json::Value =
@@ -335,37 +335,37 @@ fn steering_inputs_are_checked_against_the_robot() {
     let bad = [
         (
             "[robot]\nkind = \"differential\"\nwheel_radius = 0.1\nhalf_track = 0.2\n[sim]\ndt = 0.1\n[[segment]]\nduration = 1.0\nwheel_speeds = [1.0, 1.0]\nsteering_deg = [10.0]\n",
-            "segment[1].steering_deg",
+            "segment[0].steering_deg",
             "no steerable wheels",
         ),
         (
             "[robot]\nkind = \"bicycle\"\nwheel_radius = 0.3\nwheelbase = 1.2\n[sim]\ndt = 0.1\n[[segment]]\nduration = 1.0\ncar = [1.0, 95.0]\n",
-            "segment[1].car",
+            "segment[0].car",
             "between -90 and 90",
         ),
         (
             "[robot]\nkind = \"synchro\"\nwheel_radius = 0.05\nwheels = 3\ncenter_distance = 0.2\n[sim]\ndt = 0.1\n[[segment]]\nduration = 1.0\ncar = [1.0, 10.0]\n",
-            "segment[1].car",
+            "segment[0].car",
             "car-like",
         ),
         (
             "[robot]\nkind = \"bicycle\"\nwheel_radius = 0.3\nwheelbase = 1.2\n[sim]\ndt = 0.1\n[[segment]]\nduration = 1.0\nwheel_speeds = [1.0, 2.0]\n",
-            "segment[1].wheel_speeds",
+            "segment[0].wheel_speeds",
             "1 driven wheels (rear)",
         ),
         (
             "[robot]\nkind = \"ackermann\"\nwheel_radius = 0.3\nwheelbase = 1.2\ntrack_width = 0.8\n[sim]\ndt = 0.1\n[[segment]]\nduration = 1.0\nreference = { shape = \"circle\", radius = 1.0, period = 10.0 }\n",
-            "segment[1].reference",
+            "segment[0].reference",
             "steers its wheels",
         ),
         (
             "[robot]\nkind = \"custom\"\n[[robot.wheel]]\nradius = 0.1\nx = 0.0\ny = 0.0\ntype = \"castor\"\n[sim]\ndt = 0.1\n[[segment]]\nduration = 1.0\nwheel_speeds = [1.0]\n",
-            "robot.wheel[1].offset",
+            "robot.wheel[0].offset",
             "needs `offset`",
         ),
         (
             "[robot]\nkind = \"custom\"\n[[robot.wheel]]\nradius = 0.1\nx = 0.0\ny = 0.0\ntype = \"fixed\"\nroller_angle_deg = 45.0\n[sim]\ndt = 0.1\n[[segment]]\nduration = 1.0\nwheel_speeds = [1.0]\n",
-            "robot.wheel[1].roller_angle_deg",
+            "robot.wheel[0].roller_angle_deg",
             "only a swedish wheel",
         ),
         (

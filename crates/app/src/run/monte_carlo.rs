@@ -10,6 +10,20 @@ use wmr_model::kinematics::{Run, Simulation};
 use wmr_model::scenario::Scenario;
 use wmr_output::output::summary::MonteCarloJson;
 
+/// A standard deviation to 4 significant digits (a spread is often well under a millimetre).
+struct Sig(f64);
+
+impl std::fmt::Display for Sig {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let v = self.0;
+        if v == 0.0 || !v.is_finite() {
+            return write!(f, "{v}");
+        }
+        let digits = (3 - v.abs().log10().floor() as i32).clamp(0, 12) as usize;
+        write!(f, "{v:.digits$}")
+    }
+}
+
 /// Rows the spread plot has at most (besides the frames' rows).
 const SPREAD_ROWS: usize = 1000;
 /// Most cloud positions kept over all rows (16 bytes each: 64 MiB).
@@ -28,6 +42,21 @@ impl MonteCarloOutcome {
     /// `summary.json`'s `monte_carlo` entry.
     pub fn json(&self, noise: &NoiseModel) -> MonteCarloJson {
         MonteCarloJson::new(&self.run, noise, self.path)
+    }
+
+    /// The terminal's line about the samples' final spread: the standard deviations of x, y
+    /// (m) and psi (rad, and deg as the final pose line gives it) over the samples' end poses,
+    /// `summary.json`'s `final_pose_std`.
+    pub fn describe(&self) -> String {
+        let sd = |i: usize| self.run.final_cov[i][i].max(0.0).sqrt();
+        format!(
+            "monte carlo: {} samples; final spread (std): x = {} m, y = {} m, psi = {} rad ({} deg)",
+            self.run.samples,
+            Sig(sd(0)),
+            Sig(sd(1)),
+            Sig(sd(2)),
+            Sig(sd(2).to_degrees()),
+        )
     }
 }
 
@@ -80,7 +109,8 @@ pub fn run_monte_carlo(
     };
     let sim: &Simulation = &scenario.simulation;
     let rows = statistics_rows(run.trajectory.len(), frame_rows);
-    let acc = accumulator(run, rows, frame_rows.is_some(), noise);
+    // The cloud is kept with or without frames: `path.png` draws the last row's.
+    let acc = accumulator(run, rows, true, noise);
     #[cfg(feature = "gpu")]
     let note = match painter.and_then(Painter::gpu) {
         None => None,

@@ -33,8 +33,7 @@ pub fn slip_warnings(run: &Run) -> Vec<String> {
         .filter(|(_, s)| s.slip > SLIP_WARNING_M_S)
         .map(|(i, s)| {
             format!(
-                "warning: segment {}: the inputs over-determine the motion: the wheels slip up to {} m/s (the twist is their least-squares fit)",
-                i + 1,
+                "warning: segment[{i}]: the inputs over-determine the motion: the wheels slip up to {} m/s (the twist is their least-squares fit)",
                 Fixed(s.slip, 4)
             )
         })
@@ -44,6 +43,9 @@ pub fn slip_warnings(run: &Run) -> Vec<String> {
 /// A few lines for the terminal about a finished run.
 pub fn describe_run(o: &RunOutcome) -> String {
     let mut s = describe_simulation(&o.scenario, &o.run);
+    if let Some(m) = &o.monte_carlo {
+        let _ = writeln!(s, "{}", m.describe());
+    }
     if let Some(r) = &o.render {
         let _ = writeln!(
             s,
@@ -93,7 +95,7 @@ pub fn describe_simulation(scenario: &Scenario, run: &Run) -> String {
     for (i, seg) in run.segments.iter().enumerate() {
         if let Some(c) = &seg.control {
             for n in &c.notes {
-                let _ = writeln!(s, "segment {}: {n}", i + 1);
+                let _ = writeln!(s, "segment[{i}]: {n}");
             }
         }
     }

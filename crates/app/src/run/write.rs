@@ -51,6 +51,7 @@ pub(crate) fn write_run(
             _ => Vec::new(),
         };
         if let (Some(_), true, Some(m)) = (painter, opts.plots, mc_run) {
+            wmr_draw::view::monte_carlo::add_final_cloud(&mut figures, m);
             figures.push(wmr_draw::view::monte_carlo::spread_plot(
                 &scenario.simulation,
                 m,

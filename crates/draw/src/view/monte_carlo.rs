@@ -1,6 +1,7 @@
 //! Monte Carlo samples as pictures: each frame's cloud of sampled positions (small dots) with
-//! the 95 % covariance ellipse of (x, y) about their mean, and `plots/spread.png`, the standard
-//! deviations of x, y and psi against t.
+//! the 95 % covariance ellipse of (x, y) about their mean, the final cloud and ellipse added to
+//! `plots/path.png`, and `plots/spread.png`, the standard deviations of x, y and psi against t
+//! on an axis from 0.
 //!
 //! The cloud and the ellipse are part of a frame's marks ([`super::FramePlan::marks`]), so both
 //! renderers draw them from these primitives and the GPU's redraw box covers them as it covers
@@ -9,7 +10,7 @@
 
 use crate::draw::{Primitive, Rect, color::Rgba};
 use crate::plot::legend::{LegendEntry, Swatch};
-use crate::plot::{Figure, Marker};
+use crate::plot::{Figure, Marker, Series, ticks};
 use wmr_model::kinematics::monte_carlo::MonteCarloRun;
 use wmr_model::kinematics::{Run, Simulation};
 use wmr_model::scenario::RenderSettings;
@@ -170,14 +171,62 @@ impl FramePlan {
     }
 }
 
-/// `plots/spread.png`: the samples' standard deviations of x, y and psi against t.
+/// Label of the final cloud in `path.png`'s legend.
+pub const FINAL_CLOUD_LABEL: &str = "Samples at the end";
+/// Label of the final 95 % ellipse in `path.png`'s legend.
+pub const FINAL_ELLIPSE_LABEL: &str = "95 % ellipse at the end";
+
+/// Adds `mc`'s final cloud of sampled positions (dots) and their 95 % ellipse to the figure
+/// named `path` among `plots`, with legend entries, drawn before the start and end markers so
+/// that those stay on top. No figure named `path`, or a run without kept samples, adds the
+/// ellipse alone (or nothing).
+pub fn add_final_cloud(plots: &mut [SummaryPlot], mc: &MonteCarloRun) {
+    let Some(axes) = plots
+        .iter_mut()
+        .find(|p| p.name == "path")
+        .and_then(|p| p.figure.axes.first_mut())
+    else {
+        return;
+    };
+    let mut added = Vec::with_capacity(2);
+    let last = mc.rows.len().checked_sub(1);
+    let cloud = last.map_or(&[][..], |i| mc.cloud_at(i));
+    let (cx, cy): (Vec<f64>, Vec<f64>) = cloud
+        .iter()
+        .filter(|p| p[0].is_finite() && p[1].is_finite())
+        .map(|p| (p[0], p[1]))
+        .unzip();
+    if !cx.is_empty()
+        && let Ok(s) = Series::new(Some(FINAL_CLOUD_LABEL), cx, cy, ".")
+    {
+        added.push(s.with_color(CLOUD_COLOR).filled(CLOUD_COLOR));
+    }
+    let m = mc.final_mean;
+    let c = mc.final_cov;
+    if let Some(mut ring) = ellipse_points([m[0], m[1]], [c[0][0], c[0][1], c[1][1]], 96) {
+        ring.push(ring[0]);
+        let (ex, ey) = ring.iter().map(|p| (p[0], p[1])).unzip();
+        if let Ok(s) = Series::new(Some(FINAL_ELLIPSE_LABEL), ex, ey, "-") {
+            added.push(s.with_color(ELLIPSE_COLOR));
+        }
+    }
+    let at = axes
+        .series
+        .iter()
+        .position(|s| s.label.as_deref() == Some("Start"))
+        .unwrap_or(axes.series.len());
+    axes.series.splice(at..at, added);
+}
+
+/// `plots/spread.png`: the samples' standard deviations of x, y and psi against t, on a y axis
+/// from 0 (a standard deviation is never negative).
 pub fn spread_plot(sim: &Simulation, mc: &MonteCarloRun, cfg: &RenderSettings) -> SummaryPlot {
     let t: Vec<f64> = mc.rows.iter().map(|&r| r as f64 * sim.dt).collect();
     let sd =
         |i: usize| -> Vec<f64> { mc.row_cov.iter().map(|c| c[i][i].max(0.0).sqrt()).collect() };
     let unit = &cfg.length_unit;
     let title = format!("{}: spread of {} samples", sim.name, mc.samples);
-    let axes = time_axes(
+    let mut axes = time_axes(
         title,
         &format!("σ of x, y [{unit}], ψ [rad]"),
         vec![
@@ -186,11 +235,37 @@ pub fn spread_plot(sim: &Simulation, mc: &MonteCarloRun, cfg: &RenderSettings) -
             series("σψ, [rad]", &t, sd(2), "m-"),
         ],
     );
+    axes.limits = spread_limits(&t, &[sd(0), sd(1), sd(2)]);
     SummaryPlot {
         name: "spread",
         figure: Figure::new(cfg.plot_width, cfg.plot_height, vec![axes])
             .with_font_scale(cfg.font_scale),
     }
+}
+
+/// The spread plot's limits: round ones about the data, as a fitted axes has, but the y axis
+/// from exactly 0 (fitting would pad below the zero of the first row). None without data.
+fn spread_limits(t: &[f64], sds: &[Vec<f64>]) -> Option<[f64; 4]> {
+    let finite = |v: &&f64| v.is_finite();
+    let (t0, t1) = t
+        .iter()
+        .filter(finite)
+        .fold(None, |acc: Option<(f64, f64)>, &v| {
+            Some(acc.map_or((v, v), |(a, b)| (a.min(v), b.max(v))))
+        })?;
+    let top = sds
+        .iter()
+        .flatten()
+        .filter(finite)
+        .fold(0.0f64, |a, &v| a.max(v));
+    let (x0, x1) = ticks::nice_limits(t0, t1, 7);
+    // The same room above the top as a fitted axes leaves; an all-zero spread gets 0 to 1.
+    let (_, y1) = if top > 0.0 {
+        ticks::nice_limits(0.0, top * 1.01, 7)
+    } else {
+        (0.0, 1.0)
+    };
+    Some([x0, x1, 0.0, y1])
 }
 
 #[cfg(test)]
@@ -218,5 +293,16 @@ mod tests {
             assert!((q - CHI2_95_2DOF).abs() < 1e-9, "{q}");
         }
         assert!(ellipse_points([f64::NAN, 0.0], c, 8).is_none());
+    }
+
+    #[test]
+    fn the_spread_axis_starts_at_zero() {
+        let t = [0.0, 5.0, 10.0];
+        let l = spread_limits(&t, &[vec![0.0, 0.02, 0.041], vec![0.0, 0.01, 0.02]]).unwrap();
+        assert_eq!(l[2], 0.0);
+        assert!(l[3] >= 0.041 && l[3] <= 0.06, "{l:?}");
+        assert_eq!((l[0], l[1]), (0.0, 10.0));
+        assert_eq!(spread_limits(&t, &[vec![0.0; 3]]).unwrap()[2..], [0.0, 1.0]);
+        assert!(spread_limits(&[], &[]).is_none());
     }
 }

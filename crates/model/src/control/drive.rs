@@ -421,7 +421,7 @@ mod tests {
             panic!("ln(5 - t) is -inf at t = 5 s")
         };
         let message = e.to_string();
-        assert!(message.starts_with("segment 1 at t = "), "{message}");
+        assert!(message.starts_with("segment[0] at t = "), "{message}");
         assert!(
             message.contains(": formula `ln(5 - t)` gives "),
             "{message}"

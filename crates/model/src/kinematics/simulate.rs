@@ -129,8 +129,9 @@ pub enum RunError {
     NonFinitePose { t: f64, step: usize },
     /// A controller failed. Its message is part of this one (and deliberately not the `source`,
     /// which a caller printing the error chain would print a second time).
-    #[error("segment {segment} at t = {t} s: {error}")]
+    #[error("segment[{segment}] at t = {t} s: {error}")]
     Control {
+        /// From 0, as in sweep keys (`segment[0]`).
         segment: usize,
         t: f64,
         error: ControlError,
@@ -306,7 +307,7 @@ impl<'a> Stepper<'a> {
         }
         let control_error = |t: f64| {
             move |error| RunError::Control {
-                segment: index + 1,
+                segment: index,
                 t,
                 error,
             }

@@ -204,27 +204,35 @@ fn pseudo_inverse(
     svd.pseudo_inverse(tol).ok()
 }
 
-/// For each stacked constraint row, the driven wheel whose rolling it is (None: no-slip).
-type RowOwners = Vec<Option<usize>>;
+/// For each stacked constraint row, the wheel it belongs to and whether it is that (driven)
+/// wheel's rolling (true) or its no-slip row (false).
+type RowOwners = Vec<(usize, bool)>;
 
-/// The constraint rows of a set of wheels at given angles: the driven wheels' rolling rows
-/// scaled to m/s (a_i omega_i = a_i A_i zeta) and the no-slip rows of fixed and steerable
-/// wheels (C1 zeta = 0), and for each row the driven wheel it belongs to (None: no-slip).
-fn stacked_rows(wheels: &[Wheel], angles: &[f64]) -> (DMatrix<f64>, RowOwners) {
+/// The constraint rows of a set of wheels at given angles, all in wheel-speed units (rad/s
+/// per unit twist), times one common radius `a_ref` (the largest): the driven wheels' rows of
+/// A (omega_i = A_i zeta) and the no-slip rows of fixed and steerable wheels divided by their
+/// radius (C1_i zeta / a_i = 0: the wheel speed that would roll the sideways slip away). Row i
+/// is `(a_ref / a_i)` times the wheel's constraint in m/s, so with equal radii the rows are
+/// the m/s constraints themselves, bit for bit; the common factor changes no solution (W is
+/// scaled back by `a_ref`). Also, for each row, the wheel it belongs to, and `a_ref`.
+fn stacked_rows(wheels: &[Wheel], angles: &[f64]) -> (DMatrix<f64>, RowOwners, f64) {
+    let a_ref = wheels.iter().map(|w| w.radius).fold(0.0, f64::max);
     let mut rows: Vec<[f64; 3]> = Vec::with_capacity(2 * wheels.len());
     let mut owner = Vec::with_capacity(2 * wheels.len());
     for (i, (w, &angle)) in wheels.iter().zip(angles).enumerate() {
+        let scale = a_ref / w.radius;
+        let scaled = |r: [f64; 3]| r.map(|v| v * scale);
         if w.driven {
-            rows.push(w.rolling_row_at(angle));
-            owner.push(Some(i));
+            rows.push(scaled(w.rolling_row_at(angle)));
+            owner.push((i, true));
         }
         if w.kind.has_no_slip() {
-            rows.push(w.no_slip_row_at(angle));
-            owner.push(None);
+            rows.push(scaled(w.no_slip_row_at(angle)));
+            owner.push((i, false));
         }
     }
     let m = DMatrix::from_fn(rows.len(), 3, |i, j| rows[i][j]);
-    (m, owner)
+    (m, owner, a_ref)
 }
 
 /// The rank of `m` to the tolerance of its size and largest singular value.
@@ -241,9 +249,25 @@ pub(super) fn rank_of(m: &DMatrix<f64>) -> usize {
 }
 
 /// W at `angles`: the body twist from the wheels' speeds (3 x n; undriven wheels' columns are
-/// zero), by least squares over [`stacked_rows`], and the stacked rows themselves.
-fn w_at(wheels: &[Wheel], angles: &[f64]) -> Option<(DMatrix<f64>, DMatrix<f64>, RowOwners)> {
-    let (m, owner) = stacked_rows(wheels, angles);
+/// zero), by least squares over [`stacked_rows`], the stacked rows themselves and their
+/// common radius.
+///
+/// The problem solved: zeta minimising sum over driven wheels of (A_i zeta - omega_i)^2 plus
+/// sum over fixed and steerable wheels of (C1_i zeta / a_i)^2, the smallest such zeta when
+/// several do: every constraint in the same unit, rad/s of the wheel it belongs to. Without
+/// no-slip rows (mecanum, omni, any radii) that is W = pinv(A) of the driven wheels (of A
+/// itself when every wheel is driven), the lecture's definition. The no-slip rows are weighted,
+/// not hard constraints: a skid-steered robot (four fixed wheels) can only turn by sliding
+/// sideways, and steering angles that miss a common centre of rotation leave no twist that
+/// meets them all; hard constraints would stop such a robot, or make the twist jump as the
+/// angles pass through a consistent set. Where the constraints can all hold (a differential
+/// drive of any radii, a car at Ackermann angles) the weighted and the constrained problems
+/// have the same exact solution.
+fn w_at(
+    wheels: &[Wheel],
+    angles: &[f64],
+) -> Option<(DMatrix<f64>, DMatrix<f64>, RowOwners, f64)> {
+    let (m, owner, a_ref) = stacked_rows(wheels, angles);
     // nalgebra's SVD does not return on non-finite entries.
     if m.nrows() == 0 || !m.iter().all(|v| v.is_finite()) {
         return None;
@@ -257,15 +281,15 @@ fn w_at(wheels: &[Wheel], angles: &[f64]) -> Option<(DMatrix<f64>, DMatrix<f64>,
     let rank = svd.rank(tol);
     let pinv = pseudo_inverse(&m, svd, rank, tol)?;
     let mut w = DMatrix::zeros(3, wheels.len());
-    for (row, o) in owner.iter().enumerate() {
-        if let Some(i) = *o {
+    for (row, &(i, rolling)) in owner.iter().enumerate() {
+        if rolling {
             for k in 0..3 {
-                w[(k, i)] = pinv[(k, row)] * wheels[i].radius;
+                w[(k, i)] = pinv[(k, row)] * a_ref;
             }
         }
     }
     clean(&mut w);
-    Some((w, m, owner))
+    Some((w, m, owner, a_ref))
 }
 
 /// A body twist that wheel speeds and steering angles allow, and what it leaves unmet.
@@ -285,8 +309,10 @@ pub struct WheelModel {
     /// undriven wheel's output).
     pub a: DMatrix<f64>,
     /// 3 x n: body twist from wheel speeds, zeta = W omega: the least-squares solution of the
-    /// driven wheels' rolling and the fixed and steerable wheels' no-slip constraints (for
-    /// wheels that only roll, W = pinv(A)). Undriven wheels' columns are zero.
+    /// driven wheels' rolling and the fixed and steerable wheels' no-slip constraints, all in
+    /// rad/s of their wheel (the problem is stated at `w_at`). For wheels that only roll, of
+    /// any radii, W = pinv(A) exactly as the lecture defines it. Undriven wheels' columns are
+    /// zero.
     pub w: DMatrix<f64>,
     /// C1: the no-slip rows of the fixed and steerable wheels (sideways speed of each wheel
     /// centre, m/s per unit twist), in wheel order.
@@ -342,7 +368,7 @@ impl WheelModel {
         }
         clean(&mut a);
         let angles: Vec<f64> = wheels.iter().map(|w| w.mount_angle).collect();
-        let (w, _, _) = w_at(&wheels, &angles).ok_or(WheelModelError::RankZero)?;
+        let (w, _, _, _) = w_at(&wheels, &angles).ok_or(WheelModelError::RankZero)?;
         let rank = rank_of(&w);
         if rank == 0 {
             return Err(WheelModelError::RankZero);
@@ -386,7 +412,7 @@ impl WheelModel {
     /// The twist that `omega` (one speed per wheel; undriven wheels' entries are ignored) and
     /// the wheel angles `angles` allow, with the residual slip.
     pub fn solve_at(&self, angles: &[f64], omega: &[f64]) -> Solved {
-        let Some((w, m, owner)) = w_at(&self.wheels, angles) else {
+        let Some((w, m, owner, a_ref)) = w_at(&self.wheels, angles) else {
             // Non-finite angles (a diverging input): the pose check reports it.
             return Solved {
                 twist: Twist::new(f64::NAN, f64::NAN, f64::NAN),
@@ -395,13 +421,14 @@ impl WheelModel {
         };
         let z = &w * DVector::from_column_slice(omega);
         let twist = Twist::new(z[0], z[1], z[2]);
+        // Row `row` is a constraint in m/s times a_ref / a_i: the residual back in m/s.
         let achieved = &m * &z;
         let slip = owner
             .iter()
             .enumerate()
-            .map(|(row, o)| {
-                let want = o.map_or(0.0, |i| self.wheels[i].radius * omega[i]);
-                (achieved[row] - want).powi(2)
+            .map(|(row, &(i, rolling))| {
+                let want = if rolling { a_ref * omega[i] } else { 0.0 };
+                ((achieved[row] - want) * (self.wheels[i].radius / a_ref)).powi(2)
             })
             .sum::<f64>()
             .sqrt();

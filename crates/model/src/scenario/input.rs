@@ -132,7 +132,7 @@ impl<'a> Input<'a> {
         .collect()
     }
 
-    /// The one input of segment `index` (from 1; `span` is its whole table). None: a segment
+    /// The one input of segment `index` (from 0, as in sweep keys; `span` is its whole table). None: a segment
     /// without one, which only `steers_only` allows (it turns the wheels and nothing else).
     pub fn of(
         loc: &Located,
@@ -205,7 +205,7 @@ impl<'a> Input<'a> {
 }
 
 /// `a, b or c`: the keys of `kinds`, for a message.
-fn one_of(kinds: &[InputKind]) -> String {
+pub(super) fn one_of(kinds: &[InputKind]) -> String {
     let keys: Vec<&str> = kinds.iter().map(InputKind::key).collect();
     match keys.split_last() {
         None => String::new(),

@@ -226,7 +226,8 @@ fn shape(loc: &Located, r: &ReferenceFile, span: Range<usize>, key: &str) -> R<S
     })
 }
 
-/// A list of `[x, y]` points, each exactly two finite numbers (`key[i]`, from 1).
+/// A list of `[x, y]` points, each exactly two finite numbers (`key[i]`, from 0 as in sweep
+/// keys).
 pub(super) fn points(loc: &Located, pts: &S<Vec<S<Vec<f64>>>>, key: &str) -> R<Vec<DVec2>> {
     pts.get_ref()
         .iter()
@@ -235,7 +236,7 @@ pub(super) fn points(loc: &Located, pts: &S<Vec<S<Vec<f64>>>>, key: &str) -> R<V
             Ok(DVec2::from(numbers::<2>(
                 loc,
                 p,
-                &format!("{key}[{}]", i + 1),
+                &format!("{key}[{i}]"),
                 "[x, y]",
             )?))
         })

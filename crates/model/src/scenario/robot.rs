@@ -281,11 +281,12 @@ fn custom_wheels(loc: &Located, r: &RobotFile, robot_span: Range<usize>) -> R<Ve
     }
     list.iter()
         .enumerate()
-        .map(|(i, w)| custom_wheel(loc, i + 1, w.get_ref()))
+        .map(|(i, w)| custom_wheel(loc, i, w.get_ref()))
         .collect()
 }
 
-/// One `[[robot.wheel]]` table (`index` from 1).
+/// One `[[robot.wheel]]` table (`index` from 0, as in the key `robot.wheel[0].radius`; its
+/// default name `w1` counts from 1).
 fn custom_wheel(loc: &Located, index: usize, w: &WheelFile) -> R<Wheel> {
     let k = |f: &str| format!("robot.wheel[{index}].{f}");
     let deg = |v: &Option<S<f64>>, f: &str| -> R<f64> {
@@ -299,7 +300,7 @@ fn custom_wheel(loc: &Located, index: usize, w: &WheelFile) -> R<Wheel> {
         return Err(loc.at(v.span(), k("roller_angle_deg"), "a roller at +-90 degrees to the wheel's rolling direction makes tan(phi) infinite: such a wheel constrains nothing"));
     }
     let name = match &w.name {
-        None => format!("w{index}"),
+        None => format!("w{}", index + 1),
         Some(n) => {
             let v = n.get_ref();
             let len = v.chars().count();

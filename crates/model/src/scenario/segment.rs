@@ -43,7 +43,7 @@ pub(super) fn require<'a>(loc: &Located, list: &'a Option<SegmentList>) -> R<&'a
     match list {
         Some(s) if !s.get_ref().is_empty() => Ok(s),
         Some(s) => Err(loc.at(s.span(), "segment", "the scenario has no segments: add a [[segment]] table with a duration and an input")),
-        None => Err(loc.error(None, Some("segment".into()), "missing segments: add at least one [[segment]] table with a `duration` and one input (wheel_speeds, motor_rpm, body_velocity or unicycle)")),
+        None => Err(loc.error(None, Some("segment".into()), format!("missing segments: add at least one [[segment]] table with a `duration` and one input ({})", super::input::one_of(&InputKind::ALL)))),
     }
 }
 
@@ -56,7 +56,7 @@ pub(super) fn resolve_all(cx: &SegmentContext, segs: &SegmentList) -> R<Vec<Segm
         let plan = resolve(
             cx,
             &Seg {
-                index: i + 1,
+                index: i,
                 file: seg.get_ref(),
                 span: seg.span(),
             },
@@ -70,7 +70,7 @@ pub(super) fn resolve_all(cx: &SegmentContext, segs: &SegmentList) -> R<Vec<Segm
                 .sum::<f64>()
                 .max(total as f64);
             let span = seg.get_ref().duration.as_ref().map_or(seg.span(), S::span);
-            return Err(cx.loc.at(span, format!("segment[{}].duration", i + 1), format!(
+            return Err(cx.loc.at(span, format!("segment[{i}].duration"), format!(
                 "the scenario asks for about {asked:.3e} steps in all (dt = {dt:?} s), over the limit of {MAX_STEPS}; raise dt or shorten the segments"
             )));
         }
@@ -81,7 +81,7 @@ pub(super) fn resolve_all(cx: &SegmentContext, segs: &SegmentList) -> R<Vec<Segm
 
 /// One `[[segment]]` table under check.
 struct Seg<'a> {
-    /// Position in the list, from 1 (as in `segment[2].duration`).
+    /// Position in the list, from 0 as in sweep keys (`segment[0].duration` is the first).
     index: usize,
     file: &'a SegmentFile,
     /// The whole table.

@@ -98,7 +98,7 @@ fn two_input_keys_name_both_in_a_fixed_order_at_the_second() {
             assert_eq!(
                 input_of(&src, &table(&src)).unwrap_err(),
                 format!(
-                    "{FILE}:2:{}: key `segment[3].{b}`: a segment takes one input, but it has both `{a}` and `{b}`\n    2 | {b} = {}",
+                    "{FILE}:2:{}: key `segment[2].{b}`: a segment takes one input, but it has both `{a}` and `{b}`\n    2 | {b} = {}",
                     b.len() + 4,
                     value(second, j)
                 )
@@ -113,7 +113,7 @@ fn a_table_without_an_input_is_refused_unless_it_only_steers() {
     let s = table(src);
     assert_eq!(
         input_of(src, &s).unwrap_err(),
-        "case.toml:1:1: key `segment[3]`: needs one input: wheel_speeds, motor_rpm, body_velocity, unicycle, reference, profile, pursuit, goto, pwm, car or synchro\n    1 | duration = 1.0"
+        "case.toml:1:1: key `segment[2]`: needs one input: wheel_speeds, motor_rpm, body_velocity, unicycle, reference, profile, pursuit, goto, pwm, car or synchro\n    1 | duration = 1.0"
     );
     let loc = Located { file: FILE, src };
     assert!(

@@ -49,7 +49,7 @@ pub enum KeyError {
         "the base scenario has no key `{missing}`{hint} (a swept key must be in the base scenario, with any value)"
     )]
     Missing { missing: String, hint: String },
-    #[error("`{at}` has {len} entries: index {index} is out of range")]
+    #[error("`{at}` has {len} entries, numbered from 0: index {index} is out of range")]
     OutOfRange {
         at: String,
         len: usize,
@@ -255,7 +255,7 @@ mod tests {
             }
         );
         let e = set("segment[0].wheel_speeds[5]", 1.into()).unwrap_err();
-        assert!(e.to_string().contains("has 2 entries: index 5"), "{e}");
+        assert!(e.to_string().contains("has 2 entries, numbered from 0: index 5"), "{e}");
         assert!(matches!(set("sim", 1.into()), Err(KeyError::Table(_))));
         assert!(matches!(
             set("segment.duration", 1.into()),

@@ -132,7 +132,7 @@ values = [0.1]"#,
 key = "segment[1].duration"
 values = [0.1]"#,
             "vary[0].key",
-            "has 1 entries: index 1 is out of range",
+            "has 1 entries, numbered from 0: index 1 is out of range",
         ),
         (
             r#"scenario = "lecture10-spiral"
@@ -235,4 +235,40 @@ fn a_base_file_is_found_beside_the_sweep_file() {
     assert!(s.base_source.ends_with("base.toml"));
     assert_eq!(s.scenario(1).unwrap().simulation.dt, 0.2);
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_segment_error_names_one_index_the_sweep_key_s() {
+    // Issue 29: the error once read "key `segment[1].duration`: variant v0001
+    // (segment[0].duration = 10.05)": the message counted segments from 1, the key from 0.
+    let s = parse(
+        r#"scenario = "lecture10-spiral"
+[[vary]]
+key = "segment[0].duration"
+values = [10.0, 10.05]"#,
+    )
+    .unwrap();
+    assert!(s.scenario(0).is_ok());
+    let e = s.scenario(1).unwrap_err();
+    assert_eq!(e.key.as_deref(), Some("segment[0].duration"), "{e}");
+    let text = e.to_string();
+    assert!(
+        text.contains("variant v0001 (segment[0].duration = 10.05)"),
+        "{text}"
+    );
+    assert!(!text.contains("segment[1]"), "two numberings: {text}");
+    // A key beyond the list stays refused with its key.
+    let e = parse(
+        r#"scenario = "lecture10-spiral"
+[[vary]]
+key = "segment[1].duration"
+values = [10.0]"#,
+    )
+    .unwrap_err();
+    let text = e.to_string();
+    assert!(
+        text.contains("`segment` has 1 entries, numbered from 0: index 1 is out of range")
+            && text.contains("key = \"segment[1].duration\""),
+        "{text}"
+    );
 }
