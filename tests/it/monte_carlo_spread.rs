@@ -28,10 +28,14 @@ fn run(dir: &std::path::Path, extra: &[&str]) -> std::process::Output {
 
 /// The number after `name = ` in `line`.
 fn value(line: &str, name: &str) -> f64 {
-    let at = line.find(&format!("{name} = ")).unwrap_or_else(|| panic!("{name} in {line}"));
+    let at = line
+        .find(&format!("{name} = "))
+        .unwrap_or_else(|| panic!("{name} in {line}"));
     let rest = &line[at + name.len() + 3..];
     let end = rest.find(' ').unwrap_or(rest.len());
-    rest[..end].parse().unwrap_or_else(|e| panic!("{e}: {line}"))
+    rest[..end]
+        .parse()
+        .unwrap_or_else(|e| panic!("{e}: {line}"))
 }
 
 /// Pixels within 40 levels (of 255) of `c` on every channel.
@@ -74,10 +78,9 @@ fn the_terminal_names_the_final_spread_and_path_png_draws_the_cloud() {
         let var = ends.iter().map(|e| (e[k] - mean).powi(2)).sum::<f64>() / (n - 1.0);
         var.sqrt()
     };
-    let json: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(tmp.path().join("o/summary.json")).unwrap(),
-    )
-    .unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(tmp.path().join("o/summary.json")).unwrap())
+            .unwrap();
     let from_json = &json["monte_carlo"]["final_pose_std"];
     for (k, (shown, name)) in [(sx, "x"), (sy, "y"), (sp, "psi")].into_iter().enumerate() {
         // Four significant digits on the terminal.
@@ -88,10 +91,16 @@ fn the_terminal_names_the_final_spread_and_path_png_draws_the_cloud() {
             "{name}: terminal {shown}, independent {mine} (population sd {})",
             mine * ((n - 1.0) / n).sqrt()
         );
-        assert!((shown - theirs).abs() <= tol, "{name}: terminal {shown}, json {theirs}");
+        assert!(
+            (shown - theirs).abs() <= tol,
+            "{name}: terminal {shown}, json {theirs}"
+        );
     }
     assert!((sp_deg - sp.to_degrees()).abs() <= 6e-4 * sp_deg, "{line}");
-    assert!(sx > 0.01 && sy > 0.01 && sp > 0.01, "a visible spread: {line}");
+    assert!(
+        sx > 0.01 && sy > 0.01 && sp > 0.01,
+        "a visible spread: {line}"
+    );
 
     // path.png: the cloud's orange and the ellipse's purple, which a run without noise does
     // not have.
@@ -135,7 +144,11 @@ fn quiet_runs_print_no_spread_and_the_figures_have_the_cloud_and_a_zero_floor() 
     let tmp = tempfile::tempdir().unwrap();
     let o = run(tmp.path(), &["-q"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(o.stdout.is_empty(), "{}", String::from_utf8_lossy(&o.stdout));
+    assert!(
+        o.stdout.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
 
     // The figures as laid out: path's legend names the cloud, spread's y axis starts at 0.
     let s = Scenario::from_path_or_builtin("lecture10-noisy").unwrap();
@@ -154,7 +167,10 @@ fn quiet_runs_print_no_spread_and_the_figures_have_the_cloud_and_a_zero_floor() 
         .filter_map(|s| s.label.clone())
         .collect();
     assert!(labels.iter().any(|l| l == FINAL_CLOUD_LABEL), "{labels:?}");
-    assert!(labels.iter().any(|l| l.contains("95 % ellipse")), "{labels:?}");
+    assert!(
+        labels.iter().any(|l| l.contains("95 % ellipse")),
+        "{labels:?}"
+    );
     let cloud = path.figure.axes[0]
         .series
         .iter()

@@ -105,15 +105,8 @@ fn irregular_omni_w_is_pinv_of_eq2() {
         .iter()
         .enumerate()
         .map(|(i, &(a, th, x, y, phi))| {
-            Wheel::new(
-                format!("w{i}"),
-                a,
-                x,
-                y,
-                th.to_radians(),
-                phi.to_radians(),
-            )
-            .with_kind(WheelType::Swedish)
+            Wheel::new(format!("w{i}"), a, x, y, th.to_radians(), phi.to_radians())
+                .with_kind(WheelType::Swedish)
         })
         .collect();
     let model = WheelModel::new(wheels).unwrap();
@@ -175,7 +168,12 @@ fn unequal_radius_differential_drive_is_the_constrained_solution() {
         vec![0.0, 0.0],
         vec![-a1 / (2.0 * d), a2 / (2.0 * d)],
     ];
-    assert_close(&WheelModel::rows(&model.w), &closed, 1e-15, "W (closed form)");
+    assert_close(
+        &WheelModel::rows(&model.w),
+        &closed,
+        1e-15,
+        "W (closed form)",
+    );
     // Consistent constraints: no slip, and the same W as pinv(A) (rank 2, A^T (A A^T)^-1).
     let at = transpose(&a);
     let pinv = matmul(&at, &inverse(&matmul(&a, &at)));
@@ -189,7 +187,10 @@ fn unequal_radius_differential_drive_is_the_constrained_solution() {
     let w = &lecture.wheels.as_ref().unwrap().w;
     assert_eq!(w[(0, 0)], w[(0, 1)]);
     assert_eq!(w[(2, 0)], -w[(2, 1)]);
-    assert_eq!(lecture.wheels.unwrap().twist_from_wheels(&[0.4, 0.4]).r, 0.0);
+    assert_eq!(
+        lecture.wheels.unwrap().twist_from_wheels(&[0.4, 0.4]).r,
+        0.0
+    );
 }
 
 #[test]
@@ -198,12 +199,7 @@ fn skid_steer_solves_the_documented_weighted_problem() {
     // slip, so the constraints cannot all hold: the model minimises the sum of (A_i zeta -
     // omega_i)^2 over rolling rows and (C1_i zeta / a_i)^2 over no-slip rows.
     let (l, d) = (0.2, 0.15);
-    let spec = [
-        (0.05, l, d),
-        (0.06, l, -d),
-        (0.045, -l, d),
-        (0.055, -l, -d),
-    ];
+    let spec = [(0.05, l, d), (0.06, l, -d), (0.045, -l, d), (0.055, -l, -d)];
     let wheels: Vec<Wheel> = spec
         .iter()
         .enumerate()
@@ -229,7 +225,9 @@ fn skid_steer_solves_the_documented_weighted_problem() {
         .collect();
     let (t, want) = (solved.twist, Twist::new(z[0], z[1], z[2]));
     assert!(
-        (t.u - want.u).abs() < 1e-12 && (t.v - want.v).abs() < 1e-12 && (t.r - want.r).abs() < 1e-12,
+        (t.u - want.u).abs() < 1e-12
+            && (t.v - want.v).abs() < 1e-12
+            && (t.r - want.r).abs() < 1e-12,
         "{t:?} vs {want:?}"
     );
     assert!(t.r.abs() > 0.1, "a skid-steered robot turns: {t:?}");

@@ -68,6 +68,23 @@ fn missing_robot_and_missing_segments() {
         "segment",
         "at least one [[segment]]",
     );
+    // Every input kind the parser takes, as the "needs one input" error lists them.
+    let e = err(&format!("{GOOD_ROBOT}{GOOD_SIM}"));
+    for kind in [
+        "wheel_speeds",
+        "motor_rpm",
+        "body_velocity",
+        "unicycle",
+        "reference",
+        "profile",
+        "pursuit",
+        "goto",
+        "pwm",
+        "car",
+        "synchro",
+    ] {
+        assert!(e.message.contains(kind), "`{kind}` not in: {e}");
+    }
     expect(
         &format!("{GOOD_ROBOT}{GOOD_SIM}[[segment]]\nduration = 1.0\n"),
         Some(7),
@@ -332,4 +349,35 @@ fn the_renderer_key_takes_auto_gpu_or_cpu_and_names_a_bad_value() {
     assert_eq!(e.line, Some(11), "{e}");
     assert!(e.to_string().contains("vulkan"), "{e}");
     assert!(e.to_string().contains("renderer"), "{e}");
+}
+
+/// The robot kinds the parser names when it refuses one (`(valid: a, b, ...)`).
+fn parser_kinds() -> Vec<String> {
+    let e = err(&format!(
+        "[robot]\nkind = \"zzzzzzzzzzzz\"\n{GOOD_SIM}{GOOD_SEG}"
+    ));
+    let list = e
+        .message
+        .split("(valid: ")
+        .nth(1)
+        .and_then(|l| l.split(')').next())
+        .unwrap_or_else(|| panic!("no list of kinds in: {e}"));
+    list.split(',').map(|k| k.trim().to_string()).collect()
+}
+
+#[test]
+fn the_readme_example_lists_every_robot_kind_the_parser_takes() {
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let line = readme
+        .lines()
+        .find(|l| l.starts_with("kind = \"differential\"") && l.contains('#'))
+        .expect("the Scenario files example's kind line");
+    let comment = line.split('#').nth(1).unwrap();
+    let mut listed: Vec<String> = comment.split('|').map(|k| k.trim().to_string()).collect();
+    let mut parsed = parser_kinds();
+    assert!(parsed.len() >= 11, "{parsed:?}");
+    listed.sort();
+    parsed.sort();
+    assert_eq!(listed, parsed, "README: {line}");
 }

@@ -263,10 +263,7 @@ pub(super) fn rank_of(m: &DMatrix<f64>) -> usize {
 /// angles pass through a consistent set. Where the constraints can all hold (a differential
 /// drive of any radii, a car at Ackermann angles) the weighted and the constrained problems
 /// have the same exact solution.
-fn w_at(
-    wheels: &[Wheel],
-    angles: &[f64],
-) -> Option<(DMatrix<f64>, DMatrix<f64>, RowOwners, f64)> {
+fn w_at(wheels: &[Wheel], angles: &[f64]) -> Option<(DMatrix<f64>, DMatrix<f64>, RowOwners, f64)> {
     let (m, owner, a_ref) = stacked_rows(wheels, angles);
     // nalgebra's SVD does not return on non-finite entries.
     if m.nrows() == 0 || !m.iter().all(|v| v.is_finite()) {

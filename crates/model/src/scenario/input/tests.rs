@@ -53,7 +53,7 @@ fn table(src: &str) -> SegmentFile {
 
 fn input_of(src: &str, s: &SegmentFile) -> Result<Option<String>, String> {
     let loc = Located { file: FILE, src };
-    Input::of(&loc, s, 3, 0..src.len(), false)
+    Input::of(&loc, s, 2, 0..src.len(), false)
         .map(|i| i.map(|i| i.key().to_string()))
         .map_err(|e| e.to_string())
 }
@@ -117,7 +117,7 @@ fn a_table_without_an_input_is_refused_unless_it_only_steers() {
     );
     let loc = Located { file: FILE, src };
     assert!(
-        Input::of(&loc, &s, 3, 0..src.len(), true)
+        Input::of(&loc, &s, 2, 0..src.len(), true)
             .unwrap()
             .is_none()
     );

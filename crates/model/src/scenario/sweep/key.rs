@@ -255,7 +255,11 @@ mod tests {
             }
         );
         let e = set("segment[0].wheel_speeds[5]", 1.into()).unwrap_err();
-        assert!(e.to_string().contains("has 2 entries, numbered from 0: index 5"), "{e}");
+        assert!(
+            e.to_string()
+                .contains("has 2 entries, numbered from 0: index 5"),
+            "{e}"
+        );
         assert!(matches!(set("sim", 1.into()), Err(KeyError::Table(_))));
         assert!(matches!(
             set("segment.duration", 1.into()),
