@@ -5,8 +5,10 @@
 //! omega_i = (1/a_i) [1, tan(phi_i)] R(theta_Bi)^T [[1, 0, -d_yi], [0, 1, d_xi]] zeta
 //!
 //! (the lecture writes the rotation [cos sin; -sin cos], which is R(theta)^T). W, the map from
-//! wheel speeds back to body twist, is the pseudo-inverse of A. Every robot preset is a list of
-//! wheels fed through this one model; no preset has a formula of its own.
+//! wheel speeds back to body twist, is the pseudo-inverse of A for wheels that only roll (any
+//! radii), and with the no-slip rows of fixed and steerable wheels the least-squares solution
+//! stated at `w_at`. Every robot preset is a list of wheels fed through this one model; no
+//! preset has a formula of its own.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -209,14 +211,19 @@ fn pseudo_inverse(
 type RowOwners = Vec<(usize, bool)>;
 
 /// The constraint rows of a set of wheels at given angles, all in wheel-speed units (rad/s
-/// per unit twist), times one common radius `a_ref` (the largest): the driven wheels' rows of
-/// A (omega_i = A_i zeta) and the no-slip rows of fixed and steerable wheels divided by their
-/// radius (C1_i zeta / a_i = 0: the wheel speed that would roll the sideways slip away). Row i
-/// is `(a_ref / a_i)` times the wheel's constraint in m/s, so with equal radii the rows are
-/// the m/s constraints themselves, bit for bit; the common factor changes no solution (W is
-/// scaled back by `a_ref`). Also, for each row, the wheel it belongs to, and `a_ref`.
+/// per unit twist), times one common radius `a_ref` (the largest of the wheels that give rows;
+/// a castor gives none): the driven wheels' rows of A (omega_i = A_i zeta) and the no-slip
+/// rows of fixed and steerable wheels divided by their radius (C1_i zeta / a_i = 0: the wheel
+/// speed that would roll the sideways slip away). Row i is `(a_ref / a_i)` times the wheel's
+/// constraint in m/s, so with equal radii the rows are the m/s constraints themselves, bit for
+/// bit; the common factor changes no solution (W is scaled back by `a_ref`). Also, for each
+/// row, the wheel it belongs to, and `a_ref`.
 fn stacked_rows(wheels: &[Wheel], angles: &[f64]) -> (DMatrix<f64>, RowOwners, f64) {
-    let a_ref = wheels.iter().map(|w| w.radius).fold(0.0, f64::max);
+    let a_ref = wheels
+        .iter()
+        .filter(|w| w.driven || w.kind.has_no_slip())
+        .map(|w| w.radius)
+        .fold(0.0, f64::max);
     let mut rows: Vec<[f64; 3]> = Vec::with_capacity(2 * wheels.len());
     let mut owner = Vec::with_capacity(2 * wheels.len());
     for (i, (w, &angle)) in wheels.iter().zip(angles).enumerate() {
