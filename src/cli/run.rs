@@ -189,6 +189,10 @@ pub fn execute(args: &Args) -> Result<Verdict, Error> {
         eprintln!("{}", shown::lines(note));
     }
     if !args.quiet {
+        let s = &outcome.scenario;
+        if let Some(w) = s.render.body_warning(&s.simulation.robot, &s.source) {
+            eprintln!("{}", shown::lines(&w));
+        }
         for w in run::slip_warnings(&outcome.run) {
             eprintln!("{}", shown::lines(&w));
         }
@@ -220,6 +224,11 @@ fn execute_together(args: &Args, opts: &RunOptions) -> Result<Verdict, Error> {
         eprintln!("renderer: {r}");
     }
     if !args.quiet {
+        for s in outcome.runs.iter().map(|r| &r.scenario) {
+            if let Some(w) = s.render.body_warning(&s.simulation.robot, &s.source) {
+                eprintln!("{}", shown::lines(&w));
+            }
+        }
         wmr_app::out!(
             "{}",
             shown::lines(&run::together::describe_together(&outcome))

@@ -1,5 +1,8 @@
 //! Marker shapes ('o', 's', 'd', '^', '+', 'x', '*', '.') as primitives around a pixel point,
-//! and the pose mark: a hollow triangle pointing along a heading.
+//! and the pose mark: a notched arrowhead (a dart, [`DART`]) pointing along a heading, whose
+//! sharp tip and notched back tell its direction at every angle (an equilateral triangle
+//! reads as pointing along any of its three corners). The robot's heading mark is the same
+//! dart ([`crate::view::RobotShape`]).
 
 use crate::draw::Primitive;
 
@@ -84,9 +87,23 @@ pub fn primitives(
     }
 }
 
-/// A pose mark: a triangle `size` px long centred on `c`, pointing along `heading` (radians
-/// counter-clockwise from the x axis, as in the data: pixel y points down), filled with `fill`
-/// and outlined `width` px wide in `edge`.
+/// The dart's outline pointing along +x, 1 long and [`DART_WIDTH`] wide, its middle at the
+/// origin: the tip, one back corner, the notch, the other back corner (y up). Seen from the tip
+/// every point is in view, so a triangle fan from the tip (the GPU's fill) covers it exactly;
+/// it is also the union of two triangles, tip-corner-notch on each side.
+pub const DART: [[f32; 2]; 4] = [
+    [0.55, 0.0],
+    [-0.45, 0.5 * DART_WIDTH],
+    [-0.2, 0.0],
+    [-0.45, -0.5 * DART_WIDTH],
+];
+
+/// The dart's width for a length of 1: much longer than wide, so its axis shows.
+pub const DART_WIDTH: f32 = 0.42;
+
+/// A pose mark: a dart ([`DART`]) `size` px long centred on `c`, pointing along `heading`
+/// (radians counter-clockwise from the x axis, as in the data: pixel y points down), filled
+/// with `fill` and outlined `width` px wide in `edge`.
 pub fn pose(
     c: [f32; 2],
     heading: f32,
@@ -104,7 +121,7 @@ pub fn pose(
             c[1] + size * (a * d[1] + b * n[1]),
         ]
     };
-    let points = vec![at(0.6, 0.0), at(-0.4, 0.24), at(-0.4, -0.24)];
+    let points: Vec<[f32; 2]> = DART.iter().map(|p| at(p[0], p[1])).collect();
     vec![
         Primitive::FillPolygon {
             points: points.clone(),
@@ -120,4 +137,51 @@ pub fn pose(
             clip: None,
         },
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every point of a pose mark's outline at `heading`, in pixels.
+    fn outline(heading: f32) -> Vec<[f32; 2]> {
+        let mark = pose([100.0, 100.0], heading, 20.0, 1.0, [1.0; 4], [0.0; 4]);
+        match &mark[1] {
+            Primitive::Polyline { points, .. } => points.clone(),
+            other => panic!("the outline comes second: {other:?}"),
+        }
+    }
+
+    #[test]
+    fn the_pose_mark_points_along_its_heading_at_every_angle() {
+        for step in 0..24 {
+            let heading = (15.0 * step as f32).to_radians();
+            let pts = outline(heading);
+            // Pixel y points down: the heading's direction in pixels.
+            let dir = [heading.cos(), -heading.sin()];
+            let along = |p: &[f32; 2]| (p[0] - 100.0) * dir[0] + (p[1] - 100.0) * dir[1];
+            let across = |p: &[f32; 2]| -(p[0] - 100.0) * dir[1] + (p[1] - 100.0) * dir[0];
+            let far = pts
+                .iter()
+                .max_by(|a, b| {
+                    along(a)
+                        .hypot(across(a))
+                        .total_cmp(&along(b).hypot(across(b)))
+                })
+                .unwrap();
+            assert!(
+                across(far).abs() < 1e-3 && along(far) > 0.0,
+                "heading {step} x 15 deg: farthest point {far:?}"
+            );
+            let span = |f: &dyn Fn(&[f32; 2]) -> f32| {
+                let v: Vec<f32> = pts.iter().map(f).collect();
+                v.iter().copied().fold(f32::MIN, f32::max)
+                    - v.iter().copied().fold(f32::MAX, f32::min)
+            };
+            let (len, wid) = (span(&along), span(&across));
+            assert!(len >= 2.0 * wid, "{len} long, {wid} wide");
+            // The notch: a point behind the centre of the back corners, on the axis.
+            assert!(pts.iter().any(|p| across(p).abs() < 1e-3 && along(p) < 0.0));
+        }
+    }
 }

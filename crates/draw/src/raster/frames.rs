@@ -6,8 +6,9 @@
 //! the layer over it (box, ticks, labels, legend). The path and the robot are clipped to the
 //! plot, so outside the plot a frame is the static layers; each frame copies those there and
 //! the under layer with the path so far inside the plot (each worker keeps that layer and
-//! extends it by each frame's new piece of path), then draws the other runs drawn together
-//! (their paths and robots, per frame), the robot and the over layer's
+//! extends it by each frame's new piece of path), then draws the other runs' paths (runs drawn
+//! together), the robot, the other runs' robots (later runs over earlier ones) and the over
+//! layer's
 //! primitives that reach into the plot, puts the static layers back outside the plot (where
 //! those primitives drew a second time), and draws the overlay (title, marker). That gives
 //! the same pixels as drawing every layer whole ([`render_frame_whole`], which the tests
@@ -286,8 +287,9 @@ impl FrameLayers {
                 }
             }
         }
-        canvas.draw(&plan.companion_primitives(frame));
+        canvas.draw(&plan.companion_paths(frame));
         canvas.draw(&plan.robot_primitives(frame));
+        canvas.draw(&plan.companion_robots(frame));
         canvas.draw(&self.over_in_plot);
         canvas.copy_outside(&self.both, self.over_reach, self.plot);
         canvas.draw(&plan.overlay(traj, frame));
@@ -327,8 +329,9 @@ pub fn render_frame_whole(
     for f in 0..=frame {
         canvas.draw(&plan.path_piece(f));
     }
-    canvas.draw(&plan.companion_primitives(frame));
+    canvas.draw(&plan.companion_paths(frame));
     canvas.draw(&plan.robot_primitives(frame));
+    canvas.draw(&plan.companion_robots(frame));
     canvas.draw(&plan.over);
     canvas.draw(&plan.overlay(traj, frame));
     Ok(canvas.to_image())

@@ -290,13 +290,19 @@ impl FramePlan {
         out
     }
 
-    /// Frame `frame`'s marks, clipped to the plot: the steered wheels at their angles, pure
+    /// Frame `frame`'s marks, clipped to the plot: the steered wheels at their angles (for a
+    /// single run; runs drawn together draw them in [`FramePlan::companion_robots`]), pure
     /// pursuit's lookahead circle about the robot with the lookahead point (where it meets the
     /// path) on it, the desired pose on the reference, and the Monte Carlo cloud and ellipse.
     pub fn marks(&self, frame: usize) -> Vec<Primitive> {
         let clip = self.axes.plot;
         let unit = self.axes.style.unit;
-        let mut out = match self.steering.get(frame) {
+        // Runs drawn together put the steered wheels with the robot, under the later runs'.
+        let mut out = match self
+            .steering
+            .get(frame)
+            .filter(|_| self.companions.is_empty())
+        {
             Some(angles) => self.place_parts(&self.robot.steered_parts(angles), frame),
             None => Vec::new(),
         };

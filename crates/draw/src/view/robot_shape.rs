@@ -1,7 +1,9 @@
 //! The robot as drawn: its body rectangle with a darker outline, each wheel as a bar along its
 //! rolling direction at its real position, angle and radius (as in the paper's robot model
 //! figure), drawn over the body with a thin outline of its own, Swedish wheels with their
-//! rollers, and a heading mark. Built in the robot's own frame, in metres.
+//! rollers, and a heading mark: the pose mark's dart ([`crate::plot::marker::DART`]), long and
+//! notched along +x, so its direction reads the same at every heading. Built in the robot's
+//! own frame, in metres.
 //!
 //! Rollers are drawn as the rollers on top of the wheel look from above: a roller touching the
 //! ground at angle phi to the wheel's rolling direction (`kinematics::wheel`'s roller angle)
@@ -15,6 +17,7 @@
 
 use crate::draw::scene::{tessellate_polygon, tessellate_polyline};
 use crate::draw::{Rect, Vertex};
+use crate::plot::marker::{DART, DART_WIDTH};
 use wmr_base::color::{Rgba, darker};
 use wmr_model::kinematics::wheel::WheelType;
 use wmr_model::kinematics::{Robot, RobotKind, Wheel};
@@ -36,8 +39,8 @@ pub struct ShapePart {
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct RobotShape {
-    /// Drawn in order: body, heading mark, then each fixed or Swedish wheel followed by its
-    /// rollers.
+    /// Drawn in order: body, heading mark ([`HEADING_PARTS`] parts), then each fixed or
+    /// Swedish wheel followed by its rollers.
     pub parts: Vec<ShapePart>,
     /// The steerable wheels and castors, in wheel order (the order of the steering angles).
     pub steered: Vec<SteeredShape>,
@@ -52,6 +55,21 @@ pub struct SteeredShape {
     pub offset: f64,
     /// The wheel's parts with its centre at the origin, rolling along +x.
     pub parts: Vec<ShapePart>,
+}
+
+/// How many parts the heading mark takes, after the body (the dart's two halves).
+pub const HEADING_PARTS: usize = 2;
+
+/// Share of the body's length the heading mark spans (less where the body is narrow).
+const HEADING_LENGTH: f64 = 0.8;
+
+/// The heading mark of a body `length` x `width`: the dart along +x, as its two triangles
+/// (tip, back corner, notch), at most [`HEADING_LENGTH`] of the length long and of the width
+/// wide, its middle at the body's centre.
+fn heading_mark(length: f64, width: f64) -> [Vec<[f64; 2]>; HEADING_PARTS] {
+    let scale = (HEADING_LENGTH * length).min(HEADING_LENGTH * width / f64::from(DART_WIDTH));
+    let p = DART.map(|q| [scale * f64::from(q[0]), scale * f64::from(q[1])]);
+    [vec![p[0], p[1], p[2]], vec![p[0], p[2], p[3]]]
 }
 
 /// Width of a castor's link from its steering axis to its wheel (m per m of wheel radius).
@@ -179,16 +197,11 @@ impl RobotShape {
             outline: Some((edge, 1.5)),
         }];
         // The heading mark goes on the body, under the wheels: a wheel near the front stays whole.
-        let half_base = (0.3 * width).min(0.2 * length);
-        parts.push(ShapePart {
-            points: vec![
-                [0.45 * length, 0.0],
-                [0.1 * length, half_base],
-                [0.1 * length, -half_base],
-            ],
+        parts.extend(heading_mark(length, width).map(|points| ShapePart {
+            points,
             fill: darker(color, 0.45),
             outline: None,
-        });
+        }));
         let mut steered = Vec::new();
         if let Some(m) = &robot.wheels {
             for w in &m.wheels {
@@ -213,6 +226,11 @@ impl RobotShape {
             }
         }
         Self { parts, steered }
+    }
+
+    /// The heading mark's parts (the dart's two halves), in the robot frame.
+    pub fn heading(&self) -> &[ShapePart] {
+        &self.parts[1..1 + HEADING_PARTS]
     }
 
     /// The steered wheels' parts in the robot frame with the wheels at `angles` (rad, rolling
@@ -461,5 +479,47 @@ mod tests {
         }
         // The bars reach past the body's edge: the shape's reach includes them.
         assert!(shape.reach() > 0.2_f64.hypot(0.5));
+    }
+
+    #[test]
+    fn the_heading_mark_is_a_long_dart_pointing_forward_at_every_heading() {
+        let diff = Robot::differential(0.2, 0.5).unwrap();
+        for (length, width) in [(0.4, 1.0), (0.4, 0.2), (1.6, 0.3), (0.3, 0.3)] {
+            let shape = RobotShape::new(&diff, length, width, [0.0, 1.0, 0.0, 1.0]);
+            let mark = shape.heading();
+            assert_eq!(mark.len(), HEADING_PARTS);
+            for step in 0..24 {
+                let psi = (15.0 * f64::from(step)).to_radians();
+                let (s, c) = psi.sin_cos();
+                let pts: Vec<[f64; 2]> = mark
+                    .iter()
+                    .flat_map(|p| p.points.iter())
+                    .map(|p| [c * p[0] - s * p[1], s * p[0] + c * p[1]])
+                    .collect();
+                let along = |p: &[f64; 2]| p[0] * c + p[1] * s;
+                let across = |p: &[f64; 2]| -p[0] * s + p[1] * c;
+                let far = pts
+                    .iter()
+                    .max_by(|a, b| a[0].hypot(a[1]).total_cmp(&b[0].hypot(b[1])))
+                    .unwrap();
+                assert!(
+                    across(far).abs() < 1e-9 && along(far) > 0.0,
+                    "{length} x {width} at {step} x 15 deg: farthest {far:?}"
+                );
+                let span = |f: &dyn Fn(&[f64; 2]) -> f64| {
+                    let v: Vec<f64> = pts.iter().map(f).collect();
+                    v.iter().copied().fold(f64::MIN, f64::max)
+                        - v.iter().copied().fold(f64::MAX, f64::min)
+                };
+                let (len, wid) = (span(&along), span(&across));
+                assert!(len >= 2.0 * wid - 1e-12, "{len} long, {wid} wide");
+                // On the body: inside its outline.
+                assert!(mark.iter().flat_map(|p| p.points.iter()).all(|q| inside(
+                    &shape.parts[0].points,
+                    *q,
+                    1e-12
+                )));
+            }
+        }
     }
 }

@@ -1,7 +1,10 @@
 //! Several runs in one animation (`wmr run A B --together`, `--integrator euler,rk4,exact`):
 //! the first run is planned as a single run (its colours, the fast path of both renderers),
 //! and every other run becomes a [`Companion`], whose path so far and robot are per-frame
-//! content both renderers draw between the first run's path and its robot.
+//! content both renderers draw. The order is MATLAB's `hold on`: later runs over earlier ones,
+//! every path under every robot: the first run's path, then the others' paths in run order
+//! ([`FramePlan::companion_paths`]), then the first run's robot, then the others' robots in run
+//! order ([`FramePlan::companion_robots`]), so where robots overlap the last run's shows.
 //!
 //! Shared axes: the fixed axes contain every run. Shared time: frame k is at the first run's
 //! frame time t_k; when another run is longer, the first run is held at its end pose (rows
@@ -258,9 +261,17 @@ impl Together<'_> {
 }
 
 impl FramePlan {
-    /// The other runs at frame `frame`, clipped to the plot: every companion's path so far,
-    /// then every companion's robot (so no path covers a robot). Empty for a single run.
+    /// Everything the runs drawn together add to frame `frame`: [`FramePlan::companion_paths`]
+    /// then [`FramePlan::companion_robots`] (the colours a frame may hold).
     pub fn companion_primitives(&self, frame: usize) -> Vec<Primitive> {
+        let mut out = self.companion_paths(frame);
+        out.extend(self.companion_robots(frame));
+        out
+    }
+
+    /// The other runs' paths so far at frame `frame`, in run order, clipped to the plot: drawn
+    /// over the first run's path and under every robot. Empty for a single run.
+    pub fn companion_paths(&self, frame: usize) -> Vec<Primitive> {
         let clip = self.axes.plot;
         let mut out = Vec::new();
         for c in &self.companions {
@@ -269,6 +280,28 @@ impl FramePlan {
                 let points = c.path[..n].iter().map(|&p| self.map.apply(p)).collect();
                 out.push(Primitive::line(points, self.path_width_px, c.color).with_clip(clip));
             }
+        }
+        out
+    }
+
+    /// What goes over the first run's robot at frame `frame`, clipped to the plot: its own
+    /// steered wheels (which [`FramePlan::marks`] leaves out when runs are drawn together),
+    /// then the other runs' robots in run order, the last on top (MATLAB's `hold on`). Empty
+    /// for a single run.
+    pub fn companion_robots(&self, frame: usize) -> Vec<Primitive> {
+        let clip = self.axes.plot;
+        let mut out = Vec::new();
+        if self.companions.is_empty() {
+            return out;
+        }
+        if let Some(angles) = self.steering.get(frame) {
+            let steered = self.robot.steered_parts(angles);
+            out.extend(placed_parts(
+                &steered,
+                self.frame_poses[frame],
+                &self.map,
+                clip,
+            ));
         }
         for c in &self.companions {
             let pose = c.frame_poses[frame];

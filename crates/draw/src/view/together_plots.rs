@@ -89,7 +89,8 @@ fn per_signal(runs: &[RunToDraw<'_>], signals: &[(&str, &str, Signal<'_>)]) -> V
 }
 
 /// Every run's path in the plane, each robot drawn at its end (the first run's also at its
-/// start), the first run's reference and waypoints, if any.
+/// start), the first run's reference and waypoints, if any; the legend names every kind of
+/// mark drawn (each run, Start, End).
 fn path_axes(runs: &[RunToDraw<'_>], title: &str) -> Axes {
     let first = runs[0];
     let cfg = first.cfg;
@@ -124,11 +125,14 @@ fn path_axes(runs: &[RunToDraw<'_>], title: &str) -> Axes {
         let x: Vec<f64> = traj.pose.iter().map(|p| p.x).collect();
         let y = traj.pose.iter().map(|p| p.y).collect();
         paths.push(series(r.name, &x, y, "-").with_color(color_of(runs, i)));
+        // Every run's end as one run's path plot marks it, named once in the legend: the run's
+        // own colour is its path's and its robot's there.
         let end = traj.pose[last];
-        let mut mark = Series::new(None, vec![end.x], vec![end.y], "s")
+        let label = (i == 0).then_some("End");
+        let mark = Series::new(label, vec![end.x], vec![end.y], "s")
             .expect("a built-in line spec is valid")
-            .with_color(letter("k"));
-        mark = mark.filled(color_of(runs, i));
+            .with_color(letter("k"))
+            .filled(letter("k"));
         ends.push(mark);
     }
     let start = first.run.trajectory.pose[0];

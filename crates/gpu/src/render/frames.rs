@@ -179,21 +179,24 @@ impl Layers {
         })
     }
 
-    /// Tessellates frame `frame`'s per-frame content into the overlay buffer: the other runs
-    /// drawn together first (drawn under the robot), then the overlay (title, marks: over
-    /// everything). Returns how many vertices the other runs take.
+    /// Tessellates frame `frame`'s per-frame content into the overlay buffer: the other runs'
+    /// paths (drawn before the robot), the other runs' robots (after it: later runs over
+    /// earlier ones, MATLAB's `hold on`), then the overlay (title, marks: over everything).
+    /// Returns where the other runs' robots start and end in it.
     fn upload_overlay(
         &mut self,
         ctx: &GpuContext,
         plan: &FramePlan,
         traj: &Trajectory,
         frame: usize,
-    ) -> Result<u32, RenderError> {
+    ) -> Result<(u32, u32), RenderError> {
         self.overlay_vertices.clear();
-        let companions = plan.companion_primitives(frame);
         self.renderer
-            .tessellate(&companions, &mut self.overlay_vertices)?;
-        let under_robot = self.overlay_vertices.len() as u32;
+            .tessellate(&plan.companion_paths(frame), &mut self.overlay_vertices)?;
+        let paths_end = self.overlay_vertices.len() as u32;
+        self.renderer
+            .tessellate(&plan.companion_robots(frame), &mut self.overlay_vertices)?;
+        let robots_end = self.overlay_vertices.len() as u32;
         self.renderer
             .tessellate(&plan.overlay(traj, frame), &mut self.overlay_vertices)?;
         if self.overlay_vertices.len() > self.overlay_capacity {
@@ -208,7 +211,7 @@ impl Layers {
                 bytemuck::cast_slice(&self.overlay_vertices),
             );
         }
-        Ok(under_robot)
+        Ok((paths_end, robots_end))
     }
 
     /// Uploads frame `frame`'s robot pose and overlay, and encodes one render pass per
@@ -223,7 +226,7 @@ impl Layers {
     ) -> Result<Vec<PendingFrame>, RenderError> {
         let mut enc = ctx.device.create_command_encoder(&Default::default());
         self.geometry.encode_robot(&ctx.queue, &mut enc, frame);
-        let companions = self.upload_overlay(ctx, plan, traj, frame)?;
+        let (paths_end, robots_end) = self.upload_overlay(ctx, plan, traj, frame)?;
         // New glyphs (a character the probe did not cover) go up before this frame's pass.
         self.renderer.upload_atlas(&ctx.queue);
         let segments = (plan.path_count[frame] as usize).saturating_sub(1);
@@ -248,16 +251,22 @@ impl Layers {
                 buffer: path,
                 vertices: v,
             }));
-            if companions > 0 {
+            if paths_end > 0 {
                 draws.push(Draw {
                     buffer: &self.overlay,
-                    vertices: 0..companions,
+                    vertices: 0..paths_end,
                 });
             }
             draws.push(Draw {
                 buffer: &self.geometry.robot,
                 vertices: 0..self.geometry.robot_vertices,
             });
+            if robots_end > paths_end {
+                draws.push(Draw {
+                    buffer: &self.overlay,
+                    vertices: paths_end..robots_end,
+                });
+            }
             let over = &self.over;
             draws.extend(self.over_index.select(area, usize::MAX).map(|v| Draw {
                 buffer: over,
@@ -265,7 +274,7 @@ impl Layers {
             }));
             draws.push(Draw {
                 buffer: &self.overlay,
-                vertices: companions..self.overlay_vertices.len() as u32,
+                vertices: robots_end..self.overlay_vertices.len() as u32,
             });
             Region {
                 origin,

@@ -25,7 +25,7 @@ pub mod sweep;
 use std::path::Path;
 
 pub use error::ScenarioError;
-pub use render::{MAX_SIDE, RenderSettings, RendererChoice};
+pub use render::{MAX_SIDE, RenderSettings, RendererChoice, default_body};
 pub use segment::MAX_STEPS;
 
 /// Largest scenario file read, in bytes (the built-in scenarios are under 4 KiB).
@@ -145,8 +145,8 @@ fn resolve(
     };
     let segments = segment::resolve_all(&cx, segs)?;
     let render = match &raw.render {
-        Some(r) => render::resolve(loc, r.get_ref())?,
-        None => RenderSettings::default(),
+        Some(r) => render::resolve(loc, r.get_ref(), &robot)?,
+        None => RenderSettings::for_robot(&robot),
     };
     let simulation = Simulation {
         name,

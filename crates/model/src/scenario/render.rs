@@ -1,6 +1,8 @@
 //! The `[render]` table: how frames and summary plots are to be drawn, checked into
 //! [`RenderSettings`] (frame and plot size, axis, stride, playback rate and speed, body, title,
-//! colours, length unit).
+//! colours, length unit). The body's size defaults to one that spans the robot's wheels
+//! ([`default_body`]), and a body given that leaves a wheel far outside it gets a warning
+//! ([`RenderSettings::body_warning`]).
 //!
 //! This is scenario data, not drawing: it must not know the animation, the plots or the GPU
 //! that consume it.
@@ -8,6 +10,8 @@
 use super::check::{exact, positive};
 use super::error::{Located, ScenarioError};
 use super::file::{RenderFile, S};
+use crate::kinematics::wheel::WheelType;
+use crate::kinematics::{Robot, Wheel};
 use wmr_base::color::{Rgba, matlab_color};
 
 /// The largest frame side accepted, in pixels (within every adapter's texture limit).
@@ -51,8 +55,12 @@ pub struct RenderSettings {
     pub speed: f64,
     /// Text size factor for frames and plots (1: the usual size), for slides seen from afar.
     pub font_scale: f32,
+    /// The body rectangle drawn for the robot, along its x and y axes (m): the file's
+    /// `body`, or [`default_body`] of the robot when the file gives none.
     pub body_length: f64,
     pub body_width: f64,
+    /// Whether the file gives `[render] body` (only a given body is warned about).
+    pub body_given: bool,
     /// Title template; `{t}` becomes the frame's time, e.g. `t = 12.5 s`.
     pub title: Option<String>,
     pub body_color: Rgba,
@@ -137,8 +145,9 @@ impl Default for RenderSettings {
             fps: None,
             speed: 1.0,
             font_scale: 1.0,
-            body_length: 0.4,
-            body_width: 0.2,
+            body_length: WHEELLESS_BODY.0,
+            body_width: WHEELLESS_BODY.1,
+            body_given: false,
             title: None,
             body_color: matlab_color("g").expect("g is a MATLAB colour"),
             path_color: matlab_color("b").expect("b is a MATLAB colour"),
@@ -151,9 +160,110 @@ impl Default for RenderSettings {
     }
 }
 
-/// Checks a `[render]` table; keys it leaves out keep their defaults.
-pub(super) fn resolve(loc: &Located, r: &RenderFile) -> Result<RenderSettings, ScenarioError> {
-    let mut cfg = RenderSettings::default();
+/// The body of a robot without wheels (`body`, `unicycle`): the lecture's 0.4 x 0.2 m patch.
+pub const WHEELLESS_BODY: (f64, f64) = (0.4, 0.2);
+
+/// The shorter side of a default body is at least this share of the longer one (a bicycle's
+/// wheels, all on the x axis, would give no width).
+pub const BODY_MIN_RATIO: f64 = 0.3;
+
+/// A given body whose wheel has its centre more than this many wheel radii outside it is
+/// warned about: a gap of about a wheel radius or more between the wheel and the body.
+pub const BODY_WARN_RADII: f64 = 1.5;
+
+/// How far wheel `w` reaches from the robot's centre along x and y, as the default body holds
+/// it: its centre (a castor's steering axis) plus its half length along its rolling direction
+/// (straight ahead for a wheel that steers, a castor trailing behind its axis by its offset).
+/// Across its rolling direction the centre is what counts, so the wheel sits on the body's
+/// edge, as the lecture draws it (`w = 2*d`).
+fn wheel_reach(w: &Wheel) -> (f64, f64) {
+    let (angle, trail) = match w.kind {
+        WheelType::Fixed | WheelType::Swedish => (w.mount_angle, 0.0),
+        WheelType::Steerable => (0.0, 0.0),
+        WheelType::Castor { offset } => (0.0, offset),
+    };
+    let (s, c) = angle.sin_cos();
+    (
+        w.x.abs() + trail + w.radius * c.abs(),
+        w.y.abs() + w.radius * s.abs(),
+    )
+}
+
+/// The body (length along x, width along y, metres) drawn for `robot` when the file gives
+/// none: the smallest rectangle centred on the robot's centre that holds every wheel's
+/// [`wheel_reach`], so each wheel's centre is on or inside its edge (a differential drive of
+/// half track d and wheel radius a gets 2a x 2d, the lecture's body for a = 0.2, d = 0.5),
+/// its shorter side at least [`BODY_MIN_RATIO`] of its longer one; [`WHEELLESS_BODY`] for a
+/// robot without wheels.
+pub fn default_body(robot: &Robot) -> (f64, f64) {
+    let Some(model) = &robot.wheels else {
+        return WHEELLESS_BODY;
+    };
+    let (hx, hy) = model
+        .wheels
+        .iter()
+        .map(wheel_reach)
+        .fold((0.0_f64, 0.0_f64), |(a, b), (x, y)| (a.max(x), b.max(y)));
+    let (length, width) = (2.0 * hx, 2.0 * hy);
+    let long = length.max(width);
+    if !(long.is_finite() && long > 0.0) {
+        return WHEELLESS_BODY;
+    }
+    (
+        length.max(BODY_MIN_RATIO * long),
+        width.max(BODY_MIN_RATIO * long),
+    )
+}
+
+impl RenderSettings {
+    /// The defaults for `robot`: its [`default_body`].
+    pub fn for_robot(robot: &Robot) -> Self {
+        let (body_length, body_width) = default_body(robot);
+        Self {
+            body_length,
+            body_width,
+            ..Self::default()
+        }
+    }
+
+    /// The warning, naming the scenario `file`, for a given body that leaves a wheel of
+    /// `robot` far outside it: the wheel whose centre (a castor's steering axis) is farthest
+    /// outside the body rectangle, when that is more than [`BODY_WARN_RADII`] of its radius.
+    /// `None` for a body the file leaves out (the default spans the wheels).
+    pub fn body_warning(&self, robot: &Robot, file: &str) -> Option<String> {
+        if !self.body_given {
+            return None;
+        }
+        let (hl, hw) = (0.5 * self.body_length, 0.5 * self.body_width);
+        let outside = |w: &Wheel| {
+            let dx = (w.x.abs() - hl).max(0.0);
+            let dy = (w.y.abs() - hw).max(0.0);
+            dx.hypot(dy)
+        };
+        let (w, d) = robot
+            .wheels
+            .as_ref()?
+            .wheels
+            .iter()
+            .map(|w| (w, outside(w)))
+            .filter(|(w, d)| *d > BODY_WARN_RADII * w.radius)
+            .max_by(|a, b| a.1.total_cmp(&b.1))?;
+        let (dl, dw) = default_body(robot);
+        Some(format!(
+            "warning: {file}: [render] body {} x {} m leaves wheel `{}` {:.3} m outside it (its centre, more than {BODY_WARN_RADII} wheel radii): the wheels are drawn apart from the body; leave `body` out to draw one that spans the wheels ({:.3} x {:.3} m)",
+            self.body_length, self.body_width, w.name, d, dl, dw
+        ))
+    }
+}
+
+/// Checks a `[render]` table for `robot`; keys it leaves out keep their defaults (the body
+/// [`default_body`]).
+pub(super) fn resolve(
+    loc: &Located,
+    r: &RenderFile,
+    robot: &Robot,
+) -> Result<RenderSettings, ScenarioError> {
+    let mut cfg = RenderSettings::for_robot(robot);
     if let Some(s) = size(loc, &r.size, "render.size")? {
         (cfg.width, cfg.height) = s;
         cfg.size_at = r.size.as_ref().and_then(|v| size_at(loc, v.span()));
@@ -232,6 +342,7 @@ pub(super) fn resolve(loc: &Located, r: &RenderFile) -> Result<RenderSettings, S
         let b = b.get_ref();
         cfg.body_length = positive(loc, &b.length, "render.body.length", "m")?;
         cfg.body_width = positive(loc, &b.width, "render.body.width", "m")?;
+        cfg.body_given = true;
     }
     if let Some(t) = &r.title {
         let v = t.get_ref();
