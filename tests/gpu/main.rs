@@ -42,6 +42,9 @@ mod plots;
 #[path = "../it/render.rs"]
 #[allow(dead_code, unused_imports)]
 mod render;
+#[path = "../it/robot_marks.rs"]
+#[allow(dead_code, unused_imports)]
+mod robot_marks;
 #[path = "../it/together.rs"]
 #[allow(dead_code, unused_imports)]
 mod together;
@@ -57,6 +60,7 @@ const TABLES: &[(&str, &[GpuTest])] = &[
     ("navigation", navigation::GPU),
     ("plots", plots::GPU),
     ("render", render::GPU),
+    ("robot_marks", robot_marks::GPU),
     ("together", together::GPU),
 ];
 

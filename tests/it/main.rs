@@ -27,6 +27,7 @@ mod plots;
 mod raster;
 mod render;
 mod renderer_parity;
+mod robot_marks;
 mod shaders;
 mod together;
 mod vector_plots;
@@ -78,6 +79,7 @@ const GPU_TABLES: &[&[common::gpu_tests::GpuTest]] = &[
     navigation::GPU,
     plots::GPU,
     render::GPU,
+    robot_marks::GPU,
     together::GPU,
 ];
 

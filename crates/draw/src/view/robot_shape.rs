@@ -61,14 +61,19 @@ pub struct SteeredShape {
 pub const HEADING_PARTS: usize = 2;
 
 /// Share of the body's length the heading mark spans (less where the body is narrow).
-const HEADING_LENGTH: f64 = 0.8;
+const HEADING_LENGTH: f64 = 0.7;
+
+/// Where the heading mark's tip is, as a share of the body's length ahead of its centre.
+const HEADING_TIP: f64 = 0.45;
 
 /// The heading mark of a body `length` x `width`: the dart along +x, as its two triangles
-/// (tip, back corner, notch), at most [`HEADING_LENGTH`] of the length long and of the width
-/// wide, its middle at the body's centre.
+/// (tip, back corner, notch), at most [`HEADING_LENGTH`] of the length long and 0.8 of the
+/// width wide, its tip [`HEADING_TIP`] of the length ahead of the centre, so most of it lies
+/// ahead of the centre.
 fn heading_mark(length: f64, width: f64) -> [Vec<[f64; 2]>; HEADING_PARTS] {
-    let scale = (HEADING_LENGTH * length).min(HEADING_LENGTH * width / f64::from(DART_WIDTH));
-    let p = DART.map(|q| [scale * f64::from(q[0]), scale * f64::from(q[1])]);
+    let scale = (HEADING_LENGTH * length).min(0.8 * width / f64::from(DART_WIDTH));
+    let shift = HEADING_TIP * length - scale * f64::from(DART[0][0]);
+    let p = DART.map(|q| [shift + scale * f64::from(q[0]), scale * f64::from(q[1])]);
     [vec![p[0], p[1], p[2]], vec![p[0], p[2], p[3]]]
 }
 

@@ -227,8 +227,9 @@ impl RenderSettings {
     }
 
     /// The warning, naming the scenario `file`, for a given body that leaves a wheel of
-    /// `robot` far outside it: the wheel whose centre (a castor's steering axis) is farthest
-    /// outside the body rectangle, when that is more than [`BODY_WARN_RADII`] of its radius.
+    /// `robot` far outside it: the first of the wheels whose centres (a castor's steering
+    /// axis) are farthest outside the body rectangle, when that is more than
+    /// [`BODY_WARN_RADII`] of its radius.
     /// `None` for a body the file leaves out (the default spans the wheels).
     pub fn body_warning(&self, robot: &Robot, file: &str) -> Option<String> {
         if !self.body_given {
@@ -247,7 +248,7 @@ impl RenderSettings {
             .iter()
             .map(|w| (w, outside(w)))
             .filter(|(w, d)| *d > BODY_WARN_RADII * w.radius)
-            .max_by(|a, b| a.1.total_cmp(&b.1))?;
+            .reduce(|a, b| if b.1 > a.1 { b } else { a })?;
         let (dl, dw) = default_body(robot);
         Some(format!(
             "warning: {file}: [render] body {} x {} m leaves wheel `{}` {:.3} m outside it (its centre, more than {BODY_WARN_RADII} wheel radii): the wheels are drawn apart from the body; leave `body` out to draw one that spans the wheels ({:.3} x {:.3} m)",
