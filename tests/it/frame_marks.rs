@@ -178,6 +178,8 @@ fn tracking_frames_mark_the_desired_pose_on_the_reference_on(renderers: &[TestRe
             // All of them about the desired point, the farthest near the tip, ahead along psi_d
             // (pixel y points down).
             let size = f64::from(20.0 * unit);
+            // The dart's tip, ahead of its middle (the desired point).
+            let ahead = f64::from(wmr_app::plot::marker::DART[0][0]);
             let far = dark
                 .iter()
                 .max_by(|a, b| {
@@ -187,11 +189,14 @@ fn tracking_frames_mark_the_desired_pose_on_the_reference_on(renderers: &[TestRe
                 .unwrap();
             let reach = (far[0] - c[0]).hypot(far[1] - c[1]);
             assert!(
-                reach < 0.6 * size + 2.0,
+                reach < ahead * size + 2.0,
                 "{} frame {f}: {reach}",
                 renderer.name()
             );
-            let tip = [c[0] + 0.6 * size * psi.cos(), c[1] - 0.6 * size * psi.sin()];
+            let tip = [
+                c[0] + ahead * size * psi.cos(),
+                c[1] - ahead * size * psi.sin(),
+            ];
             assert!(
                 (far[0] - tip[0]).hypot(far[1] - tip[1]) < 2.0,
                 "{} frame {f}: tip at {far:?}, {tip:?} wanted",

@@ -125,12 +125,15 @@ fn plots_show_their_curves_inside_the_axes_only(renderer: &common::TestRenderer)
                 ));
             }
             if p.name == "path" {
-                // The robot at the start, filled with its body colour 'g'.
+                // The robot at the start, filled with its body colour 'g' (about its heading
+                // mark, which covers its middle).
                 let c = layout.to_px(0.5, 0.5);
-                let green = (-3i32..=3).any(|d| {
-                    img.get_pixel((c[0] as i32 + d) as u32, (c[1] as i32 - 12) as u32)
-                        .0
-                        == [0, 255, 0, 255]
+                let green = (-12i32..=12).any(|dx| {
+                    (-12i32..=12).any(|dy| {
+                        img.get_pixel((c[0] as i32 + dx) as u32, (c[1] as i32 + dy) as u32)
+                            .0
+                            == [0, 255, 0, 255]
+                    })
                 });
                 assert!(green, "no robot at the start at {w}x{h}");
             }

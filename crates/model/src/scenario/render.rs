@@ -339,12 +339,7 @@ pub(super) fn resolve(
         }
         cfg.font_scale = v as f32;
     }
-    if let Some(b) = &r.body {
-        let b = b.get_ref();
-        cfg.body_length = positive(loc, &b.length, "render.body.length", "m")?;
-        cfg.body_width = positive(loc, &b.width, "render.body.width", "m")?;
-        cfg.body_given = true;
-    }
+    body(loc, r, &mut cfg)?;
     if let Some(t) = &r.title {
         let v = t.get_ref();
         if v.chars().count() > MAX_TITLE || v.chars().any(char::is_control) {
@@ -379,6 +374,17 @@ pub(super) fn resolve(
         cfg.reference_color,
     )?;
     Ok(cfg)
+}
+
+/// The file's `body`, when it gives one, into `cfg`.
+fn body(loc: &Located, r: &RenderFile, cfg: &mut RenderSettings) -> Result<(), ScenarioError> {
+    if let Some(b) = &r.body {
+        let b = b.get_ref();
+        cfg.body_length = positive(loc, &b.length, "render.body.length", "m")?;
+        cfg.body_width = positive(loc, &b.width, "render.body.width", "m")?;
+        cfg.body_given = true;
+    }
+    Ok(())
 }
 
 /// A `[width, height]` in pixels, each side 16 to [`MAX_SIDE`].
