@@ -81,7 +81,7 @@ fn heading_mark_points_along_psi_on(r: &TestRenderer) {
             .filter(|p| p[0].hypot(p[1]) < 0.35 * px_per_m)
             .collect();
         let who = format!("{}: frame {k} (psi = {} deg)", r.name(), 15 * k);
-        assert!(px.len() >= 200, "{who}: {} px of the mark", px.len());
+        assert!(px.len() >= 60, "{who}: {} px of the mark", px.len());
         let along = |p: &[f32; 2]| p[0] * dir[0] + p[1] * dir[1];
         let across = |p: &[f32; 2]| -p[0] * dir[1] + p[1] * dir[0];
         let n = px.len() as f32;

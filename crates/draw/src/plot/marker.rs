@@ -87,21 +87,22 @@ pub fn primitives(
     }
 }
 
-/// The dart's outline pointing along +x, 1 long and [`DART_WIDTH`] wide, its middle at the
-/// origin: the tip, one back corner, the notch, the other back corner (y up). Seen from the tip
+/// The dart's outline pointing along +x, 1 long and [`DART_WIDTH`] wide, the point it marks
+/// at the origin, 0.6 behind the tip (the back corners are nearer, so the tip is the point
+/// farthest from it): the tip, one back corner, the notch, the other back corner (y up). Seen from the tip
 /// every point is in view, so a triangle fan from the tip (the GPU's fill) covers it exactly;
 /// it is also the union of two triangles, tip-corner-notch on each side.
 pub const DART: [[f32; 2]; 4] = [
-    [0.55, 0.0],
-    [-0.45, 0.5 * DART_WIDTH],
-    [-0.2, 0.0],
-    [-0.45, -0.5 * DART_WIDTH],
+    [0.6, 0.0],
+    [-0.4, 0.5 * DART_WIDTH],
+    [-0.15, 0.0],
+    [-0.4, -0.5 * DART_WIDTH],
 ];
 
 /// The dart's width for a length of 1: much longer than wide, so its axis shows.
 pub const DART_WIDTH: f32 = 0.42;
 
-/// A pose mark: a dart ([`DART`]) `size` px long centred on `c`, pointing along `heading`
+/// A pose mark: a dart ([`DART`]) `size` px long about `c`, pointing along `heading`
 /// (radians counter-clockwise from the x axis, as in the data: pixel y points down), filled
 /// with `fill` and outlined `width` px wide in `edge`.
 pub fn pose(

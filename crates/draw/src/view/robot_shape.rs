@@ -61,15 +61,15 @@ pub struct SteeredShape {
 pub const HEADING_PARTS: usize = 2;
 
 /// Share of the body's length the heading mark spans (less where the body is narrow).
-const HEADING_LENGTH: f64 = 0.7;
+const HEADING_LENGTH: f64 = 0.5;
 
 /// Where the heading mark's tip is, as a share of the body's length ahead of its centre.
 const HEADING_TIP: f64 = 0.45;
 
 /// The heading mark of a body `length` x `width`: the dart along +x, as its two triangles
 /// (tip, back corner, notch), at most [`HEADING_LENGTH`] of the length long and 0.8 of the
-/// width wide, its tip [`HEADING_TIP`] of the length ahead of the centre, so most of it lies
-/// ahead of the centre.
+/// width wide, its tip [`HEADING_TIP`] of the length ahead of the centre: most of it lies
+/// ahead of the centre, and the centre itself, in the dart's notch, shows the body's colour.
 fn heading_mark(length: f64, width: f64) -> [Vec<[f64; 2]>; HEADING_PARTS] {
     let scale = (HEADING_LENGTH * length).min(0.8 * width / f64::from(DART_WIDTH));
     let shift = HEADING_TIP * length - scale * f64::from(DART[0][0]);
