@@ -197,8 +197,9 @@ fn tracking_frames_mark_the_desired_pose_on_the_reference_on(renderers: &[TestRe
                 c[0] + ahead * size * psi.cos(),
                 c[1] - ahead * size * psi.sin(),
             ];
+            // (3 px: the dart's tip is sharp, and its last pixel fades.)
             assert!(
-                (far[0] - tip[0]).hypot(far[1] - tip[1]) < 2.0,
+                (far[0] - tip[0]).hypot(far[1] - tip[1]) < 3.0,
                 "{} frame {f}: tip at {far:?}, {tip:?} wanted",
                 renderer.name()
             );
