@@ -42,6 +42,9 @@ mod plots;
 #[path = "../it/render.rs"]
 #[allow(dead_code, unused_imports)]
 mod render;
+#[path = "../it/tex_labels.rs"]
+#[allow(dead_code, unused_imports)]
+mod tex_labels;
 #[path = "../it/together.rs"]
 #[allow(dead_code, unused_imports)]
 mod together;
@@ -57,6 +60,7 @@ const TABLES: &[(&str, &[GpuTest])] = &[
     ("navigation", navigation::GPU),
     ("plots", plots::GPU),
     ("render", render::GPU),
+    ("tex_labels", tex_labels::GPU),
     ("together", together::GPU),
 ];
 

@@ -28,6 +28,7 @@ mod raster;
 mod render;
 mod renderer_parity;
 mod shaders;
+mod tex_labels;
 mod together;
 mod vector_plots;
 

@@ -212,6 +212,7 @@ fn text_is_drawn_inside_its_measured_box_and_rotated_text_runs_upwards() {
         pos: [20.0, 15.0],
         size_px: 12.0,
         text: "Hi".into(),
+        tex: false,
         color: [0.0, 0.0, 0.0, 1.0],
         anchor: Anchor::new(HAnchor::Center, VAnchor::Middle),
         rotate_90,

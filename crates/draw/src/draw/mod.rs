@@ -7,6 +7,7 @@
 pub use wmr_base::color;
 pub mod rect;
 pub mod scene;
+pub mod tex;
 pub mod text;
 
 pub use color::Rgba;

@@ -77,11 +77,14 @@ pub enum Primitive {
         clip: Option<Rect>,
     },
     /// Single-line text. `rotate_90` rotates counter-clockwise (reads bottom-to-top,
-    /// as for a y-axis label); the anchor is applied in the text's own frame.
+    /// as for a y-axis label); the anchor is applied in the text's own frame. `tex`: the text
+    /// is a label in MATLAB's TeX subset (`draw::tex`: titles, axis labels, legend entries);
+    /// otherwise it is drawn as written (tick labels).
     Text {
         pos: [f32; 2],
         size_px: f32,
         text: String,
+        tex: bool,
         color: [f32; 4],
         anchor: Anchor,
         rotate_90: bool,
@@ -128,11 +131,28 @@ impl Primitive {
             pos,
             size_px,
             text: text.to_string(),
+            tex: false,
             color,
             anchor,
             rotate_90: false,
             clip: None,
         }
+    }
+
+    /// A label in MATLAB's TeX subset (a title, an axis label, a legend entry): `e_x` has a
+    /// subscript, `\psi` is ψ. Names put into a label go through `draw::tex::escape`.
+    pub fn label(
+        pos: [f32; 2],
+        size_px: f32,
+        text: &str,
+        color: [f32; 4],
+        anchor: Anchor,
+    ) -> Primitive {
+        let mut p = Primitive::text(pos, size_px, text, color, anchor);
+        if let Primitive::Text { tex, .. } = &mut p {
+            *tex = true;
+        }
+        p
     }
 
     /// A box holding every pixel the primitive may touch (anti-aliasing and rounding
@@ -149,11 +169,12 @@ impl Primitive {
                 pos,
                 size_px,
                 text,
+                tex,
                 anchor,
                 rotate_90,
                 ..
             } => {
-                let ext = super::text::text_extent(text, *size_px);
+                let ext = super::text::extent(text, *size_px, *tex);
                 let off = super::text::anchor_offset(&ext, *anchor);
                 // Glyph bitmaps may reach a little past the advance and the line box.
                 let pad = 0.25 * size_px + 2.0;

@@ -1,5 +1,13 @@
 //! Text measurement and glyph atlas (CPU side, no GPU). Font: DejaVu Sans (Bitstream
 //! Vera licence, see assets/DejaVuSans-LICENSE.txt), embedded with include_bytes!.
+//!
+//! A text is shaped once ([`shape`]): a plain string is one line at one size; a TeX label
+//! (`draw::tex`) is its runs one after another, each run's glyphs at the run's size, kerned
+//! within the run, on the run's baseline (shifted by whole pixels so glyph texels still map 1:1
+//! to pixels). Measurement ([`extent`]), the CPU and GPU placement ([`place_glyphs`],
+//! [`layout_text`]) and the SVG's per-character positions all read that one shaping. The line
+//! box (ascent, descent) is the main size's, so anchoring a label does not move with its
+//! scripts.
 use crate::draw::scene::{Anchor, HAnchor, VAnchor, Vertex};
 use std::collections::HashMap;
 use std::sync::OnceLock;
@@ -65,17 +73,75 @@ pub fn pen_positions(text: &str, size_px: f32) -> (Vec<(char, f32)>, f32) {
     (out, x)
 }
 
+/// One glyph of a shaped text: its pen x (relative to the string origin), its size and how
+/// many whole pixels its baseline sits above the line's.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShapedGlyph {
+    pub c: char,
+    pub pen: f32,
+    pub size_px: f32,
+    pub rise_px: f32,
+}
+
+/// The glyphs of `text` at `size_px` and the total advance: a plain line when `tex` is false,
+/// MATLAB TeX's runs ([`crate::draw::tex::runs`]) when it is true.
+pub fn shape(text: &str, size_px: f32, tex: bool) -> (Vec<ShapedGlyph>, f32) {
+    let plain = || {
+        vec![crate::draw::tex::Run {
+            text: text.to_string(),
+            scale: 1.0,
+            rise: 0.0,
+        }]
+    };
+    let runs = if tex {
+        crate::draw::tex::runs(text)
+    } else {
+        plain()
+    };
+    let mut out = Vec::with_capacity(text.len());
+    let mut x = 0.0f32;
+    for run in runs {
+        // A main-size run keeps the exact size (bytes of plain labels do not change).
+        let size = if run.scale == 1.0 {
+            size_px
+        } else {
+            size_px * run.scale
+        };
+        let rise_px = (run.rise * size_px).round();
+        let (pens, advance) = pen_positions(&run.text, size);
+        out.extend(pens.into_iter().map(|(c, pen)| ShapedGlyph {
+            c,
+            pen: x + pen,
+            size_px: size,
+            rise_px,
+        }));
+        x += advance;
+    }
+    (out, x)
+}
+
 /// Width in px of `text` at `size_px` (pure function, usable without a GPU).
 pub fn measure_text(text: &str, size_px: f32) -> f32 {
     pen_positions(text, size_px).1
 }
 
+/// Width in px of the TeX label `text` at `size_px` (scripts smaller, Greek as its letters).
+pub fn measure_label(text: &str, size_px: f32) -> f32 {
+    shape(text, size_px, true).1
+}
+
 pub fn text_extent(text: &str, size_px: f32) -> TextExtent {
+    extent(text, size_px, false)
+}
+
+/// The extent of `text` shaped as [`shape`] shapes it (TeX when `tex`); the line box is the
+/// main size's.
+pub fn extent(text: &str, size_px: f32, tex: bool) -> TextExtent {
     let lm = font()
         .horizontal_line_metrics(size_px)
         .expect("horizontal font");
     TextExtent {
-        width: measure_text(text, size_px),
+        width: shape(text, size_px, tex).1,
         ascent: lm.ascent,
         descent: lm.descent,
     }
@@ -209,32 +275,39 @@ pub fn raster_size(size_px: f32) -> (u32, f32) {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlacedGlyph {
     pub c: char,
+    /// the size the glyph is drawn at (a script's is smaller than the text's)
+    pub size_px: f32,
     pub x0: f32,
     pub y0: f32,
 }
 
-/// Where each glyph of `text` goes, given each glyph's bitmap (`w`, `h`, `xmin`, `ymin`, in
-/// fontdue's convention): the one placement rule both renderers share, so a glyph's texels map
-/// 1:1 to pixels on the GPU and on the CPU alike. Glyphs with an empty bitmap are left out.
+/// Where each glyph of `text` (TeX when `tex`) goes, given each glyph's bitmap at its size
+/// (`w`, `h`, `xmin`, `ymin`, in fontdue's convention): the one placement rule both renderers
+/// share, so a glyph's texels map 1:1 to pixels on the GPU and on the CPU alike. Glyphs with an
+/// empty bitmap are left out.
 pub fn place_glyphs(
     size_px: f32,
     text: &str,
+    tex: bool,
     anchor: Anchor,
-    mut bitmap: impl FnMut(char) -> Option<(u32, u32, i32, i32)>,
+    mut bitmap: impl FnMut(char, f32) -> Option<(u32, u32, i32, i32)>,
 ) -> Vec<PlacedGlyph> {
-    let ext = text_extent(text, size_px);
+    let (glyphs, width) = shape(text, size_px, tex);
+    let mut ext = text_extent("", size_px);
+    ext.width = width;
     let off = anchor_offset(&ext, anchor);
-    let (pens, _) = pen_positions(text, size_px);
-    pens.into_iter()
-        .filter_map(|(c, pen)| {
-            let (w, h, xmin, ymin) = bitmap(c)?;
+    glyphs
+        .into_iter()
+        .filter_map(|g| {
+            let (w, h, xmin, ymin) = bitmap(g.c, g.size_px)?;
             if w == 0 || h == 0 {
                 return None;
             }
             Some(PlacedGlyph {
-                c,
-                x0: (off[0] + pen).round() + xmin as f32,
-                y0: off[1].round() - (ymin as f32 + h as f32),
+                c: g.c,
+                size_px: g.size_px,
+                x0: (off[0] + g.pen).round() + xmin as f32,
+                y0: off[1].round() - g.rise_px - (ymin as f32 + h as f32),
             })
         })
         .collect()
@@ -250,14 +323,15 @@ pub fn text_to_px(pos: [f32; 2], rotate_90: bool, lx: f32, ly: f32) -> [f32; 2] 
     }
 }
 
-/// Lay out a single line of text into textured quads (6 vertices per visible glyph).
-/// The string origin is snapped to whole pixels so glyph texels map 1:1 to pixels.
+/// Lay out a single line of text (TeX when `tex`) into textured quads (6 vertices per visible
+/// glyph). The string origin is snapped to whole pixels so glyph texels map 1:1 to pixels.
 #[allow(clippy::too_many_arguments)]
 pub fn layout_text(
     atlas: &mut GlyphAtlas,
     pos: [f32; 2],
     size_px: f32,
     text: &str,
+    tex: bool,
     color: [f32; 4],
     anchor: Anchor,
     rotate_90: bool,
@@ -265,14 +339,14 @@ pub fn layout_text(
 ) {
     let (aw, ah) = (atlas.width as f32, atlas.height as f32);
     let mut entries = HashMap::new();
-    let placed = place_glyphs(size_px, text, anchor, |c| {
-        let g = atlas.glyph(c, size_px)?;
-        entries.insert(c, g);
+    let placed = place_glyphs(size_px, text, tex, anchor, |c, size| {
+        let g = atlas.glyph(c, size)?;
+        entries.insert((c, size_key(size)), g);
         Some((g.w, g.h, g.xmin, g.ymin))
     });
     let to_px = |lx: f32, ly: f32| text_to_px(pos, rotate_90, lx, ly);
     for p in placed {
-        let g = entries[&p.c];
+        let g = entries[&(p.c, size_key(p.size_px))];
         let (x0, y0) = (p.x0, p.y0);
         let (x1, y1) = (x0 + g.w as f32, y0 + g.h as f32);
         let u0 = g.x as f32 / aw;
@@ -318,6 +392,7 @@ mod tests {
             [10.0, 50.0],
             20.0,
             "Hxy",
+            false,
             [1.0; 4],
             a,
             false,
@@ -330,5 +405,42 @@ mod tests {
         // 'H' sits on the baseline: its quad bottom is at y = 50
         assert_eq!(v[1].pos[1], 50.0);
         assert_eq!(atlas.glyph_count(), 3);
+    }
+
+    #[test]
+    fn a_subscript_is_smaller_and_lower() {
+        let (g, w) = shape("e_x", 20.0, true);
+        assert_eq!(g.len(), 2);
+        assert_eq!((g[0].c, g[0].size_px, g[0].rise_px), ('e', 20.0, 0.0));
+        assert_eq!(g[1].c, 'x');
+        assert!((g[1].size_px - 14.0).abs() < 1e-4);
+        assert!(g[1].rise_px < -3.0, "{:?}", g[1]);
+        assert!(w < measure_text("ex", 20.0));
+        // literal: three glyphs on one baseline
+        let (lit, _) = shape("e_x", 20.0, false);
+        assert_eq!(lit.len(), 3);
+        assert!(lit.iter().all(|g| g.rise_px == 0.0 && g.size_px == 20.0));
+        // placed: the x's bitmap ends below the e's
+        let a = Anchor::new(HAnchor::Left, VAnchor::Baseline);
+        let place = |tex| {
+            place_glyphs(20.0, "e_x", tex, a, |c, size| {
+                let (m, _) = font().rasterize(c, size);
+                Some((m.width as u32, m.height as u32, m.xmin, m.ymin))
+            })
+        };
+        let p = place(true);
+        let bottom = |p: &PlacedGlyph| {
+            p.y0 + font().rasterize(p.c, p.size_px).0.height as f32
+        };
+        assert!(bottom(&p[1]) > bottom(&p[0]) + 2.0, "{p:?}");
+        assert_eq!(place(false).len(), 3);
+    }
+
+    #[test]
+    fn plain_text_shapes_as_before() {
+        let (g, w) = shape("Wave, [m]", 16.3, true);
+        let (pens, w0) = pen_positions("Wave, [m]", 16.3);
+        assert_eq!(w, w0);
+        assert!(g.iter().zip(&pens).all(|(g, p)| g.c == p.0 && g.pen == p.1));
     }
 }

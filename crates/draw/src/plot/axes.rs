@@ -404,7 +404,7 @@ impl AxesLayout {
         let lm = text_extent("0", s.font_px);
         let line_h = lm.ascent - lm.descent;
         if !self.xlabel.is_empty() {
-            out.push(Primitive::text(
+            out.push(Primitive::label(
                 [
                     0.5 * (p.x0 + p.x1),
                     p.y1 + 0.6 * s.pad_px + line_h + 0.6 * s.pad_px,
@@ -429,6 +429,7 @@ impl AxesLayout {
                 ],
                 size_px: s.font_px,
                 text: self.ylabel.clone(),
+                tex: true,
                 color: s.text_color,
                 anchor: Anchor::new(HAnchor::Center, VAnchor::Baseline),
                 rotate_90: true,
@@ -440,7 +441,7 @@ impl AxesLayout {
     /// The title alone, for frames whose title changes (it shows the time).
     pub fn title_primitive(&self, text: &str) -> Primitive {
         let s = &self.style;
-        Primitive::text(
+        Primitive::label(
             [
                 0.5 * (self.plot.x0 + self.plot.x1),
                 self.plot.y0 - 0.75 * s.pad_px,

@@ -4,7 +4,7 @@
 //! cannot move them).
 //! Layout in pixels over an [`AxesLayout`]; it knows nothing of runs, robots or files.
 
-use crate::draw::text::{measure_text, text_extent};
+use crate::draw::text::{measure_label, measure_text, text_extent};
 use crate::draw::{Anchor, HAnchor, Primitive, VAnchor};
 
 use super::axes::AxesLayout;
@@ -129,7 +129,7 @@ impl Legend {
         let pad = 0.6 * font_px;
         let text_w = entries
             .iter()
-            .map(|e| measure_text(&e.label, font_px))
+            .map(|e| measure_label(&e.label, font_px))
             .fold(0.0, f32::max);
         let size = (
             pad + swatch_w + pad + text_w + pad,
@@ -335,7 +335,7 @@ impl Legend {
             let sx0 = rect.x0 + self.pad;
             let sx1 = sx0 + self.swatch_w;
             self.swatch(&e.swatch, (sx0, sx1, cy), s.unit, &mut out);
-            out.push(Primitive::text(
+            out.push(Primitive::label(
                 [sx1 + self.pad, cy],
                 self.font_px,
                 &e.label,

@@ -242,11 +242,12 @@ impl Canvas {
                 pos,
                 size_px,
                 text,
+                tex,
                 color: c,
                 anchor,
                 rotate_90,
                 ..
-            } => self.text(*pos, *size_px, text, *c, *anchor, *rotate_90, clip),
+            } => self.text(*pos, *size_px, (text, *tex), *c, *anchor, *rotate_90, clip),
         }
     }
 
@@ -296,7 +297,7 @@ impl Canvas {
         &mut self,
         pos: [f32; 2],
         size_px: f32,
-        text: &str,
+        (text, tex): (&str, bool),
         c: [f32; 4],
         anchor: Anchor,
         rotate_90: bool,
@@ -306,15 +307,16 @@ impl Canvas {
             return;
         }
         let mut bitmaps = HashMap::new();
-        let placed = place_glyphs(size_px, text, anchor, |ch| {
-            let g = self.glyph(ch, size_px)?;
+        let placed = place_glyphs(size_px, text, tex, anchor, |ch, size| {
+            let g = self.glyph(ch, size)?;
             let dims = (g.w, g.h, g.xmin, g.ymin);
-            bitmaps.insert(ch, g);
+            bitmaps.insert((ch, raster_size(size).0), g);
             Some(dims)
         });
         let clip = clip.unwrap_or(Rect::new(-1e9, -1e9, 1e9, 1e9));
         for p in placed {
-            self.blit_glyph(&bitmaps[&p.c], p, pos, rotate_90, c, clip);
+            let g = &bitmaps[&(p.c, raster_size(p.size_px).0)];
+            self.blit_glyph(g, p, pos, rotate_90, c, clip);
         }
     }
 

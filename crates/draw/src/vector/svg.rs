@@ -4,7 +4,8 @@
 //! Each primitive becomes the SVG element that draws what `raster/` draws: filled polygons are
 //! `<polygon>`s (non-zero fill, tiny-skia's winding rule), polylines are `<polyline>`s (closed
 //! ones `<polygon>`s) stroked with round joins and butt ends, dashed ones a `<path>` of the
-//! dashes `draw::scene::dash_polyline` cuts for the rasterizer, text is `<text>` in the embedded font with one x per character. Clip rectangles are
+//! dashes `draw::scene::dash_polyline` cuts for the rasterizer, text is `<text>` in the embedded font with one x per character (a TeX label's
+//! sub- and superscripts a `<text>` each, at their size and baseline). Clip rectangles are
 //! `<clipPath>`s snapped to the pixel grid as the rasterizer's per-pixel-centre test snaps them
 //! (`raster::pixel_span`), and consecutive primitives sharing one share a `<g>`.
 //!
@@ -21,7 +22,7 @@ use std::collections::HashMap;
 use std::fmt::Write;
 
 use crate::draw::scene::dash_polyline;
-use crate::draw::text::{anchor_offset, pen_positions, raster_size, text_extent};
+use crate::draw::text::{anchor_offset, raster_size, shape, text_extent};
 use crate::draw::{Primitive, Rect, Scene};
 
 /// The family of the font wmr embeds (`assets/fonts/DejaVuSans.ttf`), as its name table says.
@@ -197,6 +198,7 @@ fn element(item: &Primitive, out: &mut String) {
             pos,
             size_px,
             text,
+            tex,
             color,
             anchor,
             rotate_90,
@@ -205,6 +207,7 @@ fn element(item: &Primitive, out: &mut String) {
             let spec = TextSpec {
                 pos: *pos,
                 size_px: *size_px,
+                tex: *tex,
                 color: *color,
                 anchor: *anchor,
                 rotate_90: *rotate_90,
@@ -263,21 +266,25 @@ fn polyline(
 struct TextSpec {
     pos: [f32; 2],
     size_px: f32,
+    tex: bool,
     color: [f32; 4],
     anchor: crate::draw::Anchor,
     rotate_90: bool,
 }
 
-/// A `<text>` whose characters start where the rasterizer puts their pens: x and y in the
-/// text's own frame (origin at the anchor rounded to whole pixels, turned for `rotate_90`).
+/// One `<text>` per run of glyphs on one size and baseline (a plain text is one run; a TeX
+/// label's scripts are runs of their own), each character starting where the rasterizer puts
+/// its pen: x and y in the text's own frame (origin at the anchor rounded to whole pixels,
+/// turned for `rotate_90`).
 fn text_element(t: &TextSpec, text: &str, out: &mut String) {
     let finite = t.pos.iter().all(|v| v.is_finite());
     if text.is_empty() || !finite || !(t.size_px.is_finite() && t.size_px > 0.0) {
         return;
     }
-    let ext = text_extent(text, t.size_px);
+    let (glyphs, width) = shape(text, t.size_px, t.tex);
+    let mut ext = text_extent("", t.size_px);
+    ext.width = width;
     let off = anchor_offset(&ext, t.anchor);
-    let (pens, _) = pen_positions(text, t.size_px);
     let (ox, oy) = (t.pos[0].round(), t.pos[1].round());
     let (base_x, base_y, transform) = if t.rotate_90 {
         let tr = format!(
@@ -289,20 +296,30 @@ fn text_element(t: &TextSpec, text: &str, out: &mut String) {
     } else {
         (ox, oy, String::new())
     };
-    let xs: Vec<String> = pens
-        .iter()
-        .map(|(_, pen)| num(base_x + (off[0] + pen).round()))
-        .collect();
-    let _ = writeln!(
-        out,
-        "<text{transform} x=\"{}\" y=\"{}\" font-size=\"{}\" fill=\"{}\"{}>{}</text>",
-        xs.join(" "),
-        num(base_y + off[1].round()),
-        num(raster_size(t.size_px).1),
-        hex(t.color),
-        opacity("fill", t.color),
-        escape(text)
-    );
+    let mut rest = &glyphs[..];
+    while let Some(first) = rest.first() {
+        let n = rest
+            .iter()
+            .take_while(|g| g.size_px == first.size_px && g.rise_px == first.rise_px)
+            .count();
+        let (run, tail) = rest.split_at(n);
+        rest = tail;
+        let xs: Vec<String> = run
+            .iter()
+            .map(|g| num(base_x + (off[0] + g.pen).round()))
+            .collect();
+        let chars: String = run.iter().map(|g| g.c).collect();
+        let _ = writeln!(
+            out,
+            "<text{transform} x=\"{}\" y=\"{}\" font-size=\"{}\" fill=\"{}\"{}>{}</text>",
+            xs.join(" "),
+            num(base_y + off[1].round() - first.rise_px),
+            num(raster_size(first.size_px).1),
+            hex(t.color),
+            opacity("fill", t.color),
+            escape(&chars)
+        );
+    }
 }
 
 #[cfg(test)]
@@ -383,6 +400,7 @@ mod tests {
         let spec = TextSpec {
             pos,
             size_px: size,
+            tex: false,
             color: [0.0, 0.0, 0.0, 1.0],
             anchor: a,
             rotate_90: false,
@@ -390,7 +408,7 @@ mod tests {
         text_element(&spec, text, &mut out);
         let ext = text_extent(text, size);
         let off = anchor_offset(&ext, a);
-        let (pens, _) = pen_positions(text, size);
+        let (pens, _) = crate::draw::text::pen_positions(text, size);
         let want: Vec<String> = pens
             .iter()
             .map(|(_, p)| num(200.0 + (off[0] + p).round()))

@@ -98,9 +98,10 @@ pub fn decimate_path(px: &[[f32; 2]], must_keep: &[usize], tol: f32) -> (Vec<usi
     (kept, counts)
 }
 
-/// Time of a frame for a title: enough decimals for the frame spacing.
+/// Time of a frame for a title: `{t}` with enough decimals for the frame spacing, `{t:.Nf}`
+/// with N (`wmr_model::scenario::title`).
 pub fn title_for(template: &str, t: f64, decimals: usize) -> String {
-    template.replace("{t}", &format!("{t:.decimals$}"))
+    wmr_model::scenario::title::format(template, t, decimals)
 }
 
 /// The data extent to keep in view: every pose and every finite desired pose, grown by `reach`

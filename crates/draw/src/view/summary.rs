@@ -127,7 +127,7 @@ impl Ctx<'_> {
         ylabel: &str,
         series: Vec<Series>,
     ) -> SummaryPlot {
-        let title = format!("{}: {what}", self.sim.name);
+        let title = format!("{}: {what}", crate::draw::tex::escape(&self.sim.name));
         self.plot(name, vec![time_axes(title, ylabel, series)])
     }
 }
@@ -250,7 +250,7 @@ fn path_plot(cx: &Ctx) -> SummaryPlot {
     cx.plot(
         "path",
         vec![path_axes(
-            &cx.sim.name,
+            &crate::draw::tex::escape(&cx.sim.name),
             &cfg.length_unit,
             patches,
             path_series,
@@ -315,7 +315,7 @@ fn wheels_plot(cx: &Ctx) -> Option<SummaryPlot> {
         .map(|(i, label)| {
             let spec = if i % 2 == 0 { "-" } else { "--" };
             series(
-                label,
+                &crate::draw::tex::escape(label),
                 &traj.t,
                 cx.col(&|k| traj.wheel_speeds_at(k)[i]),
                 spec,
@@ -326,7 +326,7 @@ fn wheels_plot(cx: &Ctx) -> Option<SummaryPlot> {
     if traj.steer_count == 0 {
         return Some(cx.time_plot("wheels", "wheel speeds", "ω, [rad/s]", wheels));
     }
-    let title = format!("{}: wheel speeds and steering angles", cx.sim.name);
+    let title = format!("{}: wheel speeds and steering angles", crate::draw::tex::escape(&cx.sim.name));
     let angles = cx
         .sim
         .robot
@@ -335,7 +335,7 @@ fn wheels_plot(cx: &Ctx) -> Option<SummaryPlot> {
         .enumerate()
         .map(|(i, name)| {
             series(
-                &format!("β{} ({name})", i + 1),
+                &format!("β{} ({})", i + 1, crate::draw::tex::escape(name)),
                 &traj.t,
                 cx.col(&|k| traj.steering_at(k)[i].to_degrees()),
                 if i % 2 == 0 { "-" } else { "--" },
@@ -408,7 +408,7 @@ fn profile_plot(cx: &Ctx) -> Option<SummaryPlot> {
         "profile",
         vec![
             time_axes(
-                format!("{}: motion profile ({label})", cx.sim.name),
+                format!("{}: motion profile ({label})", crate::draw::tex::escape(&cx.sim.name)),
                 &unit,
                 vec![series(&unit, &ts, pos, "b-")],
             ),

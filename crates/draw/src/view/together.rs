@@ -231,7 +231,7 @@ impl Together<'_> {
     ) -> LegendRuns {
         let style: Style = axes.style;
         let entry = |label: &str, line: Rgba, fill: Rgba| LegendEntry {
-            label: label.to_string(),
+            label: crate::draw::tex::escape(label),
             swatch: Swatch::Marker {
                 marker: Marker::Square,
                 color: line,

@@ -133,17 +133,22 @@ impl Layers {
         let mut overlay_capacity = 0;
         if let Some(tpl) = &plan.title {
             let mut probe = Vec::new();
-            let sample = wmr_draw::draw::Primitive::text(
+            let anchor = wmr_draw::draw::Anchor::new(
+                wmr_draw::draw::HAnchor::Left,
+                wmr_draw::draw::VAnchor::Baseline,
+            );
+            // The title is a TeX label (its glyphs, scripts at their sizes), and the digits.
+            let at = |text: &str| {
+                wmr_draw::draw::Primitive::text([0.0, 0.0], style.title_px, text, WHITE, anchor)
+            };
+            let label = wmr_draw::draw::Primitive::label(
                 [0.0, 0.0],
                 style.title_px,
-                &format!("{tpl}0123456789.-"),
+                &wmr_draw::view::title_for(tpl, 0.0, 1),
                 WHITE,
-                wmr_draw::draw::Anchor::new(
-                    wmr_draw::draw::HAnchor::Left,
-                    wmr_draw::draw::VAnchor::Baseline,
-                ),
+                anchor,
             );
-            renderer.tessellate(&[sample], &mut probe)?;
+            renderer.tessellate(&[at(&format!("{tpl}0123456789.-")), label], &mut probe)?;
             overlay_capacity = probe.len() + 6 * 24;
         }
         renderer.upload_atlas(&ctx.queue);
@@ -470,6 +475,7 @@ fn text_box(p: &wmr_draw::draw::Primitive) -> Option<Rect> {
         pos,
         size_px,
         text,
+        tex,
         anchor,
         rotate_90: false,
         ..
@@ -477,7 +483,7 @@ fn text_box(p: &wmr_draw::draw::Primitive) -> Option<Rect> {
     else {
         return None;
     };
-    let ext = wmr_draw::draw::text::text_extent(text, *size_px);
+    let ext = wmr_draw::draw::text::extent(text, *size_px, *tex);
     let off = wmr_draw::draw::text::anchor_offset(&ext, *anchor);
     let (x0, y0) = (pos[0] + off[0], pos[1] + off[1] - ext.ascent);
     Some(Rect::new(x0, y0, x0 + ext.width, pos[1] + off[1] - ext.descent).grown(3.0))

@@ -8,6 +8,7 @@
 use serde::Deserialize;
 use toml::Spanned;
 
+use super::color_spec::ColorSpec;
 use crate::kinematics::{Integrator, RobotKind};
 
 pub type S<T> = Spanned<T>;
@@ -82,12 +83,12 @@ pub struct RenderFile {
     /// Text size factor (1: the usual size).
     pub font_scale: Option<S<f64>>,
     pub body: Option<S<BodyFile>>,
-    /// Title; `{t}` is replaced by the frame's time.
+    /// Title (MATLAB TeX); `{t}` or `{t:.1f}` is replaced by the frame's time.
     pub title: Option<S<String>>,
-    /// MATLAB colour letters or names.
-    pub body_color: Option<S<String>>,
-    pub path_color: Option<S<String>>,
-    pub reference_color: Option<S<String>>,
+    /// MATLAB colour letters or names, or RGB triples in 0..1 (`scenario/color_spec.rs`).
+    pub body_color: Option<S<ColorSpec>>,
+    pub path_color: Option<S<ColorSpec>>,
+    pub reference_color: Option<S<ColorSpec>>,
     /// The unit of lengths shown in axis labels (default "m").
     pub length_unit: Option<S<String>>,
     /// "auto", "gpu" or "cpu".

@@ -8,6 +8,7 @@
 
 pub mod builtin;
 mod check;
+mod color_spec;
 mod control;
 mod dynamics;
 pub mod error;
@@ -20,6 +21,7 @@ mod robot;
 mod segment;
 mod sim;
 mod steering;
+pub mod title;
 pub mod sweep;
 
 use std::path::Path;

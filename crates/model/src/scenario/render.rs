@@ -1,11 +1,12 @@
 //! The `[render]` table: how frames and summary plots are to be drawn, checked into
 //! [`RenderSettings`] (frame and plot size, axis, stride, playback rate and speed, body, title,
-//! colours, length unit).
+//! colours: a MATLAB name or an RGB triple, see `color_spec.rs`; length unit).
 //!
 //! This is scenario data, not drawing: it must not know the animation, the plots or the GPU
 //! that consume it.
 
 use super::check::{exact, positive};
+use super::color_spec::resolve as color;
 use super::error::{Located, ScenarioError};
 use super::file::{RenderFile, S};
 use wmr_base::color::{Rgba, matlab_color};
@@ -53,7 +54,8 @@ pub struct RenderSettings {
     pub font_scale: f32,
     pub body_length: f64,
     pub body_width: f64,
-    /// Title template; `{t}` becomes the frame's time, e.g. `t = 12.5 s`.
+    /// Title template (checked by `scenario::title`): `{t}` becomes the frame's time, e.g.
+    /// `t = 12.5 s`, `{t:.2f}` the time with 2 decimals; drawn as a MATLAB TeX label.
     pub title: Option<String>,
     pub body_color: Rgba,
     pub path_color: Rgba,
@@ -242,6 +244,7 @@ pub(super) fn resolve(loc: &Located, r: &RenderFile) -> Result<RenderSettings, S
                 format!("a title is one line of at most {MAX_TITLE} characters, without control characters such as newlines"),
             ));
         }
+        super::title::check(v).map_err(|e| loc.at(t.span(), "render.title", e.0))?;
         cfg.title = Some(v.clone());
     }
     if let Some(u) = &r.length_unit {
@@ -295,20 +298,4 @@ fn size_at(loc: &Located, span: std::ops::Range<usize>) -> Option<SizeAt> {
         column: e.column?,
         source_line: e.source_line?,
     })
-}
-
-/// A MATLAB colour letter or name; `default` when the key is absent.
-fn color(
-    loc: &Located,
-    c: &Option<S<String>>,
-    key: &str,
-    default: Rgba,
-) -> Result<Rgba, ScenarioError> {
-    match c {
-        None => Ok(default),
-        Some(c) => matlab_color(c.get_ref()).ok_or_else(|| loc.at(c.span(), key, format!(
-            "`{}` is not a MATLAB colour: use r, g, b, c, m, y, k, w or red, green, blue, cyan, magenta, yellow, black, white",
-            c.get_ref()
-        ))),
-    }
 }
