@@ -79,6 +79,7 @@ const GPU_TABLES: &[&[common::gpu_tests::GpuTest]] = &[
     navigation::GPU,
     plots::GPU,
     render::GPU,
+    tex_labels::GPU,
     together::GPU,
 ];
 

@@ -155,11 +155,11 @@ fn colours_are_names_or_rgb_triples_in_0_to_1() {
     ] {
         let e = scenario("c", &format!("body_color = {value}\n")).unwrap_err();
         assert_eq!(e.key.as_deref(), Some("render.body_color"), "{e}");
-        assert_eq!((e.line, e.column), (Some(10), Some(14)), "{e}");
+        assert_eq!((e.line, e.column), (Some(11), Some(14)), "{e}");
         assert!(e.message.contains(fragment), "{value}: {e}");
     }
     let e = scenario("c", "body_color = 3\n").unwrap_err();
-    assert_eq!(e.line, Some(10), "{e}");
+    assert_eq!(e.line, Some(11), "{e}");
     assert!(e.message.contains("RGB triple"), "{e}");
 }
 
@@ -180,7 +180,7 @@ fn the_title_formats_the_time_and_refuses_unknown_placeholders() {
     for bad in ["{x}", "{t:q}", "{t:.12f}", "a } b"] {
         let e = scenario("c", &format!("title = \"{bad}\"\n")).unwrap_err();
         assert_eq!(e.key.as_deref(), Some("render.title"), "{e}");
-        assert_eq!((e.line, e.column), (Some(10), Some(9)), "{e}");
+        assert_eq!((e.line, e.column), (Some(11), Some(9)), "{e}");
         assert!(e.message.contains("placeholder") || e.message.contains("lone"), "{e}");
     }
 }

@@ -4,7 +4,7 @@
 //! cannot move them).
 //! Layout in pixels over an [`AxesLayout`]; it knows nothing of runs, robots or files.
 
-use crate::draw::text::{measure_label, measure_text, text_extent};
+use crate::draw::text::{measure_label, text_extent};
 use crate::draw::{Anchor, HAnchor, Primitive, VAnchor};
 
 use super::axes::AxesLayout;
@@ -558,7 +558,7 @@ mod tests {
                 pos, text, size_px, ..
             } = p
             {
-                assert!(pos[0] + measure_text(text, *size_px) <= r.x1, "{text}");
+                assert!(pos[0] + measure_label(text, *size_px) <= r.x1, "{text}");
                 assert!(pos[1] > r.y0 && pos[1] < r.y1);
             }
         }

@@ -82,7 +82,7 @@ impl FramePlan {
             Element::Time => self
                 .title
                 .as_deref()
-                .filter(|t| t.contains("{t}"))
+                .filter(|t| wmr_model::scenario::title::shows_time(t))
                 .and_then(|_| title_band(&self.axes, whole, w, h)),
             Element::Legend => pixel_rect(legend_box(self.legend, &self.axes), w, h),
             Element::Robot(i) => self.robot_rect(frame, i),

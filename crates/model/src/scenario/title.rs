@@ -82,6 +82,11 @@ fn unknown(placeholder: &str) -> TemplateError {
     ))
 }
 
+/// Whether the title shows the time (`{t}` or `{t:.Nf}`).
+pub fn shows_time(template: &str) -> bool {
+    parse(template).is_ok_and(|p| p.iter().any(|p| matches!(p, Piece::Time(_))))
+}
+
 /// Whether `template` is a valid title template.
 pub fn check(template: &str) -> Result<(), TemplateError> {
     parse(template).map(|_| ())
@@ -118,6 +123,8 @@ mod tests {
         assert_eq!(format("{t:.1f}/{t}", 3.14159, 3), "3.1/3.142");
         assert_eq!(format("no time", 1.0, 1), "no time");
         assert_eq!(format("v_{{max}} {{t}}", 1.0, 1), "v_{max} {t}");
+        assert!(shows_time("a {t:.2f}") && shows_time("{t}"));
+        assert!(!shows_time("a {{t}}") && !shows_time("plain"));
     }
 
     #[test]
