@@ -181,7 +181,10 @@ fn the_title_formats_the_time_and_refuses_unknown_placeholders() {
         let e = scenario("c", &format!("title = \"{bad}\"\n")).unwrap_err();
         assert_eq!(e.key.as_deref(), Some("render.title"), "{e}");
         assert_eq!((e.line, e.column), (Some(11), Some(9)), "{e}");
-        assert!(e.message.contains("placeholder") || e.message.contains("lone"), "{e}");
+        assert!(
+            e.message.contains("placeholder") || e.message.contains("lone"),
+            "{e}"
+        );
     }
 }
 

@@ -190,7 +190,11 @@ impl Parser<'_> {
         }
         let start = self.i;
         if next.is_ascii_alphabetic() {
-            while self.chars.get(self.i).is_some_and(char::is_ascii_alphabetic) {
+            while self
+                .chars
+                .get(self.i)
+                .is_some_and(char::is_ascii_alphabetic)
+            {
                 self.i += 1;
             }
         } else if next == '0' {
@@ -239,7 +243,10 @@ mod tests {
             ]
         );
         // only the next character is the script
-        assert_eq!(plain(&runs("x^23")), [("x", 1.0, 0.0), ("2", 0.7, SUP_SHIFT), ("3", 1.0, 0.0)]);
+        assert_eq!(
+            plain(&runs("x^23")),
+            [("x", 1.0, 0.0), ("2", 0.7, SUP_SHIFT), ("3", 1.0, 0.0)]
+        );
     }
 
     #[test]
@@ -257,9 +264,15 @@ mod tests {
     fn greek_and_symbols() {
         assert_eq!(plain(&runs(r"\psi, [rad]")), [("ψ, [rad]", 1.0, 0.0)]);
         assert_eq!(runs(r"\Delta\Omega\omega\theta")[0].text, "ΔΩωθ");
-        assert_eq!(plain(&runs(r"90^\circ")), [("90", 1.0, 0.0), ("∘", 0.7, SUP_SHIFT)]);
+        assert_eq!(
+            plain(&runs(r"90^\circ")),
+            [("90", 1.0, 0.0), ("∘", 0.7, SUP_SHIFT)]
+        );
         assert_eq!(runs(r"a \pm b \times c \cdot d")[0].text, "a ± b × c · d");
-        assert_eq!(plain(&runs(r"e_\psi")), [("e", 1.0, 0.0), ("ψ", 0.7, -SUB_SHIFT)]);
+        assert_eq!(
+            plain(&runs(r"e_\psi")),
+            [("e", 1.0, 0.0), ("ψ", 0.7, -SUB_SHIFT)]
+        );
         assert_eq!(runs(r"\0")[0].text, "∅");
     }
 
@@ -285,12 +298,17 @@ mod tests {
     #[test]
     fn every_symbol_has_a_glyph_in_the_embedded_font() {
         let font = crate::draw::text::font();
-        for w in ["alpha", "omega", "Omega", "Psi", "circ", "pm", "times", "cdot", "infty"] {
+        for w in [
+            "alpha", "omega", "Omega", "Psi", "circ", "pm", "times", "cdot", "infty",
+        ] {
             let c = symbol(w).unwrap();
             assert_ne!(font.lookup_glyph_index(c), 0, "{w} {c}");
         }
         let all = "αβγδεζηθϑικλμνξπϖρσςτυϕφχψωΓΔΘΛΞΠΣϒΦΨΩ∘±×·÷∞∂∇≤≥≠≈≡∼≅∝∫√←→↑↓↔⇐⇒⇔…•′∈⊂⊃⊆⊇∩∪∀∃¬∧∨⊥⊕⊗⊘©⟨⟩ℵℜℑ℘ο∅°";
-        let missing: String = all.chars().filter(|&c| font.lookup_glyph_index(c) == 0).collect();
+        let missing: String = all
+            .chars()
+            .filter(|&c| font.lookup_glyph_index(c) == 0)
+            .collect();
         assert!(missing.is_empty(), "no glyph for {missing}");
     }
 }

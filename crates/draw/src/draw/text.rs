@@ -429,9 +429,7 @@ mod tests {
             })
         };
         let p = place(true);
-        let bottom = |p: &PlacedGlyph| {
-            p.y0 + font().rasterize(p.c, p.size_px).0.height as f32
-        };
+        let bottom = |p: &PlacedGlyph| p.y0 + font().rasterize(p.c, p.size_px).0.height as f32;
         assert!(bottom(&p[1]) > bottom(&p[0]) + 2.0, "{p:?}");
         assert_eq!(place(false).len(), 3);
     }

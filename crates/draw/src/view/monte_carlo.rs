@@ -176,7 +176,11 @@ pub fn spread_plot(sim: &Simulation, mc: &MonteCarloRun, cfg: &RenderSettings) -
     let sd =
         |i: usize| -> Vec<f64> { mc.row_cov.iter().map(|c| c[i][i].max(0.0).sqrt()).collect() };
     let unit = &cfg.length_unit;
-    let title = format!("{}: spread of {} samples", crate::draw::tex::escape(&sim.name), mc.samples);
+    let title = format!(
+        "{}: spread of {} samples",
+        crate::draw::tex::escape(&sim.name),
+        mc.samples
+    );
     let axes = time_axes(
         title,
         &format!("σ of x, y [{unit}], ψ [rad]"),

@@ -326,7 +326,10 @@ fn wheels_plot(cx: &Ctx) -> Option<SummaryPlot> {
     if traj.steer_count == 0 {
         return Some(cx.time_plot("wheels", "wheel speeds", "ω, [rad/s]", wheels));
     }
-    let title = format!("{}: wheel speeds and steering angles", crate::draw::tex::escape(&cx.sim.name));
+    let title = format!(
+        "{}: wheel speeds and steering angles",
+        crate::draw::tex::escape(&cx.sim.name)
+    );
     let angles = cx
         .sim
         .robot
@@ -408,7 +411,10 @@ fn profile_plot(cx: &Ctx) -> Option<SummaryPlot> {
         "profile",
         vec![
             time_axes(
-                format!("{}: motion profile ({label})", crate::draw::tex::escape(&cx.sim.name)),
+                format!(
+                    "{}: motion profile ({label})",
+                    crate::draw::tex::escape(&cx.sim.name)
+                ),
                 &unit,
                 vec![series(&unit, &ts, pos, "b-")],
             ),

@@ -87,7 +87,13 @@ fn group_rows(others: &[&Column], rows: usize) -> Vec<(String, Vec<usize>)> {
     for r in 0..rows {
         let label = others
             .iter()
-            .map(|c| format!("{} = {}", crate::draw::tex::escape(c.name), crate::draw::tex::escape(&c.cells[r])))
+            .map(|c| {
+                format!(
+                    "{} = {}",
+                    crate::draw::tex::escape(c.name),
+                    crate::draw::tex::escape(&c.cells[r])
+                )
+            })
             .collect::<Vec<_>>()
             .join(", ");
         let g = *index.entry(label.clone()).or_insert_with(|| {
@@ -107,7 +113,10 @@ fn figure(
     groups: &[(String, Vec<usize>)],
 ) -> Figure {
     // Key and metric names are names, not TeX labels.
-    let (key, metric) = (&crate::draw::tex::escape(key), &crate::draw::tex::escape(metric));
+    let (key, metric) = (
+        &crate::draw::tex::escape(key),
+        &crate::draw::tex::escape(metric),
+    );
     let named = groups.len() > 1 && groups.len() <= MAX_LEGEND;
     let drawn = &groups[..groups.len().min(MAX_LINES)];
     let marked = drawn.iter().map(|(_, rows)| rows.len()).sum::<usize>() <= MAX_MARKED_POINTS;

@@ -81,7 +81,13 @@ fn per_signal(runs: &[RunToDraw<'_>], signals: &[(&str, &str, Signal<'_>)]) -> V
         for (label, spec, f) in signals {
             let y = (0..t.len()).map(|k| f(r.run, k)).collect();
             out.push(
-                series(&format!("{}: {label}", crate::draw::tex::escape(r.name)), t, y, spec).with_color(color_of(runs, i)),
+                series(
+                    &format!("{}: {label}", crate::draw::tex::escape(r.name)),
+                    t,
+                    y,
+                    spec,
+                )
+                .with_color(color_of(runs, i)),
             );
         }
     }
@@ -123,7 +129,9 @@ fn path_axes(runs: &[RunToDraw<'_>], title: &str) -> Axes {
         ));
         let x: Vec<f64> = traj.pose.iter().map(|p| p.x).collect();
         let y = traj.pose.iter().map(|p| p.y).collect();
-        paths.push(series(&crate::draw::tex::escape(r.name), &x, y, "-").with_color(color_of(runs, i)));
+        paths.push(
+            series(&crate::draw::tex::escape(r.name), &x, y, "-").with_color(color_of(runs, i)),
+        );
         let end = traj.pose[last];
         let mut mark = Series::new(None, vec![end.x], vec![end.y], "s")
             .expect("a built-in line spec is valid")

@@ -21,8 +21,8 @@ mod robot;
 mod segment;
 mod sim;
 mod steering;
-pub mod title;
 pub mod sweep;
+pub mod title;
 
 use std::path::Path;
 

@@ -129,7 +129,9 @@ mod tests {
 
     #[test]
     fn unknown_placeholders_and_bad_formats_are_refused() {
-        for bad in ["{x}", "{t:q}", "{t:.1}", "{t:.10f}", "{t:.f}", "{ t}", "a{t", "a}b", "{}"] {
+        for bad in [
+            "{x}", "{t:q}", "{t:.1}", "{t:.10f}", "{t:.f}", "{ t}", "a{t", "a}b", "{}",
+        ] {
             let e = check(bad).expect_err(bad);
             assert!(
                 e.0.contains("placeholder") || e.0.contains("lone"),
