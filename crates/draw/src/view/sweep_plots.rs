@@ -91,7 +91,7 @@ fn group_rows(others: &[&Column], rows: usize) -> Vec<(String, Vec<usize>)> {
                 format!(
                     "{} = {}",
                     crate::draw::tex::escape(c.name),
-                    crate::draw::tex::escape(&c.cells[r])
+                    crate::draw::tex::escape(c.cells[r])
                 )
             })
             .collect::<Vec<_>>()

@@ -120,7 +120,7 @@ mod tests {
         assert_eq!(format("t = {t} s", 12.5, 1), "t = 12.5 s");
         assert_eq!(format("t = {t:.2f} s", 12.5, 1), "t = 12.50 s");
         assert_eq!(format("t = {t:.0f} s", 12.5, 3), "t = 12 s");
-        assert_eq!(format("{t:.1f}/{t}", 3.14159, 3), "3.1/3.142");
+        assert_eq!(format("{t:.1f}/{t}", 1.23456, 3), "1.2/1.235");
         assert_eq!(format("no time", 1.0, 1), "no time");
         assert_eq!(format("v_{{max}} {{t}}", 1.0, 1), "v_{max} {t}");
         assert!(shows_time("a {t:.2f}") && shows_time("{t}"));
