@@ -367,6 +367,25 @@ pub fn layout_text(
     }
 }
 
+/// [`layout_text`] of a text primitive (nothing for another primitive).
+pub fn layout_primitive(atlas: &mut GlyphAtlas, p: &crate::draw::Primitive, out: &mut Vec<Vertex>) {
+    if let crate::draw::Primitive::Text {
+        pos,
+        size_px,
+        text,
+        tex,
+        color,
+        anchor,
+        rotate_90,
+        ..
+    } = p
+    {
+        layout_text(
+            atlas, *pos, *size_px, text, *tex, *color, *anchor, *rotate_90, out,
+        );
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -15,7 +15,7 @@ use wgpu::util::DeviceExt;
 
 use super::{GpuContext, RenderError, shader};
 use wmr_draw::draw::scene::{tessellate_polygon, tessellate_polyline};
-use wmr_draw::draw::text::{GlyphAtlas, layout_text};
+use wmr_draw::draw::text::{GlyphAtlas, layout_primitive};
 use wmr_draw::draw::{Primitive, Scene, Vertex};
 
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
@@ -312,26 +312,7 @@ impl Renderer {
                     closed,
                     ..
                 } => tessellate_polyline(points, *width_px, *color, dash.as_deref(), *closed, out),
-                Primitive::Text {
-                    pos,
-                    size_px,
-                    text,
-                    tex,
-                    color,
-                    anchor,
-                    rotate_90,
-                    ..
-                } => layout_text(
-                    &mut self.atlas,
-                    *pos,
-                    *size_px,
-                    text,
-                    *tex,
-                    *color,
-                    *anchor,
-                    *rotate_90,
-                    out,
-                ),
+                Primitive::Text { .. } => layout_primitive(&mut self.atlas, item, out),
             }
             if let Some(c) = item.clip() {
                 for v in &mut out[start..] {
