@@ -45,6 +45,9 @@ mod render;
 #[path = "../it/robot_marks.rs"]
 #[allow(dead_code, unused_imports)]
 mod robot_marks;
+#[path = "../it/tex_labels.rs"]
+#[allow(dead_code, unused_imports)]
+mod tex_labels;
 #[path = "../it/together.rs"]
 #[allow(dead_code, unused_imports)]
 mod together;
@@ -61,6 +64,7 @@ const TABLES: &[(&str, &[GpuTest])] = &[
     ("plots", plots::GPU),
     ("render", render::GPU),
     ("robot_marks", robot_marks::GPU),
+    ("tex_labels", tex_labels::GPU),
     ("together", together::GPU),
 ];
 

@@ -31,6 +31,7 @@ mod render;
 mod renderer_parity;
 mod robot_marks;
 mod shaders;
+mod tex_labels;
 mod together;
 mod vector_plots;
 
@@ -82,6 +83,7 @@ const GPU_TABLES: &[&[common::gpu_tests::GpuTest]] = &[
     plots::GPU,
     render::GPU,
     robot_marks::GPU,
+    tex_labels::GPU,
     together::GPU,
 ];
 

@@ -8,6 +8,7 @@
 
 pub mod builtin;
 mod check;
+mod color_spec;
 mod control;
 mod dynamics;
 pub mod error;
@@ -21,6 +22,7 @@ mod segment;
 mod sim;
 mod steering;
 pub mod sweep;
+pub mod title;
 
 use std::path::Path;
 
