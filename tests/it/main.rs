@@ -23,6 +23,7 @@ mod steering;
 // Drawing and rendering: frames, plots, the CPU renderer, shaders.
 mod frame_marks;
 mod mask_elements;
+mod plot_details;
 mod plots;
 mod raster;
 mod render;

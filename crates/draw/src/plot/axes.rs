@@ -19,6 +19,9 @@ pub struct Style {
     pub data_line_px: f32,
     pub tick_len_px: f32,
     pub pad_px: f32,
+    /// The factor every line width was scaled by (`[render] line_width`; 1: the usual widths),
+    /// for the thin lines that derive their width from `unit`.
+    pub line_width: f32,
     pub grid_color: Rgba,
     pub text_color: Rgba,
     pub face_color: Rgba,
@@ -36,6 +39,7 @@ impl Style {
             data_line_px: (2.0 * unit).max(1.0),
             tick_len_px: 7.0 * unit,
             pad_px: 8.0 * unit,
+            line_width: 1.0,
             grid_color: [0.85, 0.85, 0.85, 1.0],
             text_color: [0.15, 0.15, 0.15, 1.0],
             face_color: WHITE,
@@ -49,6 +53,36 @@ impl Style {
         self.font_px *= font_scale;
         self.title_px *= font_scale;
         self
+    }
+
+    /// The same sizes with every line (box, ticks, grid, data lines, outlines) `line_width`
+    /// times as wide (a slide seen from the back of a room).
+    pub fn scaled_lines(mut self, line_width: f32) -> Self {
+        self.axis_line_px *= line_width;
+        self.data_line_px *= line_width;
+        self.line_width *= line_width;
+        self
+    }
+
+    /// A thin line's width: `px` at 800 px on the short side, at least one pixel, times the
+    /// line width factor (grid lines, outlines, marks).
+    pub fn thin_px(&self, px: f32) -> f32 {
+        (px * self.unit).max(1.0) * self.line_width
+    }
+
+    /// The box's and ticks' width in whole pixels (at least one), so they cover whole pixels.
+    pub fn box_px(&self) -> f32 {
+        self.axis_line_px.round().max(1.0)
+    }
+}
+
+/// The nearest place to `v` where a line `width` whole pixels wide covers whole pixels: a
+/// pixel centre (k + 0.5) for an odd width, a pixel edge for an even one.
+pub fn snap(v: f32, width: f32) -> f32 {
+    if (width.round() as i64) % 2 == 1 {
+        v.floor() + 0.5
+    } else {
+        v.round()
     }
 }
 
@@ -308,7 +342,7 @@ impl AxesLayout {
         }
         if self.grid {
             let (xs, ys) = self.tick_px();
-            let w = (0.75 * s.unit).max(1.0);
+            let w = s.thin_px(0.75);
             for x in xs {
                 out.push(Primitive::line(vec![[x, p.y0], [x, p.y1]], w, s.grid_color).with_clip(p));
             }
@@ -321,14 +355,14 @@ impl AxesLayout {
 
     /// What goes over the data: box, inward ticks, tick labels, axis labels and title.
     pub fn foreground(&self) -> Vec<Primitive> {
-        let p = self.plot;
         let s = &self.style;
         let mut out = Vec::new();
         let (xs, ys) = self.tick_px();
         self.push_tick_marks(&xs, &ys, &mut out);
+        let b = self.box_rect();
         out.push(Primitive::Polyline {
-            points: vec![[p.x0, p.y0], [p.x1, p.y0], [p.x1, p.y1], [p.x0, p.y1]],
-            width_px: s.axis_line_px,
+            points: vec![[b.x0, b.y0], [b.x1, b.y0], [b.x1, b.y1], [b.x0, b.y1]],
+            width_px: s.box_px(),
             color: BLACK,
             dash: None,
             closed: true,
@@ -342,34 +376,25 @@ impl AxesLayout {
         out
     }
 
-    /// Inward ticks on all four sides, at the tick positions `xs`, `ys` (pixels).
+    /// The box as drawn: the plot rectangle with its edges moved (by half a pixel at most) to
+    /// where a line [`Style::box_px`] wide covers whole pixels, so every edge is crisp.
+    pub fn box_rect(&self) -> Rect {
+        let (p, w) = (self.plot, self.style.box_px());
+        Rect::new(snap(p.x0, w), snap(p.y0, w), snap(p.x1, w), snap(p.y1, w))
+    }
+
+    /// Inward ticks on all four sides, at the tick positions `xs`, `ys` (pixels), snapped
+    /// like the box.
     fn push_tick_marks(&self, xs: &[f32], ys: &[f32], out: &mut Vec<Primitive>) {
-        let p = self.plot;
-        let s = &self.style;
-        let tl = s.tick_len_px;
-        for &x in xs {
-            out.push(Primitive::line(
-                vec![[x, p.y1], [x, p.y1 - tl]],
-                s.axis_line_px,
-                BLACK,
-            ));
-            out.push(Primitive::line(
-                vec![[x, p.y0], [x, p.y0 + tl]],
-                s.axis_line_px,
-                BLACK,
-            ));
+        let (b, s) = (self.box_rect(), &self.style);
+        let (tl, w) = (s.tick_len_px, s.box_px());
+        for x in xs.iter().map(|&x| snap(x, w)) {
+            out.push(Primitive::line(vec![[x, b.y1], [x, b.y1 - tl]], w, BLACK));
+            out.push(Primitive::line(vec![[x, b.y0], [x, b.y0 + tl]], w, BLACK));
         }
-        for &y in ys {
-            out.push(Primitive::line(
-                vec![[p.x0, y], [p.x0 + tl, y]],
-                s.axis_line_px,
-                BLACK,
-            ));
-            out.push(Primitive::line(
-                vec![[p.x1, y], [p.x1 - tl, y]],
-                s.axis_line_px,
-                BLACK,
-            ));
+        for y in ys.iter().map(|&y| snap(y, w)) {
+            out.push(Primitive::line(vec![[b.x0, y], [b.x0 + tl, y]], w, BLACK));
+            out.push(Primitive::line(vec![[b.x1, y], [b.x1 - tl, y]], w, BLACK));
         }
     }
 

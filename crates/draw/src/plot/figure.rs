@@ -107,6 +107,8 @@ pub struct Figure {
     pub axes: Vec<Axes>,
     /// Text size factor (1: the usual size).
     pub font_scale: f32,
+    /// Line width factor (1: the usual widths).
+    pub line_width: f32,
 }
 
 fn extent(ax: &Axes) -> Option<[f64; 4]> {
@@ -235,7 +237,7 @@ fn draw_patch(p: &Patch, layout: &AxesLayout, out: &mut Vec<Primitive>, legend: 
     if let Some(edge) = p.edge {
         out.push(Primitive::Polyline {
             points: pts.clone(),
-            width_px: (0.75 * layout.style.unit).max(1.0),
+            width_px: layout.style.thin_px(0.75),
             color: edge,
             dash: None,
             closed: true,
@@ -301,13 +303,18 @@ fn draw_series(
         });
     }
     if let Some(m) = s.marker {
-        let size = 9.0 * style.unit;
-        for p in &px {
-            for prim in
-                marker::primitives(m, *p, size, (0.5 * width).max(1.0), color, s.marker_fill)
-            {
-                out.push(prim.with_clip(clip));
-            }
+        // Markers grow with the root of the line width factor, so a thick ring stays open.
+        let size = 9.0 * style.unit * style.line_width.sqrt();
+        let edge = (0.5 * width).max(1.0);
+        // As MATLAB: a marker whose point is in the axes is drawn whole, over the box edge;
+        // one whose point is outside is not drawn.
+        let inside = |p: &[f32; 2]| {
+            let e = 1e-3;
+            (clip.x0 - e..=clip.x1 + e).contains(&p[0])
+                && (clip.y0 - e..=clip.y1 + e).contains(&p[1])
+        };
+        for p in px.iter().filter(|p| inside(p)) {
+            out.extend(marker::primitives(m, *p, size, edge, color, s.marker_fill));
         }
     }
     densify(&px, 4.0, &mut legend.samples);
@@ -340,14 +347,17 @@ impl Figure {
             height,
             axes,
             font_scale: 1.0,
+            line_width: 1.0,
         }
     }
 
-    /// The axes' areas: equal bands from top to bottom.
+    /// The axes' areas: equal bands from top to bottom, each band's left edge moved right
+    /// by what its tick labels need less than the widest's, so stacked axes (not of equal
+    /// scale) share their left edge (and their right one) and their x axes line up.
     pub fn areas(&self) -> Vec<Rect> {
         let n = self.axes.len().max(1) as f32;
         let band = self.height as f32 / n;
-        (0..self.axes.len())
+        let bands: Vec<Rect> = (0..self.axes.len())
             .map(|i| {
                 Rect::new(
                     0.0,
@@ -355,6 +365,25 @@ impl Figure {
                     self.width as f32,
                     (i + 1) as f32 * band,
                 )
+            })
+            .collect();
+        if self.axes.len() < 2 {
+            return bands;
+        }
+        let style = self.style();
+        let lefts: Vec<Option<f32>> = self
+            .axes
+            .iter()
+            .zip(&bands)
+            .map(|(ax, &b)| (!ax.equal).then(|| ax.layout(b, style).plot.x0))
+            .collect();
+        let widest = lefts.iter().flatten().copied().fold(f32::MIN, f32::max);
+        bands
+            .into_iter()
+            .zip(lefts)
+            .map(|(b, left)| match left {
+                Some(l) => Rect::new(b.x0 + (widest - l), b.y0, b.x1, b.y1),
+                None => b,
             })
             .collect()
     }
@@ -365,10 +394,17 @@ impl Figure {
         self
     }
 
+    /// Lines (series, markers, grid, box, patch edges) `line_width` times their usual width.
+    pub fn with_line_width(mut self, line_width: f32) -> Self {
+        self.line_width = line_width;
+        self
+    }
+
     /// The sizes every axes of this figure is laid out with.
     pub fn style(&self) -> Style {
         Style::for_size(self.width, self.height / self.axes.len().max(1) as u32)
             .scaled_text(self.font_scale)
+            .scaled_lines(self.line_width)
     }
 
     /// The resolved layout of each axes (data-to-pixel maps, ticks), as [`Figure::scene`] uses.

@@ -72,7 +72,7 @@ fn waypoint_layer(
         return None;
     }
     let style = &axes.style;
-    let (size, width_px) = (9.0 * style.unit, style.unit.max(1.0));
+    let (size, width_px) = (9.0 * style.unit, style.thin_px(1.0));
     let line_px = (0.5 * style.data_line_px).max(1.0);
     let mut out = Vec::new();
     for path in paths {
@@ -113,7 +113,7 @@ fn mark_entries(run: &Run, cfg: &RenderSettings, unit: f32) -> Vec<LegendEntry> 
             label: "Desired pose".into(),
             swatch: Swatch::Pose {
                 fill: cfg.reference_color,
-                width_px: unit.max(1.0),
+                width_px: unit.max(1.0) * cfg.line_width,
             },
         });
     }
@@ -126,7 +126,7 @@ fn mark_entries(run: &Run, cfg: &RenderSettings, unit: f32) -> Vec<LegendEntry> 
             label: "Lookahead circle".into(),
             swatch: Swatch::Line {
                 color: LOOKAHEAD_CIRCLE,
-                width_px: unit.max(1.0),
+                width_px: unit.max(1.0) * cfg.line_width,
                 dash: None,
             },
         });

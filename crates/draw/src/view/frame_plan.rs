@@ -199,7 +199,10 @@ impl FramePlan {
     ) -> Self {
         let traj = &run.trajectory;
         let robot = RobotShape::new(&sim.robot, cfg.body_length, cfg.body_width, cfg.body_color);
-        let style = Style::for_size(cfg.width, cfg.height).scaled_text(cfg.font_scale);
+        let style = Style::for_size(cfg.width, cfg.height)
+            .scaled_text(cfg.font_scale)
+            .scaled_lines(cfg.line_width);
+        let robot = robot.with_line_width(cfg.line_width);
         let reach = robot.reach();
         let rows = frame_rows(traj.len(), cfg.stride);
         let markers = run
@@ -316,7 +319,7 @@ impl FramePlan {
                     .collect();
                 out.push(Primitive::Polyline {
                     points: ring,
-                    width_px: unit.max(1.0),
+                    width_px: self.axes.style.thin_px(1.0),
                     color: LOOKAHEAD_CIRCLE,
                     dash: None,
                     closed: true,
@@ -346,7 +349,7 @@ impl FramePlan {
                 self.axes.to_px(x, y),
                 psi as f32,
                 POSE_MARK_PX * unit,
-                unit.max(1.0),
+                self.axes.style.thin_px(1.0),
                 self.reference_color,
                 darker(self.reference_color, POSE_EDGE),
             );

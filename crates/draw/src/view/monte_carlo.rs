@@ -189,7 +189,8 @@ pub fn spread_plot(sim: &Simulation, mc: &MonteCarloRun, cfg: &RenderSettings) -
     SummaryPlot {
         name: "spread",
         figure: Figure::new(cfg.plot_width, cfg.plot_height, vec![axes])
-            .with_font_scale(cfg.font_scale),
+            .with_font_scale(cfg.font_scale)
+            .with_line_width(cfg.line_width),
     }
 }
 

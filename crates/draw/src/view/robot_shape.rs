@@ -215,6 +215,19 @@ impl RobotShape {
         Self { parts, steered }
     }
 
+    /// The same shape with every outline (body, heading mark, wheels) `line_width` times as
+    /// wide (`[render] line_width`).
+    pub fn with_line_width(mut self, line_width: f32) -> Self {
+        let parts = self.parts.iter_mut();
+        let steered = self.steered.iter_mut().flat_map(|w| w.parts.iter_mut());
+        for part in parts.chain(steered) {
+            if let Some((_, width_px)) = &mut part.outline {
+                *width_px *= line_width;
+            }
+        }
+        self
+    }
+
     /// The steered wheels' parts in the robot frame with the wheels at `angles` (rad, rolling
     /// direction in the robot frame, in the order of [`RobotShape::steered`]): each wheel
     /// turned about its axis, a castor's behind it on its link.

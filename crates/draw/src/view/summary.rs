@@ -115,7 +115,9 @@ impl Ctx<'_> {
     fn plot(&self, name: &'static str, axes: Vec<Axes>) -> SummaryPlot {
         SummaryPlot {
             name,
-            figure: Figure::new(self.width, self.height, axes).with_font_scale(self.cfg.font_scale),
+            figure: Figure::new(self.width, self.height, axes)
+                .with_font_scale(self.cfg.font_scale)
+                .with_line_width(self.cfg.line_width),
         }
     }
 

@@ -40,6 +40,112 @@ pub fn slug(key: &str) -> String {
     out.trim_matches('_').to_string()
 }
 
+/// Readable names and units of the metrics of `sweep.csv`.
+const METRIC_NAMES: [(&str, &str, &str); 8] = [
+    ("final_x_m", "final x", "m"),
+    ("final_y_m", "final y", "m"),
+    ("final_psi_rad", "final heading ψ", "rad"),
+    ("path_length_m", "path length", "m"),
+    ("tracking_error_max_m", "max tracking error", "m"),
+    ("tracking_error_rms_m", "RMS tracking error", "m"),
+    ("time_to_goal_s", "time to goal", "s"),
+    ("saturation_time_s", "saturation time", "s"),
+];
+
+/// Readable names and units of the scenario keys a sweep varies, by the key's last name.
+const KEY_NAMES: [(&str, &str, &str); 27] = [
+    ("wheel_radius", "wheel radius", "m"),
+    ("half_track", "half track", "m"),
+    ("track_width", "track width", "m"),
+    ("half_wheelbase", "half wheelbase", "m"),
+    ("wheelbase", "wheelbase", "m"),
+    ("center_distance", "centre distance", "m"),
+    ("first_wheel_angle_deg", "first wheel angle", "°"),
+    ("gear_ratio", "gear ratio", ""),
+    ("radius", "radius", "m"),
+    ("offset", "offset", "m"),
+    ("dt", "time step dt", "s"),
+    ("duration", "duration", "s"),
+    ("wheel_speeds", "wheel speed", "rad/s"),
+    ("max_wheel_speed", "max wheel speed", "rad/s"),
+    ("motor_rpm", "motor speed", "rpm"),
+    ("pwm", "PWM", "%"),
+    ("gain", "gain", ""),
+    ("steering_deg", "steering angle", "°"),
+    ("steering_rate_deg_s", "steering rate", "°/s"),
+    ("psi_deg", "ψ", "°"),
+    ("x", "x", "m"),
+    ("y", "y", "m"),
+    ("lookahead", "lookahead", "m"),
+    ("speed", "speed", "m/s"),
+    ("max_angular_speed", "max angular speed", "rad/s"),
+    ("accel", "acceleration", ""),
+    ("decel", "deceleration", ""),
+];
+
+/// Unit suffixes of column and key names, and the units they stand for.
+const SUFFIXES: [(&str, &str); 6] = [
+    ("_m_s", "m/s"),
+    ("_rad_s", "rad/s"),
+    ("_deg", "°"),
+    ("_rad", "rad"),
+    ("_m", "m"),
+    ("_s", "s"),
+];
+
+/// A name without underscores: `max_angular_speed` -> `max angular speed`.
+fn spaced(name: &str) -> String {
+    name.replace('_', " ")
+}
+
+/// A metric's readable name and unit: from the table, else the column name with its unit
+/// suffix taken off (`lap_time_s` -> ("lap time", "s")).
+fn metric_name(column: &str) -> (String, String) {
+    if let Some((_, name, unit)) = METRIC_NAMES.iter().find(|m| m.0 == column) {
+        return (name.to_string(), unit.to_string());
+    }
+    for (suffix, unit) in SUFFIXES {
+        if let Some(stem) = column.strip_suffix(suffix).filter(|s| !s.is_empty()) {
+            return (spaced(stem), unit.to_string());
+        }
+    }
+    (spaced(column), String::new())
+}
+
+/// A swept key's readable name and unit: its last name from the table (or without its unit
+/// suffix) with its index, after the names before it that tell which one
+/// (`segment[0].wheel_speeds[1]` -> ("segment[0] wheel speed [1]", "rad/s"),
+/// `robot.wheel_radius` -> ("wheel radius", "m")).
+pub fn key_name(key: &str) -> (String, String) {
+    let parts: Vec<&str> = key.split('.').collect();
+    let (last, context) = parts.split_last().unwrap_or((&key, &[]));
+    let (stem, index) = match last.find('[') {
+        Some(i) => (&last[..i], format!(" {}", &last[i..])),
+        None => (*last, String::new()),
+    };
+    let (name, unit) = match KEY_NAMES.iter().find(|k| k.0 == stem) {
+        Some((_, name, unit)) => (name.to_string(), unit.to_string()),
+        None => metric_name(stem),
+    };
+    let roots = ["robot", "sim", "render", "dynamics", "noise"];
+    let mut words: Vec<String> = context
+        .iter()
+        .filter(|c| !roots.contains(c))
+        .map(|c| spaced(c))
+        .collect();
+    words.push(format!("{name}{index}"));
+    (words.join(" "), unit)
+}
+
+/// An axis label: `name (unit)`, or the name alone without a unit.
+fn label((name, unit): &(String, String)) -> String {
+    if unit.is_empty() {
+        name.clone()
+    } else {
+        format!("{name} ({unit})")
+    }
+}
+
 fn numbers(cells: &[&str]) -> Option<Vec<f64>> {
     cells
         .iter()
@@ -87,7 +193,7 @@ fn group_rows(others: &[&Column], rows: usize) -> Vec<(String, Vec<usize>)> {
     for r in 0..rows {
         let label = others
             .iter()
-            .map(|c| format!("{} = {}", c.name, c.cells[r]))
+            .map(|c| format!("{} = {}", key_name(c.name).0, c.cells[r]))
             .collect::<Vec<_>>()
             .join(", ");
         let g = *index.entry(label.clone()).or_insert_with(|| {
@@ -134,21 +240,24 @@ fn figure(
         })
         .collect();
     let (w, h) = SWEEP_PLOT_SIZE;
+    let (key, metric) = (key_name(key), metric_name(metric));
     Figure::new(
         w,
         h,
         vec![Axes {
             title: Some(if drawn.len() < groups.len() {
                 format!(
-                    "{metric} against {key} (first {} of {} lines)",
+                    "{} against {} (first {} of {} lines)",
+                    metric.0,
+                    key.0,
                     drawn.len(),
                     groups.len()
                 )
             } else {
-                format!("{metric} against {key}")
+                format!("{} against {}", metric.0, key.0)
             }),
-            xlabel: key.to_string(),
-            ylabel: metric.to_string(),
+            xlabel: label(&key),
+            ylabel: label(&metric),
             grid: true,
             legend: named,
             series,
@@ -187,10 +296,7 @@ mod tests {
         assert_eq!(plots[0].name, "m-vs-a");
         let ax = &plots[0].figure.axes[0];
         assert_eq!(ax.series.len(), 2);
-        assert_eq!(
-            ax.series[0].label.as_deref(),
-            Some("sim.integrator = euler")
-        );
+        assert_eq!(ax.series[0].label.as_deref(), Some("integrator = euler"));
         assert_eq!(ax.series[0].x, [1.0, 2.0, 3.0]);
         assert_eq!(ax.series[0].y, [10.0, 20.0, 30.0]);
         // The empty cell is left out, not drawn as zero.
@@ -208,6 +314,33 @@ mod tests {
         assert_eq!(ax.series[0].x, [1.0, 2.0, 3.0]);
         assert_eq!(ax.series[0].y, [1.0, 4.0, 9.0]);
         assert!(!ax.legend);
+    }
+
+    #[test]
+    fn axes_are_labelled_with_readable_names_and_units() {
+        let plots = sweep_plots(
+            &[col("robot.wheel_radius", &["0.03", "0.05"])],
+            &[col("tracking_error_rms_m", &["0.1", "0.2"])],
+        );
+        let ax = &plots[0].figure.axes[0];
+        assert_eq!(plots[0].name, "tracking_error_rms_m-vs-robot_wheel_radius");
+        assert_eq!(ax.xlabel, "wheel radius (m)");
+        assert_eq!(ax.ylabel, "RMS tracking error (m)");
+        assert_eq!(
+            ax.title.as_deref(),
+            Some("RMS tracking error against wheel radius")
+        );
+        let label_of = |k: &str| label(&key_name(k));
+        assert_eq!(
+            label_of("segment[0].wheel_speeds[1]"),
+            "segment[0] wheel speed [1] (rad/s)"
+        );
+        assert_eq!(label_of("sim.dt"), "time step dt (s)");
+        assert_eq!(label_of("sim.initial_pose.psi_deg"), "initial pose ψ (°)");
+        // Unknown names: underscores become spaces, a unit suffix the unit.
+        assert_eq!(label_of("segment[2].foo_bar_m"), "segment[2] foo bar (m)");
+        assert_eq!(label(&metric_name("lap_time_s")), "lap time (s)");
+        assert_eq!(label(&metric_name("count")), "count");
     }
 
     #[test]

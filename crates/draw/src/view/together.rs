@@ -162,6 +162,7 @@ fn shape(r: &RunToDraw<'_>, index: usize) -> RobotShape {
         r.cfg.body_width,
         run_color(index),
     )
+    .with_line_width(r.cfg.line_width)
 }
 
 impl Together<'_> {

@@ -25,7 +25,9 @@ pub fn together_plots(runs: &[RunToDraw<'_>], width: u32, height: u32) -> Vec<Su
     let title = format!("{} runs", runs.len());
     let figure = |name: &'static str, axes: Axes| SummaryPlot {
         name,
-        figure: Figure::new(width, height, vec![axes]).with_font_scale(cfg.font_scale),
+        figure: Figure::new(width, height, vec![axes])
+            .with_font_scale(cfg.font_scale)
+            .with_line_width(cfg.line_width),
     };
     let unit = &cfg.length_unit;
     let speed = format!("[{unit}/s]");

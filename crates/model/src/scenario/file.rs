@@ -81,6 +81,8 @@ pub struct RenderFile {
     pub speed: Option<S<f64>>,
     /// Text size factor (1: the usual size).
     pub font_scale: Option<S<f64>>,
+    /// Line width factor (1: the usual widths).
+    pub line_width: Option<S<f64>>,
     pub body: Option<S<BodyFile>>,
     /// Title; `{t}` is replaced by the frame's time.
     pub title: Option<S<String>>,

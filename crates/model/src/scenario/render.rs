@@ -28,6 +28,10 @@ pub const SPEED_RANGE: (f64, f64) = (0.01, 100.0);
 /// The range of `[render] font_scale`: text from a quarter to four times its usual size.
 pub const FONT_SCALE_RANGE: (f64, f64) = (0.25, 4.0);
 
+/// The range of `[render] line_width`: lines (path, grid, box, outlines, plot series) from a
+/// quarter to eight times their usual width.
+pub const LINE_WIDTH_RANGE: (f64, f64) = (0.25, 8.0);
+
 /// The longest title accepted, in characters (a title is one line over the frame).
 pub const MAX_TITLE: usize = 200;
 
@@ -51,6 +55,8 @@ pub struct RenderSettings {
     pub speed: f64,
     /// Text size factor for frames and plots (1: the usual size), for slides seen from afar.
     pub font_scale: f32,
+    /// Line width factor for frames and plots (1: the usual widths), for slides seen from afar.
+    pub line_width: f32,
     pub body_length: f64,
     pub body_width: f64,
     /// Title template; `{t}` becomes the frame's time, e.g. `t = 12.5 s`.
@@ -137,6 +143,7 @@ impl Default for RenderSettings {
             fps: None,
             speed: 1.0,
             font_scale: 1.0,
+            line_width: 1.0,
             body_length: 0.4,
             body_width: 0.2,
             title: None,
@@ -227,6 +234,18 @@ pub(super) fn resolve(loc: &Located, r: &RenderFile) -> Result<RenderSettings, S
             ));
         }
         cfg.font_scale = v as f32;
+    }
+    if let Some(f) = &r.line_width {
+        let v = *f.get_ref();
+        let (lo, hi) = LINE_WIDTH_RANGE;
+        if !(v.is_finite() && (lo..=hi).contains(&v)) {
+            return Err(loc.at(
+                f.span(),
+                "render.line_width",
+                format!("must be a factor from {lo} to {hi} (got {v})"),
+            ));
+        }
+        cfg.line_width = v as f32;
     }
     if let Some(b) = &r.body {
         let b = b.get_ref();
