@@ -35,7 +35,8 @@ fn scenario(name: &str, render: &str) -> Scenario {
 #[test]
 fn line_width_widens_the_path_of_frames() {
     let thickness = |render: &str| {
-        let s = scenario("lecture10-straight", &format!("{render}\nstride = 1000"));
+        let mut s = scenario("lecture10-straight", render);
+        s.render.stride = 1000;
         let run = s.simulation.run().unwrap();
         let plan = wmr_app::view::FramePlan::new(&s.simulation, &run, &s.render);
         let frames = TestRenderer::cpu().frames(&plan, &run.trajectory);

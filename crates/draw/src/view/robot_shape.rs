@@ -228,6 +228,17 @@ impl RobotShape {
         self
     }
 
+    /// The widest outline, in pixels: how far past [`RobotShape::reach`] an outline reaches,
+    /// twice over.
+    pub fn outline_px(&self) -> f32 {
+        let steered = self.steered.iter().flat_map(|w| &w.parts);
+        self.parts
+            .iter()
+            .chain(steered)
+            .filter_map(|p| p.outline.map(|o| o.1))
+            .fold(0.0, f32::max)
+    }
+
     /// The steered wheels' parts in the robot frame with the wheels at `angles` (rad, rolling
     /// direction in the robot frame, in the order of [`RobotShape::steered`]): each wheel
     /// turned about its axis, a castor's behind it on its link.

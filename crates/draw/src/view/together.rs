@@ -292,7 +292,8 @@ impl FramePlan {
         let mut out: Option<Rect> = None;
         let mut add = |r: Rect| out = Some(out.map_or(r, |o| o.union(r)));
         for c in &self.companions {
-            let r = (c.robot.reach() * f64::from(self.map.m0[0])) as f32 + 4.0;
+            let outline = 0.5 * c.robot.outline_px();
+            let r = (c.robot.reach() * f64::from(self.map.m0[0])) as f32 + 3.25 + outline;
             for f in [prev, frame] {
                 let [x, y, _] = c.frame_poses[f];
                 add(Rect::around(self.map.apply([x, y]), r));

@@ -415,7 +415,8 @@ fn path_index(plan: &FramePlan) -> RangeIndex {
 fn robot_rect(plan: &FramePlan, frame: usize) -> Rect {
     let [x, y, _] = plan.frame_poses[frame];
     let c = plan.map.apply([x, y]);
-    let r = (plan.robot.reach() * f64::from(plan.map.m0[0])) as f32 + 4.0;
+    let outline = 0.5 * plan.robot.outline_px();
+    let r = (plan.robot.reach() * f64::from(plan.map.m0[0])) as f32 + 3.25 + outline;
     Rect::around(c, r)
 }
 
