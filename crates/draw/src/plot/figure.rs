@@ -351,41 +351,10 @@ impl Figure {
         }
     }
 
-    /// The axes' areas: equal bands from top to bottom, each band's left edge moved right
-    /// by what its tick labels need less than the widest's, so stacked axes (not of equal
-    /// scale) share their left edge (and their right one) and their x axes line up.
+    /// The axes' areas: equal bands from top to bottom, moved so stacked axes share their
+    /// left edge ([`super::stack::areas`]).
     pub fn areas(&self) -> Vec<Rect> {
-        let n = self.axes.len().max(1) as f32;
-        let band = self.height as f32 / n;
-        let bands: Vec<Rect> = (0..self.axes.len())
-            .map(|i| {
-                Rect::new(
-                    0.0,
-                    i as f32 * band,
-                    self.width as f32,
-                    (i + 1) as f32 * band,
-                )
-            })
-            .collect();
-        if self.axes.len() < 2 {
-            return bands;
-        }
-        let style = self.style();
-        let lefts: Vec<Option<f32>> = self
-            .axes
-            .iter()
-            .zip(&bands)
-            .map(|(ax, &b)| (!ax.equal).then(|| ax.layout(b, style).plot.x0))
-            .collect();
-        let widest = lefts.iter().flatten().copied().fold(f32::MIN, f32::max);
-        bands
-            .into_iter()
-            .zip(lefts)
-            .map(|(b, left)| match left {
-                Some(l) => Rect::new(b.x0 + (widest - l), b.y0, b.x1, b.y1),
-                None => b,
-            })
-            .collect()
+        super::stack::areas(self)
     }
 
     /// Text `font_scale` times its usual size (a slide seen from the back of a room).

@@ -8,6 +8,7 @@ pub mod figure;
 pub mod legend;
 pub mod line_spec;
 pub mod marker;
+mod stack;
 pub mod ticks;
 
 pub use axes::{AxesLayout, AxesSpec, Style};

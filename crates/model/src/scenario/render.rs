@@ -223,30 +223,10 @@ pub(super) fn resolve(loc: &Located, r: &RenderFile) -> Result<RenderSettings, S
         }
         cfg.speed = v;
     }
-    if let Some(f) = &r.font_scale {
-        let v = *f.get_ref();
-        let (lo, hi) = FONT_SCALE_RANGE;
-        if !(v.is_finite() && (lo..=hi).contains(&v)) {
-            return Err(loc.at(
-                f.span(),
-                "render.font_scale",
-                format!("must be a factor from {lo} to {hi} (got {v})"),
-            ));
-        }
-        cfg.font_scale = v as f32;
-    }
-    if let Some(f) = &r.line_width {
-        let v = *f.get_ref();
-        let (lo, hi) = LINE_WIDTH_RANGE;
-        if !(v.is_finite() && (lo..=hi).contains(&v)) {
-            return Err(loc.at(
-                f.span(),
-                "render.line_width",
-                format!("must be a factor from {lo} to {hi} (got {v})"),
-            ));
-        }
-        cfg.line_width = v as f32;
-    }
+    cfg.font_scale = factor(loc, &r.font_scale, "render.font_scale", FONT_SCALE_RANGE)?
+        .unwrap_or(cfg.font_scale);
+    cfg.line_width = factor(loc, &r.line_width, "render.line_width", LINE_WIDTH_RANGE)?
+        .unwrap_or(cfg.line_width);
     if let Some(b) = &r.body {
         let b = b.get_ref();
         cfg.body_length = positive(loc, &b.length, "render.body.length", "m")?;
@@ -286,6 +266,25 @@ pub(super) fn resolve(loc: &Located, r: &RenderFile) -> Result<RenderSettings, S
         cfg.reference_color,
     )?;
     Ok(cfg)
+}
+
+/// A size factor (`font_scale`, `line_width`) within `(lo, hi)`; `None` when absent.
+fn factor(
+    loc: &Located,
+    f: &Option<S<f64>>,
+    key: &str,
+    (lo, hi): (f64, f64),
+) -> Result<Option<f32>, ScenarioError> {
+    let Some(f) = f else { return Ok(None) };
+    let v = *f.get_ref();
+    if !(v.is_finite() && (lo..=hi).contains(&v)) {
+        return Err(loc.at(
+            f.span(),
+            key,
+            format!("must be a factor from {lo} to {hi} (got {v})"),
+        ));
+    }
+    Ok(Some(v as f32))
 }
 
 /// A `[width, height]` in pixels, each side 16 to [`MAX_SIDE`].
