@@ -238,6 +238,30 @@ impl RobotShape {
         &self.parts[1..1 + HEADING_PARTS]
     }
 
+    /// The same shape with every outline (body, heading mark, wheels) `line_width` times as
+    /// wide (`[render] line_width`).
+    pub fn with_line_width(mut self, line_width: f32) -> Self {
+        let parts = self.parts.iter_mut();
+        let steered = self.steered.iter_mut().flat_map(|w| w.parts.iter_mut());
+        for part in parts.chain(steered) {
+            if let Some((_, width_px)) = &mut part.outline {
+                *width_px *= line_width;
+            }
+        }
+        self
+    }
+
+    /// The widest outline, in pixels: how far past [`RobotShape::reach`] an outline reaches,
+    /// twice over.
+    pub fn outline_px(&self) -> f32 {
+        let steered = self.steered.iter().flat_map(|w| &w.parts);
+        self.parts
+            .iter()
+            .chain(steered)
+            .filter_map(|p| p.outline.map(|o| o.1))
+            .fold(0.0, f32::max)
+    }
+
     /// The steered wheels' parts in the robot frame with the wheels at `angles` (rad, rolling
     /// direction in the robot frame, in the order of [`RobotShape::steered`]): each wheel
     /// turned about its axis, a castor's behind it on its link.

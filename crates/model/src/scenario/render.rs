@@ -33,6 +33,10 @@ pub const SPEED_RANGE: (f64, f64) = (0.01, 100.0);
 /// The range of `[render] font_scale`: text from a quarter to four times its usual size.
 pub const FONT_SCALE_RANGE: (f64, f64) = (0.25, 4.0);
 
+/// The range of `[render] line_width`: lines (path, grid, box, outlines, plot series) from a
+/// quarter to eight times their usual width.
+pub const LINE_WIDTH_RANGE: (f64, f64) = (0.25, 8.0);
+
 /// The longest title accepted, in characters (a title is one line over the frame).
 pub const MAX_TITLE: usize = 200;
 
@@ -56,6 +60,8 @@ pub struct RenderSettings {
     pub speed: f64,
     /// Text size factor for frames and plots (1: the usual size), for slides seen from afar.
     pub font_scale: f32,
+    /// Line width factor for frames and plots (1: the usual widths), for slides seen from afar.
+    pub line_width: f32,
     /// The body rectangle drawn for the robot, along its x and y axes (m): the file's
     /// `body`, or [`default_body`] of the robot when the file gives none.
     pub body_length: f64,
@@ -147,6 +153,7 @@ impl Default for RenderSettings {
             fps: None,
             speed: 1.0,
             font_scale: 1.0,
+            line_width: 1.0,
             body_length: WHEELLESS_BODY.0,
             body_width: WHEELLESS_BODY.1,
             body_given: false,
@@ -329,18 +336,10 @@ pub(super) fn resolve(
         }
         cfg.speed = v;
     }
-    if let Some(f) = &r.font_scale {
-        let v = *f.get_ref();
-        let (lo, hi) = FONT_SCALE_RANGE;
-        if !(v.is_finite() && (lo..=hi).contains(&v)) {
-            return Err(loc.at(
-                f.span(),
-                "render.font_scale",
-                format!("must be a factor from {lo} to {hi} (got {v})"),
-            ));
-        }
-        cfg.font_scale = v as f32;
-    }
+    cfg.font_scale = factor(loc, &r.font_scale, "render.font_scale", FONT_SCALE_RANGE)?
+        .unwrap_or(cfg.font_scale);
+    cfg.line_width = factor(loc, &r.line_width, "render.line_width", LINE_WIDTH_RANGE)?
+        .unwrap_or(cfg.line_width);
     body(loc, r, &mut cfg)?;
     if let Some(t) = &r.title {
         let v = t.get_ref();
@@ -388,6 +387,25 @@ fn body(loc: &Located, r: &RenderFile, cfg: &mut RenderSettings) -> Result<(), S
         cfg.body_given = true;
     }
     Ok(())
+}
+
+/// A size factor (`font_scale`, `line_width`) within `(lo, hi)`; `None` when absent.
+fn factor(
+    loc: &Located,
+    f: &Option<S<f64>>,
+    key: &str,
+    (lo, hi): (f64, f64),
+) -> Result<Option<f32>, ScenarioError> {
+    let Some(f) = f else { return Ok(None) };
+    let v = *f.get_ref();
+    if !(v.is_finite() && (lo..=hi).contains(&v)) {
+        return Err(loc.at(
+            f.span(),
+            key,
+            format!("must be a factor from {lo} to {hi} (got {v})"),
+        ));
+    }
+    Ok(Some(v as f32))
 }
 
 /// A `[width, height]` in pixels, each side 16 to [`MAX_SIDE`].
