@@ -90,9 +90,9 @@ fn what_a_user_cares_about_fails_and_a_rerender_passes_exactly(ctx: GpuContext) 
     // A missing legend: the same plan without its legend's labels.
     let mut no_legend = plan.clone();
     no_legend
-        .over
+        .legend_layer
         .retain(|p| !matches!(p, Primitive::Text { text, .. } if text == "MR" || text == "Path"));
-    assert!(no_legend.over.len() < plan.over.len());
+    assert!(no_legend.legend_layer.len() < plan.legend_layer.len());
     let unlabelled = first_frame(&ctx, &no_legend, &run);
     assert!(!passes(&reference, &unlabelled), "a missing legend passed");
 

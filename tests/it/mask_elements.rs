@@ -92,12 +92,12 @@ fn the_legend_rect_holds_the_legend() {
     // The same frame with every primitive wholly inside the legend's box left out.
     let mut without = p.clone();
     let area = p.legend.grown(3.0);
-    without.over.retain(|q| {
+    without.legend_layer.retain(|q| {
         !q.bounds().is_some_and(|b| {
             b.x0 >= area.x0 && b.y0 >= area.y0 && b.x1 <= area.x1 && b.y1 <= area.y1
         })
     });
-    assert!(without.over.len() < p.over.len());
+    assert!(without.legend_layer.is_empty() && !p.legend_layer.is_empty());
     let bare = render_frame_whole(&without, &run.trajectory, k).unwrap();
     assert_all_inside(&differing(&with, &bare), &[rect], "legend");
 }
@@ -119,6 +119,7 @@ fn frame_without_robots(p: &FramePlan, run: &Run, k: usize) -> image::RgbaImage 
     }
     canvas.draw(&p.over);
     canvas.draw(&p.overlay(&run.trajectory, k));
+    canvas.draw(&p.legend_layer);
     canvas.to_image()
 }
 

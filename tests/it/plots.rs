@@ -422,6 +422,7 @@ fn font_scale_scales_every_text_of_plots_and_frames_and_is_bounded() {
     let frame_sizes = |s: &Scenario| {
         let plan = wmr_app::view::FramePlan::new(&s.simulation, &run, &s.render);
         let mut t = text_sizes(&plan.over);
+        t.extend(text_sizes(&plan.legend_layer));
         t.extend(text_sizes(&plan.overlay(&run.trajectory, 0)));
         t
     };

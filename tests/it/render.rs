@@ -353,7 +353,7 @@ fn a_reference_path_is_drawn_dashed_under_the_path(ctx: GpuContext) {
     assert!(on > 80 && off > 40, "{on} on, {off} off");
     // The legend names it.
     assert!(
-        plan.over.iter().any(
+        plan.legend_layer.iter().any(
             |p| matches!(p, wmr_app::draw::Primitive::Text { text, .. } if text == "Reference")
         )
     );

@@ -5,7 +5,7 @@
 
 use super::axes::{AxesLayout, AxesSpec, Style};
 use super::decimate;
-use super::legend::{Legend, LegendEntry, LegendPlace, Swatch};
+use super::legend::{Cover, Legend, LegendEntry, LegendPlace, Swatch};
 use super::line_spec::{LineSpec, LineSpecError, LineStyle, Marker};
 use super::marker;
 use super::ticks;
@@ -190,6 +190,7 @@ impl Axes {
     ) -> Option<(LegendPlace, Rect)> {
         let layout = self.layout(area, style);
         out.extend(layout.background());
+        let data_from = out.len();
         let mut legend = LegendInputs::default();
         for p in &self.patches {
             draw_patch(p, &layout, out, &mut legend);
@@ -203,11 +204,14 @@ impl Axes {
             });
             draw_series(s, color, &layout, out, &mut legend);
         }
+        let data = data_from..out.len();
         out.extend(layout.foreground());
+        // The legend last, over every series and mark, where it hides the least of them.
         if self.legend && !legend.entries.is_empty() {
             let l = Legend::new(legend.entries, &layout);
-            let place = l.best_place(&layout, &legend.samples);
-            let rect = l.rect_at(&layout, place);
+            let mut cover = Cover::new(layout.plot);
+            out[data].iter().for_each(|p| cover.add_primitive(p));
+            let (place, rect) = l.place(&layout, &cover);
             out.extend(l.primitives(rect, &layout));
             return Some((place, rect));
         }
@@ -215,12 +219,10 @@ impl Axes {
     }
 }
 
-/// What drawing the data leaves for the legend: its entries, and the pixel points it should
-/// not cover.
+/// What drawing the data leaves for the legend: its entries.
 #[derive(Default)]
 struct LegendInputs {
     entries: Vec<LegendEntry>,
-    samples: Vec<[f32; 2]>,
 }
 
 /// A filled patch with its edge, clipped to the plot.
@@ -242,7 +244,6 @@ fn draw_patch(p: &Patch, layout: &AxesLayout, out: &mut Vec<Primitive>, legend: 
             clip: Some(clip),
         });
     }
-    densify(&pts, 4.0, &mut legend.samples);
     if let Some(l) = &p.label {
         legend.entries.push(LegendEntry {
             label: l.clone(),
@@ -310,7 +311,6 @@ fn draw_series(
             }
         }
     }
-    densify(&px, 4.0, &mut legend.samples);
     if let Some(l) = &s.label {
         let swatch = match s.marker {
             Some(marker) => Swatch::Marker {

@@ -3,13 +3,14 @@
 //! [`crate::renderer::Renderer::frames`]).
 //!
 //! The static layers are drawn once: under the path (axes, grid, reference) alone, and with
-//! the layer over it (box, ticks, labels, legend). The path and the robot are clipped to the
+//! the layer over it (box, ticks, labels). The path and the robot are clipped to the
 //! plot, so outside the plot a frame is the static layers; each frame copies those there and
 //! the under layer with the path so far inside the plot (each worker keeps that layer and
 //! extends it by each frame's new piece of path), then draws the other runs drawn together
 //! (their paths and robots, per frame), the robot and the over layer's
 //! primitives that reach into the plot, puts the static layers back outside the plot (where
-//! those primitives drew a second time), and draws the overlay (title, marker). That gives
+//! those primitives drew a second time), and draws the overlay (title, marks) and last the
+//! legend, over every mark. That gives
 //! the same pixels as drawing every layer whole ([`render_frame_whole`], which the tests
 //! compare it with) without redrawing the tick labels or the whole path every frame. A frame's
 //! pixels follow from the plan alone (the same layers, the same pieces of path in the same
@@ -237,6 +238,8 @@ struct FrameLayers {
     over_in_plot: Vec<Primitive>,
     /// The pixels those primitives may touch.
     over_reach: (u32, u32, u32, u32),
+    /// The pixels the legend (drawn last, whole, over the overlay) may touch.
+    legend_reach: (u32, u32, u32, u32),
 }
 
 impl FrameLayers {
@@ -257,6 +260,7 @@ impl FrameLayers {
         Ok(Self {
             plot: pixel_span(plot, w, h),
             over_reach,
+            legend_reach: reach(&plan.legend_layer, w, h),
             under,
             both,
             over_in_plot,
@@ -284,6 +288,8 @@ impl FrameLayers {
                 for item in plan.overlay(traj, p) {
                     canvas.copy_outside(&self.both, reach(&[item], w, h), self.plot);
                 }
+                // Where the legend reaches past the plot (a legend taller than a small plot).
+                canvas.copy_outside(&self.both, self.legend_reach, self.plot);
             }
         }
         canvas.draw(&plan.companion_primitives(frame));
@@ -291,6 +297,7 @@ impl FrameLayers {
         canvas.draw(&self.over_in_plot);
         canvas.copy_outside(&self.both, self.over_reach, self.plot);
         canvas.draw(&plan.overlay(traj, frame));
+        canvas.draw(&plan.legend_layer);
     }
 }
 
@@ -331,6 +338,7 @@ pub fn render_frame_whole(
     canvas.draw(&plan.robot_primitives(frame));
     canvas.draw(&plan.over);
     canvas.draw(&plan.overlay(traj, frame));
+    canvas.draw(&plan.legend_layer);
     Ok(canvas.to_image())
 }
 

@@ -1,11 +1,14 @@
 //! The static layers of a run's frames, built once for the whole run: under the data the
-//! background, grid, desired path and waypoint paths; over it the box, ticks, labels and the
-//! legend, placed where the whole run (path, robot, reference, lookahead circles, waypoint
-//! paths) leaves it free, with entries for the per-frame marks [`super::FramePlan::marks`]
-//! draws. Pure layout, like the frame plan it belongs to.
+//! background, grid, desired path and waypoint paths; over it the box, ticks and labels; and
+//! last, over every per-frame mark, the legend, with entries for the marks
+//! [`super::FramePlan::marks`] draws, placed where it hides the least of what the whole run
+//! draws (path, robot at every frame, marks, reference, waypoints, other runs). Pure layout,
+//! like the frame plan it belongs to.
 
-use crate::draw::{Primitive, Rect};
-use crate::plot::legend::{Legend, LegendEntry, Swatch};
+use super::FramePlan;
+use super::frame_plan::placed_parts;
+use crate::draw::Primitive;
+use crate::plot::legend::{Cover, Legend, LegendEntry, Swatch};
 use crate::plot::{AxesLayout, LineStyle, Marker, decimate, marker};
 use wmr_base::color::Rgba;
 use wmr_model::kinematics::{Pose, Run, Simulation};
@@ -144,50 +147,6 @@ fn mark_entries(run: &Run, cfg: &RenderSettings, unit: f32) -> Vec<LegendEntry> 
     out
 }
 
-/// Pixel points the legend should avoid: the whole path, the robot's extent around it, the
-/// desired path, the lookahead circles about the robot and `extra` (the waypoint paths).
-fn legend_samples(
-    run: &Run,
-    axes: &AxesLayout,
-    reach: f64,
-    extra: &[Vec<[f32; 2]>],
-) -> Vec<[f32; 2]> {
-    let traj = &run.trajectory;
-    // Every row of a run of ordinary length; a long run's rows evenly sampled, so the samples
-    // stay bounded (the legend still sees the whole run's extent).
-    let every = traj.len().div_ceil(decimate::THIN_ABOVE).max(1);
-    let mut samples = Vec::with_capacity(traj.len().div_ceil(every) * 5);
-    for p in traj.pose.iter().step_by(every) {
-        samples.push(axes.to_px(p.x, p.y));
-        for (dx, dy) in [(reach, 0.0), (-reach, 0.0), (0.0, reach), (0.0, -reach)] {
-            samples.push(axes.to_px(p.x + dx * 0.7, p.y + dy * 0.7));
-        }
-    }
-    if let Some(markers) = &run.markers {
-        for (p, (_, radius)) in traj.pose.iter().zip(markers).step_by(every) {
-            if radius.is_finite() && *radius > 0.0 {
-                samples.extend((0..8).map(|i| {
-                    let a = std::f64::consts::FRAC_PI_4 * f64::from(i);
-                    axes.to_px(p.x + radius * a.cos(), p.y + radius * a.sin())
-                }));
-            }
-        }
-    }
-    for path in extra {
-        crate::plot::figure::densify(path, 4.0, &mut samples);
-    }
-    if let Some(reference) = &run.reference {
-        let every = reference.len().div_ceil(decimate::THIN_ABOVE).max(1);
-        samples.extend(
-            reference
-                .iter()
-                .step_by(every)
-                .map(|p| axes.to_px(p.x, p.y)),
-        );
-    }
-    samples
-}
-
 /// The legend of runs drawn together: one entry per run (replacing the single run's "Path"),
 /// and pixel points of the other runs the legend should avoid.
 pub(super) struct LegendRuns {
@@ -195,23 +154,35 @@ pub(super) struct LegendRuns {
     pub samples: Vec<[f32; 2]>,
 }
 
+/// The static layers of a run's frames, and what the legend is made of.
+pub(super) struct StaticLayers {
+    /// Background, grid, desired path, waypoints: under the data.
+    pub under: Vec<Primitive>,
+    /// Box, ticks, labels: over the data, under the frame's marks.
+    pub over: Vec<Primitive>,
+    /// The legend's entries, placed once the frames are planned ([`FramePlan::place_legend`]).
+    pub entries: Vec<LegendEntry>,
+    /// The data of `under` (desired path, waypoint paths and squares), which the legend
+    /// should not hide.
+    pub data: Vec<Primitive>,
+}
+
 /// The static layers: under the data (background, grid, desired path, waypoints) and over it
-/// (box, ticks, labels and the legend where the whole run covers least), and where the legend
-/// went. A title is left out: it changes per frame. With `together`, the legend names every
-/// run and avoids every run's path.
+/// (box, ticks, labels), and the legend's entries. A title is left out: it changes per frame.
+/// With `together`, the legend names every run.
 pub(super) fn static_layers(
     sim: &Simulation,
     run: &Run,
     cfg: &RenderSettings,
     axes: &AxesLayout,
-    reach: f64,
     together: Option<&LegendRuns>,
     extra: &[LegendEntry],
-) -> (Vec<Primitive>, Vec<Primitive>, Rect) {
+) -> StaticLayers {
     let style = axes.style;
     // The renderer clears to white, the figure's colour: no full-frame rectangle to fill.
     let mut under = axes.background();
-    let mut over: Vec<Primitive> = axes
+    let data_from = under.len();
+    let over: Vec<Primitive> = axes
         .foreground()
         .into_iter()
         .filter(|p| !matches!(p, Primitive::Text { size_px, .. } if *size_px == style.title_px && cfg.title.is_some()))
@@ -249,13 +220,65 @@ pub(super) fn static_layers(
     }
     entries.extend(mark_entries(run, cfg, style.unit));
     entries.extend_from_slice(extra);
-    let legend = Legend::new(entries, axes);
-    let mut samples = legend_samples(run, axes, reach, &waypoints);
-    if let Some(t) = together {
-        samples.extend_from_slice(&t.samples);
+    let data = under[data_from..].to_vec();
+    StaticLayers {
+        under,
+        over,
+        entries,
+        data,
     }
-    let place = legend.best_place(axes, &samples);
-    let rect = legend.rect_at(axes, place);
-    over.extend(legend.primitives(rect, axes));
-    (under, over, rect)
+}
+
+/// Most frames whose robots and marks the legend's placement looks at: a longer run's frames
+/// evenly sampled (its first and last among them), so placing stays quick however long the
+/// run; the path is looked at whole.
+pub const LEGEND_FRAMES: usize = 2048;
+
+impl FramePlan {
+    /// Places the legend of `entries` where it hides the least of what the frames draw, over
+    /// the whole run: the whole path, the robot at every frame, every frame's marks (steered
+    /// wheels, lookahead circle and point, desired pose, Monte Carlo cloud and ellipse), the
+    /// runs drawn together (paths, robots, and `together`'s points), and `data` (the desired
+    /// path, the waypoints). Sets [`FramePlan::legend`] and [`FramePlan::legend_layer`], the
+    /// layer drawn last, over every mark.
+    pub(super) fn place_legend(
+        &mut self,
+        entries: Vec<LegendEntry>,
+        data: &[Primitive],
+        together: Option<&LegendRuns>,
+    ) {
+        let mut cover = Cover::new(self.axes.plot);
+        data.iter().for_each(|p| cover.add_primitive(p));
+        let path: Vec<[f32; 2]> = self.path.iter().map(|&p| self.map.apply(p)).collect();
+        cover.add_line(&path, self.path_width_px, false);
+        let clip = self.axes.plot;
+        for c in &self.companions {
+            let path: Vec<[f32; 2]> = c.path.iter().map(|&p| self.map.apply(p)).collect();
+            cover.add_line(&path, self.path_width_px, false);
+        }
+        let frames = self.rows.len();
+        let every = frames.div_ceil(LEGEND_FRAMES).max(1);
+        let sampled = (0..frames).step_by(every).chain(frames.checked_sub(1));
+        for f in sampled {
+            let mut drawn = self.robot_primitives(f);
+            drawn.extend(self.marks(f));
+            for c in &self.companions {
+                let pose = c.frame_poses[f];
+                drawn.extend(placed_parts(&c.robot.parts, pose, &self.map, clip));
+                if let Some(angles) = c.steering.get(f) {
+                    let steered = c.robot.steered_parts(angles);
+                    drawn.extend(placed_parts(&steered, pose, &self.map, clip));
+                }
+            }
+            drawn.iter().for_each(|p| cover.add_primitive(p));
+        }
+        if let Some(t) = together {
+            let r = 0.5 * self.path_width_px;
+            t.samples.iter().for_each(|&q| cover.add_dot(q, r));
+        }
+        let legend = Legend::new(entries, &self.axes);
+        let (_, rect) = legend.place(&self.axes, &cover);
+        self.legend = rect;
+        self.legend_layer = legend.primitives(rect, &self.axes);
+    }
 }

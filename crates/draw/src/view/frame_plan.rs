@@ -1,6 +1,7 @@
 //! The lecture's animation as data: which steps become frames, the fixed axes of the whole run,
 //! the static layers under and over the data (built in `frame_layers`), the marks each frame
-//! adds (lookahead circle and point, desired pose), and the robot's shape in its own frame. Pure
+//! adds (lookahead circle and point, desired pose), the legend drawn last over all of them, and
+//! the robot's shape in its own frame. Pure
 //! layout: the renderer places the shape at each frame's pose (on the GPU) and draws the layers;
 //! the CPU versions here are the reference the GPU output is tested against. It must not know
 //! `control` (controllers are seen only through `kinematics`' trait), the GPU or files.
@@ -33,8 +34,10 @@ pub struct FramePlan {
     pub axes: AxesLayout,
     /// Figure and axes background, grid: drawn first.
     pub under: Vec<Primitive>,
-    /// Box, ticks, labels, legend: drawn over the data.
+    /// Box, ticks, labels: drawn over the data, under the frame's marks.
     pub over: Vec<Primitive>,
+    /// The legend: drawn last, over the frame's marks and everything else, inside the plot.
+    pub legend_layer: Vec<Primitive>,
     pub robot: RobotShape,
     /// The robot's triangles in its own frame (metres).
     pub robot_local: Vec<Vertex>,
@@ -246,21 +249,14 @@ impl FramePlan {
             Some(_) => super::monte_carlo::legend_entries(style.unit),
             None => Vec::new(),
         };
-        let (under, over, legend) = static_layers(
-            sim,
-            run,
-            cfg,
-            &axes,
-            reach,
-            legend_runs.as_ref(),
-            &cloud_entries,
-        );
-        Self {
+        let layers = static_layers(sim, run, cfg, &axes, legend_runs.as_ref(), &cloud_entries);
+        let mut plan = Self {
             width: cfg.width,
             height: cfg.height,
             axes,
-            under,
-            over,
+            under: layers.under,
+            over: layers.over,
+            legend_layer: Vec::new(),
             robot,
             robot_local,
             path_color: cfg.path_color,
@@ -277,10 +273,12 @@ impl FramePlan {
             desired,
             reference_color: cfg.reference_color,
             steering,
-            legend,
+            legend: Rect::new(0.0, 0.0, 0.0, 0.0),
             companions,
             monte_carlo: cloud,
-        }
+        };
+        plan.place_legend(layers.entries, &layers.data, legend_runs.as_ref());
+        plan
     }
 
     /// What changes per frame besides the robot: the title, and the frame's [`FramePlan::marks`].

@@ -57,6 +57,7 @@ pub fn solid_colors(plan: &FramePlan, traj: &Trajectory) -> Vec<[u8; 3]> {
         }
     }
     colors.extend(plan.over.iter().map(primitive_color));
+    colors.extend(plan.legend_layer.iter().map(primitive_color));
     let mut out: Vec<[u8; 3]> = Vec::new();
     for rgb in colors.into_iter().filter_map(opaque_rgb8) {
         if !out.contains(&rgb) {

@@ -107,6 +107,9 @@ struct Layers {
     under_index: RangeIndex,
     over: wgpu::Buffer,
     over_index: RangeIndex,
+    /// The legend, drawn after the overlay (over every mark).
+    legend: wgpu::Buffer,
+    legend_index: RangeIndex,
     path_index: RangeIndex,
     geometry: RunGeometry,
     overlay: wgpu::Buffer,
@@ -128,7 +131,9 @@ impl Layers {
         // Static layers, and the glyphs every title will need, once.
         let (under, under_index) = tessellate_indexed(&mut renderer, &plan.under)?;
         let (over, over_index) = tessellate_indexed(&mut renderer, &plan.over)?;
-        let bytes = (under.len().max(over.len()) * std::mem::size_of::<Vertex>()) as u64;
+        let (legend, legend_index) = tessellate_indexed(&mut renderer, &plan.legend_layer)?;
+        let most = under.len().max(over.len()).max(legend.len());
+        let bytes = (most * std::mem::size_of::<Vertex>()) as u64;
         super::check_buffer(ctx, "static layers", bytes)?;
         let mut overlay_capacity = 0;
         if let Some(tpl) = &plan.title {
@@ -150,6 +155,7 @@ impl Layers {
         let none = wgpu::BufferUsages::empty();
         let under = Renderer::vertex_buffer(&ctx.device, "under", &under, none);
         let over = Renderer::vertex_buffer(&ctx.device, "over", &over, none);
+        let legend = Renderer::vertex_buffer(&ctx.device, "legend", &legend, none);
         let overlay_capacity = overlay_capacity.max(1);
         let overlay = overlay_buffer(&ctx.device, overlay_capacity);
         let vertex = std::mem::size_of::<Vertex>() as u64;
@@ -170,6 +176,8 @@ impl Layers {
             under_index,
             over,
             over_index,
+            legend,
+            legend_index,
             path_index: path_index(plan),
             geometry,
             overlay,
@@ -181,7 +189,7 @@ impl Layers {
 
     /// Tessellates frame `frame`'s per-frame content into the overlay buffer: the other runs
     /// drawn together first (drawn under the robot), then the overlay (title, marks: over
-    /// everything). Returns how many vertices the other runs take.
+    /// everything but the legend). Returns how many vertices the other runs take.
     fn upload_overlay(
         &mut self,
         ctx: &GpuContext,
@@ -267,6 +275,11 @@ impl Layers {
                 buffer: &self.overlay,
                 vertices: companions..self.overlay_vertices.len() as u32,
             });
+            let legend = &self.legend;
+            draws.extend(self.legend_index.select(area, usize::MAX).map(|v| Draw {
+                buffer: legend,
+                vertices: v,
+            }));
             Region {
                 origin,
                 row: 0,
