@@ -22,6 +22,7 @@ mod steering;
 
 // Drawing and rendering: frames, plots, the CPU renderer, shaders.
 mod frame_marks;
+mod legend_place;
 mod mask_elements;
 mod plots;
 mod raster;

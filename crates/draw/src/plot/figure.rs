@@ -131,24 +131,6 @@ fn extent(ax: &Axes) -> Option<[f64; 4]> {
     any.then_some(e)
 }
 
-/// Points every few pixels along a polyline, for legend placement (vertices alone would miss
-/// long segments crossing the legend).
-pub(crate) fn densify(px: &[[f32; 2]], step: f32, out: &mut Vec<[f32; 2]>) {
-    for w in px.windows(2) {
-        let (a, b) = (w[0], w[1]);
-        let n = ((b[0] - a[0]).hypot(b[1] - a[1]) / step)
-            .ceil()
-            .clamp(1.0, 1e4) as usize;
-        for k in 0..n {
-            let t = k as f32 / n as f32;
-            out.push([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]);
-        }
-    }
-    if let Some(p) = px.last() {
-        out.push(*p);
-    }
-}
-
 impl Axes {
     /// The resolved layout of these axes inside `area`.
     pub fn layout(&self, area: Rect, style: Style) -> AxesLayout {
