@@ -24,6 +24,7 @@ mod steering;
 
 // Drawing and rendering: frames, plots, the CPU renderer, shaders.
 mod frame_marks;
+mod legend_place;
 mod mask_elements;
 mod plot_details;
 mod plots;

@@ -5,7 +5,7 @@
 
 use super::axes::{AxesLayout, AxesSpec, Style};
 use super::decimate;
-use super::legend::{Legend, LegendEntry, LegendPlace, Swatch};
+use super::legend::{Cover, Legend, LegendEntry, LegendPlace, Swatch};
 use super::line_spec::{LineSpec, LineSpecError, LineStyle, Marker};
 use super::marker;
 use super::ticks;
@@ -133,24 +133,6 @@ fn extent(ax: &Axes) -> Option<[f64; 4]> {
     any.then_some(e)
 }
 
-/// Points every few pixels along a polyline, for legend placement (vertices alone would miss
-/// long segments crossing the legend).
-pub(crate) fn densify(px: &[[f32; 2]], step: f32, out: &mut Vec<[f32; 2]>) {
-    for w in px.windows(2) {
-        let (a, b) = (w[0], w[1]);
-        let n = ((b[0] - a[0]).hypot(b[1] - a[1]) / step)
-            .ceil()
-            .clamp(1.0, 1e4) as usize;
-        for k in 0..n {
-            let t = k as f32 / n as f32;
-            out.push([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]);
-        }
-    }
-    if let Some(p) = px.last() {
-        out.push(*p);
-    }
-}
-
 impl Axes {
     /// The resolved layout of these axes inside `area`.
     pub fn layout(&self, area: Rect, style: Style) -> AxesLayout {
@@ -192,6 +174,7 @@ impl Axes {
     ) -> Option<(LegendPlace, Rect)> {
         let layout = self.layout(area, style);
         out.extend(layout.background());
+        let data_from = out.len();
         let mut legend = LegendInputs::default();
         for p in &self.patches {
             draw_patch(p, &layout, out, &mut legend);
@@ -205,11 +188,14 @@ impl Axes {
             });
             draw_series(s, color, &layout, out, &mut legend);
         }
+        let data = data_from..out.len();
         out.extend(layout.foreground());
+        // The legend last, over every series and mark, where it hides the least of them.
         if self.legend && !legend.entries.is_empty() {
             let l = Legend::new(legend.entries, &layout);
-            let place = l.best_place(&layout, &legend.samples);
-            let rect = l.rect_at(&layout, place);
+            let mut cover = Cover::new(layout.plot);
+            out[data].iter().for_each(|p| cover.add_primitive(p));
+            let (place, rect) = l.place(&layout, &cover);
             out.extend(l.primitives(rect, &layout));
             return Some((place, rect));
         }
@@ -217,12 +203,10 @@ impl Axes {
     }
 }
 
-/// What drawing the data leaves for the legend: its entries, and the pixel points it should
-/// not cover.
+/// What drawing the data leaves for the legend: its entries.
 #[derive(Default)]
 struct LegendInputs {
     entries: Vec<LegendEntry>,
-    samples: Vec<[f32; 2]>,
 }
 
 /// A filled patch with its edge, clipped to the plot.
@@ -244,7 +228,6 @@ fn draw_patch(p: &Patch, layout: &AxesLayout, out: &mut Vec<Primitive>, legend: 
             clip: Some(clip),
         });
     }
-    densify(&pts, 4.0, &mut legend.samples);
     if let Some(l) = &p.label {
         legend.entries.push(LegendEntry {
             label: l.clone(),
@@ -317,7 +300,6 @@ fn draw_series(
             out.extend(marker::primitives(m, *p, size, edge, color, s.marker_fill));
         }
     }
-    densify(&px, 4.0, &mut legend.samples);
     if let Some(l) = &s.label {
         let swatch = match s.marker {
             Some(marker) => Swatch::Marker {
