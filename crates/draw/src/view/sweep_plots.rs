@@ -218,11 +218,6 @@ fn figure(
     y: &[f64],
     groups: &[(String, Vec<usize>)],
 ) -> Figure {
-    // Key and metric names are names, not TeX labels.
-    let (key, metric) = (
-        &crate::draw::tex::escape(key),
-        &crate::draw::tex::escape(metric),
-    );
     let named = groups.len() > 1 && groups.len() <= MAX_LEGEND;
     let drawn = &groups[..groups.len().min(MAX_LINES)];
     let marked = drawn.iter().map(|(_, rows)| rows.len()).sum::<usize>() <= MAX_MARKED_POINTS;
@@ -251,7 +246,9 @@ fn figure(
         })
         .collect();
     let (w, h) = SWEEP_PLOT_SIZE;
-    let (key, metric) = (key_name(key), metric_name(metric));
+    // The readable names are names, not TeX labels (a fallback keeps what it does not know).
+    let literal = |(name, unit): (String, String)| (crate::draw::tex::escape(&name), unit);
+    let (key, metric) = (literal(key_name(key)), literal(metric_name(metric)));
     Figure::new(
         w,
         h,
