@@ -405,10 +405,7 @@ fn profile_plot(cx: &Ctx) -> Option<SummaryPlot> {
     let rows = seg.first_row..=(seg.first_row + seg.steps).min(traj.len() - 1);
     let ts: Vec<f64> = rows.map(|k| traj.t[k] - seg.start_time).collect();
     let (pos, speed, unit, vunit) = profile_curves(traj, seg, &cx.cfg.length_unit);
-    let label = seg
-        .label
-        .clone()
-        .unwrap_or_else(|| format!("segment {}", i + 1));
+    let label = seg.label.clone().unwrap_or_else(|| format!("segment[{i}]"));
     Some(cx.plot(
         "profile",
         vec![

@@ -69,6 +69,8 @@ pub struct SimJson {
 
 #[derive(Serialize)]
 pub struct SegmentJson {
+    /// The segment's place in the scenario, from 0: as messages and sweep keys number it
+    /// (`segment[0]`).
     pub index: usize,
     pub label: Option<String>,
     pub input: &'static str,
@@ -278,7 +280,7 @@ pub fn build(sim: &Simulation, source: &str, run: &Run) -> Summary {
             .iter()
             .enumerate()
             .map(|(i, s)| SegmentJson {
-                index: i + 1,
+                index: i,
                 label: s.label.clone(),
                 input: s.input.key(),
                 start_time_s: s.start_time,

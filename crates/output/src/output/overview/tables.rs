@@ -241,7 +241,7 @@ fn control(s: &mut String, segments: &[SegmentJson], h: &str) {
             .map_or_else(String::new, |l| format!(": {}", escape(l)));
         let _ = writeln!(
             s,
-            "<div><table><caption>segment {}{label}</caption><tbody>",
+            "<div><table><caption>segment[{}]{label}</caption><tbody>",
             g.index
         );
         let mut notes = Vec::new();

@@ -81,7 +81,7 @@ fn user_texts_are_escaped() {
     assert!(html.contains("<code>dir/&lt;evil&gt;&amp;.toml</code>"));
     assert!(html.contains("<td>&lt;img src=x onerror=alert(1)&gt;</td>"));
     assert!(html.contains("<td>go &amp; stop</td>"));
-    assert!(html.contains("<caption>segment 2: go &amp; stop</caption>"));
+    assert!(html.contains("<caption>segment[1]: go &amp; stop</caption>"));
     // Every `<` that is not markup was escaped: each one opens a known tag.
     for (i, _) in html.match_indices('<') {
         let tag = &html[i + 1..];
