@@ -157,8 +157,9 @@ impl Wheel {
 pub enum WheelModelError {
     #[error("a robot needs at least one wheel")]
     NoWheels,
-    #[error("wheel {index} ({name}): {what}")]
+    #[error("wheel[{index}] ({name}): {what}")]
     BadWheel {
+        /// The wheel's place in the list, from 0 (as the key `robot.wheel[0]` numbers it).
         index: usize,
         name: String,
         what: String,
@@ -332,7 +333,7 @@ impl WheelModel {
         }
         for (i, wh) in wheels.iter().enumerate() {
             let bad = |what: &str| WheelModelError::BadWheel {
-                index: i + 1,
+                index: i,
                 name: wh.name.clone(),
                 what: what.to_string(),
             };
@@ -365,7 +366,7 @@ impl WheelModel {
         let mut a = DMatrix::from_fn(n, 3, |i, j| wheels[i].row()[j]);
         if let Some(i) = (0..n).find(|&i| wheels[i].row().iter().any(|v| !v.is_finite())) {
             return Err(WheelModelError::BadWheel {
-                index: i + 1,
+                index: i,
                 name: wheels[i].name.clone(),
                 what: "its row of A is not finite: the radius is too small or the position too far for f64".into(),
             });
